@@ -22,21 +22,28 @@ struct PoseHypothesis
   int            predicted = 0;    ///< the crossings predicted in the slice
   double         sumSquares = 0.0; ///< of the inliers' distances (mm²)
   double         cost = 0.0;       ///< MSAC: Σ over the slice's points of min(d², T²), T = gate / 2, unmatched T²
+  std::vector<LabelledPoint> labels; ///< the matched points (slice index 0), point order
 };
 
 /** All (s_i, s_j, s_k) on fiducials i, j, k whose points are d_ij, d_ik, d_jk apart (the
  * paper's distance equations for three points). Sweeps s_i along the fiducial, finds the s_j
  * and s_k at the right distances from x_i(s_i) on the others, brackets the sign changes of
- * the third distance's error and polishes each by Newton on the 3 × 3 system.
- * Limits: a solution at a tangency of the sweep (two roots of the same equation merging
- * between samples) may be missed; the caller tries other triangles. */
+ * the third distance's error and polishes each by Levenberg–Marquardt on the 3 × 3 system.
+ * With `nearMiss` > 0 (mm) also the least-squares points of near misses — small local minima
+ * of the error along the sweep, and tangencies — whose distances are all within `nearMiss`
+ * of the given ones: noisy distances often have no exact solution (e.g. near an extremum of
+ * a distance between two helices). Limits: a solution at a tangency of the sweep (two roots
+ * of the same equation merging between samples) may be missed; the caller tries other
+ * triangles. */
 std::vector<std::array<double, 3>>
-SolveDistanceTriangle(const FiducialPattern & pattern, int i, int j, int k, double dij, double dik, double djk);
+SolveDistanceTriangle(const FiducialPattern & pattern, int i, int j, int k, double dij, double dik, double djk, double nearMiss = 0.0);
 
-/** Every pose that places three of the slice's points on three fiducials, verified by
+/** Every pose that places three of the slice's points on three fiducials (to within 3√2σ, or
+ * half a tube when σ is unknown: see SolveDistanceTriangle's near misses), verified by
  * predicting the slice's crossings and matching its points one to one within `searchGate`
- * (mm); those matching ≥ 4 points are refined on the slice (RefinePose) and re-verified
- * within `gate`. Triangles of points are tried largest first, each against every ordered
+ * (mm); those matching ≥ 4 points are refined on the slice (RefinePose) and re-verified within `gate`, their crossings
+ * continued past the fiducials' ends by their own covariance as AssignLabels will (a noisy
+ * single slice's fit can put a crossing past an end). Triangles of points are tried largest first, each against every ordered
  * triple of fiducials (given labels restrict them). A hypothesis is complete when it explains
  * every crossing it predicts and ≥ min(points, fiducials) points; the search stops at a
  * complete one that fits within the noise (see SearchStop), or, if `stop.quick`, at one that
@@ -59,7 +66,7 @@ SearchSlice(const FiducialPattern & pattern, const SliceObservation & slice, dou
  * crossing when the pose `covariance` (may be null) and noise `sigma` are given. Given
  * labels (≥ 0) are honoured. Crossings count past a fiducial's ends by 6σ and 3 standard
  * deviations of the end's position under the covariance (not at all when neither is
- * known), at most a tube diameter. Points left over are stray (not returned). */
+ * known), at most two tube diameters. Points left over are stray (not returned). */
 std::vector<LabelledPoint>
 AssignLabels(const FiducialPattern &              pattern,
              const std::vector<SliceObservation> & slices,

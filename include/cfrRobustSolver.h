@@ -17,9 +17,10 @@ namespace cfr
  *    (spread over the set), every triangle of observed points, largest first, is matched
  *    against every ordered triple of fiducials by solving the paper's distance equations
  *    for three points (SolveDistanceTriangle: a sweep along one fiducial with root
- *    bracketing on the other two, then Newton). Each solution gives a pose by Horn; the pose
- *    predicts the slice's crossings, which are matched one to one to its points within twice
- *    the gate; hypotheses matching ≥ 4 points are refined on the slice and re-matched within
+ *    bracketing on the other two, then Levenberg–Marquardt; noisy triangles that no points
+ *    of the curves fit exactly are taken at their near misses). Each solution gives a pose
+ *    by Horn; the pose predicts the slice's crossings, which are matched one to one to its
+ *    points within twice the gate; hypotheses matching ≥ 4 points are refined on the slice and re-matched within
  *    the gate, and ranked by their MSAC cost (each point min(d², T²), T = gate / 2). The
  *    search ends once two triangles have produced a hypothesis that explains every crossing
  *    it predicts and fits within the noise (SolverOptions::noiseSigma, or 5% of a tube
@@ -43,8 +44,10 @@ namespace cfr
  *    explanation of more points replaces the winner when its extra sum of squares passes an
  *    F-test (99.9%) against the winner's own noise (noise-free strays never pass). Another
  *    explanation with as many points, a pose outside the winner's 3σ region and a sum of
- *    squares within Δχ² = 9 makes the result Ambiguous (`alternatives`): e.g.
- *    the Z-frame's exact half-turn symmetry about its y axis. The covariance is
+ *    squares within Δχ² = 9 (σ given; with σ estimated from ν degrees of freedom the same
+ *    tail of F(2, ν): ν (e^(9/ν) − 1), 34 for a single slice of 5 points) makes the result
+ *    Ambiguous (`alternatives`): e.g. the Z-frame's exact half-turn symmetry about its y axis,
+ *    or a noisy single slice with two minima. The covariance is
  *    σ² (JᵀJ)⁻¹ with σ given or estimated with 2N − 6 degrees of freedom; predictedTRE at
  *    SolverOptions::targets is sqrt(trace(A Σ Aᵀ)) (cfrCramerRao.h, TargetErrorRMS).
  *
@@ -57,14 +60,14 @@ namespace cfr
  *
  * Limits: needs one slice with ≥ 3 non-collinear points on 3 distinct fiducials, plus a
  * 4th point anywhere to verify; cost grows as n³ in a slice's points and m³ in the pattern's
- * fiducials (single slice of the paper's frame: a few ms; 60 slices: tens of ms). Single
+ * fiducials (single slice of the paper's frame: 10–35 ms; 60 slices: tens of ms). Single
  * slices fix the out-of-plane pose weakly: with noise, distinct local minima of nearly
  * equal fit can exist and the error can exceed the (local) Cramér–Rao bound; use several
  * slices. A solution at a tangency of the triangle sweep can be missed in one triangle and
  * is then found from another (in single near-axial slices of the Z-frame, whose parallel
  * rods make the triangle equations ill-conditioned, the mirror pose is missed in ~0.5% of
  * cases; several slices find it). Crossings are continued past a fiducial's ends by what
- * noise and pose uncertainty allow (at most a tube diameter). Symmetric patterns are
+ * noise and pose uncertainty allow (at most two tube diameters). Symmetric patterns are
  * reported Ambiguous, never resolved by guessing: the caller must know which way the frame
  * faces.
  */

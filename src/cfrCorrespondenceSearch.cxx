@@ -5,6 +5,7 @@
 #include "cfrCorrespondenceSearch.h"
 
 #include "cfrAbsoluteOrientation.h"
+#include "cfrCramerRao.h"
 
 #include <algorithm>
 #include <cmath>
@@ -69,58 +70,70 @@ SampleCurves(const FiducialPattern & pattern)
 
 // The parameters t where |x(t) − p| = d: sign changes on the samples, then one safeguarded
 // Newton step from the linear interpolation (the sweep needs them only to start the 3 × 3
-// Newton of PolishTriangle, which settles them exactly).
+// polish of PolishTriangle, which settles them exactly). With `grazes`, also the samples where
+// |x(t) − p| − d has a local minimum of magnitude ≤ nearMiss without changing sign: a sphere
+// that (nearly) grazes the curve, where noise often removes the two roots. They are kept apart
+// from the roots, whose order the sweep follows as branches.
 std::vector<double>
-DistanceRoots(const FiducialCurve & curve, const CurveSamples & samples, const Vector3 & p, double d)
+DistanceRoots(const FiducialCurve & curve, const CurveSamples & samples, const Vector3 & p, double d, double nearMiss,
+              std::vector<double> * grazes)
 {
   std::vector<double> roots;
   const double        d2 = d * d;
+  // |x − p| within nearMiss of d, in squares (no square root per sample).
+  const double inner = std::max(0.0, d - nearMiss), near0 = inner * inner - d2, near1 = (d + nearMiss) * (d + nearMiss) - d2;
+  const auto   f = [&](int m) { return (samples.x[m] - p).squaredNorm() - d2; };
   for (std::size_t block = 0; block < samples.blockCentre.size(); ++block)
   {
     // Every point of the block is within its radius of its centre: skip it if none can be d from p.
-    if (std::abs((samples.blockCentre[block] - p).norm() - d) > samples.blockRadius[block])
+    if (std::abs((samples.blockCentre[block] - p).norm() - d) > samples.blockRadius[block] + nearMiss)
     {
       continue;
     }
     const int first = static_cast<int>(block) * BlockSegments;
     const int last = std::min(first + BlockSegments, SamplesPerCurve - 1);
-    double    fPrev = (samples.x[first] - p).squaredNorm() - d2;
+    double    fPrev = f(first);
     for (int m = first + 1; m <= last; ++m)
     {
-      const double f = (samples.x[m] - p).squaredNorm() - d2;
-      if ((f < 0) != (fPrev < 0))
+      const double fm = f(m);
+      if ((fm < 0) != (fPrev < 0))
       {
         const double lo = samples.s[m - 1], hi = samples.s[m];
-        double       t = lo + (hi - lo) * fPrev / (fPrev - f);
+        double       t = lo + (hi - lo) * fPrev / (fPrev - fm);
         const Vector3 e = curve.Position(t) - p;
         const double  fp = 2 * e.dot(curve.Tangent(t));
         const double  next = fp != 0 ? t - (e.squaredNorm() - d2) / fp : t;
         roots.push_back(next > lo && next < hi ? next : t);
       }
-      fPrev = f;
+      else if (grazes && m < last && fm >= near0 && fm <= near1 && std::abs(fm) <= std::abs(fPrev))
+      {
+        const double fNext = f(m + 1);
+        if ((fNext < 0) == (fm < 0) && std::abs(fm) < std::abs(fNext))
+        {
+          grazes->push_back(samples.s[m]); // a local minimum of the miss, no root on either side
+        }
+      }
+      fPrev = fm;
     }
   }
   return roots;
 }
 
-// Newton on the three distance equations; true if it settles on a solution near the ranges.
+// Least squares on the three distance equations (Levenberg–Marquardt: at a near miss there is
+// no exact solution and the Jacobian folds); true if it settles near the ranges with every
+// distance within `tolerance` (mm; exact solutions to 1e-9 when 0).
 bool
-PolishTriangle(const FiducialPattern & pattern, const int (&fid)[3], const double (&d)[3], double (&s)[3])
+PolishTriangle(const FiducialPattern & pattern, const int (&fid)[3], const double (&d)[3], double tolerance, double (&s)[3])
 {
   const FiducialCurve * c[3] = { &pattern.Curve(fid[0]), &pattern.Curve(fid[1]), &pattern.Curve(fid[2]) };
   // Equations (0,1), (0,2), (1,2).
   static const int pairs[3][2] = { { 0, 1 }, { 0, 2 }, { 1, 2 } };
-  double           g[3] = { 0, 0, 0 };
-  for (int it = 0; it < 40; ++it)
-  {
-    Vector3 x[3], h[3];
+  const auto       evaluate = [&](const double (&t)[3], Vector3 & g, Matrix3 * J) {
+    Vector3 x[3];
     for (int a = 0; a < 3; ++a)
     {
-      x[a] = c[a]->Position(s[a]);
-      h[a] = c[a]->Tangent(s[a]);
+      x[a] = c[a]->Position(t[a]);
     }
-    Matrix3 J = Matrix3::Zero();
-    Vector3 rhs;
     for (int e = 0; e < 3; ++e)
     {
       const int     a = pairs[e][0], b = pairs[e][1];
@@ -130,30 +143,56 @@ PolishTriangle(const FiducialPattern & pattern, const int (&fid)[3], const doubl
       {
         return false;
       }
-      g[e] = n - d[e];
-      rhs(e) = -g[e];
-      J(e, a) = diff.dot(h[a]) / n;
-      J(e, b) = -diff.dot(h[b]) / n;
+      g(e) = n - d[e];
+      if (J)
+      {
+        J->row(e).setZero();
+        (*J)(e, a) = diff.dot(c[a]->Tangent(t[a])) / n;
+        (*J)(e, b) = -diff.dot(c[b]->Tangent(t[b])) / n;
+      }
     }
-    // Damped least squares, not an inverse: on slices nearly perpendicular to parallel
-    // fiducials (a line frame's rods, cut axially) J is nearly singular, yet the solution
-    // exists and the slice's other points settle what this triangle leaves loose.
+    return true;
+  };
+  Vector3 g;
+  Matrix3 J;
+  if (!evaluate(s, g, &J))
+  {
+    return false;
+  }
+  // The damping starts negligible, so that exact solutions converge as fast as by Newton;
+  // on slices nearly perpendicular to parallel fiducials (a line frame's rods) J is nearly
+  // singular, yet the solution exists and the slice's other points settle what it leaves loose.
+  double lambda = 1e-12;
+  for (int it = 0; it < 60; ++it)
+  {
     const Matrix3 JtJ = J.transpose() * J;
-    const double  damping = 1e-12 * std::max(JtJ.trace(), 1e-300);
-    Vector3       step = (JtJ + damping * Matrix3::Identity()).ldlt().solve(J.transpose() * rhs);
+    const double  scale = std::max(JtJ.trace(), 1e-300);
+    Vector3       step = (JtJ + lambda * scale * Matrix3::Identity()).ldlt().solve(-J.transpose() * g);
     if (!step.allFinite())
     {
       return false;
     }
-    double  biggest = 0.0;
+    double trial[3], biggest = 0.0;
     for (int a = 0; a < 3; ++a)
     {
       const double range = c[a]->GetS1() - c[a]->GetS0();
-      step(a) = std::clamp(step(a), -0.1 * range, 0.1 * range);
-      s[a] += step(a);
-      biggest = std::max(biggest, std::abs(step(a)) / range);
+      trial[a] = s[a] + std::clamp(step(a), -0.1 * range, 0.1 * range);
+      biggest = std::max(biggest, std::abs(trial[a] - s[a]) / range);
     }
-    if (biggest <= 1e-15)
+    Vector3 gTrial;
+    Matrix3 JTrial;
+    if (evaluate(trial, gTrial, &JTrial) && gTrial.squaredNorm() <= g.squaredNorm())
+    {
+      std::copy(std::begin(trial), std::end(trial), std::begin(s));
+      g = gTrial;
+      J = JTrial;
+      lambda = std::max(lambda / 10, 1e-12);
+    }
+    else
+    {
+      lambda *= 10;
+    }
+    if (biggest <= 1e-15 || lambda > 1e8)
     {
       break;
     }
@@ -165,14 +204,9 @@ PolishTriangle(const FiducialPattern & pattern, const int (&fid)[3], const doubl
       return false;
     }
   }
-  Vector3 x[3];
-  for (int a = 0; a < 3; ++a)
-  {
-    x[a] = c[a]->Position(s[a]);
-  }
   for (int e = 0; e < 3; ++e)
   {
-    if (!(std::abs((x[pairs[e][0]] - x[pairs[e][1]]).norm() - d[e]) <= 1e-9 * std::max(1.0, d[e])))
+    if (!(std::abs(g(e)) <= std::max(tolerance, 1e-9 * std::max(1.0, d[e]))))
     {
       return false;
     }
@@ -196,14 +230,15 @@ SolveTriangleWithSamples(const FiducialPattern &           pattern,
                          int                               k,
                          double                            dij,
                          double                            dik,
-                         double                            djk)
+                         double                            djk,
+                         double                            nearMiss)
 {
   std::vector<std::array<double, 3>> solutions;
   const int                          fid[3] = { i, j, k };
   const double                       d[3] = { dij, dik, djk };
   const auto                         polish = [&](double s0, double t0, double u0) {
     double s[3] = { s0, t0, u0 };
-    if (!PolishTriangle(pattern, fid, d, s))
+    if (!PolishTriangle(pattern, fid, d, nearMiss, s))
     {
       return;
     }
@@ -216,17 +251,39 @@ SolveTriangleWithSamples(const FiducialPattern &           pattern,
     }
     solutions.push_back({ s[0], s[1], s[2] });
   };
-  const FiducialCurve & cj = pattern.Curve(j);
-  const FiducialCurve & ck = pattern.Curve(k);
-  SweepPoint            prev;
-  bool                  havePrev = false;
+  const FiducialCurve &   cj = pattern.Curve(j);
+  const FiducialCurve &   ck = pattern.Curve(k);
+  std::vector<SweepPoint> sweep;
   for (int m = 0; m < SamplesPerCurve; m += SweepStride)
   {
     SweepPoint cur;
     cur.s = samples[i].s[m];
     const Vector3 & p = samples[i].x[m];
-    cur.t = DistanceRoots(cj, samples[j], p, dij);
-    cur.u = DistanceRoots(ck, samples[k], p, dik);
+    std::vector<double> tGrazes, uGrazes;
+    cur.t = DistanceRoots(cj, samples[j], p, dij, nearMiss, nearMiss > 0 ? &tGrazes : nullptr);
+    cur.u = DistanceRoots(ck, samples[k], p, dik, nearMiss, nearMiss > 0 ? &uGrazes : nullptr);
+    // A sphere about x_i(s) that grazes fiducial j or k: polish from it where the third
+    // distance is (nearly) right too.
+    for (const double t : tGrazes)
+    {
+      for (const double u : cur.u)
+      {
+        if (std::abs((cj.Position(t) - ck.Position(u)).norm() - djk) <= nearMiss)
+        {
+          polish(cur.s, t, u);
+        }
+      }
+    }
+    for (const double u : uGrazes)
+    {
+      for (const double t : cur.t)
+      {
+        if (std::abs((cj.Position(t) - ck.Position(u)).norm() - djk) <= nearMiss)
+        {
+          polish(cur.s, t, u);
+        }
+      }
+    }
     std::vector<Vector3> xu;
     for (double u : cur.u)
     {
@@ -240,45 +297,58 @@ SolveTriangleWithSamples(const FiducialPattern &           pattern,
         cur.error.push_back((xt - x).norm() - djk);
       }
     }
-    if (havePrev)
+    sweep.push_back(std::move(cur));
+  }
+  const auto sameBranches = [&](std::size_t m, std::size_t n) {
+    return sweep[m].t.size() == sweep[n].t.size() && sweep[m].u.size() == sweep[n].u.size();
+  };
+  for (std::size_t m = 1; m < sweep.size(); ++m)
+  {
+    const SweepPoint & prev = sweep[m - 1];
+    const SweepPoint & cur = sweep[m];
+    const std::size_t  nu = cur.u.size();
+    if (sameBranches(m - 1, m))
     {
-      const std::size_t nu = cur.u.size();
-      if (prev.t.size() == cur.t.size() && prev.u.size() == nu)
+      // The same branches on both sides: a sign change brackets a solution; with noisy
+      // distances a solution may not exist, and a small local minimum of the error is a near miss.
+      for (std::size_t a = 0; a < cur.t.size(); ++a)
       {
-        // The same branches on both sides: a sign change brackets a solution.
-        for (std::size_t a = 0; a < cur.t.size(); ++a)
+        for (std::size_t b = 0; b < nu; ++b)
         {
-          for (std::size_t b = 0; b < nu; ++b)
+          const double e0 = prev.error[a * nu + b], e1 = cur.error[a * nu + b];
+          if ((e0 < 0) != (e1 < 0))
           {
-            const double e0 = prev.error[a * nu + b], e1 = cur.error[a * nu + b];
-            if ((e0 < 0) != (e1 < 0))
-            {
-              const double w = e0 / (e0 - e1);
-              polish(prev.s + w * (cur.s - prev.s), prev.t[a] + w * (cur.t[a] - prev.t[a]), prev.u[b] + w * (cur.u[b] - prev.u[b]));
-            }
+            const double w = e0 / (e0 - e1);
+            polish(prev.s + w * (cur.s - prev.s), prev.t[a] + w * (cur.t[a] - prev.t[a]), prev.u[b] + w * (cur.u[b] - prev.u[b]));
           }
-        }
-      }
-      else
-      {
-        // A branch appears or vanishes (a tangency): try every near miss on both sides.
-        for (const SweepPoint * sp : { &prev, &cur })
-        {
-          for (std::size_t a = 0; a < sp->t.size(); ++a)
+          else if (nearMiss > 0 && m + 1 < sweep.size() && sameBranches(m, m + 1) && std::abs(e1) <= nearMiss)
           {
-            for (std::size_t b = 0; b < sp->u.size(); ++b)
+            const double e2 = sweep[m + 1].error[a * nu + b];
+            if ((e1 < 0) == (e2 < 0) && std::abs(e1) <= std::abs(e0) && std::abs(e1) <= std::abs(e2))
             {
-              if (std::abs(sp->error[a * sp->u.size() + b]) < FoldGate)
-              {
-                polish(sp->s, sp->t[a], sp->u[b]);
-              }
+              polish(cur.s, cur.t[a], cur.u[b]);
             }
           }
         }
       }
     }
-    prev = std::move(cur);
-    havePrev = true;
+    else
+    {
+      // A branch appears or vanishes (a tangency): try every near miss on both sides.
+      for (const SweepPoint * sp : { &prev, &cur })
+      {
+        for (std::size_t a = 0; a < sp->t.size(); ++a)
+        {
+          for (std::size_t b = 0; b < sp->u.size(); ++b)
+          {
+            if (std::abs(sp->error[a * sp->u.size() + b]) < FoldGate)
+            {
+              polish(sp->s, sp->t[a], sp->u[b]);
+            }
+          }
+        }
+      }
+    }
   }
   return solutions;
 }
@@ -327,6 +397,52 @@ MatchPoints(const SliceObservation &      slice,
   }
   return out;
 }
+
+// How far crossings continue past the fiducials' ends: as far as the pose's uncertainty can
+// move an end (3 standard deviations under `covariance`) and the noise a point (6σ), at most
+// two tube diameters (the ML pose of a noisy single slice can put a crossing 3.4 mm past an
+// end of a 3 mm tube); not at all when neither is known, lest a stray point near an end be
+// taken for a crossing and then inflate the σ that admits it.
+double
+EndMargin(const FiducialPattern & pattern, const Matrix6 * covariance, double sigma)
+{
+  double margin = 6 * sigma;
+  for (std::size_t i = 0; covariance && i < pattern.size(); ++i)
+  {
+    const FiducialCurve & c = pattern.Curve(i);
+    for (double end : { c.GetS0(), c.GetS1() })
+    {
+      margin = std::max(margin, 3 * TargetErrorRMS(*covariance, c.Position(end)));
+    }
+  }
+  return std::min(margin, 2 * pattern.GetTubeDiameter());
+}
+
+// Per predicted crossing, `gate` widened to 3 standard deviations of the crossing's distance
+// to its point (the pose `covariance` and the point's noise σ), at most `widest`.
+std::vector<double>
+WidenedGates(const FiducialPattern &       pattern,
+             const RigidTransform &        deviceFromImage,
+             const ImagePlane &            plane,
+             const std::vector<Crossing> & predicted,
+             const Matrix6 *               covariance,
+             double                        sigma,
+             double                        gate,
+             double                        widest)
+{
+  std::vector<double> gates(predicted.size(), gate);
+  for (std::size_t c = 0; covariance && c < predicted.size(); ++c)
+  {
+    const CrossingFit f =
+      EvaluateCrossing(pattern.Curve(predicted[c].fiducial), deviceFromImage, plane, predicted[c].imagePoint, predicted[c].parameter);
+    if (f.valid)
+    {
+      const double var = (f.jacobian * *covariance * f.jacobian.transpose()).trace() + 2 * sigma * sigma;
+      gates[c] = std::max(gate, std::min(3 * std::sqrt(var), widest));
+    }
+  }
+  return gates;
+}
 } // namespace
 
 std::vector<Crossing>
@@ -358,9 +474,9 @@ PredictCrossings(const FiducialPattern & pattern, const RigidTransform & deviceF
 }
 
 std::vector<std::array<double, 3>>
-SolveDistanceTriangle(const FiducialPattern & pattern, int i, int j, int k, double dij, double dik, double djk)
+SolveDistanceTriangle(const FiducialPattern & pattern, int i, int j, int k, double dij, double dik, double djk, double nearMiss)
 {
-  return SolveTriangleWithSamples(pattern, SampleCurves(pattern), i, j, k, dij, dik, djk);
+  return SolveTriangleWithSamples(pattern, SampleCurves(pattern), i, j, k, dij, dik, djk, nearMiss);
 }
 
 bool
@@ -422,33 +538,37 @@ SearchSlice(const FiducialPattern & pattern, const SliceObservation & slice, dou
   std::sort(triangles.begin(), triangles.end(), [](const auto & x, const auto & z) { return std::get<0>(x) > std::get<0>(z); });
 
   const std::vector<SliceObservation> alone{ slice };
-  // Crossings continued past the fiducials' ends by what the noise can move them.
-  const double endMargin = stop.sigma > 0 ? std::min(pattern.GetTubeDiameter(), 6 * stop.sigma) : 0.5 * pattern.GetTubeDiameter();
-  const auto                          allowed = [&](int point, int fiducial) {
+  // Noise moves each side of a triangle by ~√2σ, enough that no points of the curves are
+  // exactly that far apart: accept triangles the curves miss by 3 such deviations (half a
+  // tube when σ is unknown).
+  const double nearMiss = stop.sigma > 0 ? 3 * std::sqrt(2.0) * stop.sigma : 0.5 * pattern.GetTubeDiameter();
+  const auto allowed = [&](int point, int fiducial) {
     return slice.points[point].label < 0 || slice.points[point].label == fiducial;
   };
-  // Verify a pose: match the slice's points to its predicted crossings one to one.
-  const auto verify = [&](const RigidTransform & T, double g, std::vector<LabelledPoint> * labels) {
-    const std::vector<Crossing> predicted = PredictCrossings(pattern, T, slice.plane, endMargin);
-    PoseHypothesis              h;
+  // Verify a pose: match the slice's points one to one to its predicted crossings within `g`,
+  // the ends continued by the pose's `covariance` and `sigma` (EndMargin) — for a bare
+  // triangle's pose (neither known) by half a tube: noise can move a fitted plane past an end.
+  const auto verify = [&](const RigidTransform & T, double g, const Matrix6 * covariance, double sigma) {
+    const double                margin = covariance || sigma > 0 ? EndMargin(pattern, covariance, sigma) : 0.5 * pattern.GetTubeDiameter();
+    const std::vector<Crossing> predicted = PredictCrossings(pattern, T, slice.plane, margin);
+    const std::vector<double>   gates(predicted.size(), g);
+    PoseHypothesis h;
     h.deviceFromImage = T;
     h.predicted = static_cast<int>(predicted.size());
     const double cap = 0.25 * gate * gate;
     h.cost = cap * n;
-    for (const Match & m : MatchPoints(slice, predicted, std::vector<double>(predicted.size(), g)))
+    for (const Match & m : MatchPoints(slice, predicted, gates))
     {
       ++h.inliers;
       h.sumSquares += m.distance * m.distance;
       h.cost += std::min(m.distance * m.distance, cap) - cap;
-      if (labels)
-      {
-        LabelledPoint lp;
-        lp.point = m.point;
-        lp.fiducial = predicted[m.prediction].fiducial;
-        lp.s = predicted[m.prediction].parameter;
-        labels->push_back(lp);
-      }
+      LabelledPoint lp;
+      lp.point = m.point;
+      lp.fiducial = predicted[m.prediction].fiducial;
+      lp.s = predicted[m.prediction].parameter;
+      h.labels.push_back(lp);
     }
+    std::sort(h.labels.begin(), h.labels.end(), [](const LabelledPoint & p, const LabelledPoint & q) { return p.point < q.point; });
     return h;
   };
   // Complete explanations by their labels, with the triangles that produced them.
@@ -486,7 +606,7 @@ SearchSlice(const FiducialPattern & pattern, const SliceObservation & slice, dou
             {
               continue;
             }
-            for (const auto & s : SolveTriangleWithSamples(pattern, samples, i, j, k, dab, dac, dbc))
+            for (const auto & s : SolveTriangleWithSamples(pattern, samples, i, j, k, dab, dac, dbc, nearMiss))
             {
               const std::vector<Vector3> x{ pattern.Curve(i).Position(s[0]), pattern.Curve(j).Position(s[1]),
                                             pattern.Curve(k).Position(s[2]) };
@@ -495,26 +615,30 @@ SearchSlice(const FiducialPattern & pattern, const SliceObservation & slice, dou
               {
                 continue;
               }
-              std::vector<LabelledPoint> labels;
-              PoseHypothesis             h = verify(*T, passGate, &labels);
+              PoseHypothesis h = verify(*T, passGate, nullptr, stop.sigma);
               if (h.inliers >= 4)
               {
                 // A triangle's exact fit carries its noise to the other points: refine on the
                 // slice before judging, so that hypotheses compete at their best.
-                RefinementOptions ro;
+                RefinementOptions          ro;
+                std::vector<LabelledPoint> labels = h.labels;
                 ro.maxIterations = 30;
                 const RefinementResult r = RefinePose(pattern, alone, *T, labels, ro);
                 if (r.valid)
                 {
-                  labels.clear();
-                  h = verify(r.deviceFromImage, gate, &labels);
+                  // Its ends continued as the explanation's will be, by its own covariance.
+                  const int    dof = 2 * static_cast<int>(labels.size()) - 6;
+                  const double sigmaFit = stop.sigma > 0 ? stop.sigma : dof > 0 ? std::sqrt(r.sumSquares / dof) : 0.0;
+                  Matrix6      fitCovariance;
+                  const bool   known = sigmaFit > 0 && CovarianceFromInformation(r.information, sigmaFit, fitCovariance);
+                  h = verify(r.deviceFromImage, gate, known ? &fitCovariance : nullptr, sigmaFit);
                 }
               }
               // Complete: a pose that explains all it predicts, and as many points as it can.
               if (h.inliers >= 4 && h.inliers == h.predicted && h.inliers >= std::min(n, nf))
               {
                 std::vector<std::pair<int, int>> signature;
-                for (const LabelledPoint & lp : labels)
+                for (const LabelledPoint & lp : h.labels)
                 {
                   signature.emplace_back(lp.point, lp.fiducial);
                 }
@@ -580,22 +704,7 @@ AssignLabels(const FiducialPattern &              pattern,
              const Matrix6 *                      covariance,
              double                               sigma)
 {
-  // Crossings continue past the fiducials' ends by what the pose's uncertainty can move an
-  // end (3σ of it, and 6σ of the noise), at most a tube diameter; not at all when unknown,
-  // lest a stray point be taken for a fiducial's end.
-  double margin = 6 * sigma;
-  if (covariance)
-  {
-    for (std::size_t i = 0; i < pattern.size(); ++i)
-    {
-      const FiducialCurve & c = pattern.Curve(i);
-      for (double end : { c.GetS0(), c.GetS1() })
-      {
-        margin = std::max(margin, 3 * TargetErrorRMS(*covariance, c.Position(end)));
-      }
-    }
-  }
-  margin = std::min(margin, pattern.GetTubeDiameter());
+  const double               margin = EndMargin(pattern, covariance, sigma);
   std::vector<LabelledPoint> out;
   for (std::size_t k = 0; k < slices.size(); ++k)
   {
@@ -605,20 +714,7 @@ AssignLabels(const FiducialPattern &              pattern,
       continue;
     }
     const std::vector<Crossing> predicted = PredictCrossings(pattern, deviceFromImage, slice.plane, margin);
-    std::vector<double>         gates(predicted.size(), gate);
-    if (covariance)
-    {
-      for (std::size_t c = 0; c < predicted.size(); ++c)
-      {
-        const CrossingFit f = EvaluateCrossing(pattern.Curve(predicted[c].fiducial), deviceFromImage, slice.plane,
-                                               predicted[c].imagePoint, predicted[c].parameter);
-        if (f.valid)
-        {
-          const double var = (f.jacobian * *covariance * f.jacobian.transpose()).trace() + 2 * sigma * sigma;
-          gates[c] = std::max(gate, std::min(3 * std::sqrt(var), 4 * gate));
-        }
-      }
-    }
+    const std::vector<double>   gates = WidenedGates(pattern, deviceFromImage, slice.plane, predicted, covariance, sigma, gate, 4 * gate);
     std::vector<Match> matches = MatchPoints(slice, predicted, gates);
     std::sort(matches.begin(), matches.end(), [](const Match & a, const Match & b) { return a.point < b.point; });
     for (const Match & m : matches)

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <tuple>
 
 namespace cfr
 {
@@ -25,6 +26,7 @@ struct Explanation
   std::vector<LabelledPoint> points;
   RefinementResult           refinement;
   double                     sigma = 0.0; // the σ of its gates and covariance (given or estimated)
+  int                        sigmaDof = 0; // the degrees of freedom σ was estimated with (0: given)
   bool                       hasCovariance = false;
   Matrix6                    covariance = Matrix6::Zero();
   double                     cost = 0.0; // MSAC, see Better
@@ -113,22 +115,38 @@ PlausiblyMore(const Explanation & more, const Explanation & fewer)
   return F <= quantile;
 }
 
-// From a hypothesis to a refined explanation of all slices: assign the points to the predicted
-// crossings (gates widened by the pose's uncertainty), refine, repeat until the labels settle.
+// From a hypothesis of slice `seed` to a refined explanation of all slices: assign the points
+// to the predicted crossings (gates widened by the pose's uncertainty), refine, repeat until
+// the labels settle. The seed slice starts from the hypothesis' own labels, which its search
+// judged by the hypothesis' covariance (a fresh assignment knows none yet and could drop a
+// crossing past an end).
 Explanation
 Explain(const FiducialPattern &              pattern,
         const std::vector<SliceObservation> & slices,
-        const RigidTransform &               start,
+        const PoseHypothesis &               hypothesis,
+        int                                  seed,
         const SolverOptions &                options,
         double                               gate)
 {
   Explanation e;
-  e.deviceFromImage = start;
+  e.deviceFromImage = hypothesis.deviceFromImage;
   const Matrix6 * covariance = nullptr;
   double          sigma = options.noiseSigma;
   for (int round = 0; round < 12; ++round)
   {
     std::vector<LabelledPoint> points = AssignLabels(pattern, slices, e.deviceFromImage, gate, covariance, sigma);
+    if (round == 0 && !hypothesis.labels.empty())
+    {
+      points.erase(std::remove_if(points.begin(), points.end(), [&](const LabelledPoint & p) { return p.slice == seed; }), points.end());
+      for (LabelledPoint p : hypothesis.labels)
+      {
+        p.slice = seed;
+        points.push_back(p);
+      }
+      std::sort(points.begin(), points.end(), [](const LabelledPoint & p, const LabelledPoint & q) {
+        return std::tie(p.slice, p.point) < std::tie(q.slice, q.point);
+      });
+    }
     if (round > 0 && SameLabels(points, e.points))
     {
       break;
@@ -152,6 +170,7 @@ Explain(const FiducialPattern &              pattern,
     e.points = std::move(points);
     e.refinement = std::move(r);
     e.sigma = options.noiseSigma > 0 ? options.noiseSigma : EstimateSigma(e.refinement);
+    e.sigmaDof = options.noiseSigma > 0 ? 0 : std::max(0, 2 * static_cast<int>(e.points.size()) - 6);
     e.hasCovariance = e.sigma > 0 && CovarianceFromInformation(e.refinement.information, e.sigma, e.covariance);
     covariance = e.hasCovariance ? &e.covariance : nullptr;
     sigma = e.sigma;
@@ -185,7 +204,9 @@ WithinUncertainty(const Explanation & e, const RigidTransform & pose)
 }
 
 // Two explanations with the same number of points whose likelihoods differ by less than a
-// 3σ step (Δχ² ≤ 9) are, to the data, equally good.
+// 3σ step are, to the data, equally good: Δχ² ≤ 9 with σ known; with σ estimated from ν
+// degrees of freedom (a single slice has 4) the same tail probability under F(2, ν),
+// ΔSS / σ̂² ≤ ν (e^(9/ν) − 1) (→ 9 as ν grows) — an estimated σ is often much too small.
 bool
 EquallyGood(const Explanation & best, const Explanation & other)
 {
@@ -198,7 +219,8 @@ EquallyGood(const Explanation & best, const Explanation & other)
     return false; // the same pose to within its uncertainty is no alternative
   }
   const double sigma = std::max(best.sigma, 1e-6);
-  return (other.refinement.sumSquares - best.refinement.sumSquares) / (sigma * sigma) <= 9.0;
+  const double bound = best.sigmaDof > 0 ? best.sigmaDof * std::expm1(9.0 / best.sigmaDof) : 9.0;
+  return (other.refinement.sumSquares - best.refinement.sumSquares) / (sigma * sigma) <= bound;
 }
 
 bool
@@ -373,7 +395,7 @@ SolveRobust(const FiducialPattern & pattern, const std::vector<SliceObservation>
         continue;
       }
       richer = richer || more;
-      Explanation e = Explain(pattern, slices, found[h].deviceFromImage, options, gate);
+      Explanation e = Explain(pattern, slices, found[h], o, options, gate);
       const bool  duplicate = std::any_of(explanations.begin(), explanations.end(),
                                           [&](const Explanation & x) { return SamePose(x.deviceFromImage, e.deviceFromImage); });
       if (e.refinement.valid && !duplicate)

@@ -93,6 +93,47 @@ TEST(DistanceTriangle, FindsTheTrueParameters)
   EXPECT_TRUE(found) << sols.size() << " solutions, none the true one";
 }
 
+// Noise often leaves a triangle of centroids that no three points of the curves fit exactly
+// (near an extremum of a distance between two helices): its near miss must still be found.
+TEST(DistanceTriangle, FindsNearMissesOfNoisyTriangles)
+{
+  const FiducialPattern pattern = FiducialPattern::Paper();
+  const double          sigma = 0.3, nearMiss = 3 * std::sqrt(2.0) * sigma;
+  std::mt19937_64       rng(7);
+  int                   inexact = 0, recovered = 0;
+  for (int trial = 0; trial < 100; ++trial)
+  {
+    const SlicePose                     pose = RandomFullCut(pattern, rng, 45 * Pi / 180, 0, 75);
+    std::vector<std::vector<int>>       truth;
+    const std::vector<SliceObservation> slices = Observe(pattern, pose.deviceFromImage, { pose.plane }, sigma, rng, 0, 35, 3, &truth);
+    const std::vector<ObservedPoint> &  p = slices[0].points;
+    for (int a = 0; a < 3; ++a)
+    {
+      const int    b = a + 1, c = a + 2, f[3] = { truth[0][a], truth[0][b], truth[0][c] };
+      const double d[3] = { (p[a].position - p[b].position).norm(), (p[a].position - p[c].position).norm(),
+                            (p[b].position - p[c].position).norm() };
+      if (!SolveDistanceTriangle(pattern, f[0], f[1], f[2], d[0], d[1], d[2]).empty())
+      {
+        continue;
+      }
+      ++inexact;
+      bool ok = false;
+      for (const auto & t : SolveDistanceTriangle(pattern, f[0], f[1], f[2], d[0], d[1], d[2], nearMiss))
+      {
+        const Vector3 x[3] = { pattern.Curve(f[0]).Position(t[0]), pattern.Curve(f[1]).Position(t[1]), pattern.Curve(f[2]).Position(t[2]) };
+        const double  miss = std::max({ std::abs((x[0] - x[1]).norm() - d[0]), std::abs((x[0] - x[2]).norm() - d[1]),
+                                        std::abs((x[1] - x[2]).norm() - d[2]) });
+        EXPECT_LE(miss, nearMiss + 1e-9);
+        ok = true;
+      }
+      recovered += ok;
+    }
+  }
+  std::printf("noisy true triangles without an exact solution: %d; near miss found for %d\n", inexact, recovered);
+  EXPECT_GE(inexact, 20);
+  EXPECT_GE(recovered, 0.8 * inexact);  // the rest lie past a fiducial's end, or at a tangency of the sweep
+}
+
 TEST(RobustSolver, NoiseFreeSingleSlicesWithoutLabelsOrStart)
 {
   const FiducialPattern pattern = FiducialPattern::Paper();
@@ -441,6 +482,60 @@ TEST(RobustSolver, NoisySingleSlicesKeepEveryCrossing)
     }
     EXPECT_GE(converged, 130);
     EXPECT_LE(std::sqrt(observed / bound), 1.3) << (given ? "σ given" : "σ estimated");
+  }
+}
+
+// The Monte Carlo program's hardest single slices (σ estimated), replayed from its seeds:
+// before the search took near misses and judged hypotheses by their own covariance, each
+// ended far from the truth (TRE 17–97 mm). Each must now land in the true minimum's basin
+// (TRE within 3 × the CRB) — or say Ambiguous and list the true basin among the poses of
+// nearly equal fit (σ = 0.1, trial 806, must: its global fit is another minimum).
+struct HardSlice
+{
+  double sigma;
+  int    trial;
+  bool   ambiguous;
+};
+
+TEST(RobustSolver, HardNoisySingleSlicesReachTheTrueBasin)
+{
+  const FiducialPattern      pattern = FiducialPattern::Paper();
+  const std::vector<Vector3> targets = Targets();
+  for (const HardSlice hard : { HardSlice{ 0.1, 806, true }, HardSlice{ 0.3, 1855, false }, HardSlice{ 0.5, 622, false },
+                                HardSlice{ 0.5, 818, false }, HardSlice{ 0.5, 1016, false }, HardSlice{ 0.5, 1654, false },
+                                HardSlice{ 0.5, 1738, false } })
+  {
+    std::mt19937_64 rng(3 + static_cast<int>(10 * hard.sigma) + 100); // CurveFiducialMonteCarlo's seed
+    for (int trial = 0;; ++trial)
+    {
+      const SlicePose                     pose = RandomFullCut(pattern, rng, 45 * Pi / 180, 0, 75);
+      const std::vector<SliceObservation> slices = Observe(pattern, pose.deviceFromImage, { pose.plane }, hard.sigma, rng, 0, 35, 3);
+      if (trial < hard.trial)
+      {
+        continue;
+      }
+      const double crb = CramerRaoBound(pattern, { pose.plane }, pose.deviceFromImage, hard.sigma, targets).rmsTargetError;
+      const auto   inBasin = [&](const RigidTransform & T) {
+        return std::sqrt(TargetErrorSquared(pose.deviceFromImage, T, targets) / targets.size()) <= 3 * crb;
+      };
+      SolverOptions options;
+      options.targets = targets;
+      const PoseResult r = SolvePose(pattern, slices, options);
+      const std::string which = "sigma " + std::to_string(hard.sigma) + ", trial " + std::to_string(hard.trial) + ": " + r.message;
+      if (hard.ambiguous || r.status == PoseStatus::Ambiguous)
+      {
+        ASSERT_EQ(r.status, PoseStatus::Ambiguous) << which;
+        EXPECT_TRUE(inBasin(r.deviceFromImage) || std::any_of(r.alternatives.begin(), r.alternatives.end(), inBasin)) << which;
+      }
+      else
+      {
+        ASSERT_EQ(r.status, PoseStatus::Converged) << which;
+        EXPECT_EQ(r.slices[0].pointsUsed, 5) << which;
+        EXPECT_TRUE(inBasin(r.deviceFromImage)) << which << "; TRE " << std::sqrt(TargetErrorSquared(pose.deviceFromImage, r.deviceFromImage, targets) / targets.size())
+                                                << " mm, CRB " << crb << " mm";
+      }
+      break;
+    }
   }
 }
 
