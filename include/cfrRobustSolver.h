@@ -60,7 +60,7 @@ namespace cfr
  *
  * Limits: needs one slice with ≥ 3 non-collinear points on 3 distinct fiducials, plus a
  * 4th point anywhere to verify; cost grows as n³ in a slice's points and m³ in the pattern's
- * fiducials (single slice of the paper's frame: 10–35 ms; 60 slices: tens of ms). Single
+ * fiducials (single slice of the paper's frame: 5–25 ms; 60 slices: tens of ms). Single
  * slices fix the out-of-plane pose weakly: with noise, distinct local minima of nearly
  * equal fit can exist and the error can exceed the (local) Cramér–Rao bound; use several
  * slices. A solution at a tangency of the triangle sweep can be missed in one triangle and

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <set>
 #include <tuple>
 
@@ -214,6 +215,26 @@ PolishTriangle(const FiducialPattern & pattern, const int (&fid)[3], const doubl
   return true;
 }
 
+// The roots (and grazes) on fiducial j of the spheres of radius d about fiducial i's sweep
+// samples: computed once per triangle side and pair, shared by every third fiducial.
+struct SphereRoots
+{
+  std::vector<std::vector<double>> roots, grazes; // per sweep sample
+};
+
+SphereRoots
+SweepSpheres(const FiducialPattern & pattern, const std::vector<CurveSamples> & samples, int i, int j, double d, double nearMiss)
+{
+  SphereRoots out;
+  for (int m = 0; m < SamplesPerCurve; m += SweepStride)
+  {
+    std::vector<double> grazes;
+    out.roots.push_back(DistanceRoots(pattern.Curve(j), samples[j], samples[i].x[m], d, nearMiss, nearMiss > 0 ? &grazes : nullptr));
+    out.grazes.push_back(std::move(grazes));
+  }
+  return out;
+}
+
 // One step of the sweep: the roots on fiducials j and k and the third distance's errors.
 struct SweepPoint
 {
@@ -231,7 +252,9 @@ SolveTriangleWithSamples(const FiducialPattern &           pattern,
                          double                            dij,
                          double                            dik,
                          double                            djk,
-                         double                            nearMiss)
+                         double                            nearMiss,
+                         const SphereRoots &               onJ,
+                         const SphereRoots &               onK)
 {
   std::vector<std::array<double, 3>> solutions;
   const int                          fid[3] = { i, j, k };
@@ -254,14 +277,14 @@ SolveTriangleWithSamples(const FiducialPattern &           pattern,
   const FiducialCurve &   cj = pattern.Curve(j);
   const FiducialCurve &   ck = pattern.Curve(k);
   std::vector<SweepPoint> sweep;
-  for (int m = 0; m < SamplesPerCurve; m += SweepStride)
+  for (int m = 0, n = 0; m < SamplesPerCurve; m += SweepStride, ++n)
   {
     SweepPoint cur;
     cur.s = samples[i].s[m];
-    const Vector3 & p = samples[i].x[m];
-    std::vector<double> tGrazes, uGrazes;
-    cur.t = DistanceRoots(cj, samples[j], p, dij, nearMiss, nearMiss > 0 ? &tGrazes : nullptr);
-    cur.u = DistanceRoots(ck, samples[k], p, dik, nearMiss, nearMiss > 0 ? &uGrazes : nullptr);
+    cur.t = onJ.roots[n];
+    cur.u = onK.roots[n];
+    const std::vector<double> & tGrazes = onJ.grazes[n];
+    const std::vector<double> & uGrazes = onK.grazes[n];
     // A sphere about x_i(s) that grazes fiducial j or k: polish from it where the third
     // distance is (nearly) right too.
     for (const double t : tGrazes)
@@ -476,7 +499,9 @@ PredictCrossings(const FiducialPattern & pattern, const RigidTransform & deviceF
 std::vector<std::array<double, 3>>
 SolveDistanceTriangle(const FiducialPattern & pattern, int i, int j, int k, double dij, double dik, double djk, double nearMiss)
 {
-  return SolveTriangleWithSamples(pattern, SampleCurves(pattern), i, j, k, dij, dik, djk, nearMiss);
+  const std::vector<CurveSamples> samples = SampleCurves(pattern);
+  return SolveTriangleWithSamples(pattern, samples, i, j, k, dij, dik, djk, nearMiss, SweepSpheres(pattern, samples, i, j, dij, nearMiss),
+                                  SweepSpheres(pattern, samples, i, k, dik, nearMiss));
 }
 
 bool
@@ -596,6 +621,16 @@ SearchSlice(const FiducialPattern & pattern, const SliceObservation & slice, dou
     {
       const auto [area, a, b, c] = triangles[triangle];
       const double dab = (y[a] - y[b]).norm(), dac = (y[a] - y[c]).norm(), dbc = (y[b] - y[c]).norm();
+      // The spheres of radius dab and dac about each fiducial's samples, met on each other one.
+      std::vector<std::optional<SphereRoots>> spheres(2 * nf * nf);
+      const auto sphere = [&](int side, int from, int to) -> const SphereRoots & {
+        std::optional<SphereRoots> & x = spheres[(side * nf + from) * nf + to];
+        if (!x)
+        {
+          x = SweepSpheres(pattern, samples, from, to, side == 0 ? dab : dac, nearMiss);
+        }
+        return *x;
+      };
       for (int i = 0; i < nf; ++i)
       {
         for (int j = 0; j < nf; ++j)
@@ -606,7 +641,7 @@ SearchSlice(const FiducialPattern & pattern, const SliceObservation & slice, dou
             {
               continue;
             }
-            for (const auto & s : SolveTriangleWithSamples(pattern, samples, i, j, k, dab, dac, dbc, nearMiss))
+            for (const auto & s : SolveTriangleWithSamples(pattern, samples, i, j, k, dab, dac, dbc, nearMiss, sphere(0, i, j), sphere(1, i, k)))
             {
               const std::vector<Vector3> x{ pattern.Curve(i).Position(s[0]), pattern.Curve(j).Position(s[1]),
                                             pattern.Curve(k).Position(s[2]) };
