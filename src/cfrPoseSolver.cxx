@@ -4,6 +4,7 @@
  *=========================================================================*/
 #include "cfrPoseSolver.h"
 
+#include "cfrCorrespondenceSearch.h"
 #include "cfrPaperAlgorithms.h"
 #include "cfrRobustSolver.h"
 
@@ -113,7 +114,6 @@ void
 ComputeResiduals(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices, PoseResult & result)
 {
   const RigidTransform & T = result.deviceFromImage;
-  const RigidTransform   imageFromDevice = T.Inverse();
   double                 total = 0.0;
   int                    count = 0;
   result.slices.resize(slices.size());
@@ -125,9 +125,11 @@ ComputeResiduals(const FiducialPattern & pattern, const std::vector<SliceObserva
     sr.pointsFound = static_cast<int>(obs.points.size());
     sr.labels.resize(obs.points.size(), -1);
     sr.residuals.assign(obs.points.size(), std::numeric_limits<double>::quiet_NaN());
-    const Vector3 q = T(obs.plane.origin), n = T.R * obs.plane.Normal();
-    double        sliceTotal = 0.0;
-    int           sliceCount = 0;
+    // The robust solver fits crossings continued past a fiducial's end (at most two tube
+    // diameters): the residuals count them as it does.
+    const std::vector<Crossing> crossings = PredictCrossings(pattern, T, obs.plane, 2 * pattern.GetTubeDiameter());
+    double                      sliceTotal = 0.0;
+    int                         sliceCount = 0;
     for (std::size_t p = 0; p < obs.points.size(); ++p)
     {
       const int label = sr.labels[p];
@@ -136,9 +138,9 @@ ComputeResiduals(const FiducialPattern & pattern, const std::vector<SliceObserva
         continue;
       }
       double best = std::numeric_limits<double>::infinity();
-      for (double s : pattern.Curve(label).PlaneCrossings(q, n))
+      for (const Crossing & c : crossings)
       {
-        best = std::min(best, (imageFromDevice(pattern.Curve(label).Position(s)) - obs.points[p].position).norm());
+        best = c.fiducial == label ? std::min(best, (c.imagePoint - obs.points[p].position).norm()) : best;
       }
       if (std::isfinite(best))
       {

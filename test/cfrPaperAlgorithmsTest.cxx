@@ -192,6 +192,36 @@ TEST(PaperAlgorithms, WithoutLabelsTheyRefuseInsteadOfGuessing)
   }
 }
 
+// Residuals use the robust solver's model: a crossing just past a fiducial's end (the line
+// ends at z = 75 mm) counts up to two tube diameters on, and not beyond.
+TEST(PaperAlgorithms, ResidualsCountCrossingsJustPastAnEnd)
+{
+  const FiducialPattern pattern = FiducialPattern::Paper();
+  for (const double z : { 74.0, 76.0, 75.0 + 2.5 * pattern.GetTubeDiameter() })
+  {
+    SliceObservation slice;
+    slice.plane = ImagePlane::FromNormal(Vector3(0, 0, z), Vector3::UnitZ());
+    ObservedPoint point;
+    point.position = pattern.Curve(0).Position(z) + Vector3(0.3, 0.4, 0); // the line continued, 0.5 mm off in the plane
+    slice.points.push_back(point);
+    PoseResult result; // deviceFromImage = identity
+    result.slices.resize(1);
+    result.slices[0].used = true;
+    result.slices[0].labels = { 0 };
+    ComputeResiduals(pattern, { slice }, result);
+    if (z <= 75 + 2 * pattern.GetTubeDiameter())
+    {
+      EXPECT_NEAR(result.slices[0].residuals[0], 0.5, 1e-9) << "z " << z;
+      EXPECT_EQ(result.slices[0].pointsUsed, 1);
+    }
+    else
+    {
+      EXPECT_TRUE(std::isnan(result.slices[0].residuals[0])) << "z " << z;
+      EXPECT_EQ(result.slices[0].pointsUsed, 0);
+    }
+  }
+}
+
 TEST(PaperAlgorithms, IterationLimitIsReportedAsNotConverged)
 {
   const FiducialPattern pattern = FiducialPattern::Paper();
