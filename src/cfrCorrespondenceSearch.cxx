@@ -466,6 +466,98 @@ WidenedGates(const FiducialPattern &       pattern,
   }
   return gates;
 }
+
+// Triangles of the slice's points, largest first: the best conditioned, and with stray
+// points inside a frame the outermost points are the likeliest fiducials.
+std::vector<std::tuple<double, int, int, int>>
+TrianglesLargestFirst(const std::vector<Vector3> & y)
+{
+  std::vector<std::tuple<double, int, int, int>> triangles;
+  const int                                      n = static_cast<int>(y.size());
+  for (int a = 0; a < n; ++a)
+  {
+    for (int b = a + 1; b < n; ++b)
+    {
+      for (int c = b + 1; c < n; ++c)
+      {
+        const double area = 0.5 * (y[b] - y[a]).cross(y[c] - y[a]).norm();
+        if (area > 1e-6)
+        {
+          triangles.emplace_back(area, a, b, c);
+        }
+      }
+    }
+  }
+  std::sort(triangles.begin(), triangles.end(), [](const auto & x, const auto & z) { return std::get<0>(x) > std::get<0>(z); });
+  return triangles;
+}
+
+// A pose verified on one slice: its points matched one to one to its predicted crossings
+// within `g`, the ends continued by the pose's `covariance` and `sigma` (EndMargin) — for a
+// bare triangle's pose (neither known) by half a tube: noise can move a fitted plane past an
+// end. MSAC cost with the cap (gate / 2)².
+PoseHypothesis
+VerifyOnSlice(const FiducialPattern &  pattern,
+              const SliceObservation & slice,
+              const RigidTransform &   deviceFromImage,
+              double                   g,
+              double                   gate,
+              const Matrix6 *          covariance,
+              double                   sigma)
+{
+  const double margin = covariance || sigma > 0 ? EndMargin(pattern, covariance, sigma) : 0.5 * pattern.GetTubeDiameter();
+  const std::vector<Crossing> predicted = PredictCrossings(pattern, deviceFromImage, slice.plane, margin);
+  PoseHypothesis              h;
+  h.deviceFromImage = deviceFromImage;
+  h.predicted = static_cast<int>(predicted.size());
+  const double cap = 0.25 * gate * gate;
+  h.cost = cap * static_cast<double>(slice.points.size());
+  for (const Match & m : MatchPoints(slice, predicted, std::vector<double>(predicted.size(), g)))
+  {
+    ++h.inliers;
+    h.sumSquares += m.distance * m.distance;
+    h.cost += std::min(m.distance * m.distance, cap) - cap;
+    LabelledPoint lp;
+    lp.point = m.point;
+    lp.fiducial = predicted[m.prediction].fiducial;
+    lp.s = predicted[m.prediction].parameter;
+    h.labels.push_back(lp);
+  }
+  std::sort(h.labels.begin(), h.labels.end(), [](const LabelledPoint & p, const LabelledPoint & q) { return p.point < q.point; });
+  return h;
+}
+
+// The hypothesis of a triangle's exact fit: verified within `passGate`; if it matches ≥ 4
+// points, refined on the slice (the exact fit carries the noise of three points to the
+// others) and verified again within `gate`, its ends continued as the explanation's will be,
+// by its own covariance — so that hypotheses compete at their best.
+PoseHypothesis
+HypothesisFromTriangle(const FiducialPattern &  pattern,
+                       const SliceObservation & slice,
+                       const RigidTransform &   triangleFit,
+                       double                   passGate,
+                       double                   gate,
+                       double                   sigma)
+{
+  PoseHypothesis h = VerifyOnSlice(pattern, slice, triangleFit, passGate, gate, nullptr, sigma);
+  if (h.inliers < 4)
+  {
+    return h;
+  }
+  RefinementOptions          ro;
+  std::vector<LabelledPoint> labels = h.labels;
+  ro.maxIterations = 30;
+  const RefinementResult r = RefinePose(pattern, { slice }, triangleFit, labels, ro);
+  if (!r.valid)
+  {
+    return h;
+  }
+  const int    dof = 2 * static_cast<int>(labels.size()) - 6;
+  const double sigmaFit = sigma > 0 ? sigma : dof > 0 ? std::sqrt(r.sumSquares / dof) : 0.0;
+  Matrix6      covariance;
+  const bool   known = sigmaFit > 0 && CovarianceFromInformation(r.information, sigmaFit, covariance);
+  return VerifyOnSlice(pattern, slice, r.deviceFromImage, gate, gate, known ? &covariance : nullptr, sigmaFit);
+}
 } // namespace
 
 std::vector<Crossing>
@@ -543,58 +635,14 @@ SearchSlice(const FiducialPattern & pattern, const SliceObservation & slice, dou
   {
     y[p] = slice.points[p].position;
   }
-  // Triangles, largest first: the best conditioned, and with stray points inside a frame
-  // the outermost points are the likeliest fiducials.
-  std::vector<std::tuple<double, int, int, int>> triangles;
-  for (int a = 0; a < n; ++a)
-  {
-    for (int b = a + 1; b < n; ++b)
-    {
-      for (int c = b + 1; c < n; ++c)
-      {
-        const double area = 0.5 * (y[b] - y[a]).cross(y[c] - y[a]).norm();
-        if (area > 1e-6)
-        {
-          triangles.emplace_back(area, a, b, c);
-        }
-      }
-    }
-  }
-  std::sort(triangles.begin(), triangles.end(), [](const auto & x, const auto & z) { return std::get<0>(x) > std::get<0>(z); });
+  const auto triangles = TrianglesLargestFirst(y);
 
-  const std::vector<SliceObservation> alone{ slice };
   // Noise moves each side of a triangle by ~√2σ, enough that no points of the curves are
   // exactly that far apart: accept triangles the curves miss by 3 such deviations (half a
   // tube when σ is unknown).
   const double nearMiss = stop.sigma > 0 ? 3 * std::sqrt(2.0) * stop.sigma : 0.5 * pattern.GetTubeDiameter();
   const auto allowed = [&](int point, int fiducial) {
     return slice.points[point].label < 0 || slice.points[point].label == fiducial;
-  };
-  // Verify a pose: match the slice's points one to one to its predicted crossings within `g`,
-  // the ends continued by the pose's `covariance` and `sigma` (EndMargin) — for a bare
-  // triangle's pose (neither known) by half a tube: noise can move a fitted plane past an end.
-  const auto verify = [&](const RigidTransform & T, double g, const Matrix6 * covariance, double sigma) {
-    const double                margin = covariance || sigma > 0 ? EndMargin(pattern, covariance, sigma) : 0.5 * pattern.GetTubeDiameter();
-    const std::vector<Crossing> predicted = PredictCrossings(pattern, T, slice.plane, margin);
-    const std::vector<double>   gates(predicted.size(), g);
-    PoseHypothesis h;
-    h.deviceFromImage = T;
-    h.predicted = static_cast<int>(predicted.size());
-    const double cap = 0.25 * gate * gate;
-    h.cost = cap * n;
-    for (const Match & m : MatchPoints(slice, predicted, gates))
-    {
-      ++h.inliers;
-      h.sumSquares += m.distance * m.distance;
-      h.cost += std::min(m.distance * m.distance, cap) - cap;
-      LabelledPoint lp;
-      lp.point = m.point;
-      lp.fiducial = predicted[m.prediction].fiducial;
-      lp.s = predicted[m.prediction].parameter;
-      h.labels.push_back(lp);
-    }
-    std::sort(h.labels.begin(), h.labels.end(), [](const LabelledPoint & p, const LabelledPoint & q) { return p.point < q.point; });
-    return h;
   };
   // Complete explanations by their labels, with the triangles that produced them.
   struct Complete
@@ -650,25 +698,7 @@ SearchSlice(const FiducialPattern & pattern, const SliceObservation & slice, dou
               {
                 continue;
               }
-              PoseHypothesis h = verify(*T, passGate, nullptr, stop.sigma);
-              if (h.inliers >= 4)
-              {
-                // A triangle's exact fit carries its noise to the other points: refine on the
-                // slice before judging, so that hypotheses compete at their best.
-                RefinementOptions          ro;
-                std::vector<LabelledPoint> labels = h.labels;
-                ro.maxIterations = 30;
-                const RefinementResult r = RefinePose(pattern, alone, *T, labels, ro);
-                if (r.valid)
-                {
-                  // Its ends continued as the explanation's will be, by its own covariance.
-                  const int    dof = 2 * static_cast<int>(labels.size()) - 6;
-                  const double sigmaFit = stop.sigma > 0 ? stop.sigma : dof > 0 ? std::sqrt(r.sumSquares / dof) : 0.0;
-                  Matrix6      fitCovariance;
-                  const bool   known = sigmaFit > 0 && CovarianceFromInformation(r.information, sigmaFit, fitCovariance);
-                  h = verify(r.deviceFromImage, gate, known ? &fitCovariance : nullptr, sigmaFit);
-                }
-              }
+              const PoseHypothesis h = HypothesisFromTriangle(pattern, slice, *T, passGate, gate, stop.sigma);
               // Complete: a pose that explains all it predicts, and as many points as it can.
               if (h.inliers >= 4 && h.inliers == h.predicted && h.inliers >= std::min(n, nf))
               {
