@@ -75,12 +75,6 @@ AssignLabels(const FiducialPattern &              pattern,
              const Matrix6 *                      covariance,
              double                               sigma);
 
-/** ComputeCrossings, plus the crossings of each fiducial continued up to `margin` mm beyond
- * its ends: a tube cut at its very end still shows a blob, and noise can move the fitted
- * plane past the end. */
-std::vector<Crossing>
-PredictCrossings(const FiducialPattern & pattern, const RigidTransform & deviceFromImage, const ImagePlane & plane, double margin);
-
 /** True if the slice's points lie on one line (to 1e-6 of their spread) or are fewer than 3. */
 bool
 PointsCollinear(const SliceObservation & slice);

@@ -48,6 +48,12 @@ EvaluateCrossing(const FiducialCurve &  curve,
                  const Vector3 &        observed,
                  double                 sStart);
 
+/** ComputeCrossings, plus the crossings of each fiducial continued up to `margin` mm beyond
+ * its ends: a tube cut at its very end still shows a blob, and noise can move the fitted
+ * plane past the end. */
+std::vector<Crossing>
+PredictCrossings(const FiducialPattern & pattern, const RigidTransform & deviceFromImage, const ImagePlane & plane, double margin);
+
 /** Apply the perturbation δ = (θ, t) to a pose: (exp(matr(θ)) R, exp(matr(θ)) b + t). */
 RigidTransform
 PerturbPose(const RigidTransform & deviceFromImage, const Eigen::Matrix<double, 6, 1> & delta);

@@ -145,7 +145,7 @@ SolvePose(const FiducialPattern & pattern, const std::vector<SliceObservation> &
 /** Fill per-point residuals, per-slice figures and the RMS of `result` for the labels it
  * holds (result.slices[k].labels): the in-plane distance from each used point to the nearest
  * crossing of its fiducial, continued up to two tube diameters past the fiducial's ends as the
- * robust solver's model is (PredictCrossings); NaN when there is none. Shared by every
+ * robust solver's model is (PredictCrossings, cfrCrossingModel.h); NaN when there is none. Shared by every
  * algorithm so their figures mean the same. */
 void
 ComputeResiduals(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices, PoseResult & result);

@@ -4,6 +4,7 @@
  *=========================================================================*/
 #include "cfrCrossingModel.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -108,6 +109,34 @@ TargetErrorRMS(const Matrix6 & covariance, const Vector3 & targetDevice)
   A.leftCols<3>() = -Skew(targetDevice);
   A.rightCols<3>() = Matrix3::Identity();
   return std::sqrt(std::max(0.0, (A * covariance * A.transpose()).trace()));
+}
+
+std::vector<Crossing>
+PredictCrossings(const FiducialPattern & pattern, const RigidTransform & deviceFromImage, const ImagePlane & plane, double margin)
+{
+  std::vector<Crossing> out = ComputeCrossings(pattern, deviceFromImage, plane);
+  const Vector3         q = deviceFromImage(plane.origin), n = deviceFromImage.R * plane.Normal();
+  const RigidTransform  imageFromDevice = deviceFromImage.Inverse();
+  for (std::size_t i = 0; i < pattern.size(); ++i)
+  {
+    const FiducialCurve & c = pattern.Curve(i);
+    for (double end : { c.GetS0(), c.GetS1() })
+    {
+      double s = end;
+      if (!SolveCrossing(c, q, n, s) || c.Contains(s, 0.0) || (c.Position(s) - c.Position(end)).norm() > margin)
+      {
+        continue; // no crossing just beyond this end
+      }
+      const bool known = std::any_of(out.begin(), out.end(), [&](const Crossing & x) {
+        return x.fiducial == static_cast<int>(i) && std::abs(x.parameter - s) < 1e-9 * std::max(1.0, std::abs(s));
+      });
+      if (!known)
+      {
+        out.push_back({ static_cast<int>(i), s, imageFromDevice(c.Position(s)) });
+      }
+    }
+  }
+  return out;
 }
 
 } // namespace cfr

@@ -4,7 +4,7 @@
  *=========================================================================*/
 #include "cfrPoseSolver.h"
 
-#include "cfrCorrespondenceSearch.h"
+#include "cfrCrossingModel.h"
 #include "cfrPaperAlgorithms.h"
 #include "cfrRobustSolver.h"
 
