@@ -10,15 +10,30 @@
 namespace cfr
 {
 /** A name beside `path` to write to first and rename into place afterwards, so that no reader
- * ever sees a half-written file: in the same directory (the rename is atomic), unique to this
- * process, and ending in path's own file name (ITK chooses a file format by its extension). */
+ * ever sees a half-written file: `.cfr-tmp-<pid>-<n>-<file name>`, in the same directory (the
+ * rename is atomic), unique within this process (n counts), ending in path's own file name
+ * (ITK chooses a file format by its extension). The temporary of a temporary name keeps one
+ * prefix: it is another temporary of the same final name.
+ *
+ * The name is registered as live: if the process receives SIGINT, SIGTERM or SIGHUP before
+ * CommitTemporary or DiscardTemporary, a handler unlinks it (with async-signal-safe calls only)
+ * and the process then dies of the signal as it would have. The handler is installed at the
+ * first call, for each of those signals whose disposition is still the default (a host
+ * application's own handler or an ignored signal is left alone). At most 64 names are live at
+ * once; beyond that a name still works but is not removed on a signal. */
 std::string
 TemporarySibling(const std::string & path);
 
-/** Rename `temporary` to `path`; on failure remove `temporary` and throw std::runtime_error
- * naming `path`. */
+/** Move `temporary` into place as `path`: the file's data is flushed to the disk (fsync), it is
+ * renamed, and the directory holding it is flushed too, so that after a power loss `path` is
+ * either the old file or the whole new one. On failure removes `temporary` and throws
+ * std::runtime_error naming `path`. The temporary is no longer live afterwards. */
 void
 CommitTemporary(const std::string & temporary, const std::string & path);
+
+/** Remove `temporary` (if it exists) and forget it; never throws. */
+void
+DiscardTemporary(const std::string & temporary) noexcept;
 
 /** Write `text` to `path` through TemporarySibling and CommitTemporary; throws
  * std::runtime_error naming the path. */

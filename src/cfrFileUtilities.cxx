@@ -4,32 +4,237 @@
  *=========================================================================*/
 #include "cfrFileUtilities.h"
 
+#include <atomic>
+#include <cctype>
+#include <cerrno>
+#include <csignal>
+#include <cstring>
 #include <filesystem>
-#include <fstream>
+#include <mutex>
 #include <stdexcept>
+
+#include <fcntl.h>
 #include <unistd.h>
 
 namespace cfr
 {
+namespace
+{
 namespace fs = std::filesystem;
+
+constexpr const char * Prefix = ".cfr-tmp-";
+
+// The live temporaries, in storage a signal handler may read: a slot is Live only while its path
+// is complete, and a handler touches Live slots only.
+constexpr std::size_t SlotCount = 64;
+constexpr std::size_t SlotPathSize = 4096;
+enum SlotState : int
+{
+  Free = 0,
+  Busy = 1, // being written or checked by normal code
+  Live = 2
+};
+struct Slot
+{
+  std::atomic<int> state{ Free };
+  char             path[SlotPathSize];
+};
+static_assert(std::atomic<int>::is_always_lock_free, "the signal handler needs lock-free atomics");
+Slot                       g_Slots[SlotCount];
+std::atomic<unsigned long> g_Counter{ 0 };
+
+const int CleanupSignals[] = { SIGINT, SIGTERM, SIGHUP };
+
+extern "C" void
+RemoveLiveTemporaries(int signal)
+{
+  for (Slot & slot : g_Slots)
+  {
+    if (slot.state.load() == Live)
+    {
+      ::unlink(slot.path);
+    }
+  }
+  // Then die of the signal, as without this handler (it is delivered when the handler returns).
+  struct sigaction fallback = {};
+  fallback.sa_handler = SIG_DFL;
+  sigemptyset(&fallback.sa_mask);
+  ::sigaction(signal, &fallback, nullptr);
+  ::raise(signal);
+}
+
+void
+InstallCleanupHandler()
+{
+  static std::once_flag once;
+  std::call_once(once, [] {
+    struct sigaction action = {};
+    action.sa_handler = RemoveLiveTemporaries;
+    sigemptyset(&action.sa_mask);
+    for (int s : CleanupSignals)
+    {
+      sigaddset(&action.sa_mask, s); // one cleanup at a time
+    }
+    for (int s : CleanupSignals)
+    {
+      struct sigaction current = {};
+      if (::sigaction(s, nullptr, &current) == 0 && !(current.sa_flags & SA_SIGINFO) && current.sa_handler == SIG_DFL)
+      {
+        ::sigaction(s, &action, nullptr);
+      }
+    }
+  });
+}
+
+// Frees the slots whose file is gone (removed by a caller that did not call DiscardTemporary).
+void
+ReclaimVanishedSlots()
+{
+  for (Slot & slot : g_Slots)
+  {
+    int expected = Live;
+    if (slot.state.compare_exchange_strong(expected, Busy))
+    {
+      const bool gone = ::access(slot.path, F_OK) != 0 && errno == ENOENT;
+      slot.state.store(gone ? Free : Live);
+    }
+  }
+}
+
+void
+Register(const std::string & name)
+{
+  if (name.size() >= SlotPathSize)
+  {
+    return; // still usable, only not removed on a signal
+  }
+  for (int pass = 0; pass < 2; ++pass)
+  {
+    for (Slot & slot : g_Slots)
+    {
+      int expected = Free;
+      if (slot.state.compare_exchange_strong(expected, Busy))
+      {
+        std::memcpy(slot.path, name.c_str(), name.size() + 1);
+        slot.state.store(Live);
+        return;
+      }
+    }
+    ReclaimVanishedSlots();
+  }
+}
+
+void
+Unregister(const std::string & name)
+{
+  for (Slot & slot : g_Slots)
+  {
+    int expected = Live;
+    if (slot.state.compare_exchange_strong(expected, Busy))
+    {
+      const bool same = name == slot.path;
+      slot.state.store(same ? Free : Live);
+      if (same)
+      {
+        return;
+      }
+    }
+  }
+}
+
+// "name" without our prefix ".cfr-tmp-<pid>-<n>-", so a temporary's temporary has one prefix.
+std::string
+FinalName(const std::string & name)
+{
+  const std::size_t prefix = std::strlen(Prefix);
+  if (name.compare(0, prefix, Prefix) != 0)
+  {
+    return name;
+  }
+  std::size_t i = prefix;
+  for (int number = 0; number < 2; ++number)
+  {
+    const std::size_t digits = i;
+    while (i < name.size() && std::isdigit(static_cast<unsigned char>(name[i])))
+    {
+      ++i;
+    }
+    if (i == digits || i >= name.size() || name[i] != '-')
+    {
+      return name;
+    }
+    ++i;
+  }
+  return name.substr(i);
+}
+
+std::string
+ErrorText(int error)
+{
+  return std::strerror(error);
+}
+
+// fsync on a descriptor opened for reading is enough on Linux; EINVAL means "cannot be synced"
+// (a pipe, some special file systems), which is not a failure of ours.
+int
+Sync(const std::string & path, int flags)
+{
+  const int fd = ::open(path.c_str(), flags | O_CLOEXEC);
+  if (fd < 0)
+  {
+    return errno;
+  }
+  const int result = ::fsync(fd) == 0 || errno == EINVAL ? 0 : errno;
+  ::close(fd);
+  return result;
+}
+
+std::string
+DirectoryOf(const std::string & path)
+{
+  const fs::path parent = fs::path(path).parent_path();
+  return parent.empty() ? std::string(".") : parent.string();
+}
+} // namespace
 
 std::string
 TemporarySibling(const std::string & path)
 {
-  const fs::path p(path);
-  return (p.parent_path() / (".tmp-" + std::to_string(::getpid()) + "-" + p.filename().string())).string();
+  const fs::path    p(path);
+  const std::string name = std::string(Prefix) + std::to_string(::getpid()) + "-" + std::to_string(++g_Counter) + "-" +
+                           FinalName(p.filename().string());
+  const std::string temporary = (p.parent_path() / name).string();
+  InstallCleanupHandler();
+  Register(temporary);
+  return temporary;
+}
+
+void
+DiscardTemporary(const std::string & temporary) noexcept
+{
+  ::unlink(temporary.c_str());
+  Unregister(temporary);
 }
 
 void
 CommitTemporary(const std::string & temporary, const std::string & path)
 {
-  std::error_code ec;
-  fs::rename(temporary, path, ec);
-  if (ec)
+  if (const int error = Sync(temporary, O_RDONLY))
   {
-    std::error_code ignored;
-    fs::remove(temporary, ignored);
-    throw std::runtime_error(path + ": cannot move the written file into place: " + ec.message());
+    DiscardTemporary(temporary);
+    throw std::runtime_error(path + ": cannot flush the written file to the disk: " + ErrorText(error));
+  }
+  if (::rename(temporary.c_str(), path.c_str()) != 0)
+  {
+    const int error = errno;
+    DiscardTemporary(temporary);
+    throw std::runtime_error(path + ": cannot move the written file into place: " + ErrorText(error));
+  }
+  Unregister(temporary);
+  // The rename itself is durable only once the directory is flushed.
+  if (const int error = Sync(DirectoryOf(path), O_RDONLY | O_DIRECTORY))
+  {
+    throw std::runtime_error(path + ": written, but its directory cannot be flushed to the disk: " + ErrorText(error));
   }
 }
 
@@ -37,16 +242,36 @@ void
 WriteFileAtomically(const std::string & path, const std::string & text)
 {
   const std::string temporary = TemporarySibling(path);
+  const int         fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC | O_NOFOLLOW, 0666);
+  if (fd < 0)
   {
-    std::ofstream out(temporary, std::ios::binary);
-    out << text;
-    if (!out.flush())
+    const int error = errno;
+    DiscardTemporary(temporary);
+    throw std::runtime_error(path + ": cannot write the file (" + ErrorText(error) +
+                             "); check that its directory exists and is writable");
+  }
+  std::size_t written = 0;
+  int         error = 0;
+  while (written < text.size() && error == 0)
+  {
+    const ssize_t n = ::write(fd, text.data() + written, text.size() - written);
+    if (n > 0)
     {
-      out.close();
-      std::error_code ignored;
-      fs::remove(temporary, ignored);
-      throw std::runtime_error(path + ": cannot write the file; check that its directory exists and is writable");
+      written += static_cast<std::size_t>(n);
     }
+    else if (n == 0 || errno != EINTR)
+    {
+      error = n == 0 ? EIO : errno;
+    }
+  }
+  if (::close(fd) != 0 && error == 0)
+  {
+    error = errno;
+  }
+  if (error != 0)
+  {
+    DiscardTemporary(temporary);
+    throw std::runtime_error(path + ": cannot write the file: " + ErrorText(error));
   }
   CommitTemporary(temporary, path);
 }
