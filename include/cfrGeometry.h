@@ -42,6 +42,13 @@ RotationFromVector(const Vector3 & w);
 Vector3
 VectorFromRotation(const Matrix3 & R);
 
+/** v / |v| without overflow or underflow: the same bits as Eigen's normalized() for ordinary
+ * vectors, and a unit vector too when |v| would overflow (components near 1e308) or underflow
+ * (subnormal components). A zero vector, or one with a non-finite component, comes back as it is:
+ * check for those before. */
+Vector3
+UnitVector(const Vector3 & v);
+
 /** The nearest rotation (Frobenius) to a 3×3 matrix, through its SVD. */
 Matrix3
 NearestRotation(const Matrix3 & M);

@@ -60,7 +60,7 @@ FiducialCurve::Line(const Vector3 & point, const Vector3 & direction, double s0,
   c.m_Point = point;
   // A direction already unit stays bit-identical, so a written pattern reads back exactly.
   const double norm = direction.norm();
-  c.m_Axis = std::abs(norm - 1.0) <= 4e-16 ? direction : Vector3(direction / norm);
+  c.m_Axis = std::abs(norm - 1.0) <= 4e-16 ? direction : UnitVector(direction);
   c.m_S0 = s0;
   c.m_S1 = s1;
   return c;
@@ -88,9 +88,11 @@ FiducialCurve::Helix(const Vector3 & center,
   c.m_Kind = Kind::Helix;
   c.m_Point = center;
   const double norm = axis.norm();
-  c.m_Axis = std::abs(norm - 1.0) <= 4e-16 ? axis : Vector3(axis / norm);
-  const Vector3 ref = reference - reference.dot(c.m_Axis) * c.m_Axis;
-  c.m_Reference = std::abs(ref.norm() - 1.0) <= 4e-16 ? ref : Vector3(ref.normalized());
+  c.m_Axis = std::abs(norm - 1.0) <= 4e-16 ? axis : UnitVector(axis);
+  // A reference near 1e308 would overflow the projection; ordinary ones are used as given.
+  const Vector3 r = reference.cwiseAbs().maxCoeff() < 1e150 ? reference : UnitVector(reference);
+  const Vector3 ref = r - r.dot(c.m_Axis) * c.m_Axis;
+  c.m_Reference = std::abs(ref.norm() - 1.0) <= 4e-16 ? ref : UnitVector(ref);
   c.m_Binormal = c.m_Axis.cross(c.m_Reference);
   c.m_Radius = radius;
   c.m_AxialPitch = axialPitch;

@@ -86,11 +86,29 @@ RigidTransform::FromMatrix(const Matrix4 & m)
   return t;
 }
 
+Vector3
+UnitVector(const Vector3 & v)
+{
+  const double norm = v.norm();
+  if (norm > 1e-150 && norm < 1e150)
+  {
+    return v / norm;
+  }
+  // Scaled by its largest component first, |v| can neither overflow nor underflow.
+  const double largest = v.cwiseAbs().maxCoeff();
+  if (!(largest > 0) || !std::isfinite(largest))
+  {
+    return v;
+  }
+  const Vector3 scaled = v / largest;
+  return scaled / scaled.norm();
+}
+
 ImagePlane
 ImagePlane::FromNormal(const Vector3 & origin, const Vector3 & normal)
 {
   ImagePlane  p;
-  const Vector3 n = normal.normalized();
+  const Vector3 n = UnitVector(normal);
   // Any unit vector ⟂ n; start from the axis least aligned with n for accuracy.
   Eigen::Index k;
   n.cwiseAbs().minCoeff(&k);

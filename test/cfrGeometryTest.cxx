@@ -146,5 +146,19 @@ TEST(FiducialCurve, HelixCrossingsAreAllFoundAndExact)
   }
 }
 
+TEST(Geometry, UnitVectorNeitherOverflowsNorUnderflows)
+{
+  const Vector3 ordinary(0.3, -1.7, 2.9);
+  EXPECT_EQ(UnitVector(ordinary), ordinary.normalized()) << "the same bits as Eigen for ordinary vectors";
+  for (double scale : { 8e307, 1e-310, 4.9e-324 }) // |v| overflows; underflows; v in units of the least subnormal
+  {
+    const Vector3 u = UnitVector(Vector3(1, 2, 2) * scale);
+    EXPECT_NEAR((u - Vector3(1, 2, 2) / 3).norm(), 0.0, 1e-15) << scale;
+  }
+  EXPECT_EQ(UnitVector(Vector3::Zero()), Vector3::Zero());
+  const ImagePlane plane = ImagePlane::FromNormal(Vector3::Zero(), Vector3(0, 1.5e308, 1.5e308));
+  EXPECT_NEAR((plane.Normal() - Vector3(0, 1, 1) / std::sqrt(2.0)).norm(), 0.0, 1e-15);
+}
+
 } // namespace
 } // namespace cfr
