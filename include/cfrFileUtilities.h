@@ -40,6 +40,13 @@ DiscardTemporary(const std::string & temporary) noexcept;
 void
 WriteFileAtomically(const std::string & path, const std::string & text);
 
+/** Prepares the text of an input file for a parser: removes a leading UTF-8 byte-order mark (as
+ * spreadsheet programs write) and returns an empty string, or, when the bytes are not UTF-8
+ * text, what they are instead, for a message after the file's name: a NUL byte (with its line),
+ * or a UTF-16/UTF-32 byte-order mark. */
+std::string
+PrepareTextInput(std::string & text);
+
 } // namespace cfr
 
 #endif

@@ -4,6 +4,7 @@
  *=========================================================================*/
 #include "cfrFileUtilities.h"
 
+#include <algorithm>
 #include <atomic>
 #include <cctype>
 #include <cerrno>
@@ -274,6 +275,32 @@ WriteFileAtomically(const std::string & path, const std::string & text)
     throw std::runtime_error(path + ": cannot write the file: " + ErrorText(error));
   }
   CommitTemporary(temporary, path);
+}
+
+std::string
+PrepareTextInput(std::string & text)
+{
+  const auto startsWith = [&](const char * bytes, std::size_t n) { return text.size() >= n && text.compare(0, n, bytes, n) == 0; };
+  if (startsWith("\xFF\xFE\0\0", 4) || startsWith("\0\0\xFE\xFF", 4))
+  {
+    return "is UTF-32 text; save it as UTF-8";
+  }
+  if (startsWith("\xFF\xFE", 2) || startsWith("\xFE\xFF", 2))
+  {
+    return "is UTF-16 text; save it as UTF-8";
+  }
+  if (startsWith("\xEF\xBB\xBF", 3))
+  {
+    text.erase(0, 3);
+  }
+  const std::size_t nul = text.find('\0');
+  if (nul != std::string::npos)
+  {
+    const auto line = 1 + std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(nul), '\n');
+    return "holds a NUL byte on line " + std::to_string(line) + " (byte " + std::to_string(nul + 1) +
+           "): not a text file, or UTF-16 without a byte-order mark; save it as UTF-8 text";
+  }
+  return {};
 }
 
 } // namespace cfr
