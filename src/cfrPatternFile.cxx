@@ -21,6 +21,7 @@ using Json = nlohmann::json;
 constexpr double Pi = 3.14159265358979323846;
 constexpr const char * FormatName = "curve-fiducial-pattern";
 constexpr int          FormatVersion = 1;
+constexpr double       NumberLimit = 1e6;
 
 // Reads one JSON object, naming `where` in every complaint, and refuses unread fields.
 class Reader
@@ -41,6 +42,23 @@ public:
   Fail(const std::string & field, const std::string & what) const
   {
     throw PatternError(m_Source + ": " + field + ": " + what);
+  }
+  // Every number of a pattern is a length (mm), an angle or a rate: beyond ±1e6 it is no frame's,
+  // and refusing it keeps the forward model's products finite.
+  double
+  InRange(const std::string & field, double v) const
+  {
+    if (!std::isfinite(v))
+    {
+      Fail(field, "must be a finite number");
+    }
+    if (std::abs(v) > NumberLimit)
+    {
+      std::ostringstream what;
+      what << "is out of range (" << v << "): the numbers of a pattern must lie within ±" << NumberLimit;
+      Fail(field, what.str());
+    }
+    return v;
   }
   std::string
   Field(const std::string & key) const
@@ -70,12 +88,7 @@ public:
     {
       Fail(Field(key), "must be a number");
     }
-    const double v = j.get<double>();
-    if (!std::isfinite(v))
-    {
-      Fail(Field(key), "must be a finite number");
-    }
-    return v;
+    return InRange(Field(key), j.get<double>());
   }
   std::string
   String(const std::string & key)
@@ -98,11 +111,11 @@ public:
     std::vector<double> v;
     for (const Json & e : j)
     {
-      if (!e.is_number() || !std::isfinite(e.get<double>()))
+      if (!e.is_number())
       {
-        Fail(Field(key), "must hold finite numbers only");
+        Fail(Field(key), "must hold numbers only");
       }
-      v.push_back(e.get<double>());
+      v.push_back(InRange(Field(key), e.get<double>()));
     }
     return v;
   }
@@ -116,11 +129,11 @@ public:
   Direction(const std::string & key)
   {
     const Vector3 d = Point(key);
-    if (!(d.norm() > 0))
+    if (d.cwiseAbs().maxCoeff() == 0)
     {
       Fail(Field(key), "must not be a zero-length vector");
     }
-    return d;
+    return d; // FiducialCurve normalises it (without underflow for tiny components)
   }
   void
   RefuseUnread() const
@@ -166,7 +179,7 @@ ParseCurve(Reader & r)
     const Vector3 c = r.Point("center");
     const Vector3 axis = r.Direction("axis");
     const Vector3 ref = r.Direction("reference");
-    if (!(ref.cross(axis).norm() > 1e-9 * ref.norm() * axis.norm()))
+    if (!(UnitVector(ref).cross(UnitVector(axis)).norm() > 1e-9))
     {
       r.Fail(r.Field("reference"), "must not be parallel to the axis");
     }
@@ -228,10 +241,16 @@ ParsePattern(const std::string & jsonText, const std::string & source)
     }
     return true;
   };
+  std::string       text = jsonText;
+  const std::string problem = PrepareTextInput(text);
+  if (!problem.empty())
+  {
+    throw PatternError(source + ": " + problem);
+  }
   Json root;
   try
   {
-    root = Json::parse(jsonText, callback);
+    root = Json::parse(text, callback);
   }
   catch (const Json::out_of_range &)
   {
@@ -247,7 +266,7 @@ ParsePattern(const std::string & jsonText, const std::string & source)
         field += (field.empty() ? "" : ".") + path[i].key;
       }
     }
-    throw PatternError(source + ": " + field + ": must be a finite number (it overflows a double)");
+    throw PatternError(source + ": " + field + ": is out of range: it overflows a double");
   }
   catch (const Json::exception & e)
   {

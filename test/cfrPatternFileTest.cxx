@@ -128,9 +128,45 @@ TEST(PatternFile, RefusesMissingFields)
 TEST(PatternFile, RefusesNonFiniteNumbers)
 {
   const std::string huge = R"({"name": "x", "type": "line", "point": [1e999, 0, 0], "direction": [0, 0, 1], "range": [0, 1]})";
-  ExpectRefused(Pattern(Line + "," + Segment + "," + huge), "fiducials[2].point", "finite");
+  ExpectRefused(Pattern(Line + "," + Segment + "," + huge), "fiducials[2].point", "out of range: it overflows a double");
   ExpectRefused(Pattern(Line + "," + Segment + "," + Helix).replace(Pattern("").find("3,"), 1, "1e400"), "tube_diameter_mm",
-                "finite");
+                "out of range");
+}
+
+TEST(PatternFile, RefusesNumbersNoFrameHas)
+{
+  // 1e308 is a finite double, but sums and products of it overflow: named as out of range.
+  const std::string far = R"({"name": "x", "type": "line", "point": [1e308, 0, 0], "direction": [0, 0, 1], "range": [0, 1]})";
+  ExpectRefused(Pattern(Line + "," + Segment + "," + far), "fiducials[2].point", "is out of range (1e+308)");
+  std::string h = Helix;
+  ExpectRefused(Pattern(Line + "," + Segment + "," + h.replace(h.find("\"radius\": 25"), 12, "\"radius\": 2e6")),
+                "fiducials[2].radius", "out of range");
+  h = Helix;
+  ExpectRefused(Pattern(Line + "," + Segment + "," + h.replace(h.find("[0, 6.28]"), 9, "[0, -1e300]")), "fiducials[2].range",
+                "out of range");
+}
+
+TEST(PatternFile, TinyDirectionsAreDirections)
+{
+  // Components far below 1e-154 underflow a plain norm; the direction is still exact.
+  const std::string tiny = R"({"name": "x", "type": "line", "point": [0, 0, 0], "direction": [3e-300, 0, 4e-300], "range": [0, 1]})";
+  const FiducialPattern p = ParsePattern(Pattern(Line + "," + Segment + "," + tiny), "test.json");
+  EXPECT_NEAR(p.Curve(2).GetDirection().x(), 0.6, 1e-15);
+  EXPECT_NEAR(p.Curve(2).GetDirection().z(), 0.8, 1e-15);
+  std::string h = Helix;
+  h.replace(h.find("[1, 0, 0]"), 9, "[1e-310, 0, 0]");
+  EXPECT_NEAR(ParsePattern(Pattern(Line + "," + Segment + "," + h), "test.json").Curve(2).GetReference().x(), 1.0, 1e-15);
+}
+
+TEST(PatternFile, TextEncodings)
+{
+  const std::string good = Pattern(Line + "," + Segment + "," + Helix);
+  // A UTF-8 byte-order mark, as editors on Windows write: accepted.
+  EXPECT_EQ(ParsePattern("\xEF\xBB\xBF" + good, "test.json").size(), 3u);
+  ExpectRefused("\xFF\xFE" + good, "", "UTF-16");
+  std::string nul = good;
+  nul.insert(nul.find("75]"), 1, '\0');
+  ExpectRefused(nul, "", "NUL byte on line 1");
 }
 
 TEST(PatternFile, RefusesZeroLengthDirections)
