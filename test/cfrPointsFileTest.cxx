@@ -113,6 +113,66 @@ TEST(PointsFile, ErrorsNameTheLineAndTheFault)
   EXPECT_NE(message("slice,x,y,z,nx,ny\n").find("all three of nx,ny,nz"), std::string::npos);
 }
 
+namespace
+{
+std::string
+Refusal(const std::string & csv)
+{
+  try
+  {
+    ParsePointsFile(csv, "pts.csv", FiducialPattern::Paper());
+  }
+  catch (const PointsFileError & e)
+  {
+    return e.what();
+  }
+  return "no error";
+}
+
+const std::string Triangle = "1,0,0,0\n1,10,0,0\n1,0,10,0\n";
+} // namespace
+
+TEST(PointsFile, AByteOrderMarkIsAccepted)
+{
+  const PointsFile read = ParsePointsFile("\xEF\xBB\xBFslice,x,y,z\n" + Triangle, "pts.csv", FiducialPattern::Paper());
+  ASSERT_EQ(read.slices.size(), 1u);
+  EXPECT_EQ(read.slices[0].points.size(), 3u);
+}
+
+TEST(PointsFile, BinaryAndUtf16TextAreRefusedAsSuch)
+{
+  EXPECT_NE(Refusal(std::string("slice,x,y,z\n1,0\0junk,0,0\n", 24)).find("pts.csv: holds a NUL byte on line 2"), std::string::npos)
+    << Refusal(std::string("slice,x,y,z\n1,0\0junk,0,0\n", 24));
+  EXPECT_NE(Refusal("\xFF\xFEs\0l\0").find("pts.csv: is UTF-16 text; save it as UTF-8"), std::string::npos);
+}
+
+TEST(PointsFile, OutOfRangeNumbersAreNamedAsSuch)
+{
+  EXPECT_NE(Refusal("slice,x,y,z\n1,1e308,0,0\n").find("pts.csv:2: x = \"1e308\" is out of range: it must lie within ±1e+06 mm"),
+            std::string::npos)
+    << Refusal("slice,x,y,z\n1,1e308,0,0\n");
+  EXPECT_NE(Refusal("slice,x,y,z\n1,0,1e309,0\n").find("pts.csv:2: y = \"1e309\" is out of range: it overflows a double"),
+            std::string::npos);
+  EXPECT_NE(Refusal("slice,x,y,z\n1,0,0,-inf\n").find("z = \"-inf\" is out of range"), std::string::npos);
+  EXPECT_NE(Refusal("slice,x,y,z\n1,0,0,nan\n").find("z = \"nan\" is not a number"), std::string::npos);
+  EXPECT_NE(Refusal("slice,x,y,z,weight\n1,0,0,0,1e300\n").find("weight = \"1e300\" is out of range"), std::string::npos);
+  // An underflow is a zero, not an error.
+  const PointsFile read = ParsePointsFile("slice,x,y,z\n1,1e-400,0,0\n1,10,0,0\n1,0,10,0\n", "pts.csv", FiducialPattern::Paper());
+  EXPECT_EQ(read.slices[0].points[0].position.x(), 0.0);
+}
+
+TEST(PointsFile, NormalsOfAnySizeAreDirections)
+{
+  for (const char * n : { "1e308,1e308,1e308", "1.7e308,1.7e308,1.7e308", "1e-320,1e-320,1e-320", "2,2,2" })
+  {
+    const std::string csv = "slice,x,y,z,nx,ny,nz\n1,0,0,0," + std::string(n) + "\n1,1,-1,0," + n + "\n";
+    const PointsFile  read = ParsePointsFile(csv, "pts.csv", FiducialPattern::Paper());
+    ASSERT_EQ(read.slices.size(), 1u) << n;
+    EXPECT_NEAR((read.slices[0].plane.Normal() - Vector3(1, 1, 1) / std::sqrt(3.0)).norm(), 0.0, 1e-15) << n;
+  }
+  EXPECT_NE(Refusal("slice,x,y,z,nx,ny,nz\n1,0,0,0,0,0,0\n").find("pts.csv:2: the normal nx,ny,nz is zero"), std::string::npos);
+}
+
 TEST(PointsFile, WriteIsAtomicAndReadsBack)
 {
   const FiducialPattern pattern = FiducialPattern::Paper();
