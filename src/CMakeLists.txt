@@ -36,6 +36,9 @@ install(TARGETS CurveFiducialCore EXPORT CurveFiducialRegistrationTargets
 # phantom generator, the QC pictures.
 set(CurveFiducialRegistration_SRCS
   itkCurveFiducialImageIO.cxx
+  itkDicomFileStructure.cxx
+  itkDicomHeaderCheck.cxx
+  itkDicomSeriesScan.cxx
   itkFiducialCandidateSet.cxx
   itkCurveFiducialRegistrationFilter.cxx
   itkCurveFiducialPhantomGenerator.cxx

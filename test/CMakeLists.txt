@@ -42,6 +42,7 @@ set(CFR_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
   "The shared directory holding data/zframe/CoverTemplateMasked.nrrd")
 add_executable(CurveFiducialITKTests
   itkCurveFiducialImageIOTest.cxx
+  itkDicomHeaderCheckTest.cxx
   itkFiducialCandidateDetectorTest.cxx
   itkCurveFiducialQCPictureTest.cxx
   itkCurveFiducialRegistrationTest.cxx

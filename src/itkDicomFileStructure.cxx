@@ -1,0 +1,458 @@
+/*=========================================================================
+ *  CurveFiducialRegistration — ITK layer.
+ *  Licensed under the Apache License, Version 2.0.
+ *=========================================================================*/
+#include "itkDicomFileStructure.h"
+
+#include <cstdio>
+#include <cstring>
+
+namespace itk
+{
+namespace
+{
+constexpr std::uint32_t Undefined = 0xFFFFFFFFu;
+constexpr int           MaxDepth = 16;
+
+struct NeedMore
+{};
+struct Malformed
+{
+  std::string what;
+};
+
+std::string
+TagText(std::uint16_t group, std::uint16_t element)
+{
+  char text[16];
+  std::snprintf(text, sizeof text, "(%04X,%04X)", group, element);
+  return text;
+}
+
+bool
+IsVR(const char * vr)
+{
+  static const char * const all[] = { "AE", "AS", "AT", "CS", "DA", "DS", "DT", "FL", "FD", "IS", "LO", "LT", "OB", "OD", "OF",
+                                      "OL", "OV", "OW", "PN", "SH", "SL", "SQ", "SS", "ST", "SV", "TM", "UC", "UI", "UL", "UN",
+                                      "UR", "US", "UT", "UV" };
+  for (const char * v : all)
+  {
+    if (vr[0] == v[0] && vr[1] == v[1])
+    {
+      return true;
+    }
+  }
+  return false;
+}
+
+// VRs whose explicit encoding has two reserved bytes and a 32-bit length.
+bool
+IsLongVR(const char * vr)
+{
+  static const char * const longForm[] = { "OB", "OD", "OF", "OL", "OV", "OW", "SQ", "SV", "UC", "UN", "UR", "UT", "UV" };
+  for (const char * v : longForm)
+  {
+    if (vr[0] == v[0] && vr[1] == v[1])
+    {
+      return true;
+    }
+  }
+  return false;
+}
+
+// The size of one binary value of a VR (its length must be a multiple), 0 for text VRs.
+unsigned
+BinaryValueSize(const char * vr)
+{
+  const std::string v(vr, 2);
+  if (v == "US" || v == "SS")
+  {
+    return 2;
+  }
+  if (v == "UL" || v == "SL" || v == "FL" || v == "AT")
+  {
+    return 4;
+  }
+  if (v == "FD" || v == "SV" || v == "UV")
+  {
+    return 8;
+  }
+  return 0;
+}
+
+enum class Syntax
+{
+  ImplicitLittle,
+  ExplicitLittle,
+  Encapsulated,
+  Unsupported
+};
+
+Syntax
+ClassifyTransferSyntax(const std::string & uid)
+{
+  if (uid == "1.2.840.10008.1.2")
+  {
+    return Syntax::ImplicitLittle;
+  }
+  if (uid == "1.2.840.10008.1.2.1")
+  {
+    return Syntax::ExplicitLittle;
+  }
+  // The compressed syntaxes Debian's GDCM decodes: JPEG baseline, extended, lossless, JPEG-LS, JPEG 2000, RLE.
+  static const char * const compressed[] = { "1.2.840.10008.1.2.4.50", "1.2.840.10008.1.2.4.51", "1.2.840.10008.1.2.4.57",
+                                             "1.2.840.10008.1.2.4.70", "1.2.840.10008.1.2.4.80", "1.2.840.10008.1.2.4.81",
+                                             "1.2.840.10008.1.2.4.90", "1.2.840.10008.1.2.4.91", "1.2.840.10008.1.2.5" };
+  for (const char * c : compressed)
+  {
+    if (uid == c)
+    {
+      return Syntax::Encapsulated;
+    }
+  }
+  return Syntax::Unsupported;
+}
+
+class Walker
+{
+public:
+  Walker(const unsigned char * data, std::uint64_t size, std::uint64_t fileSize, DicomFileStructure & out)
+    : m_Data(data)
+    , m_Size(size < fileSize ? size : fileSize)
+    , m_FileSize(fileSize)
+    , m_Out(out)
+  {}
+
+  void
+  Walk()
+  {
+    const std::uint64_t start = FileMeta();
+    const Syntax        syntax = ClassifyTransferSyntax(m_Out.transferSyntax);
+    if (syntax == Syntax::Unsupported)
+    {
+      m_Out.unsupported = true;
+      throw Malformed{ "Transfer Syntax UID (0002,0010) " + m_Out.transferSyntax +
+                       " is not read here (big endian, deflated or a compression GDCM does not decode); convert the "
+                       "file to explicit VR little endian, e.g. dcmconv +te" };
+    }
+    m_Out.explicitVR = syntax != Syntax::ImplicitLittle;
+    m_Encapsulated = syntax == Syntax::Encapsulated;
+    Elements(start, 0, false, m_Out.explicitVR, 0, true);
+  }
+
+private:
+  // `n` bytes at `at` must be in the buffer; beyond it but in the file, ask for more.
+  void
+  Need(std::uint64_t at, std::uint64_t n, const char * what)
+  {
+    if (at + n <= m_Size)
+    {
+      return;
+    }
+    if (at + n <= m_FileSize)
+    {
+      throw NeedMore{};
+    }
+    throw Malformed{ std::string("the file ends inside ") + what + " at byte " + std::to_string(at) };
+  }
+  std::uint16_t
+  U16(std::uint64_t at) const
+  {
+    return static_cast<std::uint16_t>(m_Data[at] | (m_Data[at + 1] << 8));
+  }
+  std::uint32_t
+  U32(std::uint64_t at) const
+  {
+    return static_cast<std::uint32_t>(U16(at)) | (static_cast<std::uint32_t>(U16(at + 2)) << 16);
+  }
+
+  // The file meta group: explicit VR little endian, group 0002, defined lengths. Returns where
+  // the data set begins.
+  std::uint64_t
+  FileMeta()
+  {
+    if (m_FileSize < 132)
+    {
+      throw Malformed{ "not a DICOM Part 10 file (" + std::to_string(m_FileSize) + " bytes, shorter than the 128-byte preamble and \"DICM\")" };
+    }
+    Need(0, 132, "the preamble");
+    if (std::memcmp(m_Data + 128, "DICM", 4) != 0)
+    {
+      throw Malformed{ "no \"DICM\" at byte 128: not a DICOM Part 10 file" };
+    }
+    std::uint64_t pos = 132;
+    while (true)
+    {
+      if (pos + 2 > m_FileSize)
+      {
+        break;
+      }
+      Need(pos, 2, "the file meta group");
+      if (U16(pos) != 0x0002)
+      {
+        break;
+      }
+      Need(pos, 8, "a file meta element");
+      const std::uint16_t element = U16(pos + 2);
+      const char *        vr = reinterpret_cast<const char *>(m_Data + pos + 4);
+      if (!IsVR(vr))
+      {
+        throw Malformed{ "file meta element " + TagText(2, element) + " has no valid VR: the file meta group must be explicit VR little endian" };
+      }
+      std::uint64_t header = 8, length = U16(pos + 6);
+      if (IsLongVR(vr))
+      {
+        Need(pos, 12, "a file meta element");
+        header = 12;
+        length = U32(pos + 8);
+      }
+      if (length == Undefined)
+      {
+        throw Malformed{ "file meta element " + TagText(2, element) + " has an undefined length" };
+      }
+      Need(pos + header, length, "the file meta group");
+      if (element == 0x0010)
+      {
+        std::string uid(reinterpret_cast<const char *>(m_Data + pos + header), length);
+        while (!uid.empty() && (uid.back() == '\0' || uid.back() == ' '))
+        {
+          uid.pop_back();
+        }
+        m_Out.transferSyntax = uid;
+      }
+      pos += header + length;
+    }
+    if (m_Out.transferSyntax.empty())
+    {
+      throw Malformed{ "no Transfer Syntax UID (0002,0010) in the file meta group" };
+    }
+    return pos;
+  }
+
+  // Data elements from `pos`: to `end`, or (delimited) to an item delimiter, or (top) to the pixel
+  // data or the end of the file. Returns the position after them.
+  std::uint64_t
+  Elements(std::uint64_t pos, std::uint64_t end, bool delimited, bool explicitVR, int depth, bool top)
+  {
+    while (true)
+    {
+      if (top && pos == m_FileSize)
+      {
+        return pos;
+      }
+      if (!top && !delimited && pos == end)
+      {
+        return pos;
+      }
+      Need(pos, 8, "a data element");
+      const std::uint16_t group = U16(pos), element = U16(pos + 2);
+      const std::string   tag = TagText(group, element);
+      if (group == 0xFFFE)
+      {
+        if (delimited && element == 0xE00D)
+        {
+          return pos + 8;
+        }
+        throw Malformed{ "item tag " + tag + " where a data element belongs, at byte " + std::to_string(pos) };
+      }
+      if (group == 0x00FF && element == 0x4AA5)
+      {
+        throw Malformed{ "element " + tag + " (GDCM reads it as pixel data of a broken writer)" };
+      }
+      char          vr[2] = { 0, 0 };
+      std::uint64_t header = 8, length = 0;
+      if (explicitVR)
+      {
+        std::memcpy(vr, m_Data + pos + 4, 2);
+        if (!IsVR(vr))
+        {
+          throw Malformed{ "element " + tag + " at byte " + std::to_string(pos) + " has no valid VR" };
+        }
+        if (IsLongVR(vr))
+        {
+          Need(pos, 12, "a data element");
+          header = 12;
+          length = U32(pos + 8);
+        }
+        else
+        {
+          length = U16(pos + 6);
+        }
+      }
+      else
+      {
+        length = U32(pos + 4);
+      }
+      const std::uint64_t value = pos + header;
+      if (top && group == 0x7FE0 && element == 0x0010)
+      {
+        PixelData(value, length, explicitVR ? std::string(vr, 2) : std::string());
+        return value;
+      }
+      if (length == Undefined && group == 0x7FE0 && element == 0x0010)
+      {
+        pos = Fragments(value, nullptr); // an icon's compressed pixel data, inside an item
+        continue;
+      }
+      if (length == Undefined)
+      {
+        const bool sequence = !explicitVR || std::memcmp(vr, "SQ", 2) == 0;
+        const bool unknown = explicitVR && std::memcmp(vr, "UN", 2) == 0;
+        if (!sequence && !unknown)
+        {
+          throw Malformed{ "element " + tag + " of VR " + std::string(vr, 2) + " has an undefined length" };
+        }
+        // A UN of undefined length holds implicit VR items (CP 246).
+        pos = Sequence(value, 0, true, unknown ? false : explicitVR, depth + 1);
+        continue;
+      }
+      if (length % 2 != 0)
+      {
+        throw Malformed{ "element " + tag + " has an odd length (" + std::to_string(length) + "); DICOM values have even lengths" };
+      }
+      if (const unsigned size = explicitVR ? BinaryValueSize(vr) : 0)
+      {
+        if (length % size != 0)
+        {
+          throw Malformed{ "element " + tag + " of VR " + std::string(vr, 2) + " has " + std::to_string(length) +
+                           " bytes, not a multiple of " + std::to_string(size) };
+        }
+      }
+      if ((!top && !delimited && value + length > end) || value + length > m_FileSize)
+      {
+        throw Malformed{ "element " + tag + " at byte " + std::to_string(pos) + " declares " + std::to_string(length) +
+                         " bytes, more than " + (value + length > m_FileSize ? std::string("the file") : std::string("its item")) + " holds" };
+      }
+      if (explicitVR && std::memcmp(vr, "SQ", 2) == 0)
+      {
+        Sequence(value, value + length, false, explicitVR, depth + 1);
+      }
+      pos = value + length;
+    }
+  }
+
+  // Items from `pos`: to `end`, or (delimited) to a sequence delimiter.
+  std::uint64_t
+  Sequence(std::uint64_t pos, std::uint64_t end, bool delimited, bool explicitVR, int depth)
+  {
+    if (depth > MaxDepth)
+    {
+      throw Malformed{ "sequences nested deeper than " + std::to_string(MaxDepth) };
+    }
+    while (true)
+    {
+      if (!delimited && pos == end)
+      {
+        return pos;
+      }
+      Need(pos, 8, "a sequence");
+      const std::uint16_t group = U16(pos), element = U16(pos + 2);
+      const std::uint32_t length = U32(pos + 4);
+      if (group == 0xFFFE && element == 0xE0DD && delimited)
+      {
+        return pos + 8;
+      }
+      if (group != 0xFFFE || element != 0xE000)
+      {
+        throw Malformed{ "a sequence holds " + TagText(group, element) + " where an item belongs, at byte " + std::to_string(pos) };
+      }
+      const std::uint64_t item = pos + 8;
+      if (length == Undefined)
+      {
+        pos = Elements(item, 0, true, explicitVR, depth, false);
+        continue;
+      }
+      if ((!delimited && item + length > end) || item + length > m_FileSize)
+      {
+        throw Malformed{ "a sequence item at byte " + std::to_string(pos) + " declares " + std::to_string(length) +
+                         " bytes, more than its sequence holds" };
+      }
+      Elements(item, item + length, false, explicitVR, depth, false);
+      pos = item + length;
+    }
+  }
+
+  void
+  PixelData(std::uint64_t value, std::uint64_t length, const std::string & vr)
+  {
+    m_Out.hasPixelData = true;
+    m_Out.pixelDataOffset = value;
+    if (!vr.empty() && vr != "OB" && vr != "OW")
+    {
+      throw Malformed{ "Pixel Data (7FE0,0010) has VR " + vr + ", not OB or OW" };
+    }
+    if (length != Undefined)
+    {
+      if (m_Encapsulated)
+      {
+        throw Malformed{ "Pixel Data (7FE0,0010) has a defined length in the compressed transfer syntax " + m_Out.transferSyntax };
+      }
+      m_Out.pixelDataLength = length;
+      m_Out.pixelDataAvailable = value + length <= m_FileSize ? length : m_FileSize - value;
+      return;
+    }
+    if (!m_Encapsulated)
+    {
+      throw Malformed{ "Pixel Data (7FE0,0010) has an undefined length (compressed fragments) in the uncompressed transfer syntax " +
+                       m_Out.transferSyntax };
+    }
+    m_Out.encapsulated = true;
+    Fragments(value, &m_Out.pixelDataLength);
+    m_Out.pixelDataAvailable = m_Out.pixelDataLength;
+  }
+
+  // Fragments from `pos` (the offset table and the compressed frames, each an item of defined
+  // length) to their sequence delimiter; adds their lengths to `total`. Returns the position after.
+  std::uint64_t
+  Fragments(std::uint64_t pos, std::uint64_t * total)
+  {
+    while (true)
+    {
+      Need(pos, 8, "the pixel data fragments");
+      const std::uint16_t group = U16(pos), element = U16(pos + 2);
+      const std::uint32_t length = U32(pos + 4);
+      if (group == 0xFFFE && element == 0xE0DD)
+      {
+        return pos + 8;
+      }
+      if (group != 0xFFFE || element != 0xE000 || length == Undefined)
+      {
+        throw Malformed{ "the pixel data fragments hold " + TagText(group, element) + " at byte " + std::to_string(pos) };
+      }
+      Need(pos + 8, length, "a pixel data fragment");
+      if (total)
+      {
+        *total += length;
+      }
+      pos += 8 + static_cast<std::uint64_t>(length);
+    }
+  }
+
+  const unsigned char * m_Data;
+  std::uint64_t         m_Size;
+  std::uint64_t         m_FileSize;
+  DicomFileStructure &  m_Out;
+  bool                  m_Encapsulated = false;
+};
+} // namespace
+
+DicomFileStructure
+WalkDicomFile(const unsigned char * data, std::uint64_t size, std::uint64_t fileSize)
+{
+  DicomFileStructure out;
+  try
+  {
+    Walker(data, size, fileSize, out).Walk();
+  }
+  catch (const NeedMore &)
+  {
+    out.needMore = true;
+  }
+  catch (const Malformed & m)
+  {
+    out.fault = m.what;
+  }
+  return out;
+}
+
+} // namespace itk

@@ -1,0 +1,545 @@
+/*=========================================================================
+ *  CurveFiducialRegistration — ITK layer.
+ *  Licensed under the Apache License, Version 2.0.
+ *=========================================================================*/
+#include "itkDicomHeaderCheck.h"
+
+#include "itkDicomFileStructure.h"
+
+#include "gdcmDataSet.h"
+#include "gdcmReader.h"
+#include "gdcmUIDs.h"
+
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <optional>
+#include <set>
+#include <sstream>
+
+#include <sys/stat.h>
+
+namespace itk
+{
+namespace
+{
+using Effect = DicomFault::Effect;
+
+// The walk reads the beginning of a file and more only when the header is longer.
+constexpr std::uint64_t FirstRead = 64 * 1024;
+constexpr std::uint64_t LargestHeader = 64 * 1024 * 1024;
+
+constexpr double LargestPixelSpacing = 1000; // mm
+constexpr double CoordinateLimit = 1e6;      // mm, as for points files
+constexpr double RescaleLimit = 1e6;
+constexpr double OrientationTolerance = 1e-3;
+
+const char * const CtImage = "1.2.840.10008.5.1.4.1.1.2";
+const char * const MrImage = "1.2.840.10008.5.1.4.1.1.4";
+const char * const PetImage = "1.2.840.10008.5.1.4.1.1.128";
+const char * const EnhancedCtImage = "1.2.840.10008.5.1.4.1.1.2.1";
+const char * const EnhancedMrImage = "1.2.840.10008.5.1.4.1.1.4.1";
+
+std::string
+Trim(std::string s)
+{
+  const auto blank = [](char c) { return c == ' ' || c == '\0' || c == '\t' || c == '\r' || c == '\n'; };
+  while (!s.empty() && blank(s.back()))
+  {
+    s.pop_back();
+  }
+  std::size_t b = 0;
+  while (b < s.size() && blank(s[b]))
+  {
+    ++b;
+  }
+  return s.substr(b);
+}
+
+// The fields of one data set, read without GDCM's Attribute (it asserts on a wrong value count).
+class Fields
+{
+public:
+  explicit Fields(const gdcm::DataSet & ds)
+    : m_DataSet(ds)
+  {}
+
+  const gdcm::DataElement *
+  Find(std::uint16_t group, std::uint16_t element) const
+  {
+    const gdcm::Tag tag(group, element);
+    return m_DataSet.FindDataElement(tag) ? &m_DataSet.GetDataElement(tag) : nullptr;
+  }
+  bool
+  Has(std::uint16_t group, std::uint16_t element) const
+  {
+    const gdcm::DataElement * de = Find(group, element);
+    return de && de->GetByteValue() && de->GetByteValue()->GetLength() > 0;
+  }
+  // The raw value ("" when absent or empty).
+  std::string
+  Bytes(std::uint16_t group, std::uint16_t element) const
+  {
+    const gdcm::DataElement * de = Find(group, element);
+    const gdcm::ByteValue *   bv = de ? de->GetByteValue() : nullptr;
+    return bv && bv->GetPointer() ? std::string(bv->GetPointer(), bv->GetLength()) : std::string();
+  }
+  std::string
+  Text(std::uint16_t group, std::uint16_t element) const
+  {
+    return Trim(Bytes(group, element));
+  }
+  // A US value (binary, little endian): nullopt when absent, of another VR or another length.
+  std::optional<unsigned>
+  UnsignedShort(std::uint16_t group, std::uint16_t element) const
+  {
+    const gdcm::DataElement * de = Find(group, element);
+    if (!de || (de->GetVR() != gdcm::VR::INVALID && de->GetVR() != gdcm::VR::US))
+    {
+      return std::nullopt;
+    }
+    const std::string b = Bytes(group, element);
+    if (b.size() != 2)
+    {
+      return std::nullopt;
+    }
+    return static_cast<unsigned>(static_cast<unsigned char>(b[0]) | (static_cast<unsigned char>(b[1]) << 8));
+  }
+  // The numbers of a DS or IS value, split at backslashes; a value that does not parse is NaN.
+  std::vector<double>
+  Numbers(std::uint16_t group, std::uint16_t element) const
+  {
+    std::vector<double> values;
+    std::istringstream  parts(Bytes(group, element));
+    std::string         part;
+    while (std::getline(parts, part, '\\'))
+    {
+      part = Trim(part);
+      const char * begin = part.c_str() + (!part.empty() && part[0] == '+' ? 1 : 0);
+      const char * end = part.c_str() + part.size();
+      double       v = std::nan("");
+      const auto   r = std::from_chars(begin, end, v);
+      values.push_back(r.ec == std::errc() && r.ptr == end && begin != end ? v : std::nan(""));
+    }
+    return values;
+  }
+
+private:
+  const gdcm::DataSet & m_DataSet;
+};
+
+class Checker
+{
+public:
+  explicit Checker(DicomSliceHeader & header)
+    : m_Header(header)
+  {}
+
+  void
+  Fault(Effect effect, const std::string & field, const std::string & what)
+  {
+    m_Header.faults.push_back({ m_Header.file, field, what, effect });
+  }
+
+  // The file's bytes up to its pixel data; false (with a fault) when it is no well-formed DICOM file.
+  bool
+  ReadStructure(std::string & buffer, DicomFileStructure & structure)
+  {
+    struct stat st;
+    if (::stat(m_Header.file.c_str(), &st) != 0)
+    {
+      Fault(Effect::LeaveOut, "", std::string("cannot be read: ") + std::strerror(errno));
+      return false;
+    }
+    if (!S_ISREG(st.st_mode))
+    {
+      Fault(Effect::LeaveOut, "", "is not a regular file");
+      return false;
+    }
+    m_Header.fileSize = static_cast<std::uint64_t>(st.st_size);
+    if (m_Header.fileSize == 0)
+    {
+      Fault(Effect::LeaveOut, "", "is empty (0 bytes)");
+      return false;
+    }
+    std::ifstream in(m_Header.file, std::ios::binary);
+    if (!in)
+    {
+      Fault(Effect::LeaveOut, "", std::string("cannot be opened: ") + std::strerror(errno));
+      return false;
+    }
+    for (std::uint64_t want = FirstRead;; want *= 4)
+    {
+      const std::uint64_t size = std::min(want, m_Header.fileSize);
+      const std::size_t   had = buffer.size();
+      buffer.resize(size);
+      in.read(&buffer[had], static_cast<std::streamsize>(size - had));
+      if (static_cast<std::uint64_t>(in.gcount()) != size - had)
+      {
+        Fault(Effect::LeaveOut, "", "cannot be read to its end (" + std::to_string(had + in.gcount()) + " of " +
+                                      std::to_string(m_Header.fileSize) + " bytes)");
+        return false;
+      }
+      structure = WalkDicomFile(reinterpret_cast<const unsigned char *>(buffer.data()), size, m_Header.fileSize);
+      if (!structure.needMore)
+      {
+        break;
+      }
+      if (size >= LargestHeader)
+      {
+        Fault(Effect::LeaveOut, "", "has a header longer than 64 MB; not an image slice");
+        return false;
+      }
+    }
+    if (!structure.WellFormed())
+    {
+      Fault(Effect::LeaveOut, "", (structure.unsupported ? "" : "is not a well-formed DICOM file: ") + structure.fault);
+      return false;
+    }
+    m_Header.isDicom = true;
+    m_Header.transferSyntax = structure.transferSyntax;
+    m_Header.encapsulated = structure.encapsulated;
+    m_Header.pixelDataLength = structure.pixelDataLength;
+    return true;
+  }
+
+  void
+  CheckSopClass(const Fields & f)
+  {
+    m_Header.sopClassUID = f.Text(0x0008, 0x0016);
+    const std::string & uid = m_Header.sopClassUID;
+    if (uid.empty())
+    {
+      Fault(Effect::LeaveOut, "SOP Class UID (0008,0016)", "missing: not a DICOM image object");
+      return;
+    }
+    if (uid == EnhancedCtImage || uid == EnhancedMrImage)
+    {
+      Fault(Effect::LeaveOut, "SOP Class UID (0008,0016)",
+            "an Enhanced (multi-frame) image, not read here; export the series as single-frame CT/MR slices");
+      return;
+    }
+    if (uid != CtImage && uid != MrImage && uid != PetImage)
+    {
+      gdcm::UIDs  known;
+      const char * name = known.SetFromUID(uid.c_str()) ? known.GetName() : nullptr;
+      Fault(Effect::LeaveOut, "SOP Class UID (0008,0016)",
+            uid + " (" + (name ? name : "unknown") + ") is not a CT, MR or PET image");
+    }
+  }
+
+  std::optional<unsigned>
+  RequireUnsigned(const Fields & f, std::uint16_t element, const char * name)
+  {
+    const std::optional<unsigned> v = f.UnsignedShort(0x0028, element);
+    if (!v)
+    {
+      char field[64];
+      std::snprintf(field, sizeof field, "%s (0028,%04X)", name, element);
+      Fault(Effect::LeaveOut, field, f.Find(0x0028, element) ? "is not one unsigned 16-bit value (VR US)" : "missing");
+    }
+    return v;
+  }
+
+  void
+  CheckPixelModule(const Fields & f)
+  {
+    const std::vector<double> frames = f.Numbers(0x0028, 0x0008);
+    if (!frames.empty() && !(frames.size() == 1 && frames[0] == 1))
+    {
+      Fault(Effect::LeaveOut, "Number of Frames (0028,0008)", "\"" + f.Text(0x0028, 0x0008) + "\": only single-frame slices are read");
+    }
+    const auto samples = RequireUnsigned(f, 0x0002, "Samples per Pixel");
+    if (samples && *samples != 1)
+    {
+      Fault(Effect::LeaveOut, "Samples per Pixel (0028,0002)", std::to_string(*samples) + ": a colour image, not a CT/MR slice");
+    }
+    m_Header.photometric = f.Text(0x0028, 0x0004);
+    if (m_Header.photometric != "MONOCHROME1" && m_Header.photometric != "MONOCHROME2")
+    {
+      Fault(Effect::LeaveOut, "Photometric Interpretation (0028,0004)",
+            "\"" + m_Header.photometric + "\": a CT/MR slice is MONOCHROME1 or MONOCHROME2");
+    }
+    const auto rows = RequireUnsigned(f, 0x0010, "Rows");
+    const auto columns = RequireUnsigned(f, 0x0011, "Columns");
+    const auto allocated = RequireUnsigned(f, 0x0100, "Bits Allocated");
+    const auto stored = RequireUnsigned(f, 0x0101, "Bits Stored");
+    const auto high = RequireUnsigned(f, 0x0102, "High Bit");
+    const auto representation = RequireUnsigned(f, 0x0103, "Pixel Representation");
+    if (rows && *rows == 0)
+    {
+      Fault(Effect::LeaveOut, "Rows (0028,0010)", "0: no pixels");
+    }
+    if (columns && *columns == 0)
+    {
+      Fault(Effect::LeaveOut, "Columns (0028,0011)", "0: no pixels");
+    }
+    if (allocated && *allocated != 8 && *allocated != 16 && *allocated != 32)
+    {
+      Fault(Effect::LeaveOut, "Bits Allocated (0028,0100)", std::to_string(*allocated) + ": 8, 16 or 32 are read");
+    }
+    if (allocated && stored && (*stored == 0 || *stored > *allocated))
+    {
+      Fault(Effect::LeaveOut, "Bits Stored (0028,0101)",
+            std::to_string(*stored) + " with Bits Allocated " + std::to_string(*allocated) + ": must be 1 to Bits Allocated");
+    }
+    else if (allocated && stored && *allocated == 32 && *stored != 32)
+    {
+      // GDCM masks unused high bits of 16-bit pixels only; for 32 it asserts.
+      Fault(Effect::LeaveOut, "Bits Stored (0028,0101)", std::to_string(*stored) + " with Bits Allocated 32: 32-bit pixels must store 32 bits");
+    }
+    if (stored && high && *high + 1 != *stored)
+    {
+      Fault(Effect::LeaveOut, "High Bit (0028,0102)", std::to_string(*high) + " with Bits Stored " + std::to_string(*stored) +
+                                                        ": must be Bits Stored − 1");
+    }
+    if (representation && *representation > 1)
+    {
+      Fault(Effect::LeaveOut, "Pixel Representation (0028,0103)", std::to_string(*representation) + ": must be 0 or 1");
+    }
+    m_Header.rows = rows.value_or(0);
+    m_Header.columns = columns.value_or(0);
+    m_Header.samplesPerPixel = samples.value_or(0);
+    m_Header.numberOfFrames = 1;
+    m_Header.bitsAllocated = allocated.value_or(0);
+    m_Header.bitsStored = stored.value_or(0);
+    m_Header.highBit = high.value_or(0);
+    m_Header.pixelRepresentation = representation.value_or(0);
+  }
+
+  void
+  CheckPixelData(const DicomFileStructure & structure)
+  {
+    if (!structure.hasPixelData)
+    {
+      Fault(Effect::LeaveOut, "Pixel Data (7FE0,0010)", "missing");
+      return;
+    }
+    if (m_Header.faults.size() > 0 || structure.encapsulated)
+    {
+      if (structure.encapsulated && structure.pixelDataLength == 0)
+      {
+        Fault(Effect::LeaveOut, "Pixel Data (7FE0,0010)", "the compressed fragments are empty");
+      }
+      return; // the sizes are not known to be sane, or are compressed
+    }
+    const std::uint64_t declared = m_Header.DeclaredPixelBytes();
+    if (structure.pixelDataLength != declared && structure.pixelDataLength != declared + (declared % 2))
+    {
+      Fault(Effect::LeaveOut, "Pixel Data (7FE0,0010)",
+            "holds " + std::to_string(structure.pixelDataLength) + " bytes, but Rows × Columns × Bits Allocated / 8 = " +
+              std::to_string(m_Header.rows) + " × " + std::to_string(m_Header.columns) + " × " +
+              std::to_string(m_Header.bitsAllocated / 8) + " declare " + std::to_string(declared));
+    }
+    else if (structure.pixelDataAvailable < structure.pixelDataLength)
+    {
+      Fault(Effect::LeaveOut, "Pixel Data (7FE0,0010)",
+            "the file ends " + std::to_string(structure.pixelDataAvailable) + " bytes into " +
+              std::to_string(structure.pixelDataLength) + " bytes of pixel data (truncated)");
+    }
+  }
+
+  void
+  CheckRescale(const Fields & f)
+  {
+    for (const auto & [element, name] : { std::pair<std::uint16_t, const char *>{ 0x1052, "Rescale Intercept (0028,1052)" },
+                                          std::pair<std::uint16_t, const char *>{ 0x1053, "Rescale Slope (0028,1053)" } })
+    {
+      if (!f.Has(0x0028, element))
+      {
+        continue;
+      }
+      const std::vector<double> v = f.Numbers(0x0028, element);
+      if (v.size() != 1 || !std::isfinite(v[0]) || std::abs(v[0]) > RescaleLimit || (element == 0x1053 && v[0] == 0))
+      {
+        Fault(Effect::LeaveOut, name, "\"" + f.Text(0x0028, element) + "\": must be one finite number within ±1e6" +
+                                        (element == 0x1053 ? ", not 0" : ""));
+      }
+    }
+  }
+
+  void
+  CheckGeometry(const Fields & f)
+  {
+    const auto field = [&](std::uint16_t group, std::uint16_t element, const char * name, std::size_t count) {
+      const std::vector<double> v = f.Numbers(group, element);
+      bool                      ok = v.size() == count;
+      for (double x : v)
+      {
+        ok = ok && std::isfinite(x);
+      }
+      if (!ok)
+      {
+        Fault(Effect::RefuseSeries, name,
+              f.Has(group, element) ? "\"" + f.Text(group, element) + "\": not " + std::to_string(count) + " numbers"
+                                    : std::string("missing: the slice's place is unknown"));
+      }
+      return ok ? v : std::vector<double>();
+    };
+    const std::vector<double> spacing = field(0x0028, 0x0030, "Pixel Spacing (0028,0030)", 2);
+    if (!spacing.empty())
+    {
+      if (!(spacing[0] > 0 && spacing[1] > 0 && spacing[0] <= LargestPixelSpacing && spacing[1] <= LargestPixelSpacing))
+      {
+        Fault(Effect::RefuseSeries, "Pixel Spacing (0028,0030)",
+              "\"" + f.Text(0x0028, 0x0030) + "\": the spacings must be positive (and at most 1000 mm)");
+      }
+      m_Header.rowSpacing = spacing[0];
+      m_Header.columnSpacing = spacing[1];
+    }
+    const std::vector<double> position = field(0x0020, 0x0032, "Image Position Patient (0020,0032)", 3);
+    if (!position.empty())
+    {
+      m_Header.position = cfr::Vector3(position[0], position[1], position[2]);
+      if (m_Header.position.cwiseAbs().maxCoeff() > CoordinateLimit)
+      {
+        Fault(Effect::RefuseSeries, "Image Position Patient (0020,0032)", "\"" + f.Text(0x0020, 0x0032) + "\": beyond ±1e6 mm");
+      }
+    }
+    const std::vector<double> orientation = field(0x0020, 0x0037, "Image Orientation Patient (0020,0037)", 6);
+    if (!orientation.empty())
+    {
+      const cfr::Vector3 row(orientation[0], orientation[1], orientation[2]);
+      const cfr::Vector3 column(orientation[3], orientation[4], orientation[5]);
+      if (std::abs(row.norm() - 1) > OrientationTolerance || std::abs(column.norm() - 1) > OrientationTolerance ||
+          std::abs(row.dot(column)) > OrientationTolerance)
+      {
+        Fault(Effect::RefuseSeries, "Image Orientation Patient (0020,0037)",
+              "\"" + f.Text(0x0020, 0x0037) + "\": not two unit vectors at right angles");
+        return;
+      }
+      // Orthonormalised: the values are written with a few decimals.
+      m_Header.rowDirection = row.normalized();
+      m_Header.columnDirection = (column - column.dot(m_Header.rowDirection) * m_Header.rowDirection).normalized();
+    }
+  }
+
+  void
+  ReadIdentity(const Fields & f)
+  {
+    m_Header.sopInstanceUID = f.Text(0x0008, 0x0018);
+    m_Header.modality = f.Text(0x0008, 0x0060);
+    m_Header.seriesDescription = f.Text(0x0008, 0x103E);
+    m_Header.seriesInstanceUID = f.Text(0x0020, 0x000E);
+    const std::vector<double> thickness = f.Numbers(0x0018, 0x0050);
+    m_Header.sliceThickness = thickness.size() == 1 && std::isfinite(thickness[0]) && thickness[0] > 0 ? thickness[0] : 0;
+  }
+
+  void
+  RequireSeries()
+  {
+    if (m_Header.seriesInstanceUID.empty())
+    {
+      Fault(Effect::LeaveOut, "Series Instance UID (0020,000E)", "missing: the slice belongs to no series");
+    }
+  }
+
+private:
+  DicomSliceHeader & m_Header;
+};
+} // namespace
+
+std::string
+DicomFault::Message() const
+{
+  return file + ": " + Detail();
+}
+
+std::string
+DicomFault::Detail() const
+{
+  return (field.empty() ? std::string() : field + ": ") + what;
+}
+
+bool
+DicomSliceHeader::LeftOut() const
+{
+  for (const DicomFault & f : faults)
+  {
+    if (f.effect == DicomFault::Effect::LeaveOut)
+    {
+      return true;
+    }
+  }
+  return false;
+}
+
+std::string
+DicomSliceHeader::FirstFault() const
+{
+  return faults.empty() ? std::string() : faults.front().Message();
+}
+
+std::string
+DicomSliceHeader::FirstFaultDetail() const
+{
+  return faults.empty() ? std::string() : faults.front().Detail();
+}
+
+std::uint64_t
+DicomSliceHeader::DeclaredPixelBytes() const
+{
+  return static_cast<std::uint64_t>(rows) * columns * samplesPerPixel * numberOfFrames * (bitsAllocated / 8);
+}
+
+cfr::ImagePlane
+DicomSliceHeader::Plane() const
+{
+  cfr::ImagePlane plane;
+  plane.origin = position;
+  plane.u = rowDirection;
+  plane.v = columnDirection;
+  return plane;
+}
+
+DicomSliceHeader
+ReadDicomSliceHeader(const std::string & file)
+{
+  DicomSliceHeader   header;
+  header.file = file;
+  Checker            check(header);
+  std::string        buffer;
+  DicomFileStructure structure;
+  if (!check.ReadStructure(buffer, structure))
+  {
+    return header;
+  }
+  // GDCM reads the header only: up to the pixel data, from the bytes the walk accepted.
+  const std::uint64_t headerBytes = structure.hasPixelData ? structure.pixelDataOffset : buffer.size();
+  std::istringstream  stream(buffer.substr(0, headerBytes));
+  gdcm::Reader        reader;
+  reader.SetStream(stream);
+  const gdcm::Tag pixelData(0x7FE0, 0x0010);
+  bool            read = false;
+  try
+  {
+    read = reader.ReadUpToTag(pixelData, std::set<gdcm::Tag>{ pixelData });
+  }
+  catch (const std::exception &)
+  {
+    read = false;
+  }
+  if (!read && structure.hasPixelData)
+  {
+    check.Fault(DicomFault::Effect::LeaveOut, "", "GDCM cannot read its header");
+    return header;
+  }
+  const Fields fields(reader.GetFile().GetDataSet());
+  check.ReadIdentity(fields);
+  check.CheckSopClass(fields);
+  if (!header.faults.empty())
+  {
+    return header; // not an image: its other fields do not matter
+  }
+  header.isImage = true;
+  check.RequireSeries();
+  check.CheckPixelModule(fields);
+  check.CheckPixelData(structure);
+  check.CheckRescale(fields);
+  check.CheckGeometry(fields);
+  return header;
+}
+
+} // namespace itk
