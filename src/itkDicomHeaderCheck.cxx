@@ -8,6 +8,7 @@
 
 #include "gdcmDataSet.h"
 #include "gdcmReader.h"
+#include "gdcmTrace.h"
 #include "gdcmUIDs.h"
 
 #include <cerrno>
@@ -128,6 +129,30 @@ public:
 
 private:
   const gdcm::DataSet & m_DataSet;
+};
+
+// GDCM's own warnings about a file it can read are noise here: the check names what matters.
+class QuietGdcm
+{
+public:
+  QuietGdcm()
+    : m_Warning(gdcm::Trace::GetWarningFlag())
+    , m_Error(gdcm::Trace::GetErrorFlag())
+  {
+    gdcm::Trace::WarningOff();
+    gdcm::Trace::ErrorOff();
+  }
+  ~QuietGdcm()
+  {
+    gdcm::Trace::SetWarning(m_Warning);
+    gdcm::Trace::SetError(m_Error);
+  }
+  QuietGdcm(const QuietGdcm &) = delete;
+  QuietGdcm &
+  operator=(const QuietGdcm &) = delete;
+
+private:
+  bool m_Warning, m_Error;
 };
 
 class Checker
@@ -513,6 +538,7 @@ ReadDicomSliceHeader(const std::string & file)
   reader.SetStream(stream);
   const gdcm::Tag pixelData(0x7FE0, 0x0010);
   bool            read = false;
+  const QuietGdcm quiet;
   try
   {
     read = reader.ReadUpToTag(pixelData, std::set<gdcm::Tag>{ pixelData });

@@ -61,3 +61,6 @@ target_compile_definitions(CurveFiducialPipelineBenchmark PRIVATE CFR_TEST_TEMP=
 # The Monte Carlo figures of the robust solver (minutes; not run by ctest).
 add_executable(CurveFiducialMonteCarlo cfrSolverMonteCarlo.cxx)
 target_link_libraries(CurveFiducialMonteCarlo PRIVATE CurveFiducialCore)
+
+# The fuzz targets: their seeds and regression inputs replayed here; libFuzzer builds optional.
+add_subdirectory(fuzz)

@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# CI stage (after scripts/sanitize.sh, whose build holds the fuzzers): each libFuzzer target of
+# test/fuzz/ runs for a bounded time ($CFR_FUZZ_SECONDS, default 120 s each) from the checked-in
+# seed corpus and regression inputs, under AddressSanitizer and UndefinedBehaviorSanitizer. A crash
+# fails the stage and leaves its input in build-sanitize/fuzz/<corpus>/crash-*: fix it and add the
+# input to test/fuzz/regressions/<corpus>/, which ctest replays in every build.
+set -euo pipefail
+here=$(cd "$(dirname "$0")/.." && pwd)
+build=${CFR_SANITIZE_BUILD_DIR:-$here/build-sanitize}
+seconds=${CFR_FUZZ_SECONDS:-120}
+export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1}
+export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+status=0
+for spec in "cfrPatternFileFuzzer pattern" "cfrPointsFileFuzzer points" "itkDicomHeaderFuzzer dicom"; do
+  read -r target corpus <<<"$spec"
+  program="$build/bin/$target"
+  [ -x "$program" ] || { echo "fuzz: $program is missing; run scripts/sanitize.sh first" >&2; exit 1; }
+  work="$build/fuzz/$corpus"
+  rm -rf "$work"
+  mkdir -p "$work/found"
+  echo "fuzz: $target for ${seconds} s from test/fuzz/corpus/$corpus (log: $work/log)"
+  # New inputs go to $work/found, never into the checked-in corpus.
+  if ! "$program" -max_total_time="$seconds" -print_final_stats=1 -timeout=20 -rss_limit_mb=2560 \
+    -artifact_prefix="$work/" "$work/found" "$here/test/fuzz/corpus/$corpus" "$here/test/fuzz/regressions/$corpus" \
+    >"$work/log" 2>&1; then
+    status=1
+    tail -n 60 "$work/log"
+    echo "fuzz: $target crashed; the input is $(ls "$work"/crash-* "$work"/timeout-* "$work"/oom-* 2>/dev/null | head -1)" >&2
+  fi
+  # The figures: executions, coverage (edges, features), corpus size.
+  grep -E "^#[0-9]+ +DONE" "$work/log" | tail -n 1 || true
+  grep -E "^stat::(number_of_executed_units|average_exec_per_sec|peak_rss_mb)" "$work/log" || true
+done
+exit $status
