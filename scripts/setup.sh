@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs the Debian packages the build needs. Idempotent: quiet when all are there.
+# Installs the Debian packages the build needs, and those named as arguments (scripts/sanitize.sh
+# adds clang's). Idempotent: quiet when all are there.
 set -euo pipefail
 
 packages=(
@@ -7,6 +8,7 @@ packages=(
   libinsighttoolkit5-dev libgdcm-dev libgdcm-tools
   nlohmann-json3-dev libgtest-dev libbenchmark-dev
   libxml2-utils python3
+  "$@"
 )
 
 missing=()

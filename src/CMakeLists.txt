@@ -39,6 +39,7 @@ set(CurveFiducialRegistration_SRCS
   itkDicomFileStructure.cxx
   itkDicomHeaderCheck.cxx
   itkDicomSeriesScan.cxx
+  itkSliceGeometry.cxx
   itkFiducialCandidateSet.cxx
   itkCurveFiducialRegistrationFilter.cxx
   itkCurveFiducialPhantomGenerator.cxx

@@ -364,6 +364,16 @@ ReadPointsFile(const std::string & path, const FiducialPattern & pattern, double
   return ParsePointsFile(text.str(), path, pattern, planeTolerance);
 }
 
+namespace
+{
+// A cell as ParsePointsFile reads it back: quoted when it holds a comma or would start a comment.
+std::string
+CsvCell(const std::string & text)
+{
+  return text.find(',') != std::string::npos || (!text.empty() && text[0] == '#') ? '"' + text + '"' : text;
+}
+} // namespace
+
 std::string
 PointsFileToCsv(const std::vector<SliceObservation> & slices, const FiducialPattern & pattern,
                 const std::vector<std::string> & sliceIds)
@@ -373,13 +383,13 @@ PointsFileToCsv(const std::vector<SliceObservation> & slices, const FiducialPatt
   out << "slice,x,y,z,fiducial,nx,ny,nz\n";
   for (std::size_t k = 0; k < slices.size(); ++k)
   {
-    const std::string id = k < sliceIds.size() ? sliceIds[k] : std::to_string(k);
+    const std::string id = CsvCell(k < sliceIds.size() ? sliceIds[k] : std::to_string(k));
     const Vector3     n = slices[k].plane.Normal();
     for (const ObservedPoint & p : slices[k].points)
     {
       const bool labelled = p.label >= 0 && p.label < static_cast<int>(pattern.size());
       out << id << ',' << p.position.x() << ',' << p.position.y() << ',' << p.position.z() << ','
-          << (labelled ? pattern.GetFiducials()[p.label].name : std::string()) << ',' << n.x() << ',' << n.y() << ','
+          << (labelled ? CsvCell(pattern.GetFiducials()[p.label].name) : std::string()) << ',' << n.x() << ',' << n.y() << ','
           << n.z() << '\n';
     }
   }

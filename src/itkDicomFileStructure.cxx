@@ -29,55 +29,33 @@ TagText(std::uint16_t group, std::uint16_t element)
   return text;
 }
 
-bool
-IsVR(const char * vr)
+// The VRs: whether their explicit encoding has two reserved bytes and a 32-bit length, and the
+// size of one binary value (a length must be a multiple of it; 0 for text).
+struct VRInfo
 {
-  static const char * const all[] = { "AE", "AS", "AT", "CS", "DA", "DS", "DT", "FL", "FD", "IS", "LO", "LT", "OB", "OD", "OF",
-                                      "OL", "OV", "OW", "PN", "SH", "SL", "SQ", "SS", "ST", "SV", "TM", "UC", "UI", "UL", "UN",
-                                      "UR", "US", "UT", "UV" };
-  for (const char * v : all)
+  char     name[3];
+  bool     longForm;
+  unsigned valueSize;
+};
+const VRInfo VRs[] = { { "AE", false, 0 }, { "AS", false, 0 }, { "AT", false, 4 }, { "CS", false, 0 }, { "DA", false, 0 },
+                       { "DS", false, 0 }, { "DT", false, 0 }, { "FL", false, 4 }, { "FD", false, 8 }, { "IS", false, 0 },
+                       { "LO", false, 0 }, { "LT", false, 0 }, { "OB", true, 0 },  { "OD", true, 0 },  { "OF", true, 0 },
+                       { "OL", true, 0 },  { "OV", true, 0 },  { "OW", true, 0 },  { "PN", false, 0 }, { "SH", false, 0 },
+                       { "SL", false, 4 }, { "SQ", true, 0 },  { "SS", false, 2 }, { "ST", false, 0 }, { "SV", true, 8 },
+                       { "TM", false, 0 }, { "UC", true, 0 },  { "UI", false, 0 }, { "UL", false, 4 }, { "UN", true, 0 },
+                       { "UR", true, 0 },  { "US", false, 2 }, { "UT", true, 0 },  { "UV", true, 8 } };
+
+const VRInfo *
+FindVR(const char * vr)
+{
+  for (const VRInfo & v : VRs)
   {
-    if (vr[0] == v[0] && vr[1] == v[1])
+    if (vr[0] == v.name[0] && vr[1] == v.name[1])
     {
-      return true;
+      return &v;
     }
   }
-  return false;
-}
-
-// VRs whose explicit encoding has two reserved bytes and a 32-bit length.
-bool
-IsLongVR(const char * vr)
-{
-  static const char * const longForm[] = { "OB", "OD", "OF", "OL", "OV", "OW", "SQ", "SV", "UC", "UN", "UR", "UT", "UV" };
-  for (const char * v : longForm)
-  {
-    if (vr[0] == v[0] && vr[1] == v[1])
-    {
-      return true;
-    }
-  }
-  return false;
-}
-
-// The size of one binary value of a VR (its length must be a multiple), 0 for text VRs.
-unsigned
-BinaryValueSize(const char * vr)
-{
-  const std::string v(vr, 2);
-  if (v == "US" || v == "SS")
-  {
-    return 2;
-  }
-  if (v == "UL" || v == "SL" || v == "FL" || v == "AT")
-  {
-    return 4;
-  }
-  if (v == "FD" || v == "SV" || v == "UV")
-  {
-    return 8;
-  }
-  return 0;
+  return nullptr;
 }
 
 enum class Syntax
@@ -195,12 +173,17 @@ private:
       Need(pos, 8, "a file meta element");
       const std::uint16_t element = U16(pos + 2);
       const char *        vr = reinterpret_cast<const char *>(m_Data + pos + 4);
-      if (!IsVR(vr))
+      const VRInfo *      info = FindVR(vr);
+      if (!info)
       {
         throw Malformed{ "file meta element " + TagText(2, element) + " has no valid VR: the file meta group must be explicit VR little endian" };
       }
+      if (vr[0] == 'S' && vr[1] == 'Q')
+      {
+        throw Malformed{ "file meta element " + TagText(2, element) + " has VR SQ (GDCM asserts on a sequence there)" };
+      }
       std::uint64_t header = 8, length = U16(pos + 6);
-      if (IsLongVR(vr))
+      if (info->longForm)
       {
         Need(pos, 12, "a file meta element");
         header = 12;
@@ -225,6 +208,11 @@ private:
     if (m_Out.transferSyntax.empty())
     {
       throw Malformed{ "no Transfer Syntax UID (0002,0010) in the file meta group" };
+    }
+    // GDCM reads a tag after the meta group and asserts when the file ends there.
+    if (pos + 8 > m_FileSize)
+    {
+      throw Malformed{ "no data set after the file meta group" };
     }
     return pos;
   }
@@ -259,16 +247,18 @@ private:
       {
         throw Malformed{ "element " + tag + " (GDCM reads it as pixel data of a broken writer)" };
       }
-      char          vr[2] = { 0, 0 };
-      std::uint64_t header = 8, length = 0;
+      char           vr[2] = { 0, 0 };
+      const VRInfo * info = nullptr;
+      std::uint64_t  header = 8, length = 0;
       if (explicitVR)
       {
         std::memcpy(vr, m_Data + pos + 4, 2);
-        if (!IsVR(vr))
+        info = FindVR(vr);
+        if (!info)
         {
           throw Malformed{ "element " + tag + " at byte " + std::to_string(pos) + " has no valid VR" };
         }
-        if (IsLongVR(vr))
+        if (info->longForm)
         {
           Need(pos, 12, "a data element");
           header = 12;
@@ -310,7 +300,7 @@ private:
       {
         throw Malformed{ "element " + tag + " has an odd length (" + std::to_string(length) + "); DICOM values have even lengths" };
       }
-      if (const unsigned size = explicitVR ? BinaryValueSize(vr) : 0)
+      if (const unsigned size = info ? info->valueSize : 0)
       {
         if (length % size != 0)
         {

@@ -32,8 +32,11 @@ if(CFR_BUILD_BENCHMARKS)
 endif()
 
 # The installed package works for another project (find_package + link + run).
+# (With this build's compilers and flags: a sanitizer build's library needs them in its users too.)
 add_test(NAME InstallAndConsume COMMAND ${CMAKE_COMMAND}
   -DBUILD_DIR=${PROJECT_BINARY_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer
+  -DC_COMPILER=${CMAKE_C_COMPILER} -DCXX_COMPILER=${CMAKE_CXX_COMPILER} "-DCXX_FLAGS=${CMAKE_CXX_FLAGS}"
+  "-DLINKER_FLAGS=${CMAKE_EXE_LINKER_FLAGS}"
   -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/RunConsumer.cmake)
 set_tests_properties(InstallAndConsume PROPERTIES TIMEOUT 600)
 
@@ -43,6 +46,7 @@ set(CFR_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
 add_executable(CurveFiducialITKTests
   itkCurveFiducialImageIOTest.cxx
   itkDicomHeaderCheckTest.cxx
+  itkSliceGeometryTest.cxx
   itkFiducialCandidateDetectorTest.cxx
   itkCurveFiducialQCPictureTest.cxx
   itkCurveFiducialRegistrationTest.cxx

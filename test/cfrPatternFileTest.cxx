@@ -138,12 +138,13 @@ TEST(PatternFile, RefusesNumbersNoFrameHas)
   // 1e308 is a finite double, but sums and products of it overflow: named as out of range.
   const std::string far = R"({"name": "x", "type": "line", "point": [1e308, 0, 0], "direction": [0, 0, 1], "range": [0, 1]})";
   ExpectRefused(Pattern(Line + "," + Segment + "," + far), "fiducials[2].point", "is out of range (1e+308)");
-  std::string h = Helix;
-  ExpectRefused(Pattern(Line + "," + Segment + "," + h.replace(h.find("\"radius\": 25"), 12, "\"radius\": 2e6")),
-                "fiducials[2].radius", "out of range");
-  h = Helix;
-  ExpectRefused(Pattern(Line + "," + Segment + "," + h.replace(h.find("[0, 6.28]"), 9, "[0, -1e300]")), "fiducials[2].range",
-                "out of range");
+  // The three-fiducial pattern with one piece of the helix replaced.
+  const auto withHelix = [](const std::string & from, const std::string & to) {
+    std::string h = Helix;
+    return Pattern(Line + "," + Segment + "," + h.replace(h.find(from), from.size(), to));
+  };
+  ExpectRefused(withHelix("\"radius\": 25", "\"radius\": 2e6"), "fiducials[2].radius", "out of range");
+  ExpectRefused(withHelix("[0, 6.28]", "[0, -1e300]"), "fiducials[2].range", "out of range");
 }
 
 TEST(PatternFile, TinyDirectionsAreDirections)

@@ -173,6 +173,14 @@ TEST(PointsFile, NormalsOfAnySizeAreDirections)
   EXPECT_NE(Refusal("slice,x,y,z,nx,ny,nz\n1,0,0,0,0,0,0\n").find("pts.csv:2: the normal nx,ny,nz is zero"), std::string::npos);
 }
 
+TEST(PointsFile, SliceIdsWithCommasOrAHashReadBack)
+{
+  const FiducialPattern          pattern = FiducialPattern::Paper();
+  const std::vector<std::string> ids = { "a,b", "#3", "plain" };
+  const PointsFile               read = ParsePointsFile(PointsFileToCsv(SomeSlices(pattern, true), pattern, ids), "memory", pattern);
+  EXPECT_EQ(read.sliceIds, ids);
+}
+
 TEST(PointsFile, WriteIsAtomicAndReadsBack)
 {
   const FiducialPattern pattern = FiducialPattern::Paper();
