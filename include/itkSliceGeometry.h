@@ -15,7 +15,7 @@ namespace itk
 /** Each slice's own plane, for an image whose slices do not lie on its regular grid: a DICOM series
  * with a gap, uneven steps or a tilted gantry, read into one volume, keeps the plane of each file
  * (its Image Position and Orientation Patient) here, in the image's meta-data dictionary. The
- * grid's plane of slice k is `SlicePlane(image, k)`; its own plane, `SlicePlanesOf(image)[k]`.
+ * grid's plane of slice k is `SlicePlane(image, k)`; its own plane, `AttachedSlicePlanes(image)[k]`.
  * \ingroup CurveFiducialRegistration */
 void
 AttachSlicePlanes(ImageBase<3> * image, const std::vector<cfr::ImagePlane> & planes);

@@ -2,6 +2,7 @@
 # libraries; only ITK's bundled Eigen headers (one Eigen per binary).
 set(CurveFiducialCore_SRCS
   cfrGeometry.cxx
+  cfrOrientedBox.cxx
   cfrFileUtilities.cxx
   cfrFiducialCurve.cxx
   cfrFiducialPattern.cxx
@@ -32,10 +33,12 @@ install(TARGETS CurveFiducialCore EXPORT CurveFiducialRegistrationTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
-# The ITK layer: image and transform IO, candidate detection, the registration filter, the
-# phantom generator, the QC pictures.
+# The ITK layer: image files, transform files, the candidates, the registration filter, the
+# phantom generator, the QC pictures. The templates (the detector, the composite image
+# registration filter, the robot-frame resampler) are header-only, in include/.
 set(CurveFiducialRegistration_SRCS
-  itkCurveFiducialImageIO.cxx
+  itkCurveFiducialImageFile.cxx
+  itkCurveFiducialTransformFile.cxx
   itkDicomFileStructure.cxx
   itkDicomHeaderCheck.cxx
   itkDicomSeriesScan.cxx
@@ -44,6 +47,8 @@ set(CurveFiducialRegistration_SRCS
   itkCurveFiducialRegistrationFilter.cxx
   itkCurveFiducialPhantomGenerator.cxx
   itkCurveFiducialQCPicture.cxx
+  itkDicomSeriesReference.cxx
+  itkSpatialRegistrationObjectWriter.cxx
   )
 add_library(CurveFiducialRegistration ${CurveFiducialRegistration_SRCS})
 target_include_directories(CurveFiducialRegistration PUBLIC
@@ -54,6 +59,21 @@ target_link_libraries(CurveFiducialRegistration PRIVATE $<BUILD_INTERFACE:nlohma
 set_target_properties(CurveFiducialRegistration PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 install(TARGETS CurveFiducialRegistration EXPORT CurveFiducialRegistrationTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# The OpenIGTLink sender: a library of its own, so that only what sends to a robot links
+# OpenIGTLink (its header does not include OpenIGTLink's).
+add_library(CurveFiducialOpenIGTLink itkOpenIGTLinkTransformSender.cxx)
+target_include_directories(CurveFiducialOpenIGTLink PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/CurveFiducialRegistration>)
+target_include_directories(CurveFiducialOpenIGTLink PRIVATE ${OpenIGTLink_INCLUDE_DIRS})
+target_link_libraries(CurveFiducialOpenIGTLink PUBLIC ${ITK_LIBRARIES} PRIVATE ${CFR_OPENIGTLINK_LIBRARY})
+set_target_properties(CurveFiducialOpenIGTLink PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+install(TARGETS CurveFiducialOpenIGTLink EXPORT CurveFiducialRegistrationTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -53,17 +53,24 @@ FiducialName(const FiducialPattern & pattern, int label)
   return label >= 0 && label < static_cast<int>(pattern.size()) ? pattern.GetFiducials()[label].name : std::string();
 }
 
-int
-PointsUsed(const PoseResult & result)
+} // namespace
+
+FitCounts
+CountFit(const std::vector<SliceObservation> & slices, const PoseResult & result)
 {
-  int n = 0;
+  FitCounts counts;
+  counts.slicesFound = static_cast<int>(slices.size());
+  for (const SliceObservation & s : slices)
+  {
+    counts.pointsFound += static_cast<int>(s.points.size());
+  }
   for (const SliceResult & s : result.slices)
   {
-    n += s.used ? s.pointsUsed : 0;
+    counts.pointsUsed += s.used ? s.pointsUsed : 0;
+    counts.slicesUsed += s.used ? 1 : 0;
   }
-  return n;
+  return counts;
 }
-} // namespace
 
 double
 PredictTargetError(const PoseResult & result, const Vector3 & deviceTarget)
@@ -82,20 +89,17 @@ ImageFromRobot(const PoseResult & result, const RegistrationContext & context)
   return context.hasRobotFromDevice ? imageFromDevice * context.robotFromDevice.Inverse() : imageFromDevice;
 }
 
-std::string
-RegistrationReportToJson(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices,
-                         const PoseResult & result, const RegistrationContext & context)
+namespace
 {
-  const bool           ok = result.Succeeded();
-  const RigidTransform deviceFromImage = result.deviceFromImage;
-  const RigidTransform imageFromDevice = deviceFromImage.Inverse();
-  const RigidTransform imageFromRobot = ImageFromRobot(result, context);
+// The report's parts, each adding its fields in the schema's order (docs/report-schema.md).
 
-  Json report;
+void
+AddRunAndPattern(Json & report, const FiducialPattern & pattern, const PoseResult & result, const RegistrationContext & context)
+{
   report["schema"] = RegistrationReportSchema;
   report["tool"] = { { "name", context.tool }, { "version", context.toolVersion } };
   report["status"] = ToString(result.status);
-  report["success"] = ok;
+  report["success"] = result.Succeeded();
   report["message"] = result.message;
   report["input"] = { { "path", context.input }, { "kind", context.inputKind }, { "series_uid", context.seriesUID } };
   Json fiducials = Json::array();
@@ -107,6 +111,16 @@ RegistrationReportToJson(const FiducialPattern & pattern, const std::vector<Slic
                         { "source", context.patternSource.empty() ? pattern.GetName() : context.patternSource },
                         { "tube_diameter_mm", pattern.GetTubeDiameter() },
                         { "fiducials", fiducials } };
+}
+
+// Every direction of the pose; null without a pose.
+void
+AddTransforms(Json & report, const PoseResult & result, const RegistrationContext & context)
+{
+  const bool           ok = result.Succeeded();
+  const RigidTransform deviceFromImage = result.deviceFromImage;
+  const RigidTransform imageFromDevice = deviceFromImage.Inverse();
+  const RigidTransform imageFromRobot = ImageFromRobot(result, context);
   report["frames"] = "image: DICOM patient space, LPS, mm; device: the pattern's frame, mm; robot: robot_from_device "
                      "applied to the device frame (the device frame when not given). A_from_B maps points of B to A: "
                      "x_A = M x_B, M 4x4 row-major.";
@@ -115,79 +129,97 @@ RegistrationReportToJson(const FiducialPattern & pattern, const std::vector<Slic
   report["robot_from_device"] = context.hasRobotFromDevice ? MatrixJson(context.robotFromDevice.Matrix()) : Json(nullptr);
   report["image_from_robot"] = ok ? MatrixJson(imageFromRobot.Matrix()) : Json(nullptr);
   report["robot_from_image"] = ok ? MatrixJson(imageFromRobot.Inverse().Matrix()) : Json(nullptr);
+}
+
+// The algorithm, the fit, the noise and the pose's covariance.
+void
+AddFit(Json & report, const PoseResult & result, const RegistrationContext & context)
+{
   report["algorithm"] = { { "name", ToString(result.algorithm) }, { "iterations", result.iterations } };
-  report["rms_residual_mm"] = ok ? Json(result.rmsResidual) : Json(nullptr);
+  report["rms_residual_mm"] = result.Succeeded() ? Json(result.rmsResidual) : Json(nullptr);
   report["noise_sigma_mm"] = result.noiseSigma > 0 ? Json(result.noiseSigma) : Json(nullptr);
   report["noise_sigma_source"] = context.noiseSigmaGiven > 0 ? "given" : (result.noiseSigma > 0 ? "estimated" : "none");
-  if (result.hasCovariance)
-  {
-    Json cov = Json::array();
-    for (int r = 0; r < 6; ++r)
-    {
-      Json row = Json::array();
-      for (int c = 0; c < 6; ++c)
-      {
-        row.push_back(result.covariance(r, c));
-      }
-      cov.push_back(row);
-    }
-    report["covariance"] = { { "parameters", "theta_x, theta_y, theta_z [rad], t_x, t_y, t_z [mm]: "
-                                             "device_from_image perturbed as x -> exp(matr(theta)) x + t" },
-                             { "matrix", cov } };
-  }
-  else
+  if (!result.hasCovariance)
   {
     report["covariance"] = nullptr;
+    return;
   }
+  Json cov = Json::array();
+  for (int r = 0; r < 6; ++r)
+  {
+    Json row = Json::array();
+    for (int c = 0; c < 6; ++c)
+    {
+      row.push_back(result.covariance(r, c));
+    }
+    cov.push_back(row);
+  }
+  report["covariance"] = { { "parameters", "theta_x, theta_y, theta_z [rad], t_x, t_y, t_z [mm]: "
+                                           "device_from_image perturbed as x -> exp(matr(theta)) x + t" },
+                           { "matrix", cov } };
+}
 
-  int  found = 0, slicesUsed = 0;
+// One slice: its plane, its points with their labels and residuals, its fit.
+Json
+SliceJson(const FiducialPattern & pattern, std::size_t k, const SliceObservation & obs, const SliceResult * sr,
+          const RegistrationContext & context)
+{
+  Json s;
+  s["index"] = static_cast<int>(k);
+  s["id"] = k < context.sliceIds.size() ? Json(context.sliceIds[k]) : Json(nullptr);
+  s["image_slice_index"] = k < context.sliceIndices.size() && context.sliceIndices[k] >= 0 ? Json(context.sliceIndices[k]) : Json(nullptr);
+  s["plane_origin_mm"] = VectorJson(obs.plane.origin);
+  s["plane_normal"] = VectorJson(obs.plane.Normal());
+  s["points_found"] = static_cast<int>(obs.points.size());
+  s["points_used"] = sr && sr->used ? sr->pointsUsed : 0;
+  Json labels = Json::array(), points = Json::array();
+  for (std::size_t p = 0; p < obs.points.size(); ++p)
+  {
+    const int    label = sr && p < sr->labels.size() ? sr->labels[p] : -1;
+    const double residual = sr && p < sr->residuals.size() ? sr->residuals[p] : std::numeric_limits<double>::quiet_NaN();
+    const Json   name = label >= 0 ? Json(FiducialName(pattern, label)) : Json(nullptr);
+    labels.push_back(name);
+    points.push_back({ { "position_mm", VectorJson(obs.points[p].position) }, { "label", name }, { "residual_mm", NumberOrNull(residual) } });
+  }
+  s["labels"] = labels;
+  s["points"] = points;
+  s["rms_residual_mm"] = sr && sr->used ? Json(sr->rmsResidual) : Json(nullptr);
+  s["used"] = sr && sr->used;
+  s["status"] = sr ? sr->status : std::string("not processed");
+  return s;
+}
+
+void
+AddSlices(Json & report, const FiducialPattern & pattern, const std::vector<SliceObservation> & slices,
+          const PoseResult & result, const RegistrationContext & context)
+{
   Json sliceArray = Json::array();
   for (std::size_t k = 0; k < slices.size(); ++k)
   {
-    const SliceObservation & obs = slices[k];
-    const SliceResult *      sr = k < result.slices.size() ? &result.slices[k] : nullptr;
-    found += static_cast<int>(obs.points.size());
-    slicesUsed += sr && sr->used ? 1 : 0;
-    Json s;
-    s["index"] = static_cast<int>(k);
-    s["id"] = k < context.sliceIds.size() ? Json(context.sliceIds[k]) : Json(nullptr);
-    s["image_slice_index"] = k < context.sliceIndices.size() && context.sliceIndices[k] >= 0 ? Json(context.sliceIndices[k]) : Json(nullptr);
-    s["plane_origin_mm"] = VectorJson(obs.plane.origin);
-    s["plane_normal"] = VectorJson(obs.plane.Normal());
-    s["points_found"] = static_cast<int>(obs.points.size());
-    s["points_used"] = sr && sr->used ? sr->pointsUsed : 0;
-    Json labels = Json::array(), points = Json::array();
-    for (std::size_t p = 0; p < obs.points.size(); ++p)
-    {
-      const int    label = sr && p < sr->labels.size() ? sr->labels[p] : -1;
-      const double residual = sr && p < sr->residuals.size() ? sr->residuals[p] : std::numeric_limits<double>::quiet_NaN();
-      const Json   name = label >= 0 ? Json(FiducialName(pattern, label)) : Json(nullptr);
-      labels.push_back(name);
-      points.push_back({ { "position_mm", VectorJson(obs.points[p].position) },
-                         { "label", name },
-                         { "residual_mm", NumberOrNull(residual) } });
-    }
-    s["labels"] = labels;
-    s["points"] = points;
-    s["rms_residual_mm"] = sr && sr->used ? Json(sr->rmsResidual) : Json(nullptr);
-    s["used"] = sr && sr->used;
-    s["status"] = sr ? sr->status : std::string("not processed");
-    sliceArray.push_back(s);
+    const SliceResult * sr = k < result.slices.size() ? &result.slices[k] : nullptr;
+    sliceArray.push_back(SliceJson(pattern, k, slices[k], sr, context));
   }
-  report["points_found"] = found;
-  report["points_used"] = PointsUsed(result);
-  report["slices_found"] = static_cast<int>(slices.size());
-  report["slices_used"] = slicesUsed;
+  const FitCounts counts = CountFit(slices, result);
+  report["points_found"] = counts.pointsFound;
+  report["points_used"] = counts.pointsUsed;
+  report["slices_found"] = counts.slicesFound;
+  report["slices_used"] = counts.slicesUsed;
   report["slices"] = sliceArray;
+}
 
-  Json targets = Json::array(), tre = Json::array();
+// The targets in every frame and their predicted TRE.
+void
+AddTargets(Json & report, const PoseResult & result, const RegistrationContext & context)
+{
+  const RigidTransform imageFromRobot = ImageFromRobot(result, context);
+  Json                 targets = Json::array(), tre = Json::array();
   for (const Vector3 & target : context.targets)
   {
     Json t;
     t["image_mm"] = VectorJson(target);
-    if (ok)
+    if (result.Succeeded())
     {
-      const Vector3 device = deviceFromImage(target);
+      const Vector3 device = result.deviceFromImage(target);
       const double  e = PredictTargetError(result, device);
       t["device_mm"] = VectorJson(device);
       t["robot_mm"] = VectorJson(imageFromRobot.Inverse()(target));
@@ -198,15 +230,27 @@ RegistrationReportToJson(const FiducialPattern & pattern, const std::vector<Slic
   }
   report["targets"] = targets;
   report["predicted_tre_mm"] = tre;
+}
+
+// The other poses of an ambiguous result, the region of interest, what was written, the time.
+void
+AddAlternativesAndOutputs(Json & report, const PoseResult & result, const RegistrationContext & context)
+{
   Json alternatives = Json::array();
   for (const RigidTransform & a : result.alternatives)
   {
     alternatives.push_back(MatrixJson(a.Matrix()));
   }
   report["alternatives_device_from_image"] = alternatives;
-  report["region_of_interest"] =
-    context.hasRegionOfInterest ? Json{ { "center_mm", VectorJson(context.regionCenter) }, { "radius_mm", VectorJson(context.regionRadius) } }
-                                : Json(nullptr);
+  Json axes = Json::array();
+  for (int k = 0; k < 3; ++k)
+  {
+    axes.push_back(VectorJson(context.regionAxes.col(k)));
+  }
+  report["region_of_interest"] = context.hasRegionOfInterest ? Json{ { "center_mm", VectorJson(context.regionCenter) },
+                                                                     { "radius_mm", VectorJson(context.regionRadius) },
+                                                                     { "axes", axes } }
+                                                             : Json(nullptr);
   Json outputs = Json::object();
   for (const auto & o : context.outputs)
   {
@@ -215,6 +259,20 @@ RegistrationReportToJson(const FiducialPattern & pattern, const std::vector<Slic
   outputs["qc_pictures"] = context.qcPictures;
   report["outputs"] = outputs;
   report["elapsed_seconds"] = context.elapsedSeconds;
+}
+} // namespace
+
+std::string
+RegistrationReportToJson(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices,
+                         const PoseResult & result, const RegistrationContext & context)
+{
+  Json report;
+  AddRunAndPattern(report, pattern, result, context);
+  AddTransforms(report, result, context);
+  AddFit(report, result, context);
+  AddSlices(report, pattern, slices, result, context);
+  AddTargets(report, result, context);
+  AddAlternativesAndOutputs(report, result, context);
   return report.dump(2) + "\n";
 }
 
@@ -244,12 +302,7 @@ RegistrationSummary(const FiducialPattern & pattern, const std::vector<SliceObse
 {
   std::ostringstream out;
   out << std::fixed << std::setprecision(3);
-  int found = 0, slicesUsed = 0;
-  for (std::size_t k = 0; k < slices.size(); ++k)
-  {
-    found += static_cast<int>(slices[k].points.size());
-    slicesUsed += k < result.slices.size() && result.slices[k].used ? 1 : 0;
-  }
+  const FitCounts counts = CountFit(slices, result);
   out << context.tool << ": " << ToString(result.status) << " (" << ToString(result.algorithm) << ", "
       << result.iterations << " iterations)";
   if (!result.message.empty())
@@ -259,8 +312,8 @@ RegistrationSummary(const FiducialPattern & pattern, const std::vector<SliceObse
   out << "\n  input     " << (context.input.empty() ? std::string("-") : context.input)
       << (context.inputKind.empty() ? std::string() : " (" + context.inputKind + ")");
   out << "\n  pattern   " << pattern.GetName() << ", " << pattern.size() << " fiducials";
-  out << "\n  slices    " << slicesUsed << " of " << slices.size() << " used, " << PointsUsed(result) << " of " << found
-      << " points";
+  out << "\n  slices    " << counts.slicesUsed << " of " << counts.slicesFound << " used, " << counts.pointsUsed << " of "
+      << counts.pointsFound << " points";
   if (result.Succeeded())
   {
     out << "\n  residual  RMS " << result.rmsResidual << " mm";

@@ -4,7 +4,8 @@
  *=========================================================================*/
 #include "itkSliceGeometry.h"
 
-#include "itkCurveFiducialImageIO.h"
+#include "itkCurveFiducialImageFile.h"
+#include "itkSlicePlane.h"
 
 #include <gtest/gtest.h>
 
