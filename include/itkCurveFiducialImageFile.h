@@ -6,6 +6,7 @@
 #define itkCurveFiducialImageFile_h
 
 #include "itkCommand.h"
+#include "itkDicomSeriesScan.h"
 #include "itkImage.h"
 
 #include <string>
@@ -16,20 +17,12 @@ namespace itk
 /** The image type of the whole pipeline: intensities as float (CT in HU after rescale). */
 using CurveFiducialImageType = Image<float, 3>;
 
-/** \class DicomSeriesInfo
- * \brief One DICOM series found in a directory.
- * \ingroup CurveFiducialRegistration
- */
-struct DicomSeriesInfo
-{
-  std::string uid;         ///< Series Instance UID (0020|000e)
-  std::string description; ///< Series Description (0008|103e)
-  std::string modality;    ///< Modality (0008|0060)
-  std::size_t numberOfFiles = 0;
-};
+/** One DICOM image series found in a directory (itkDicomSeriesScan.h). */
+using DicomSeriesInfo = DicomSeriesSummary;
 
-/** The DICOM series in `directory` (not recursive). Throws itk::ExceptionObject if the
- * directory does not exist. An empty vector if it holds no DICOM file.
+/** The DICOM image series in `directory` (not recursive), from one scan of its headers
+ * (ScanDicomDirectory). Throws itk::ExceptionObject if the directory does not exist. An empty
+ * vector if it holds no DICOM image.
  * \ingroup CurveFiducialRegistration */
 std::vector<DicomSeriesInfo>
 ListDicomSeries(const std::string & directory);
@@ -40,25 +33,40 @@ DescribeDicomSeries(const std::vector<DicomSeriesInfo> & series);
 
 /** Read an image for fiducial detection.
  *
- * - A directory: a DICOM series, read with GDCMSeriesFileNames (plain Series Instance UIDs,
- *   no series details), ImageSeriesReader and GDCMImageIO. Slices are sorted by their
- *   position along the slice normal (Image Position Patient projected on the normal from
- *   Image Orientation Patient), whatever the file names or their order; the slice spacing is
- *   the distance between the first and last slice divided by the number of gaps. With
- *   several series, `seriesUID` chooses one; without it the call throws, listing every series
- *   with its description, modality and number of files.
- * - A single DICOM file (one slice, the interventional-MRI case): its plane from Image
- *   Position/Orientation Patient; the third spacing is whatever GDCM reports (slice
+ * - A directory: a DICOM series. One scan of the directory checks every file's header with
+ *   GDCM before any image IO touches it, chooses the series (`seriesUID`, or the only one; with
+ *   several the call throws, listing each with its description, modality and number of files),
+ *   and decides by the rule of docs/dicom-input.md which files are left out (with a warning)
+ *   and whether the series is refused (DicomInputRefused, naming the file and the field). The
+ *   slices it keeps are read with ImageSeriesReader and GDCMImageIO, sorted by their position
+ *   along the normal. The volume's grid spaces them evenly; each slice's own plane (its Image
+ *   Position and Orientation Patient) is attached to the image (AttachedSlicePlanes), so gaps,
+ *   uneven steps and gantry tilt stay exact for the registration.
+ * - A single DICOM file (one slice, the interventional-MRI case): the same check, then its plane
+ *   from Image Position/Orientation Patient; the third spacing is whatever GDCM reports (slice
  *   thickness or 1), and the detector reads Slice Thickness (0018|0050) from the image's
  *   meta-data dictionary, which is kept.
- * - NRRD, NIfTI or MetaImage files through ITK's image IO (space directions → LPS).
+ * - NRRD (.nrrd, .nhdr), NIfTI (.nii, .nii.gz) or MetaImage (.mha, .mhd) files, by their
+ *   extension (space directions → LPS); no other reader is offered the file (GDCM's would assert
+ *   on some).
  *
+ * Before anything is allocated, the volume as float must fit in half the memory available.
  * Geometry is kept exactly: origin, spacing and (oblique) direction cosines in LPS.
  * Rescale Slope/Intercept are applied by GDCMImageIO, so CT comes out in Hounsfield units.
- * `progress`, if given, observes the reader's ProgressEvent.
+ * What the read warned about is kept with the image (ReadWarnings), and for DICOM the file of
+ * each slice (SliceFiles). `progress`, if given, observes the reader's ProgressEvent.
  * \ingroup CurveFiducialRegistration */
 CurveFiducialImageType::Pointer
 ReadCurveFiducialImage(const std::string & path, const std::string & seriesUID = "", Command * progress = nullptr);
+
+/** The warnings of the read of `image` (files left out, gaps, uneven steps, tilt, …; each names
+ * the file and the field), none for an image not read by ReadCurveFiducialImage. */
+std::vector<std::string>
+ReadWarnings(const ImageBase<3> * image);
+
+/** The file each slice of `image` was read from (a DICOM series or file), none for a volume file. */
+std::vector<std::string>
+SliceFiles(const ImageBase<3> * image);
 
 /** Write an image file (NRRD, NIfTI, MetaImage, ...; the extension chooses), through a
  * temporary name in the same directory and a rename: never a half-written file. */

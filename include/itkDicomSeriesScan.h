@@ -121,6 +121,11 @@ SelectDicomSeries(const DicomDirectoryScan & scan, const std::string & uid, cons
 std::uint64_t
 AvailableMemory();
 
+/** "" when `bytes` fit in `limits`, else why not: "need 12.0 GiB, more than 50% of the 3.1 GiB
+ * available". */
+std::string
+MemoryShortfall(std::uint64_t bytes, const DicomReadLimits & limits = {});
+
 } // namespace itk
 
 #endif

@@ -7,17 +7,21 @@
 #include "cfrFileUtilities.h"
 
 #include "itkGDCMImageIO.h"
-#include "itkGDCMSeriesFileNames.h"
 #include "itkImageFileReader.h"
 #include "itkImageFileWriter.h"
 #include "itkImageSeriesReader.h"
 #include "itkMetaDataObject.h"
+#include "itkMetaImageIO.h"
+#include "itkNiftiImageIO.h"
+#include "itkNrrdImageIO.h"
+#include "itkSliceGeometry.h"
 
 #include "gdcmUIDGenerator.h"
 
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <iomanip>
 #include <sstream>
 #include <unistd.h>
@@ -43,12 +47,8 @@ Trim(std::string s)
   return s;
 }
 
-bool
-IsDicomFile(const std::string & path)
-{
-  auto io = GDCMImageIO::New();
-  return io->CanReadFile(path.c_str());
-}
+const char * const ReadWarningsKey = "CurveFiducial_ReadWarnings";
+const char * const SliceFilesKey = "CurveFiducial_SliceFiles";
 
 template <typename TReader>
 void
@@ -60,14 +60,37 @@ Observe(TReader * reader, Command * progress)
   }
 }
 
-// The series of a directory to read: the one asked for, or the only one.
-std::string
-ChooseSeries(const std::string & path, const std::string & seriesUID)
+bool
+EndsWith(const std::string & s, const std::string & tail)
 {
-  const std::vector<DicomSeriesInfo> series = ListDicomSeries(path);
+  return s.size() >= tail.size() &&
+         std::equal(tail.rbegin(), tail.rend(), s.rbegin(), [](char a, char b) { return std::tolower(a) == std::tolower(b); });
+}
+
+// DICOM Part 10 files carry "DICM" after a 128-byte preamble, whatever their name.
+bool
+HasDicomMagic(const std::string & path)
+{
+  std::ifstream in(path, std::ios::binary);
+  char          magic[132] = {};
+  return in.read(magic, sizeof magic) && std::string(magic + 128, 4) == "DICM";
+}
+
+// The series of a scanned directory to read: the one asked for, or the only one.
+std::string
+ChooseSeries(const DicomDirectoryScan & scan, const std::string & seriesUID)
+{
+  const std::vector<DicomSeriesInfo> series = scan.Series();
+  const std::string &                path = scan.directory;
   if (series.empty())
   {
-    Fail("the directory \"" + path + "\" holds no DICOM series (give a DICOM directory or an image file)");
+    std::string why;
+    for (std::size_t i = 0; i < scan.files.size() && i < 3; ++i)
+    {
+      why += "\n  " + scan.files[i].FirstFault();
+    }
+    Fail("the directory \"" + path + "\" holds no DICOM series of images (give a DICOM directory or an image file)" + why +
+         (scan.files.size() > 3 ? "\n  ..." : ""));
   }
   if (seriesUID.empty())
   {
@@ -86,44 +109,95 @@ ChooseSeries(const std::string & path, const std::string & seriesUID)
   return seriesUID;
 }
 
-CurveFiducialImageType::Pointer
-ReadDicomSeries(const std::string & path, const std::string & uid, Command * progress)
+// What the read learned that the image grid cannot say: each slice's plane and file, the warnings.
+void
+AttachReadNotes(CurveFiducialImageType * image, const DicomSeriesSlices & series)
 {
-  auto names = GDCMSeriesFileNames::New();
-  names->SetUseSeriesDetails(false);
-  names->SetDirectory(path);
-  const std::vector<std::string> files = names->GetFileNames(uid); // sorted along the normal
+  std::vector<std::string> warnings, files = series.FileNames();
+  for (const DicomFault & w : series.warnings)
+  {
+    warnings.push_back(w.Message());
+  }
+  // The grid spaces the slices evenly; only a resampled volume still sees that grid.
+  const std::size_t n = series.positions.size();
+  if (n >= 2)
+  {
+    const double step = (series.positions.back() - series.positions.front()) / static_cast<double>(n - 1);
+    double       worst = 0;
+    for (std::size_t k = 0; k < n; ++k)
+    {
+      const cfr::Vector3 onGrid = series.slices.front().position + static_cast<double>(k) * step * series.normal;
+      worst = std::max(worst, (series.slices[k].position - onGrid).norm());
+    }
+    if (worst > 0.01)
+    {
+      std::ostringstream what;
+      what << std::fixed << std::setprecision(2) << "the volume's grid spaces the slices evenly (" << step << " mm), up to " << worst
+           << " mm from their own positions: the registration uses each slice's own plane, a resampled volume does not";
+      warnings.push_back(what.str());
+    }
+  }
+  AttachSlicePlanes(image, series.Planes());
+  EncapsulateMetaData<std::vector<std::string>>(image->GetMetaDataDictionary(), ReadWarningsKey, warnings);
+  EncapsulateMetaData<std::vector<std::string>>(image->GetMetaDataDictionary(), SliceFilesKey, files);
+}
 
+// ITK's own warnings while it reads what the scan already judged ("non uniform sampling") would
+// repeat ours less precisely.
+class QuietItk
+{
+public:
+  QuietItk()
+    : m_Display(Object::GetGlobalWarningDisplay())
+  {
+    Object::GlobalWarningDisplayOff();
+  }
+  ~QuietItk() { Object::SetGlobalWarningDisplay(m_Display); }
+  QuietItk(const QuietItk &) = delete;
+  QuietItk &
+  operator=(const QuietItk &) = delete;
+
+private:
+  bool m_Display;
+};
+
+CurveFiducialImageType::Pointer
+ReadDicomSlices(const DicomSeriesSlices & series, const std::string & path, Command * progress)
+{
   using ReaderType = ImageSeriesReader<CurveFiducialImageType>;
   auto reader = ReaderType::New();
   auto io = GDCMImageIO::New();
   reader->SetImageIO(io);
-  reader->SetFileNames(files);
+  reader->SetFileNames(series.FileNames());
   Observe(reader.GetPointer(), progress);
   try
   {
+    const QuietItk quiet;
     reader->Update();
   }
   catch (const ExceptionObject & e)
   {
-    Fail("cannot read the DICOM series " + uid + " in \"" + path + "\": " + e.GetDescription());
+    Fail("cannot read the DICOM series " + series.uid + " in \"" + path + "\": " + e.GetDescription());
   }
   CurveFiducialImageType::Pointer image = reader->GetOutput();
   image->SetMetaDataDictionary(io->GetMetaDataDictionary());
   image->DisconnectPipeline();
+  AttachReadNotes(image, series);
   return image;
 }
 
 CurveFiducialImageType::Pointer
-ReadImageFile(const std::string & path, Command * progress)
+ReadDicomFile(const std::string & path, Command * progress)
 {
-  using ReaderType = ImageFileReader<CurveFiducialImageType>;
-  auto reader = ReaderType::New();
-  reader->SetFileName(path);
-  if (IsDicomFile(path))
+  const DicomSliceHeader header = ReadDicomSliceHeader(path);
+  if (!header.Usable())
   {
-    reader->SetImageIO(GDCMImageIO::New()); // one slice: its plane from IPP/IOP
+    throw DicomInputRefused(header.FirstFault());
   }
+  const DicomSeriesSlices series = CheckDicomSeries({ header }, header.seriesInstanceUID);
+  auto                    reader = ImageFileReader<CurveFiducialImageType>::New();
+  reader->SetFileName(path);
+  reader->SetImageIO(GDCMImageIO::New()); // one slice: its plane from IPP/IOP
   Observe(reader.GetPointer(), progress);
   try
   {
@@ -131,56 +205,89 @@ ReadImageFile(const std::string & path, Command * progress)
   }
   catch (const ExceptionObject & e)
   {
-    Fail("cannot read the image \"" + path + "\" (DICOM, NRRD, NIfTI or MetaImage expected): " + e.GetDescription());
+    Fail("cannot read the DICOM file \"" + path + "\": " + e.GetDescription());
+  }
+  CurveFiducialImageType::Pointer image = reader->GetOutput();
+  image->DisconnectPipeline();
+  AttachReadNotes(image, series);
+  return image;
+}
+
+// The image IO a volume file's extension names; no other reader sees the file.
+ImageIOBase::Pointer
+VolumeImageIO(const std::string & path)
+{
+  if (EndsWith(path, ".nrrd") || EndsWith(path, ".nhdr"))
+  {
+    return NrrdImageIO::New().GetPointer();
+  }
+  if (EndsWith(path, ".nii") || EndsWith(path, ".nii.gz"))
+  {
+    return NiftiImageIO::New().GetPointer();
+  }
+  if (EndsWith(path, ".mha") || EndsWith(path, ".mhd"))
+  {
+    return MetaImageIO::New().GetPointer();
+  }
+  Fail("\"" + path + "\" is neither a DICOM file nor a volume file named .nrrd, .nhdr, .nii, .nii.gz, .mha or .mhd");
+}
+
+CurveFiducialImageType::Pointer
+ReadVolumeFile(const std::string & path, Command * progress)
+{
+  ImageIOBase::Pointer io = VolumeImageIO(path);
+  try
+  {
+    io->SetFileName(path);
+    io->ReadImageInformation();
+  }
+  catch (const ExceptionObject & e)
+  {
+    Fail("cannot read the image \"" + path + "\": " + e.GetDescription());
+  }
+  // The declared size, before anything is allocated (in double: a header may declare 2^64 voxels).
+  double             bytes = sizeof(float);
+  std::ostringstream size;
+  for (unsigned d = 0; d < io->GetNumberOfDimensions(); ++d)
+  {
+    bytes *= static_cast<double>(io->GetDimensions(d));
+    size << (d ? " × " : "") << io->GetDimensions(d);
+  }
+  const std::string shortfall = MemoryShortfall(bytes < 9e18 ? static_cast<std::uint64_t>(bytes) : std::uint64_t(9e18));
+  if (!shortfall.empty())
+  {
+    throw DicomInputRefused(path + ": " + size.str() + " voxels as float " + shortfall);
+  }
+  auto reader = ImageFileReader<CurveFiducialImageType>::New();
+  reader->SetFileName(path);
+  reader->SetImageIO(io);
+  Observe(reader.GetPointer(), progress);
+  try
+  {
+    reader->Update();
+  }
+  catch (const ExceptionObject & e)
+  {
+    Fail("cannot read the image \"" + path + "\": " + e.GetDescription());
   }
   CurveFiducialImageType::Pointer image = reader->GetOutput();
   image->DisconnectPipeline();
   return image;
+}
+
+std::vector<std::string>
+Notes(const ImageBase<3> * image, const char * key)
+{
+  std::vector<std::string> notes;
+  ExposeMetaData<std::vector<std::string>>(image->GetMetaDataDictionary(), key, notes);
+  return notes;
 }
 } // namespace
 
 std::vector<DicomSeriesInfo>
 ListDicomSeries(const std::string & directory)
 {
-  if (!fs::is_directory(directory))
-  {
-    Fail("\"" + directory + "\" is not a directory");
-  }
-  auto names = GDCMSeriesFileNames::New();
-  names->SetUseSeriesDetails(false); // plain Series Instance UIDs, as users know them
-  names->SetDirectory(directory);
-  std::vector<DicomSeriesInfo> list;
-  for (const std::string & uid : names->GetSeriesUIDs())
-  {
-    DicomSeriesInfo info;
-    info.uid = uid;
-    const auto & files = names->GetFileNames(uid);
-    info.numberOfFiles = files.size();
-    if (!files.empty())
-    {
-      auto io = GDCMImageIO::New();
-      io->SetFileName(files.front());
-      try
-      {
-        io->ReadImageInformation();
-        std::string value;
-        if (io->GetValueFromTag("0008|103e", value))
-        {
-          info.description = Trim(value);
-        }
-        if (io->GetValueFromTag("0008|0060", value))
-        {
-          info.modality = Trim(value);
-        }
-      }
-      catch (const ExceptionObject &)
-      {
-        // Listed without description: the read itself will report what is wrong.
-      }
-    }
-    list.push_back(info);
-  }
-  return list;
+  return ScanDicomDirectory(directory).Series();
 }
 
 std::string
@@ -204,9 +311,22 @@ ReadCurveFiducialImage(const std::string & path, const std::string & seriesUID, 
   }
   if (fs::is_directory(path))
   {
-    return ReadDicomSeries(path, ChooseSeries(path, seriesUID), progress);
+    const DicomDirectoryScan scan = ScanDicomDirectory(path); // the one pass over the directory
+    return ReadDicomSlices(SelectDicomSeries(scan, ChooseSeries(scan, seriesUID)), path, progress);
   }
-  return ReadImageFile(path, progress);
+  return HasDicomMagic(path) ? ReadDicomFile(path, progress) : ReadVolumeFile(path, progress);
+}
+
+std::vector<std::string>
+ReadWarnings(const ImageBase<3> * image)
+{
+  return Notes(image, ReadWarningsKey);
+}
+
+std::vector<std::string>
+SliceFiles(const ImageBase<3> * image)
+{
+  return Notes(image, SliceFilesKey);
 }
 
 void

@@ -252,15 +252,13 @@ WarnAboutTilt(const DicomSeriesSlices & series, std::vector<DicomFault> & warnin
 void
 RequireMemory(const DicomSeriesSlices & series, const DicomReadLimits & limits)
 {
-  const std::uint64_t available = limits.availableMemory > 0 ? limits.availableMemory : AvailableMemory();
-  const double        allowed = limits.memoryFraction * static_cast<double>(available);
-  if (static_cast<double>(series.floatBytes) > allowed)
+  const std::string shortfall = MemoryShortfall(series.floatBytes, limits);
+  if (!shortfall.empty())
   {
     const DicomSliceHeader & s = series.slices.front();
     Refuse(s.file + ": Rows (0028,0010) × Columns (0028,0011): " + std::to_string(s.rows) + " × " + std::to_string(s.columns) +
-           " × " + std::to_string(series.slices.size()) + " slices need " + Size(series.floatBytes) +
-           " as float, more than " + std::to_string(static_cast<long>(limits.memoryFraction * 100)) + "% of the " +
-           Size(available) + " available; crop the series or use a machine with more memory");
+           " × " + std::to_string(series.slices.size()) + " slices as float " + shortfall +
+           "; crop the series or use a machine with more memory");
   }
 }
 } // namespace
@@ -464,6 +462,18 @@ AvailableMemory()
     available = std::min(available, limit > used ? limit - used : 0);
   }
   return available;
+}
+
+std::string
+MemoryShortfall(std::uint64_t bytes, const DicomReadLimits & limits)
+{
+  const std::uint64_t available = limits.availableMemory > 0 ? limits.availableMemory : AvailableMemory();
+  if (static_cast<double>(bytes) <= limits.memoryFraction * static_cast<double>(available))
+  {
+    return {};
+  }
+  return "need " + Size(bytes) + ", more than " + std::to_string(static_cast<long>(limits.memoryFraction * 100)) + "% of the " +
+         Size(available) + " available";
 }
 
 } // namespace itk

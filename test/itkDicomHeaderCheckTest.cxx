@@ -428,7 +428,7 @@ TEST(DicomSeriesScan, TheVolumeMustFitInMemory)
   itk::DicomReadLimits limits;
   limits.availableMemory = 40 * 36 * 8 * 4; // the volume would take all of it
   const std::string m = MessageOf([&] { SeriesOf(PhantomSeries(), limits); });
-  EXPECT_NE(m.find("Rows (0028,0010) × Columns (0028,0011): 36 × 40 × 8 slices need 45 KiB as float, more than 50% of the 45 KiB available"),
+  EXPECT_NE(m.find("Rows (0028,0010) × Columns (0028,0011): 36 × 40 × 8 slices as float need 45 KiB, more than 50% of the 45 KiB available"),
             std::string::npos)
     << m;
   limits.availableMemory = 2 * 40 * 36 * 8 * 4;
