@@ -7,6 +7,7 @@
 
 #include "itkCurveFiducialRegistrationFilter.h"
 #include "itkFiducialCandidateDetector.h"
+#include "itkSliceGeometry.h"
 
 #include "itkProcessObject.h"
 
@@ -19,7 +20,10 @@ namespace itk
  *
  * A composite filter: its mini-pipeline is FiducialCandidateDetector (the cross-sections,
  * slice by slice) and CurveFiducialRegistrationFilter (the pose from them); see those classes
- * for what each does and its limits. Its output is the registration filter's:
+ * for what each does and its limits. Between them, when the image carries each slice's own plane
+ * (ReadCurveFiducialImage attaches them for a DICOM series: AttachedSlicePlanes), every slice's
+ * candidates move onto their slice's plane, so that gaps, uneven steps and gantry tilt are exact.
+ * Its output is the registration filter's:
  * a DataObjectDecorator<Transform<double, 3, 3>> holding a VersorRigid3DTransform<double>,
  * **image_from_robot**, what ResampleImageFilter::SetTransformInput takes:
  *

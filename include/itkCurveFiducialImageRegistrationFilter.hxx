@@ -201,7 +201,11 @@ CurveFiducialImageRegistrationFilter<TInputImage>::GenerateData()
   progress->RegisterInternalFilter(m_Detector, 0.9f);
   progress->RegisterInternalFilter(m_Registration, 0.1f);
 
-  m_Registration->Update(); // detects first when the image or a detection parameter changed
+  m_Detector->Update();
+  // Each slice's candidates on the slice's own plane, when the image carries them (a DICOM series
+  // with a gap, uneven steps or a tilted gantry: itkSliceGeometry.h). Idempotent.
+  PlaceCandidatesOnSlicePlanes(*m_Detector->GetOutput(), AttachedSlicePlanes(this->GetInput()));
+  m_Registration->Update();
   this->GetTransformOutput()->Set(m_Registration->GetTransformOutput()->Get());
 }
 
