@@ -46,6 +46,10 @@ struct RegistrationContext
   Vector3 regionRadius = Vector3::Zero(); ///< mm, half-widths along the axes
   Matrix3 regionAxes = Matrix3::Identity(); ///< the box's axes as columns (a rotated 3D Slicer ROI)
 
+  /** What reading the input warned about: files left out, gaps, uneven steps, tilt, each naming the
+   * file and the field (docs/dicom-input.md). */
+  std::vector<std::string> inputWarnings;
+
   /** Files written, as (role, path): "transform", "report", "resampled_volume", … */
   std::vector<std::pair<std::string, std::string>> outputs;
   std::vector<std::string>                         qcPictures;

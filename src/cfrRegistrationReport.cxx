@@ -101,7 +101,10 @@ AddRunAndPattern(Json & report, const FiducialPattern & pattern, const PoseResul
   report["status"] = ToString(result.status);
   report["success"] = result.Succeeded();
   report["message"] = result.message;
-  report["input"] = { { "path", context.input }, { "kind", context.inputKind }, { "series_uid", context.seriesUID } };
+  report["input"] = { { "path", context.input },
+                      { "kind", context.inputKind },
+                      { "series_uid", context.seriesUID },
+                      { "warnings", context.inputWarnings } };
   Json fiducials = Json::array();
   for (const Fiducial & f : pattern.GetFiducials())
   {
@@ -170,6 +173,7 @@ SliceJson(const FiducialPattern & pattern, std::size_t k, const SliceObservation
   s["image_slice_index"] = k < context.sliceIndices.size() && context.sliceIndices[k] >= 0 ? Json(context.sliceIndices[k]) : Json(nullptr);
   s["plane_origin_mm"] = VectorJson(obs.plane.origin);
   s["plane_normal"] = VectorJson(obs.plane.Normal());
+  s["position_mm"] = obs.plane.origin.dot(obs.plane.Normal()); // along the normal: the slice's own position
   s["points_found"] = static_cast<int>(obs.points.size());
   s["points_used"] = sr && sr->used ? sr->pointsUsed : 0;
   Json labels = Json::array(), points = Json::array();
