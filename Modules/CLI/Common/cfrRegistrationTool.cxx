@@ -24,6 +24,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -173,6 +174,110 @@ CheckOutputs(const Request & request)
   }
 }
 
+// Each input file as (flag, path): a DICOM directory's files each, the pattern when it is a file.
+std::vector<std::pair<std::string, std::string>>
+InputFiles(const Request & request)
+{
+  std::vector<std::pair<std::string, std::string>> inputs;
+  std::error_code                                  ec;
+  if (!request.input.empty() && std::filesystem::is_directory(request.input, ec))
+  {
+    for (std::filesystem::directory_iterator it(request.input, ec), end; !ec && it != end; it.increment(ec))
+    {
+      inputs.emplace_back("--input", it->path().string());
+    }
+  }
+  else if (!request.input.empty())
+  {
+    inputs.emplace_back("--input", request.input);
+  }
+  for (const auto & [flag, path] : { std::pair<const char *, std::string>{ "--points", request.points },
+                                     { "--pattern", request.patternSource }, { "--robotFromDevice", request.robotFromDeviceFile } })
+  {
+    if (!path.empty() && Exists(path))
+    {
+      inputs.emplace_back(flag, path);
+    }
+  }
+  return inputs;
+}
+
+// Whether two paths name one file: the same path once links are resolved, or the same inode (a
+// hard link).
+bool
+SameFile(const std::string & a, const std::string & b)
+{
+  struct stat sa, sb;
+  if (stat(a.c_str(), &sa) == 0 && stat(b.c_str(), &sb) == 0 && sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino)
+  {
+    return true;
+  }
+  std::error_code ec1, ec2;
+  const auto      ca = std::filesystem::weakly_canonical(a, ec1), cb = std::filesystem::weakly_canonical(b, ec2);
+  return !ec1 && !ec2 && ca == cb;
+}
+
+// An output that is (or, through a link, resolves to) an input would destroy it: refused first.
+void
+CheckOutputsAreNotInputs(const Request & request)
+{
+  const std::pair<const char *, std::string> outputs[] = { { "--outputTransform", request.outputTransform },
+                                                           { "--report", request.outputReport },
+                                                           { "--outputVolume", request.outputVolume },
+                                                           { "--qcPicture", request.qcPicture },
+                                                           { "--outputRegistrationObject", request.robot.registrationObject } };
+  const auto inputs = InputFiles(request);
+  for (const auto & [flag, output] : outputs)
+  {
+    for (const auto & [inputFlag, input] : inputs)
+    {
+      if (!output.empty() && SameFile(output, input))
+      {
+        throw ToolError(ExitBadArguments, std::string(flag) + " " + output + " is the input " + inputFlag + " " + input +
+                                            (output == input ? "" : " (a link to it, or it under another name)") +
+                                            ": writing it would destroy the input; choose another output name");
+      }
+    }
+  }
+  if (!request.outputVolume.empty() && request.input.empty())
+  {
+    throw ToolError(ExitBadArguments, "--outputVolume needs an image input (--input), not a points file");
+  }
+}
+
+// The resampled volume's grid, before the registration: its size depends on the pose, but no
+// rotation of the input covers more than its diagonal along any axis.
+void
+CheckResampledGrid(const Request & request, const ImageType * image)
+{
+  if (request.outputVolume.empty())
+  {
+    return;
+  }
+  const auto & spacing = image->GetSpacing();
+  const double s = request.resampleSpacing > 0 ? request.resampleSpacing : std::min({ spacing[0], spacing[1], spacing[2] });
+  const auto   size = image->GetLargestPossibleRegion().GetSize();
+  cfr::Vector3 extent;
+  for (unsigned d = 0; d < 3; ++d)
+  {
+    extent(d) = static_cast<double>(size[d]) * spacing[d];
+  }
+  const double      diagonal = extent.norm();
+  const double      perAxis = std::floor(diagonal / s) + 2;
+  const double      bytes = perAxis * perAxis * perAxis * sizeof(float);
+  const std::string shortfall = itk::MemoryShortfall(bytes < 9e18 ? static_cast<std::uint64_t>(bytes) : std::uint64_t(9e18));
+  if (!shortfall.empty())
+  {
+    const double       allowed = 0.5 * static_cast<double>(itk::AvailableMemory()) / sizeof(float);
+    std::ostringstream what;
+    what << "--resampleSpacing " << s << " mm: the volume resampled into robot coordinates could need " << std::setprecision(3)
+         << perAxis << " voxels a side over the input's " << std::fixed << std::setprecision(1) << diagonal
+         << " mm diagonal; as float they " << shortfall << "; give a spacing of at least " << std::setprecision(2)
+         << diagonal / std::max(1.0, std::cbrt(allowed) - 2) << " mm";
+    throw ToolError(ExitBadArguments, what.str());
+  }
+}
+
 // A built-in name is an argument; a file that does not parse is an input.
 FiducialPattern
 LoadRequestedPattern(const Request & request)
@@ -257,6 +362,12 @@ ReadInputImage(const Request & request, ProgressReporter & progress, Registratio
     throw ToolError(ExitUnreadableInput, "--input " + request.input + ": " + e.what());
   }
   progress.EndStage();
+  // What the read warned about goes to the user now and into the report.
+  context.inputWarnings = itk::ReadWarnings(image);
+  for (const std::string & w : context.inputWarnings)
+  {
+    std::cerr << "CurveFiducialRegistration: warning: " << w << std::endl;
+  }
   context.input = request.input;
   context.seriesUID = request.seriesUID;
   context.inputKind = IsDirectory(request.input) ? "dicom-directory" : (IsDicomFile(request.input) ? "dicom-file" : "volume");
@@ -398,6 +509,7 @@ void
 RegisterImage(const Request & request, ProgressReporter & progress, Outcome & outcome)
 {
   outcome.image = ReadInputImage(request, progress, outcome.context);
+  CheckResampledGrid(request, outcome.image);
   auto registration = ImageRegistration::New();
   registration->SetInput(outcome.image);
   Configure(registration.GetPointer(), request, outcome.pattern, outcome.context);
@@ -407,9 +519,15 @@ RegisterImage(const Request & request, ProgressReporter & progress, Outcome & ou
   }
   RunRegistration(registration.GetPointer(), request, outcome.pattern, outcome.context, progress,
                   "Detecting the fiducial cross-sections and solving for the pose (" + request.algorithm + ")");
+  // A DICOM slice is named by its file.
+  const std::vector<std::string> files = itk::SliceFiles(outcome.image);
   for (const itk::FiducialCandidateSlice & s : registration->GetCandidates()->GetSlices())
   {
     outcome.context.sliceIndices.push_back(s.sliceIndex);
+    if (s.sliceIndex >= 0 && static_cast<std::size_t>(s.sliceIndex) < files.size())
+    {
+      outcome.context.sliceIds.push_back(std::filesystem::path(files[s.sliceIndex]).filename().string());
+    }
   }
   KeepResults(registration.GetPointer(), outcome);
 }
@@ -439,7 +557,7 @@ public:
   {
     for (const auto & f : m_Files)
     {
-      std::remove(f.first.c_str()); // left only when a later step failed
+      DiscardTemporary(f.first); // left only when a later step failed
     }
   }
 
@@ -455,10 +573,6 @@ public:
   void
   Volume()
   {
-    if (!m_Outcome.image)
-    {
-      throw ToolError(ExitBadArguments, "--outputVolume needs an image input (--input), not a points file");
-    }
     using Resampler = itk::ResampleIntoRobotFrameImageFilter<ImageType>;
     auto resampler = Resampler::New();
     resampler->SetInput(m_Outcome.image);
@@ -584,6 +698,7 @@ Run(const Request & request, ProgressReporter & progress, Outcome & outcome)
 {
   const auto start = std::chrono::steady_clock::now();
   CheckOutputs(request);
+  CheckOutputsAreNotInputs(request);
   outcome.pattern = LoadRequestedPattern(request);
   outcome.context = ContextFromRequest(request);
   if (!request.points.empty())
