@@ -40,11 +40,12 @@ set(CFR_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/CurveFiducialRegistration
 
 if(CFR_BUILD_TESTING)
   enable_testing()
-  # DICOM checkers for the registration object's tests (dicom3tools, dcmtk): found here, for
+  # DICOM tools for the registration object's and the damaged input's tests (dicom3tools, dcmtk): found here, for
   # the ITK tests and the tools' tests alike.
   find_program(CFR_DCIODVFY dciodvfy)
   find_program(CFR_DCMDUMP dcmdump)
-  foreach(tool CFR_DCIODVFY CFR_DCMDUMP)
+  find_program(CFR_DCMODIFY dcmodify) # damages DICOM files for the tools' tests
+  foreach(tool CFR_DCIODVFY CFR_DCMDUMP CFR_DCMODIFY)
     if(NOT ${tool})
       message(WARNING "${tool}: not found (dicom3tools, dcmtk): the registration object's checks by it are skipped")
       set(${tool} "")

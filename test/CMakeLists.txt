@@ -56,6 +56,7 @@ add_executable(CurveFiducialITKTests
   itkCurveFiducialPhantomGeneratorTest.cxx
   itkDicomHeaderCheckTest.cxx
   itkSliceGeometryTest.cxx
+  itkDicomSeriesReadTest.cxx
   itkFiducialCandidateDetectorTest.cxx
   itkCurveFiducialQCPictureTest.cxx
   itkCurveFiducialRegistrationTest.cxx

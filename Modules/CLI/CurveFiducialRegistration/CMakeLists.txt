@@ -15,6 +15,9 @@ if(CFR_BUILD_TESTING)
   target_link_libraries(cfrIGTLReceiver PRIVATE ${CFR_OPENIGTLINK_LIBRARY})
   find_program(CFR_XMLLINT xmllint)
   set(scenarios demo dicom points errors)
+  if(CFR_DCMODIFY)
+    list(APPEND scenarios damaged) # damaged DICOM series, outputs that are inputs
+  endif()
   # xml and slicer read the XML as 3D Slicer does, with Testing/slicer_cli.py.
   find_package(Python3 COMPONENTS Interpreter)
   if(CFR_XMLLINT AND Python3_Interpreter_FOUND)
@@ -30,6 +33,6 @@ if(CFR_BUILD_TESTING)
   foreach(scenario ${scenarios})
     add_test(NAME CLI.${scenario} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/Testing/${scenario}.sh)
     set_tests_properties(CLI.${scenario} PROPERTIES TIMEOUT 300 ENVIRONMENT
-      "REG=$<TARGET_FILE:CurveFiducialRegistrationCLI>;PHANTOM=$<TARGET_FILE:CurveFiducialPhantom>;COMPARE=$<TARGET_FILE:cfrCompareTransforms>;RECEIVER=$<TARGET_FILE:cfrIGTLReceiver>;DCIODVFY=${CFR_DCIODVFY};DCMDUMP=${CFR_DCMDUMP};ZFRAME=${CFR_ZFRAME_IMAGE};WORK=${CMAKE_CURRENT_BINARY_DIR}/Testing/${scenario}")
+      "REG=$<TARGET_FILE:CurveFiducialRegistrationCLI>;PHANTOM=$<TARGET_FILE:CurveFiducialPhantom>;COMPARE=$<TARGET_FILE:cfrCompareTransforms>;RECEIVER=$<TARGET_FILE:cfrIGTLReceiver>;DCIODVFY=${CFR_DCIODVFY};DCMDUMP=${CFR_DCMDUMP};DCMODIFY=${CFR_DCMODIFY};ZFRAME=${CFR_ZFRAME_IMAGE};WORK=${CMAKE_CURRENT_BINARY_DIR}/Testing/${scenario}")
   endforeach()
 endif()
