@@ -604,7 +604,8 @@ public:
   {
     const RobotOutputs & robot = m_Request.robot;
     const std::string    uid = WriteRegistrationObject(robot, m_Request.input, m_Request.seriesUID, m_Outcome.imageFromRobot,
-                                                       this->Temporary(robot.registrationObject));
+                                                       this->Temporary(robot.registrationObject),
+                                                       m_Outcome.image ? itk::SliceFiles(m_Outcome.image) : std::vector<std::string>());
     m_Outcome.context.outputs.emplace_back("registration_object", robot.registrationObject);
     m_Outcome.context.outputs.emplace_back("robot_frame_of_reference_uid", uid);
   }

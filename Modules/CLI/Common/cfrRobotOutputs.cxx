@@ -98,14 +98,16 @@ RobotOutputsFromArguments(const Arguments & args, const std::string & input, con
 
 std::string
 WriteRegistrationObject(const RobotOutputs & outputs, const std::string & input, const std::string & seriesUID,
-                        const RigidTransform & imageFromRobot, const std::string & path)
+                        const RigidTransform & imageFromRobot, const std::string & path, const std::vector<std::string> & sliceFiles)
 {
   itk::DicomSeriesReference series;
   bool                      isDirectory = false;
   IsDicomInput(input, isDirectory);
   try
   {
-    series = isDirectory ? itk::ReadDicomSeriesReference(input, seriesUID) : itk::ReadDicomSeriesReference(std::vector<std::string>{ input });
+    series = !sliceFiles.empty() ? itk::ReadDicomSeriesReference(sliceFiles)
+             : isDirectory       ? itk::ReadDicomSeriesReference(input, seriesUID)
+                                 : itk::ReadDicomSeriesReference(std::vector<std::string>{ input });
   }
   catch (const itk::ExceptionObject & e)
   {

@@ -8,6 +8,7 @@
 #include "cfrCommandLine.h"
 
 #include <string>
+#include <vector>
 
 namespace cfr
 {
@@ -39,10 +40,14 @@ RobotOutputsFromArguments(const Arguments & args, const std::string & input, con
 /** Writes the registration object to `path` (a temporary name; the caller commits it) for the
  * DICOM `input` (a directory, with `seriesUID` when it holds several series, or one file),
  * image_from_robot as the tool writes it; returns the robot's Frame of Reference UID used.
+ * `sliceFiles`, when given, are the files the image was read from (itk::SliceFiles): the object
+ * references those instances, and no other file of the directory is opened (the reader's header
+ * check has passed these; GDCM asserts on some others).
  * Throws ToolError (ExitUnreadableInput for the series' headers, ExitOutputFailed). */
 std::string
 WriteRegistrationObject(const RobotOutputs & outputs, const std::string & input, const std::string & seriesUID,
-                        const RigidTransform & imageFromRobot, const std::string & path);
+                        const RigidTransform & imageFromRobot, const std::string & path,
+                        const std::vector<std::string> & sliceFiles = {});
 
 /** Sends image_from_robot and the verdict `status` to the robot (a converged registration
  * only: the caller never gets here otherwise). ToolError ExitRobotUnreachable or

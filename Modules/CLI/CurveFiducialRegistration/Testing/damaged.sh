@@ -108,6 +108,13 @@ registered "$WORK/unreadable" "IMG_1_0010.dcm: left out, in no image series: can
 series truncated
 head -c 20000 "$WORK/ct/IMG_1_0010.dcm" >"$WORK/truncated/IMG_1_0010.dcm"
 registered "$WORK/truncated" "IMG_1_0010.dcm: left out: Pixel Data (7FE0,0010): the file ends"
+series garbage # a file meta element of VR UI and length 0xFFFF: GDCM's parser asserted on it
+{ head -c 128 /dev/zero && printf 'DICM\x02\x00\x10\x00UI\xff\xff'; } >"$WORK/garbage/IMG_1_0010.dcm"
+registered "$WORK/garbage" "IMG_1_0010.dcm: left out, in no image series: is not a well-formed DICOM file: the file ends inside the file meta group"
+# The registration object opened every file of the directory again, the broken one too (abort).
+"$REG" --input "$WORK/garbage" --outputRegistrationObject "$out/reg.dcm" --progress none >"$WORK/stdout" 2>"$WORK/stderr" ||
+  { fail "the registration object beside a broken file: exit $?"; tail -n 3 "$WORK/stderr"; }
+[ -s "$out/reg.dcm" ] && echo "ok   the registration object references the slices read, not the broken file" || fail "no registration object"
 series duplicate
 cp "$WORK/duplicate/IMG_1_0010.dcm" "$WORK/duplicate/copy-of-10.dcm" # of two copies, the first by name is kept
 registered "$WORK/duplicate" "copy-of-10.dcm: SOP Instance UID (0008,0018): a copy of $WORK/duplicate/IMG_1_0010.dcm"
