@@ -186,6 +186,27 @@ ReadDicomSlices(const DicomSeriesSlices & series, const std::string & path, Comm
   return image;
 }
 
+// One file through the image IO chosen for it (no other reader is offered the file).
+CurveFiducialImageType::Pointer
+ReadWithImageIO(const std::string & path, ImageIOBase * io, const char * what, Command * progress)
+{
+  auto reader = ImageFileReader<CurveFiducialImageType>::New();
+  reader->SetFileName(path);
+  reader->SetImageIO(io);
+  Observe(reader.GetPointer(), progress);
+  try
+  {
+    reader->Update();
+  }
+  catch (const ExceptionObject & e)
+  {
+    Fail(std::string("cannot read ") + what + " \"" + path + "\": " + e.GetDescription());
+  }
+  CurveFiducialImageType::Pointer image = reader->GetOutput();
+  image->DisconnectPipeline();
+  return image;
+}
+
 CurveFiducialImageType::Pointer
 ReadDicomFile(const std::string & path, Command * progress)
 {
@@ -194,21 +215,8 @@ ReadDicomFile(const std::string & path, Command * progress)
   {
     throw DicomInputRefused(header.FirstFault());
   }
-  const DicomSeriesSlices series = CheckDicomSeries({ header }, header.seriesInstanceUID);
-  auto                    reader = ImageFileReader<CurveFiducialImageType>::New();
-  reader->SetFileName(path);
-  reader->SetImageIO(GDCMImageIO::New()); // one slice: its plane from IPP/IOP
-  Observe(reader.GetPointer(), progress);
-  try
-  {
-    reader->Update();
-  }
-  catch (const ExceptionObject & e)
-  {
-    Fail("cannot read the DICOM file \"" + path + "\": " + e.GetDescription());
-  }
-  CurveFiducialImageType::Pointer image = reader->GetOutput();
-  image->DisconnectPipeline();
+  const DicomSeriesSlices         series = CheckDicomSeries({ header }, header.seriesInstanceUID);
+  CurveFiducialImageType::Pointer image = ReadWithImageIO(path, GDCMImageIO::New(), "the DICOM file", progress); // its plane from IPP/IOP
   AttachReadNotes(image, series);
   return image;
 }
@@ -258,21 +266,7 @@ ReadVolumeFile(const std::string & path, Command * progress)
   {
     throw DicomInputRefused(path + ": " + size.str() + " voxels as float " + shortfall);
   }
-  auto reader = ImageFileReader<CurveFiducialImageType>::New();
-  reader->SetFileName(path);
-  reader->SetImageIO(io);
-  Observe(reader.GetPointer(), progress);
-  try
-  {
-    reader->Update();
-  }
-  catch (const ExceptionObject & e)
-  {
-    Fail("cannot read the image \"" + path + "\": " + e.GetDescription());
-  }
-  CurveFiducialImageType::Pointer image = reader->GetOutput();
-  image->DisconnectPipeline();
-  return image;
+  return ReadWithImageIO(path, io, "the image", progress);
 }
 
 std::vector<std::string>
