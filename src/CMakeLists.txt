@@ -47,6 +47,7 @@ set(CurveFiducialRegistration_SRCS
   itkCurveFiducialRegistrationFilter.cxx
   itkCurveFiducialPhantomGenerator.cxx
   itkCurveFiducialQCPicture.cxx
+  itkStreamedImageFileWriter.cxx
   itkDicomSeriesReference.cxx
   itkSpatialRegistrationObjectWriter.cxx
   )

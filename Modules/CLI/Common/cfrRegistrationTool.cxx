@@ -19,7 +19,10 @@
 #include "itkCurveFiducialQCPicture.h"
 #include "itkCurveFiducialTransformFile.h"
 #include "itkResampleIntoRobotFrameImageFilter.h"
+#include "itkStreamedImageFileWriter.h"
 
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -28,6 +31,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <sstream>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -126,6 +130,7 @@ struct Request
   std::vector<Vector3> targets;
   std::string          outputTransform, outputReport, outputVolume, qcPicture;
   double               resampleSpacing = 0;
+  std::string          resampleRegion = "input", volumeCompression = "none";
   RobotOutputs         robot; // OpenIGTLink and the DICOM registration object
 };
 
@@ -245,37 +250,80 @@ CheckOutputsAreNotInputs(const Request & request)
   }
 }
 
-// The resampled volume's grid, before the registration: its size depends on the pose, but no
-// rotation of the input covers more than its diagonal along any axis.
+// The resampled volume's grid, before the registration: it depends on the pose, so it is
+// judged at its largest for any pose (MostRobotFrameGridVoxels), within the filter's limit.
+// Written as NRRD it is computed slab by slab; another format may hold it whole in memory.
 void
-CheckResampledGrid(const Request & request, const ImageType * image)
+CheckResampledGrid(const Request & request, const Outcome & outcome)
 {
   if (request.outputVolume.empty())
   {
     return;
   }
-  const auto & spacing = image->GetSpacing();
-  const double s = request.resampleSpacing > 0 ? request.resampleSpacing : std::min({ spacing[0], spacing[1], spacing[2] });
-  const auto   size = image->GetLargestPossibleRegion().GetSize();
-  cfr::Vector3 extent;
-  for (unsigned d = 0; d < 3; ++d)
+  using Resampler = itk::ResampleIntoRobotFrameImageFilter<ImageType>;
+  constexpr double      unbounded = std::numeric_limits<double>::infinity();
+  std::array<double, 3> clip = { unbounded, unbounded, unbounded };
+  if (request.resampleRegion == "frame")
   {
-    extent(d) = static_cast<double>(size[d]) * spacing[d];
+    const auto box = itk::FrameBoxInRobot(outcome.pattern, outcome.context.robotFromDevice);
+    for (unsigned d = 0; d < 3; ++d)
+    {
+      clip[d] = box.second(d) - box.first(d);
+    }
   }
-  const double      diagonal = extent.norm();
-  const double      perAxis = std::floor(diagonal / s) + 2;
-  const double      bytes = perAxis * perAxis * perAxis * sizeof(float);
-  const std::string shortfall = itk::MemoryShortfall(bytes < 9e18 ? static_cast<std::uint64_t>(bytes) : std::uint64_t(9e18));
-  if (!shortfall.empty())
+  else if (request.resampleRegion == "roi")
   {
-    const double       allowed = 0.5 * static_cast<double>(itk::AvailableMemory()) / sizeof(float);
-    std::ostringstream what;
-    what << "--resampleSpacing " << s << " mm: the volume resampled into robot coordinates could need " << std::setprecision(3)
-         << perAxis << " voxels a side over the input's " << std::fixed << std::setprecision(1) << diagonal
-         << " mm diagonal; as float they " << shortfall << "; give a spacing of at least " << std::setprecision(2)
-         << diagonal / std::max(1.0, std::cbrt(allowed) - 2) << " mm";
-    throw ToolError(ExitBadArguments, what.str());
+    clip.fill(2 * request.region.radius.norm()); // the box's diagonal, however it is turned
   }
+  const ImageType * image = outcome.image;
+  const auto        voxels = [&](double spacing) { return itk::MostRobotFrameGridVoxels(image, spacing, clip); };
+  const std::string & path = request.outputVolume;
+  const bool          wholeInMemory = path.size() < 5 || path.compare(path.size() - 5, 5, ".nrrd") != 0;
+  const auto        fits = [&](double spacing) {
+    const double n = voxels(spacing);
+    return n <= Resampler::MaximumNumberOfVoxels &&
+           (!wholeInMemory || itk::MemoryShortfall(static_cast<std::uint64_t>(n * sizeof(ImageType::PixelType))).empty());
+  };
+  if (fits(request.resampleSpacing))
+  {
+    return;
+  }
+  // The smallest isotropic spacing that fits, to two digits, rounded up.
+  double lo = 1e-6, hi = 1e6;
+  for (int i = 0; i < 100 && hi / lo > 1.001; ++i)
+  {
+    const double mid = std::sqrt(lo * hi);
+    (fits(mid) ? hi : lo) = mid;
+  }
+  const double       unit = std::pow(10.0, std::floor(std::log10(hi)) - 1);
+  std::ostringstream what;
+  what << "--resampleSpacing " << request.resampleSpacing << " mm";
+  if (request.resampleSpacing == 0)
+  {
+    what << " (the input's spacing)";
+  }
+  what << ": the volume resampled into robot coordinates (--resampleRegion " << request.resampleRegion
+       << ") could need ";
+  if (std::isfinite(voxels(request.resampleSpacing)))
+  {
+    what << std::setprecision(3) << voxels(request.resampleSpacing) << " voxels, whatever the pose; ";
+  }
+  else
+  {
+    what << "more voxels than can be counted; ";
+  }
+  if (voxels(request.resampleSpacing) > Resampler::MaximumNumberOfVoxels)
+  {
+    what << "more than " << Resampler::MaximumNumberOfVoxels << " are refused";
+  }
+  else
+  {
+    what << request.outputVolume << " is not .nrrd, so the whole grid is held in memory: "
+         << itk::MemoryShortfall(static_cast<std::uint64_t>(voxels(request.resampleSpacing) * sizeof(ImageType::PixelType)));
+  }
+  what << "; give --resampleSpacing " << std::ceil(hi / unit) * unit << " or more"
+       << (request.resampleRegion == "input" ? ", or clip it with --resampleRegion frame" : "");
+  throw ToolError(ExitBadArguments, what.str());
 }
 
 // A built-in name is an argument; a file that does not parse is an input.
@@ -509,7 +557,7 @@ void
 RegisterImage(const Request & request, ProgressReporter & progress, Outcome & outcome)
 {
   outcome.image = ReadInputImage(request, progress, outcome.context);
-  CheckResampledGrid(request, outcome.image);
+  CheckResampledGrid(request, outcome);
   auto registration = ImageRegistration::New();
   registration->SetInput(outcome.image);
   Configure(registration.GetPointer(), request, outcome.pattern, outcome.context);
@@ -578,8 +626,16 @@ public:
     resampler->SetInput(m_Outcome.image);
     resampler->SetTransformInput(m_Outcome.transformOutput);
     resampler->SetIsotropicSpacing(m_Request.resampleSpacing);
-    resampler->Update();
-    itk::WriteCurveFiducialImage(resampler->GetOutput(), this->Temporary(m_Request.outputVolume));
+    if (m_Request.resampleRegion != "input")
+    {
+      const auto box = m_Request.resampleRegion == "frame"
+                         ? itk::FrameBoxInRobot(m_Outcome.pattern, m_Outcome.context.robotFromDevice)
+                         : itk::BoxInRobot(m_Request.region, m_Outcome.imageFromRobot.Inverse());
+      resampler->SetClipBox(Resampler::PointType(box.first.data()), Resampler::PointType(box.second.data()));
+    }
+    // Slab by slab: memory holds the input and one slab of the grid, never the whole grid.
+    itk::WriteImageStreamed(resampler.GetPointer(), this->Temporary(m_Request.outputVolume),
+                            itk::VolumeCompressionFromString(m_Request.volumeCompression));
     m_Outcome.context.outputs.emplace_back("resampled_volume", m_Request.outputVolume);
   }
 
@@ -747,6 +803,12 @@ RequestFromArguments(const Arguments & args)
   r.outputVolume = args.GetString("outputVolume");
   r.qcPicture = args.GetString("qcPicture");
   r.resampleSpacing = args.GetDouble("resampleSpacing");
+  r.resampleRegion = args.GetString("resampleRegion");
+  r.volumeCompression = args.GetString("volumeCompression");
+  if (r.resampleRegion == "roi" && !r.hasRegion)
+  {
+    throw ToolError(ExitBadArguments, "--resampleRegion roi needs --roi (the region of interest to clip the volume to)");
+  }
   if (!r.input.empty() && !r.points.empty())
   {
     throw ToolError(ExitBadArguments, "give --input (an image) or --points (a points file), not both");
@@ -984,13 +1046,27 @@ RegistrationParameters()
   p.reference = "inputVolume";
   t.Add(p);
   p = { "resampleSpacing", "resampleSpacing", 0, ParameterType::Float, "", "Resampled spacing (mm)",
-        "The isotropic spacing of --outputVolume; 0 takes the input's smallest spacing." };
+        "An isotropic spacing for --outputVolume; 0 keeps the input's spacing (each robot axis that of the image "
+        "axis nearest it)." };
   p.defaultValue = "0";
   p.hasMinimum = true;
   p.minimum = 0;
   p.hasMaximum = true;
   p.maximum = 10;
   p.step = 0.1;
+  t.Add(p);
+  p = { "resampleRegion", "resampleRegion", 0, ParameterType::StringEnumeration, "", "Resampled region",
+        "What --outputVolume covers: input, the whole input (its footprint in robot coordinates); frame, the box "
+        "of the frame's fiducials and 10 mm around them; roi, the --roi box." };
+  p.defaultValue = "input";
+  p.elements = { "input", "frame", "roi" };
+  t.Add(p);
+  p = { "volumeCompression", "volumeCompression", 0, ParameterType::StringEnumeration, "", "Volume compression",
+        "How --outputVolume is compressed: none (fastest, the default), fast (gzip level 1: a fraction of the "
+        "resampling's time), small (gzip level 6: several times the resampling's time for a few per cent "
+        "less on noisy CT)." };
+  p.defaultValue = "none";
+  p.elements = { "none", "fast", "small" };
   t.Add(p);
   p = { "qcPicture", "qcPicture", 'q', ParameterType::File, "output", "QC picture",
         "A PNG montage of the slices used: the image, the detected centroids, the registered frame's predicted "

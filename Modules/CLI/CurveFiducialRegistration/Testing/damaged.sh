@@ -147,10 +147,20 @@ expect_exit 2 "--outputRegistrationObject $WORK/ct/$mid is the input --input $WO
 [ -L "$WORK/link.nrrd" ] || fail "the link was replaced"
 # The resampled grid is judged before the registration (it was refused after it, exit 7).
 for spacing in 0.0001 1e-300; do
-  expect_exit 2 "--resampleSpacing $spacing mm: the volume resampled into robot coordinates could need" \
+  expect_exit 2 "--resampleSpacing $spacing mm: the volume resampled into robot coordinates (--resampleRegion input) could need" \
     "$REG" --input "$WORK/vol.nrrd" --outputVolume "$WORK/resampled.nrrd" --resampleSpacing "$spacing" --progress slicer
   grep -q "Registering\|Solving" "$WORK/stdout" && fail "--resampleSpacing $spacing: refused only after the registration"
 done
+# Clipped to the frame's box, the grid is bounded by that box: a finer spacing fits than for the
+# whole input (the smallest spacing named is smaller), still judged before the registration.
+input_min=$(sed -n 's/.*give --resampleSpacing \([0-9.e+-]*\) or more.*/\1/p' "$WORK/stderr")
+expect_exit 2 "(--resampleRegion frame) could need" \
+  "$REG" --input "$WORK/vol.nrrd" --outputVolume "$WORK/resampled.nrrd" --resampleSpacing 0.0001 --resampleRegion frame --progress slicer
+grep -q "Registering\|Solving" "$WORK/stdout" && fail "--resampleRegion frame: refused only after the registration"
+frame_min=$(sed -n 's/.*give --resampleSpacing \([0-9.e+-]*\) or more.*/\1/p' "$WORK/stderr")
+awk -v a="$frame_min" -v b="$input_min" 'BEGIN { exit !(a > 0 && a < b) }' ||
+  fail "the frame's box should allow a finer spacing ($frame_min mm) than the whole input ($input_min mm)"
+echo "ok   smallest spacing that fits: $input_min mm for the input, $frame_min mm for the frame's box"
 expect_exit 2 "--outputVolume needs an image input" "$REG" --points "$WORK/points.json" --outputVolume "$WORK/resampled.nrrd" --progress none
 [ ! -e "$WORK/resampled.nrrd" ] || fail "a resampled volume was written"
 
