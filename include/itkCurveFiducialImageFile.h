@@ -14,7 +14,8 @@
 
 namespace itk
 {
-/** The image type of the whole pipeline: intensities as float (CT in HU after rescale). */
+/** The float image type (CT in HU after rescale): ReadCurveFiducialImage's, the phantom's. The
+ * tools keep a volume in the type it is stored in (ReadCurveFiducialImageInStoredType). */
 using CurveFiducialImageType = Image<float, 3>;
 
 /** One DICOM image series found in a directory (itkDicomSeriesScan.h). */
@@ -38,8 +39,8 @@ DescribeDicomSeries(const std::vector<DicomSeriesInfo> & series);
  *   several the call throws, listing each with its description, modality and number of files),
  *   and decides by the rule of docs/dicom-input.md which files are left out (with a warning)
  *   and whether the series is refused (DicomInputRefused, naming the file and the field). The
- *   slices it keeps are read with ImageSeriesReader and GDCMImageIO, sorted by their position
- *   along the normal. The volume's grid spaces them evenly; each slice's own plane (its Image
+ *   slices it keeps are read, sorted by their position along the normal, each file parsed once
+ *   by GDCM's image reader (ReadDicomSeriesPixels, itkDicomSeriesPixels.h). The volume's grid spaces them evenly; each slice's own plane (its Image
  *   Position and Orientation Patient) is attached to the image (AttachedSlicePlanes), so gaps,
  *   uneven steps and gantry tilt stay exact for the registration.
  * - A single DICOM file (one slice, the interventional-MRI case): the same check, then its plane
@@ -52,12 +53,23 @@ DescribeDicomSeries(const std::vector<DicomSeriesInfo> & series);
  *
  * Before anything is allocated, the volume as float must fit in half the memory available.
  * Geometry is kept exactly: origin, spacing and (oblique) direction cosines in LPS.
- * Rescale Slope/Intercept are applied by GDCMImageIO, so CT comes out in Hounsfield units.
+ * Rescale Slope/Intercept are applied as GDCMImageIO applies them, so CT comes out in Hounsfield
+ * units. The voxels are float here: ReadCurveFiducialImageInStoredType without the conversion.
  * What the read warned about is kept with the image (ReadWarnings), and for DICOM the file of
  * each slice (SliceFiles). `progress`, if given, observes the reader's ProgressEvent.
  * \ingroup CurveFiducialRegistration */
 CurveFiducialImageType::Pointer
 ReadCurveFiducialImage(const std::string & path, const std::string & seriesUID = "", Command * progress = nullptr);
+
+/** ReadCurveFiducialImage without the conversion to float: the image in the type its voxels
+ * are stored in — Image<short, 3> or Image<unsigned short, 3> when the stored values and their
+ * integer rescale fit (DICOM: the rule of ReadDicomSeriesPixels; a volume file of short or
+ * unsigned short), else Image<float, 3>. VisitCurveFiducialImage (itkCurveFiducialPixelTypes.h)
+ * calls a function with it in its type. The same notes are attached (ReadWarnings, SliceFiles,
+ * AttachedSlicePlanes).
+ * \ingroup CurveFiducialRegistration */
+ImageBase<3>::Pointer
+ReadCurveFiducialImageInStoredType(const std::string & path, const std::string & seriesUID = "", Command * progress = nullptr);
 
 /** The warnings of the read of `image` (files left out, gaps, uneven steps, tilt, …; each names
  * the file and the field), none for an image not read by ReadCurveFiducialImage. */

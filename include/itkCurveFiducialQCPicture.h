@@ -36,10 +36,10 @@ struct CurveFiducialQCOptions
  * down, as a radiological axial view; black without an image) with: green + the detected
  * centroids used, labelled with their fiducial; red x the rejected ones; cyan circles (tube
  * diameter) the crossings predicted by the registered pattern; the title gives the slice,
- * its points used/found and RMS residual. A legend runs along the bottom. `image` may be null
- * (points input). Without a pose (failure) only the detections are drawn. */
+ * its points used/found and RMS residual. A legend runs along the bottom. `image` (short,
+ * unsigned short or float voxels) may be null (points input). Without a pose (failure) only the detections are drawn. */
 CurveFiducialQCImageType::Pointer
-RenderCurveFiducialQCPicture(const Image<float, 3> *                    image,
+RenderCurveFiducialQCPicture(const ImageBase<3> *                       image,
                              const cfr::FiducialPattern &               pattern,
                              const std::vector<cfr::SliceObservation> & slices,
                              const cfr::PoseResult &                    result,

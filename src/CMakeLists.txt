@@ -42,6 +42,7 @@ set(CurveFiducialRegistration_SRCS
   itkDicomFileStructure.cxx
   itkDicomHeaderCheck.cxx
   itkDicomSeriesScan.cxx
+  itkDicomSeriesPixels.cxx
   itkSliceGeometry.cxx
   itkFiducialCandidateSet.cxx
   itkCurveFiducialRegistrationFilter.cxx

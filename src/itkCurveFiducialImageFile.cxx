@@ -6,10 +6,11 @@
 
 #include "cfrFileUtilities.h"
 
+#include "itkCurveFiducialPixelTypes.h"
+#include "itkDicomSeriesPixels.h"
 #include "itkGDCMImageIO.h"
 #include "itkImageFileReader.h"
 #include "itkImageFileWriter.h"
-#include "itkImageSeriesReader.h"
 #include "itkMetaDataObject.h"
 #include "itkMetaImageIO.h"
 #include "itkNiftiImageIO.h"
@@ -111,7 +112,7 @@ ChooseSeries(const DicomDirectoryScan & scan, const std::string & seriesUID)
 
 // What the read learned that the image grid cannot say: each slice's plane and file, the warnings.
 void
-AttachReadNotes(CurveFiducialImageType * image, const DicomSeriesSlices & series)
+AttachReadNotes(ImageBase<3> * image, const DicomSeriesSlices & series)
 {
   std::vector<std::string> warnings, files = series.FileNames();
   for (const DicomFault & w : series.warnings)
@@ -142,55 +143,29 @@ AttachReadNotes(CurveFiducialImageType * image, const DicomSeriesSlices & series
   EncapsulateMetaData<std::vector<std::string>>(image->GetMetaDataDictionary(), SliceFilesKey, files);
 }
 
-// ITK's own warnings while it reads what the scan already judged ("non uniform sampling") would
-// repeat ours less precisely.
-class QuietItk
+// The kept slices, each file parsed once, in the type their values need (itkDicomSeriesPixels.h).
+ImageBase<3>::Pointer
+ReadDicomSlices(const DicomSeriesSlices & series, const std::string & what, Command * progress)
 {
-public:
-  QuietItk()
-    : m_Display(Object::GetGlobalWarningDisplay())
-  {
-    Object::GlobalWarningDisplayOff();
-  }
-  ~QuietItk() { Object::SetGlobalWarningDisplay(m_Display); }
-  QuietItk(const QuietItk &) = delete;
-  QuietItk &
-  operator=(const QuietItk &) = delete;
-
-private:
-  bool m_Display;
-};
-
-CurveFiducialImageType::Pointer
-ReadDicomSlices(const DicomSeriesSlices & series, const std::string & path, Command * progress)
-{
-  using ReaderType = ImageSeriesReader<CurveFiducialImageType>;
-  auto reader = ReaderType::New();
-  auto io = GDCMImageIO::New();
-  reader->SetImageIO(io);
-  reader->SetFileNames(series.FileNames());
-  Observe(reader.GetPointer(), progress);
+  ImageBase<3>::Pointer image;
   try
   {
-    const QuietItk quiet;
-    reader->Update();
+    image = ReadDicomSeriesPixels(series, progress);
   }
   catch (const ExceptionObject & e)
   {
-    Fail("cannot read the DICOM series " + series.uid + " in \"" + path + "\": " + e.GetDescription());
+    Fail("cannot read " + what + ": " + e.GetDescription());
   }
-  CurveFiducialImageType::Pointer image = reader->GetOutput();
-  image->SetMetaDataDictionary(io->GetMetaDataDictionary());
-  image->DisconnectPipeline();
   AttachReadNotes(image, series);
   return image;
 }
 
 // One file through the image IO chosen for it (no other reader is offered the file).
-CurveFiducialImageType::Pointer
+template <typename TPixel>
+ImageBase<3>::Pointer
 ReadWithImageIO(const std::string & path, ImageIOBase * io, const char * what, Command * progress)
 {
-  auto reader = ImageFileReader<CurveFiducialImageType>::New();
+  auto reader = ImageFileReader<Image<TPixel, 3>>::New();
   reader->SetFileName(path);
   reader->SetImageIO(io);
   Observe(reader.GetPointer(), progress);
@@ -202,12 +177,12 @@ ReadWithImageIO(const std::string & path, ImageIOBase * io, const char * what, C
   {
     Fail(std::string("cannot read ") + what + " \"" + path + "\": " + e.GetDescription());
   }
-  CurveFiducialImageType::Pointer image = reader->GetOutput();
+  typename Image<TPixel, 3>::Pointer image = reader->GetOutput();
   image->DisconnectPipeline();
-  return image;
+  return image.GetPointer();
 }
 
-CurveFiducialImageType::Pointer
+ImageBase<3>::Pointer
 ReadDicomFile(const std::string & path, Command * progress)
 {
   const DicomSliceHeader header = ReadDicomSliceHeader(path);
@@ -215,10 +190,8 @@ ReadDicomFile(const std::string & path, Command * progress)
   {
     throw DicomInputRefused(header.FirstFault());
   }
-  const DicomSeriesSlices         series = CheckDicomSeries({ header }, header.seriesInstanceUID);
-  CurveFiducialImageType::Pointer image = ReadWithImageIO(path, GDCMImageIO::New(), "the DICOM file", progress); // its plane from IPP/IOP
-  AttachReadNotes(image, series);
-  return image;
+  // A series of one: its plane from Image Position/Orientation Patient, its third spacing GDCM's.
+  return ReadDicomSlices(CheckDicomSeries({ header }, header.seriesInstanceUID), "the DICOM file \"" + path + "\"", progress);
 }
 
 // The image IO a volume file's extension names; no other reader sees the file.
@@ -240,7 +213,7 @@ VolumeImageIO(const std::string & path)
   Fail("\"" + path + "\" is neither a DICOM file nor a volume file named .nrrd, .nhdr, .nii, .nii.gz, .mha or .mhd");
 }
 
-CurveFiducialImageType::Pointer
+ImageBase<3>::Pointer
 ReadVolumeFile(const std::string & path, Command * progress)
 {
   ImageIOBase::Pointer io = VolumeImageIO(path);
@@ -266,7 +239,16 @@ ReadVolumeFile(const std::string & path, Command * progress)
   {
     throw DicomInputRefused(path + ": " + size.str() + " voxels as float " + shortfall);
   }
-  return ReadWithImageIO(path, io, "the image", progress);
+  // In the file's own pixel type when the pipeline is built for it, else as float.
+  switch (io->GetComponentType())
+  {
+    case IOComponentEnum::SHORT:
+      return ReadWithImageIO<short>(path, io, "the image", progress);
+    case IOComponentEnum::USHORT:
+      return ReadWithImageIO<unsigned short>(path, io, "the image", progress);
+    default:
+      return ReadWithImageIO<float>(path, io, "the image", progress);
+  }
 }
 
 std::vector<std::string>
@@ -296,8 +278,8 @@ DescribeDicomSeries(const std::vector<DicomSeriesInfo> & series)
   return os.str();
 }
 
-CurveFiducialImageType::Pointer
-ReadCurveFiducialImage(const std::string & path, const std::string & seriesUID, Command * progress)
+ImageBase<3>::Pointer
+ReadCurveFiducialImageInStoredType(const std::string & path, const std::string & seriesUID, Command * progress)
 {
   if (!fs::exists(path))
   {
@@ -306,9 +288,29 @@ ReadCurveFiducialImage(const std::string & path, const std::string & seriesUID, 
   if (fs::is_directory(path))
   {
     const DicomDirectoryScan scan = ScanDicomDirectory(path); // the one pass over the directory
-    return ReadDicomSlices(SelectDicomSeries(scan, ChooseSeries(scan, seriesUID)), path, progress);
+    const std::string uid = ChooseSeries(scan, seriesUID);
+    return ReadDicomSlices(SelectDicomSeries(scan, uid), "the DICOM series " + uid + " in \"" + path + "\"", progress);
   }
   return HasDicomMagic(path) ? ReadDicomFile(path, progress) : ReadVolumeFile(path, progress);
+}
+
+CurveFiducialImageType::Pointer
+ReadCurveFiducialImage(const std::string & path, const std::string & seriesUID, Command * progress)
+{
+  ImageBase<3>::Pointer stored = ReadCurveFiducialImageInStoredType(path, seriesUID, progress);
+  if (auto * image = dynamic_cast<CurveFiducialImageType *>(stored.GetPointer()))
+  {
+    return image;
+  }
+  auto image = CurveFiducialImageType::New();
+  image->CopyInformation(stored);
+  image->SetRegions(stored->GetLargestPossibleRegion());
+  image->Allocate();
+  image->SetMetaDataDictionary(stored->GetMetaDataDictionary());
+  VisitCurveFiducialImage(stored, [&](const auto * typed) {
+    std::copy(typed->GetBufferPointer(), typed->GetBufferPointer() + typed->GetPixelContainer()->Size(), image->GetBufferPointer());
+  });
+  return image;
 }
 
 std::vector<std::string>

@@ -5,6 +5,7 @@
 #include "itkCurveFiducialQCPicture.h"
 
 #include "cfrFileUtilities.h"
+#include "itkCurveFiducialPixelTypes.h"
 
 #include "itkImageFileWriter.h"
 #include "itkLinearInterpolateImageFunction.h"
@@ -375,8 +376,6 @@ KeepTextInTile(const TileFrame & f, std::size_t characters, int & x, int & y)
   y = std::max(f.y0 + 1, std::min(y, f.y0 + f.tileSize - 1 - height));
 }
 
-using QCInterpolator = LinearInterpolateImageFunction<Image<float, 3>, double>;
-
 /** The image sampled on a tile's plane: per pixel its value and whether it lies in the image. */
 struct PlaneSamples
 {
@@ -385,22 +384,25 @@ struct PlaneSamples
   float              lo = 0, hi = 1; // the window: the samples' 1st and 99.5th percentiles
 };
 
+template <typename TImage>
 PlaneSamples
-SampleOnPlane(const Image<float, 3> * image, const QCInterpolator * interpolator, const TileFrame & f)
+SampleOnPlane(const TImage * image, const TileFrame & f)
 {
+  auto interpolator = LinearInterpolateImageFunction<TImage, double>::New();
+  interpolator->SetInputImage(image);
   const int    tileSize = f.tileSize;
   PlaneSamples samples;
   samples.values.assign(static_cast<std::size_t>(tileSize) * tileSize, 0.0f);
   samples.inside.assign(samples.values.size(), 0);
   std::vector<float> sorted;
-  for (int y = 0; image && y < tileSize; ++y)
+  for (int y = 0; y < tileSize; ++y)
   {
     for (int x = 0; x < tileSize; ++x)
     {
       const cfr::Vector2 q =
         f.centre + cfr::Vector2((x + 0.5 - tileSize / 2.0) * f.mmPerPixel, (y + 0.5 - tileSize / 2.0) * f.mmPerPixel);
       const cfr::Vector3         p = f.plane.FromPlane(q);
-      Image<float, 3>::PointType point;
+      typename TImage::PointType point;
       point[0] = p.x();
       point[1] = p.y();
       point[2] = p.z();
@@ -427,10 +429,13 @@ SampleOnPlane(const Image<float, 3> * image, const QCInterpolator * interpolator
 
 // The image on the slice plane, windowed on its own percentiles; dark blue outside it, black without an image.
 void
-DrawSliceImage(CurveFiducialQCImageType * picture, const Image<float, 3> * image, const QCInterpolator * interpolator,
-               const TileFrame & f)
+DrawSliceImage(CurveFiducialQCImageType * picture, const ImageBase<3> * image, const TileFrame & f)
 {
-  const PlaneSamples samples = SampleOnPlane(image, interpolator, f);
+  PlaneSamples samples;
+  if (image)
+  {
+    VisitCurveFiducialImage(image, [&](const auto * typed) { samples = SampleOnPlane(typed, f); });
+  }
   const Pixel        outside = Colour(0, 0, 60);
   for (int y = 0; y < f.tileSize; ++y)
   {
@@ -542,7 +547,7 @@ DrawLegend(CurveFiducialQCImageType * picture, const Layout & layout, const cfr:
 } // namespace
 
 CurveFiducialQCImageType::Pointer
-RenderCurveFiducialQCPicture(const Image<float, 3> *                    image,
+RenderCurveFiducialQCPicture(const ImageBase<3> *                       image,
                              const cfr::FiducialPattern &               pattern,
                              const std::vector<cfr::SliceObservation> & slices,
                              const cfr::PoseResult &                    result,
@@ -557,18 +562,13 @@ RenderCurveFiducialQCPicture(const Image<float, 3> *                    image,
   picture->SetRegions(layout.size);
   picture->Allocate();
   picture->FillBuffer(Colour(40, 40, 40));
-  QCInterpolator::Pointer interpolator = QCInterpolator::New();
-  if (image)
-  {
-    interpolator->SetInputImage(image);
-  }
   for (std::size_t i = 0; i < tiles.size(); ++i)
   {
     const Tile &                  t = tiles[i];
     const cfr::SliceObservation & obs = slices[t.k];
     const cfr::SliceResult *      sr = t.k < result.slices.size() ? &result.slices[t.k] : nullptr;
     const TileFrame               frame{ obs.plane, t.centre, layout.X0(i), layout.Y0(i), layout.tileSize, layout.mmPerPixel };
-    DrawSliceImage(picture, image, interpolator, frame);
+    DrawSliceImage(picture, image, frame);
     DrawCrossings(picture, pattern, t, frame);
     DrawDetections(picture, obs, sr, posed, frame);
     DrawTitleAndScale(picture, t.k < options.sliceNames.size() ? options.sliceNames[t.k] : std::to_string(t.k), obs, sr, frame);

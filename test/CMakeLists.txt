@@ -58,6 +58,7 @@ add_executable(CurveFiducialITKTests
   itkDicomHeaderCheckTest.cxx
   itkSliceGeometryTest.cxx
   itkDicomSeriesReadTest.cxx
+  itkDicomSeriesPixelsTest.cxx
   itkFiducialCandidateDetectorTest.cxx
   itkCurveFiducialQCPictureTest.cxx
   itkCurveFiducialRegistrationTest.cxx

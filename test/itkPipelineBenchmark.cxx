@@ -10,8 +10,9 @@
  *      --bare DIR            the yardstick: the files listed and sorted once (gdcm::IPPSorter),
  *                            each read by gdcm::ImageReader, its stored pixels into one buffer;
  *      --itk-short DIR       ITK's ImageSeriesReader<short> + GDCMImageIO (for reference);
- *      --pipeline DIR OUT    the registration stage by stage, as the tool runs it: read,
- *                            detect, solve, write transform + report, resample + write volume;
+ *      --pipeline DIR OUT    the registration stage by stage, as the tool runs it: read (in
+ *                            the stored type), detect, solve, write transform + report,
+ *                            resample + write volume (in the type read);
  *      the tool itself       CurveFiducialRegistration on the series, without and with
  *                            --outputVolume (whole processes: CPU and peak RSS as the kernel
  *                            counts them, start-up included).
@@ -31,6 +32,7 @@
  *=========================================================================*/
 #include "cfrRegistrationReport.h"
 #include "itkCurveFiducialImageFile.h"
+#include "itkCurveFiducialPixelTypes.h"
 #include "itkCurveFiducialPhantomGenerator.h"
 #include "itkCurveFiducialRegistrationFilter.h"
 #include "itkCurveFiducialTransformFile.h"
@@ -189,18 +191,12 @@ ItkShortRead(const std::string & directory)
   return EXIT_SUCCESS;
 }
 
-/** The registration as the tool runs it, stage by stage; its outputs go to `out`. */
-int
-Pipeline(const std::string & directory, const std::string & out)
+/** The stages after the read, on the image in the type it was read in. */
+template <typename ImageType>
+void
+PipelineStages(const ImageType * image, const std::string & directory, const std::string & out, StageMeter & meter)
 {
-  using ImageType = itk::CurveFiducialImageType;
   const cfr::FiducialPattern pattern = cfr::FiducialPattern::Paper();
-  StageMeter                 meter;
-
-  meter.Start();
-  ImageType::Pointer image = itk::ReadCurveFiducialImage(directory);
-  meter.Stop("read");
-
   meter.Start();
   auto detector = itk::FiducialCandidateDetector<ImageType>::New();
   detector->SetInput(image);
@@ -253,6 +249,24 @@ Pipeline(const std::string & directory, const std::string & out)
   meter.Stop("resample");
   const auto size = resampler->GetOutput()->GetLargestPossibleRegion().GetSize();
   std::cout << "info resampled " << size[0] << "x" << size[1] << "x" << size[2] << std::endl;
+}
+
+/** The registration as the tool runs it, stage by stage; its outputs go to `out`. */
+int
+Pipeline(const std::string & directory, const std::string & out)
+{
+  StageMeter meter;
+  meter.Start();
+  itk::ImageBase<3>::Pointer image = itk::ReadCurveFiducialImageInStoredType(directory);
+  meter.Stop("read");
+  itk::VisitCurveFiducialImage(image, [&](const auto * typed) {
+    using PixelType = typename std::remove_pointer_t<decltype(typed)>::PixelType;
+    std::cout << "info read-as " << (std::is_same<PixelType, short>::value            ? "short"
+                                     : std::is_same<PixelType, unsigned short>::value ? "unsigned-short"
+                                                                                      : "float")
+              << std::endl;
+    PipelineStages(typed, directory, out, meter);
+  });
   return EXIT_SUCCESS;
 }
 
@@ -560,10 +574,11 @@ Benchmark(const std::string & self, const Options & o)
                 Median(ratio[key]), Median(ratioItk[key]), Median(peak[key]) / 1024.0,
                 Median(peak[key]) * 1024.0 / volumeBytes);
   }
-  std::printf("\nwhole pipeline process: peak RSS %.0f MiB (%.2f x the volume); %s candidates (%s inside the frame's "
-              "region), %s; resampled %s\n",
-              Median(processPeak) / 1024.0, Median(processPeak) * 1024.0 / volumeBytes, last.info["candidates"].c_str(),
-              last.info["roi-candidates"].c_str(), last.info["status"].c_str(), last.info["resampled"].c_str());
+  std::printf("\nwhole pipeline process: peak RSS %.0f MiB (%.2f x the volume); read as %s; %s candidates (%s inside "
+              "the frame's region), %s; resampled %s\n",
+              Median(processPeak) / 1024.0, Median(processPeak) * 1024.0 / volumeBytes, last.info["read-as"].c_str(),
+              last.info["candidates"].c_str(), last.info["roi-candidates"].c_str(), last.info["status"].c_str(),
+              last.info["resampled"].c_str());
   const cfr::RigidTransform imageFromRobot = itk::ReadRigidTransformFile(o.work + "/out/image_from_robot.tfm");
   std::printf("RMS TRE %.4f mm (targets within 60 mm of the axis, z 0..75 mm)\n", RmsTre(imageFromRobot, imageFromDevice));
   if (!o.keep)

@@ -16,6 +16,7 @@
 #include "itkCurveFiducialImageFile.h"
 #include "itkCurveFiducialImageRegistrationFilter.h"
 #include "itkCurveFiducialPhantomGenerator.h"
+#include "itkCurveFiducialPixelTypes.h"
 #include "itkCurveFiducialQCPicture.h"
 #include "itkCurveFiducialTransformFile.h"
 #include "itkResampleIntoRobotFrameImageFilter.h"
@@ -134,8 +135,9 @@ struct Request
   RobotOutputs         robot; // OpenIGTLink and the DICOM registration object
 };
 
-using ImageType = itk::CurveFiducialImageType;
-using ImageRegistration = itk::CurveFiducialImageRegistrationFilter<ImageType>;
+// The image stays in the pixel type it was read in (short, unsigned short or float):
+// every image stage is instantiated for each (itkCurveFiducialPixelTypes.h).
+using ImagePointer = itk::ImageBase<3>::Pointer;
 using CandidateRegistration = itk::CurveFiducialRegistrationFilter;
 
 /** What a successful run produced. */
@@ -145,7 +147,7 @@ struct Outcome
   std::vector<SliceObservation>                        slices;
   PoseResult                                           result;
   RegistrationContext                                  context;
-  ImageType::Pointer                                   image;        // null for a points input
+  ImagePointer                                         image;        // null for a points input
   itk::ProcessObject::Pointer                          registration; // the resampling is its pipeline's next stage
   RigidTransform                                       imageFromRobot;
   CandidateRegistration::DecoratedTransformType::Pointer transformOutput; // the same, decorated
@@ -260,7 +262,7 @@ CheckResampledGrid(const Request & request, const Outcome & outcome)
   {
     return;
   }
-  using Resampler = itk::ResampleIntoRobotFrameImageFilter<ImageType>;
+  using Resampler = itk::ResampleIntoRobotFrameImageFilter<itk::CurveFiducialImageType>; // its limit, whatever the type
   constexpr double      unbounded = std::numeric_limits<double>::infinity();
   std::array<double, 3> clip = { unbounded, unbounded, unbounded };
   if (request.resampleRegion == "frame")
@@ -275,14 +277,21 @@ CheckResampledGrid(const Request & request, const Outcome & outcome)
   {
     clip.fill(2 * request.region.radius.norm()); // the box's diagonal, however it is turned
   }
-  const ImageType * image = outcome.image;
-  const auto        voxels = [&](double spacing) { return itk::MostRobotFrameGridVoxels(image, spacing, clip); };
+  double      pixelBytes = 0;
+  const auto  voxels = [&](double spacing) {
+    double n = 0;
+    itk::VisitCurveFiducialImage(outcome.image, [&](const auto * image) {
+      n = itk::MostRobotFrameGridVoxels(image, spacing, clip);
+      pixelBytes = sizeof(*image->GetBufferPointer());
+    });
+    return n;
+  };
   const std::string & path = request.outputVolume;
   const bool          wholeInMemory = path.size() < 5 || path.compare(path.size() - 5, 5, ".nrrd") != 0;
   const auto        fits = [&](double spacing) {
     const double n = voxels(spacing);
     return n <= Resampler::MaximumNumberOfVoxels &&
-           (!wholeInMemory || itk::MemoryShortfall(static_cast<std::uint64_t>(n * sizeof(ImageType::PixelType))).empty());
+           (!wholeInMemory || itk::MemoryShortfall(static_cast<std::uint64_t>(n * pixelBytes)).empty());
   };
   if (fits(request.resampleSpacing))
   {
@@ -319,7 +328,7 @@ CheckResampledGrid(const Request & request, const Outcome & outcome)
   else
   {
     what << request.outputVolume << " is not .nrrd, so the whole grid is held in memory: "
-         << itk::MemoryShortfall(static_cast<std::uint64_t>(voxels(request.resampleSpacing) * sizeof(ImageType::PixelType)));
+         << itk::MemoryShortfall(static_cast<std::uint64_t>(voxels(request.resampleSpacing) * pixelBytes));
   }
   what << "; give --resampleSpacing " << std::ceil(hi / unit) * unit << " or more"
        << (request.resampleRegion == "input" ? ", or clip it with --resampleRegion frame" : "");
@@ -385,7 +394,7 @@ ContextFromRequest(const Request & request)
   return context;
 }
 
-ImageType::Pointer
+ImagePointer
 ReadInputImage(const Request & request, ProgressReporter & progress, RegistrationContext & context)
 {
   if (!Exists(request.input))
@@ -393,11 +402,11 @@ ReadInputImage(const Request & request, ProgressReporter & progress, Registratio
     throw ToolError(ExitUnreadableInput, "--input " + request.input + " does not exist; give a DICOM directory, a DICOM file or a volume file (NRRD, NIfTI, MetaImage)");
   }
   progress.StartStage("Reading", "Reading " + request.input);
-  ImageType::Pointer image;
+  ImagePointer image;
   try
   {
     itk::Command::Pointer command = progress.MakeCommand();
-    image = itk::ReadCurveFiducialImage(request.input, request.seriesUID, command);
+    image = itk::ReadCurveFiducialImageInStoredType(request.input, request.seriesUID, command);
   }
   catch (const itk::ExceptionObject & e)
   {
@@ -552,14 +561,13 @@ KeepResults(const TRegistration * registration, Outcome & outcome)
   outcome.transformOutput = const_cast<TRegistration *>(registration)->GetTransformOutput();
 }
 
-// The image through the composite filter: detection and registration.
+// The image, in its type, through the composite filter: detection and registration.
+template <typename TImage>
 void
-RegisterImage(const Request & request, ProgressReporter & progress, Outcome & outcome)
+RegisterTypedImage(const TImage * image, const Request & request, ProgressReporter & progress, Outcome & outcome)
 {
-  outcome.image = ReadInputImage(request, progress, outcome.context);
-  CheckResampledGrid(request, outcome);
-  auto registration = ImageRegistration::New();
-  registration->SetInput(outcome.image);
+  auto registration = itk::CurveFiducialImageRegistrationFilter<TImage>::New();
+  registration->SetInput(image);
   Configure(registration.GetPointer(), request, outcome.pattern, outcome.context);
   if (request.hasRegion)
   {
@@ -578,6 +586,14 @@ RegisterImage(const Request & request, ProgressReporter & progress, Outcome & ou
     }
   }
   KeepResults(registration.GetPointer(), outcome);
+}
+
+void
+RegisterImage(const Request & request, ProgressReporter & progress, Outcome & outcome)
+{
+  outcome.image = ReadInputImage(request, progress, outcome.context);
+  CheckResampledGrid(request, outcome);
+  itk::VisitCurveFiducialImage(outcome.image, [&](const auto * image) { RegisterTypedImage(image, request, progress, outcome); });
 }
 
 // The points file's candidates through the registration filter.
@@ -617,13 +633,21 @@ public:
     m_Outcome.context.outputs.emplace_back("transform_direction", "image_from_robot");
   }
 
-  // The input resampled into robot coordinates, the filter's transform as it is.
+  // The input resampled into robot coordinates, the filter's transform as it is, in the
+  // input's pixel type.
   void
   Volume()
   {
-    using Resampler = itk::ResampleIntoRobotFrameImageFilter<ImageType>;
+    itk::VisitCurveFiducialImage(m_Outcome.image, [this](const auto * image) { this->Volume(image); });
+  }
+
+  template <typename TImage>
+  void
+  Volume(const TImage * image)
+  {
+    using Resampler = itk::ResampleIntoRobotFrameImageFilter<TImage>;
     auto resampler = Resampler::New();
-    resampler->SetInput(m_Outcome.image);
+    resampler->SetInput(image);
     resampler->SetTransformInput(m_Outcome.transformOutput);
     resampler->SetIsotropicSpacing(m_Request.resampleSpacing);
     if (m_Request.resampleRegion != "input")
@@ -631,7 +655,7 @@ public:
       const auto box = m_Request.resampleRegion == "frame"
                          ? itk::FrameBoxInRobot(m_Outcome.pattern, m_Outcome.context.robotFromDevice)
                          : itk::BoxInRobot(m_Request.region, m_Outcome.imageFromRobot.Inverse());
-      resampler->SetClipBox(Resampler::PointType(box.first.data()), Resampler::PointType(box.second.data()));
+      resampler->SetClipBox(typename Resampler::PointType(box.first.data()), typename Resampler::PointType(box.second.data()));
     }
     // Slab by slab: memory holds the input and one slab of the grid, never the whole grid.
     itk::WriteImageStreamed(resampler.GetPointer(), this->Temporary(m_Request.outputVolume),

@@ -1,0 +1,375 @@
+/*=========================================================================
+ *  CurveFiducialRegistration — ITK layer.
+ *  Licensed under the Apache License, Version 2.0.
+ *=========================================================================*/
+#include "itkDicomSeriesPixels.h"
+
+#include "itkMetaDataObject.h"
+#include "itkProcessObject.h"
+#include "itkVector.h"
+
+#include "gdcmDataSetHelper.h"
+#include "gdcmImageHelper.h"
+#include "gdcmImageReader.h"
+#include "gdcmStringFilter.h"
+#include "vnl/vnl_cross.h"
+#include "vnl/vnl_vector.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <type_traits>
+
+namespace itk
+{
+namespace
+{
+[[noreturn]] void
+Fail(const std::string & message)
+{
+  throw ExceptionObject(__FILE__, __LINE__, message, "DicomSeriesPixels");
+}
+
+/** What observers of the read see: a ProcessObject whose progress moves per slice. */
+class ReadProgress : public ProcessObject
+{
+public:
+  ITK_DISALLOW_COPY_AND_MOVE(ReadProgress);
+  using Self = ReadProgress;
+  using Superclass = ProcessObject;
+  using Pointer = SmartPointer<Self>;
+  itkNewMacro(Self);
+  itkTypeMacro(ReadProgress, ProcessObject);
+
+protected:
+  ReadProgress() = default;
+  ~ReadProgress() override = default;
+};
+
+/** One file as GDCM decoded it: the stored values, their rescale, the file's own geometry. */
+struct DecodedSlice
+{
+  std::vector<char>             raw; // reused from slice to slice
+  gdcm::PixelFormat             format;
+  double                        slope = 1, intercept = 0;
+  const double *                origin = nullptr, *spacing = nullptr, *cosines = nullptr; // the reader's
+};
+
+void
+Decode(const DicomSliceHeader & header, std::size_t pixels, gdcm::ImageReader & reader, DecodedSlice & slice)
+{
+  reader.SetFileName(header.file.c_str());
+  bool read = false;
+  try
+  {
+    read = reader.Read();
+  }
+  catch (const std::exception &)
+  {
+    read = false;
+  }
+  if (!read)
+  {
+    Fail(header.file + ": GDCM cannot read its pixel data");
+  }
+  const gdcm::Image & image = reader.GetImage();
+  slice.format = image.GetPixelFormat();
+  if (slice.format.GetSamplesPerPixel() != 1 || image.GetBufferLength() != pixels * slice.format.GetPixelSize())
+  {
+    Fail(header.file + ": its pixel data decode to " + std::to_string(image.GetBufferLength()) + " bytes, not the " +
+         std::to_string(pixels) + " pixels of the series' first slice");
+  }
+  slice.raw.resize(image.GetBufferLength());
+  if (!image.GetBuffer(slice.raw.data()))
+  {
+    Fail(header.file + ": GDCM cannot decode its pixel data");
+  }
+  slice.slope = image.GetSlope();
+  slice.intercept = image.GetIntercept();
+  slice.origin = image.GetOrigin();
+  slice.spacing = image.GetSpacing();
+  slice.cosines = image.GetDirectionCosines();
+}
+
+bool
+IsInteger(double v)
+{
+  return v == std::trunc(v);
+}
+
+/** The stored values rescaled into `out`; false if a value is not exact in TOut (then `out`
+ * holds garbage and the raw values are untouched). */
+template <typename TOut, typename TRaw>
+bool
+Rescale(const TRaw * raw, std::size_t n, double slope, double intercept, TOut * out)
+{
+  if constexpr (std::is_floating_point<TOut>::value)
+  {
+    // As GDCMImageIO: the rescale in double, then the cast ImageSeriesReader<float> makes.
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      out[i] = static_cast<TOut>(slope * static_cast<double>(raw[i]) + intercept);
+    }
+    return true;
+  }
+  else
+  {
+    if (!IsInteger(slope) || !IsInteger(intercept))
+    {
+      return false;
+    }
+    const auto   s = static_cast<std::int64_t>(slope), b = static_cast<std::int64_t>(intercept);
+    std::int64_t lo = std::numeric_limits<std::int64_t>::max(), hi = std::numeric_limits<std::int64_t>::min();
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      const std::int64_t v = s * static_cast<std::int64_t>(raw[i]) + b;
+      lo = std::min(lo, v);
+      hi = std::max(hi, v);
+      out[i] = static_cast<TOut>(v);
+    }
+    return lo >= std::numeric_limits<TOut>::min() && hi <= std::numeric_limits<TOut>::max();
+  }
+}
+
+template <typename TOut>
+bool
+RescaleSlice(const DecodedSlice & s, std::size_t n, TOut * out)
+{
+  const char * raw = s.raw.data();
+  switch (s.format.GetScalarType())
+  {
+    case gdcm::PixelFormat::INT8:
+      return Rescale(reinterpret_cast<const std::int8_t *>(raw), n, s.slope, s.intercept, out);
+    case gdcm::PixelFormat::UINT8:
+      return Rescale(reinterpret_cast<const std::uint8_t *>(raw), n, s.slope, s.intercept, out);
+    case gdcm::PixelFormat::INT16:
+      return Rescale(reinterpret_cast<const std::int16_t *>(raw), n, s.slope, s.intercept, out);
+    case gdcm::PixelFormat::UINT16:
+      return Rescale(reinterpret_cast<const std::uint16_t *>(raw), n, s.slope, s.intercept, out);
+    case gdcm::PixelFormat::INT32:
+      return Rescale(reinterpret_cast<const std::int32_t *>(raw), n, s.slope, s.intercept, out);
+    case gdcm::PixelFormat::UINT32:
+      return Rescale(reinterpret_cast<const std::uint32_t *>(raw), n, s.slope, s.intercept, out);
+    default:
+      Fail(std::string("unsupported stored pixel type ") + s.format.GetScalarTypeAsString());
+  }
+}
+
+enum class Kind
+{
+  Short,
+  UnsignedShort,
+  Float
+};
+
+/** The volume's type, from the first slice: the 16-bit type that holds the rescaled range of
+ * its format (Bits Stored), as GDCM's Rescaler judges it; when neither does (GDCM would take 32
+ * bits), the one of the same sign, kept while the values fit. */
+Kind
+ChooseKind(const DecodedSlice & first)
+{
+  const gdcm::PixelFormat & f = first.format;
+  if (f.GetBitsAllocated() > 16 || !IsInteger(first.slope) || !IsInteger(first.intercept))
+  {
+    return Kind::Float;
+  }
+  const double a = first.slope * static_cast<double>(f.GetMin()) + first.intercept;
+  const double b = first.slope * static_cast<double>(f.GetMax()) + first.intercept;
+  const double lo = std::min(a, b), hi = std::max(a, b);
+  if (lo >= std::numeric_limits<short>::min() && hi <= std::numeric_limits<short>::max())
+  {
+    return Kind::Short;
+  }
+  return lo < 0 ? Kind::Short : Kind::UnsignedShort;
+}
+
+template <typename TPixel>
+typename Image<TPixel, 3>::Pointer
+Allocate(const ImageRegion<3> & region)
+{
+  auto image = Image<TPixel, 3>::New();
+  image->SetRegions(region);
+  image->Allocate(); // every pixel is written by a slice
+  return image;
+}
+
+/** The volume being filled, slice by slice, in its type; widened to float when a slice needs it. */
+class VolumeFill
+{
+public:
+  VolumeFill(Kind kind, const ImageRegion<3> & region)
+    : m_Kind(kind)
+    , m_SlicePixels(region.GetSize(0) * region.GetSize(1))
+  {
+    switch (kind)
+    {
+      case Kind::Short:
+        m_Short = Allocate<short>(region);
+        break;
+      case Kind::UnsignedShort:
+        m_UnsignedShort = Allocate<unsigned short>(region);
+        break;
+      case Kind::Float:
+        m_Float = Allocate<float>(region);
+        break;
+    }
+  }
+
+  void
+  Put(std::size_t k, const DecodedSlice & slice)
+  {
+    const bool exact = m_Kind == Kind::Short           ? RescaleSlice(slice, m_SlicePixels, this->SliceOf(m_Short.GetPointer(), k))
+                       : m_Kind == Kind::UnsignedShort ? RescaleSlice(slice, m_SlicePixels, this->SliceOf(m_UnsignedShort.GetPointer(), k))
+                                                       : RescaleSlice(slice, m_SlicePixels, this->SliceOf(m_Float.GetPointer(), k));
+    if (!exact)
+    {
+      this->Widen(k);
+      RescaleSlice(slice, m_SlicePixels, this->SliceOf(m_Float.GetPointer(), k));
+    }
+  }
+
+  ImageBase<3>::Pointer
+  Result() const
+  {
+    return m_Float ? ImageBase<3>::Pointer(m_Float.GetPointer())
+                   : m_Short ? ImageBase<3>::Pointer(m_Short.GetPointer()) : ImageBase<3>::Pointer(m_UnsignedShort.GetPointer());
+  }
+
+private:
+  template <typename TPixel>
+  TPixel *
+  SliceOf(Image<TPixel, 3> * image, std::size_t k) const
+  {
+    return image->GetBufferPointer() + k * m_SlicePixels;
+  }
+
+  // The slices before k, exact in float, into a float volume (the integer one is released).
+  void
+  Widen(std::size_t k)
+  {
+    const ImageRegion<3> region = this->Result()->GetLargestPossibleRegion();
+    m_Float = Allocate<float>(region);
+    const std::size_t n = k * m_SlicePixels;
+    if (m_Short)
+    {
+      std::copy(m_Short->GetBufferPointer(), m_Short->GetBufferPointer() + n, m_Float->GetBufferPointer());
+    }
+    if (m_UnsignedShort)
+    {
+      std::copy(m_UnsignedShort->GetBufferPointer(), m_UnsignedShort->GetBufferPointer() + n, m_Float->GetBufferPointer());
+    }
+    m_Short = nullptr;
+    m_UnsignedShort = nullptr;
+    m_Kind = Kind::Float;
+  }
+
+  Kind                           m_Kind;
+  std::size_t                    m_SlicePixels;
+  Image<short, 3>::Pointer          m_Short;
+  Image<unsigned short, 3>::Pointer m_UnsignedShort;
+  Image<float, 3>::Pointer          m_Float;
+};
+
+/** The first file's public text fields, keyed as GDCMImageIO keys them ("0018|0050"). */
+void
+CopyTextFields(const gdcm::File & file, MetaDataDictionary & dictionary)
+{
+  const gdcm::DataSet & dataSet = file.GetDataSet();
+  gdcm::StringFilter    strings;
+  strings.SetFile(file);
+  for (auto it = dataSet.Begin(); it != dataSet.End(); ++it)
+  {
+    const gdcm::DataElement & element = *it;
+    const gdcm::Tag & tag = element.GetTag();
+    const gdcm::VR    vr = gdcm::DataSetHelper::ComputeVR(file, dataSet, tag);
+    if (tag.IsPublic() && !(vr & (gdcm::VR::OB | gdcm::VR::OF | gdcm::VR::OW | gdcm::VR::SQ | gdcm::VR::UN)))
+    {
+      EncapsulateMetaData<std::string>(dictionary, tag.PrintAsPipeSeparatedString(), strings.ToString(tag));
+    }
+  }
+}
+
+/** The grid GDCMImageIO gives a file: its direction cosines orthonormalised, slice axis last. */
+ImageBase<3>::DirectionType
+FileDirection(const double * cosines)
+{
+  vnl_vector<double> row(cosines, 3), column(cosines + 3, 3);
+  vnl_vector<double> normal = vnl_cross_3d(row, column);
+  normal.normalize();
+  row = vnl_cross_3d(column, normal).normalize();
+  column = vnl_cross_3d(normal, row);
+  ImageBase<3>::DirectionType direction;
+  for (unsigned i = 0; i < 3; ++i)
+  {
+    direction[i][0] = row[i];
+    direction[i][1] = column[i];
+    direction[i][2] = normal[i];
+  }
+  return direction;
+}
+} // namespace
+
+ImageBase<3>::Pointer
+ReadDicomSeriesPixels(const DicomSeriesSlices & series, Command * progress)
+{
+  const std::size_t n = series.slices.size();
+  if (n == 0)
+  {
+    Fail("the DICOM series " + series.uid + " has no slice to read");
+  }
+  const DicomSliceHeader & firstHeader = series.slices.front();
+  ImageRegion<3>           region;
+  region.SetSize({ { firstHeader.columns, firstHeader.rows, n } });
+  const std::size_t pixels = region.GetSize(0) * region.GetSize(1);
+
+  auto meter = ReadProgress::New();
+  if (progress)
+  {
+    meter->AddObserver(ProgressEvent(), progress);
+  }
+  gdcm::ImageHelper::SetForceRescaleInterceptSlope(true); // as GDCMImageIO sets it: MR and PET rescaled too
+  DecodedSlice                 slice;
+  std::unique_ptr<VolumeFill>  volume;
+  MetaDataDictionary           dictionary;
+  ImageBase<3>::PointType      origin, lastOrigin;
+  ImageBase<3>::SpacingType    spacing;
+  ImageBase<3>::DirectionType  direction;
+  for (std::size_t k = 0; k < n; ++k)
+  {
+    gdcm::ImageReader reader; // one parse of the file: header and pixel data
+    Decode(series.slices[k], pixels, reader, slice);
+    if (k == 0)
+    {
+      volume = std::make_unique<VolumeFill>(ChooseKind(slice), region);
+      CopyTextFields(reader.GetFile(), dictionary);
+      for (unsigned d = 0; d < 3; ++d)
+      {
+        origin[d] = slice.origin[d];
+        spacing[d] = slice.spacing[d];
+      }
+      direction = FileDirection(slice.cosines);
+    }
+    for (unsigned d = 0; d < 3; ++d)
+    {
+      lastOrigin[d] = slice.origin[d];
+    }
+    volume->Put(k, slice);
+    meter->UpdateProgress(static_cast<float>(k + 1) / static_cast<float>(n));
+  }
+  if (n > 1)
+  {
+    // ImageSeriesReader's slice spacing: the first-to-last distance over n − 1.
+    const Vector<double, 3> span = lastOrigin - origin;
+    const double            length = span.GetNorm();
+    spacing[2] = Math::AlmostEquals(length, 0.0) ? 1.0 : length / static_cast<double>(n - 1);
+  }
+  ImageBase<3>::Pointer image = volume->Result();
+  image->SetOrigin(origin);
+  image->SetSpacing(spacing);
+  image->SetDirection(direction);
+  image->SetMetaDataDictionary(dictionary);
+  return image;
+}
+
+} // namespace itk

@@ -1,0 +1,238 @@
+/*=========================================================================
+ *  CurveFiducialRegistration — the DICOM pixel read in the stored type (issue 12): the type it
+ *  chooses for each way slices store their values and rescale, and, for each, the same voxels
+ *  and grid as ITK's ImageSeriesReader<float> with GDCMImageIO, which it replaces.
+ *=========================================================================*/
+#include "itkCurveFiducialImageFile.h"
+#include "itkCurveFiducialPixelTypes.h"
+#include "itkDicomSeriesPixels.h"
+#include "itkDicomTestUtilities.h"
+#include "itkGDCMImageIO.h"
+#include "itkImageSeriesReader.h"
+#include "itkMetaDataObject.h"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <limits>
+
+namespace fs = std::filesystem;
+using namespace itk::testing;
+using FloatImage = itk::Image<float, 3>;
+
+namespace
+{
+/** What the reader replaced: ITK's series reader over the same sorted files, into float. */
+FloatImage::Pointer
+SeriesReadAsFloat(const std::vector<std::string> & files)
+{
+  auto reader = itk::ImageSeriesReader<FloatImage>::New();
+  reader->SetImageIO(itk::GDCMImageIO::New());
+  reader->SetFileNames(files);
+  reader->Update();
+  return reader->GetOutput();
+}
+
+itk::DicomSeriesSlices
+Checked(const std::string & dir)
+{
+  const itk::DicomDirectoryScan scan = itk::ScanDicomDirectory(dir);
+  return itk::SelectDicomSeries(scan, scan.Series().front().uid);
+}
+
+/** The stored read of `dir`, checked against the float series read: same grid, the same
+ * voxels bit for bit. Returns the stored image. */
+itk::ImageBase<3>::Pointer
+ExpectSameAsFloatSeriesRead(const std::string & dir)
+{
+  const itk::DicomSeriesSlices series = Checked(dir);
+  itk::ImageBase<3>::Pointer   stored = itk::ReadDicomSeriesPixels(series);
+  FloatImage::Pointer          reference = SeriesReadAsFloat(series.FileNames());
+  EXPECT_EQ(stored->GetLargestPossibleRegion(), reference->GetLargestPossibleRegion());
+  EXPECT_EQ(stored->GetOrigin(), reference->GetOrigin());
+  EXPECT_EQ(stored->GetSpacing(), reference->GetSpacing());
+  EXPECT_EQ(stored->GetDirection(), reference->GetDirection());
+  itk::VisitCurveFiducialImage(stored, [&](const auto * image) {
+    const std::size_t n = reference->GetPixelContainer()->Size();
+    std::size_t       differ = 0;
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      const float a = static_cast<float>(image->GetBufferPointer()[i]), b = reference->GetBufferPointer()[i];
+      differ += std::memcmp(&a, &b, sizeof a) != 0;
+    }
+    EXPECT_EQ(differ, 0u) << "of " << n << " voxels";
+  });
+  return stored;
+}
+
+template <typename TPixel>
+bool
+Is(const itk::ImageBase<3> * image)
+{
+  return dynamic_cast<const itk::Image<TPixel, 3> *>(image) != nullptr;
+}
+
+void
+SetPixelRepresentation(const std::string & dir, std::uint16_t representation)
+{
+  for (const std::string & f : FilesIn(dir))
+  {
+    EditDicom(f, [&](gdcm::DataSet & ds) { SetUS(ds, 0x0028, 0x0103, representation); });
+  }
+}
+} // namespace
+
+TEST(DicomSeriesPixels, SignedCTWithInterceptReadsAsShortInHounsfieldUnits)
+{
+  // The phantom stores HU + 1024 in signed 16 bits: GDCMImageIO would widen to 32-bit int.
+  itk::ImageBase<3>::Pointer image = ExpectSameAsFloatSeriesRead(PhantomSeries());
+  EXPECT_TRUE(Is<short>(image));
+  std::string intercept, thickness;
+  EXPECT_TRUE(itk::ExposeMetaData<std::string>(image->GetMetaDataDictionary(), "0028|1052", intercept));
+  EXPECT_EQ(std::stod(intercept), -1024.0);
+  EXPECT_TRUE(itk::ExposeMetaData<std::string>(image->GetMetaDataDictionary(), "0018|0050", thickness));
+}
+
+TEST(DicomSeriesPixels, UnsignedStoredWithNegativeInterceptReadsAsShort)
+{
+  const std::string dir = CopyOf(PhantomSeries(), "pixels-unsigned-ct");
+  SetPixelRepresentation(dir, 0); // the stored values are ≥ 0: the same numbers, unsigned
+  EXPECT_TRUE(Is<short>(ExpectSameAsFloatSeriesRead(dir)));
+}
+
+TEST(DicomSeriesPixels, UnsignedStoredWithoutRescaleReadsAsUnsignedShort)
+{
+  const std::string dir = CopyOf(PhantomSeries(), "pixels-unsigned-mr");
+  for (const std::string & f : FilesIn(dir))
+  {
+    EditDicom(f, [&](gdcm::DataSet & ds) {
+      SetUS(ds, 0x0028, 0x0103, 0);
+      Remove(ds, 0x0028, 0x1052);
+      Remove(ds, 0x0028, 0x1053);
+    });
+  }
+  EXPECT_TRUE(Is<unsigned short>(ExpectSameAsFloatSeriesRead(dir)));
+}
+
+TEST(DicomSeriesPixels, OneSliceWithANonIntegerSlopeMakesTheVolumeFloat)
+{
+  for (const std::size_t k : { 0, 3, 7 }) // first, middle, last slice of the sorted series
+  {
+    const std::string dir = CopyOf(PhantomSeries(), "pixels-slope-" + std::to_string(k));
+    EditDicom(Checked(dir).slices[k].file, [&](gdcm::DataSet & ds) { SetText(ds, 0x0028, 0x1053, "0.37"); });
+    EXPECT_TRUE(Is<float>(ExpectSameAsFloatSeriesRead(dir))) << k;
+  }
+}
+
+namespace
+{
+/** A copy of the phantom whose slice 5 has the intercept that puts its brightest voxel at `top`. */
+std::string
+SliceTopping(int top, const std::string & name)
+{
+  const std::string dir = CopyOf(PhantomSeries(), name);
+  EditDicom(Checked(dir).slices[5].file, [&](gdcm::DataSet & ds) {
+    const std::string pixels = ValueOf(ds, 0x7FE0, 0x0010);
+    std::int16_t      brightest = std::numeric_limits<std::int16_t>::min();
+    for (std::size_t i = 0; i + 1 < pixels.size(); i += 2)
+    {
+      std::int16_t v;
+      std::memcpy(&v, pixels.data() + i, 2);
+      brightest = std::max(brightest, v);
+    }
+    SetText(ds, 0x0028, 0x1052, std::to_string(top - brightest));
+  });
+  return dir;
+}
+} // namespace
+
+TEST(DicomSeriesPixels, ASliceWhoseValuesLeaveShortMakesTheVolumeFloat)
+{
+  EXPECT_TRUE(Is<short>(ExpectSameAsFloatSeriesRead(SliceTopping(32767, "pixels-range-top"))));
+  EXPECT_TRUE(Is<float>(ExpectSameAsFloatSeriesRead(SliceTopping(32768, "pixels-range-past"))));
+}
+
+TEST(DicomSeriesPixels, IntegerSlopeStaysShortWhileInRange)
+{
+  const std::string dir = CopyOf(PhantomSeries(), "pixels-slope-two");
+  for (const std::string & f : FilesIn(dir))
+  {
+    EditDicom(f, [&](gdcm::DataSet & ds) { SetText(ds, 0x0028, 0x1053, "2"); });
+  }
+  EXPECT_TRUE(Is<short>(ExpectSameAsFloatSeriesRead(dir)));
+}
+
+TEST(DicomSeriesPixels, EightBitSlicesReadAsShort)
+{
+  const std::string dir = CopyOf(PhantomSeries(), "pixels-8bit");
+  for (const std::string & f : FilesIn(dir))
+  {
+    EditDicom(f, [&](gdcm::DataSet & ds) {
+      const std::string wide = ValueOf(ds, 0x7FE0, 0x0010);
+      std::string       narrow(wide.size() / 2, '\0');
+      for (std::size_t i = 0; i < narrow.size(); ++i)
+      {
+        std::int16_t v;
+        std::memcpy(&v, wide.data() + 2 * i, 2);
+        narrow[i] = static_cast<char>(std::min<int>(255, std::max<int>(0, v / 8)));
+      }
+      SetUS(ds, 0x0028, 0x0100, 8);
+      SetUS(ds, 0x0028, 0x0101, 8);
+      SetUS(ds, 0x0028, 0x0102, 7);
+      SetUS(ds, 0x0028, 0x0103, 0);
+      SetPixelData(ds, narrow);
+    });
+  }
+  EXPECT_TRUE(Is<short>(ExpectSameAsFloatSeriesRead(dir)));
+}
+
+TEST(DicomSeriesPixels, ReportsProgressPerSliceAndNamesAFileThatNoLongerFits)
+{
+  const std::string      dir = CopyOf(PhantomSeries(), "pixels-progress");
+  itk::DicomSeriesSlices series = Checked(dir);
+  std::vector<float>     seen;
+  auto                   command = itk::CStyleCommand::New();
+  struct Log
+  {
+    std::vector<float> * seen;
+  } log{ &seen };
+  command->SetClientData(&log);
+  command->SetCallback([](itk::Object * caller, const itk::EventObject &, void * data) {
+    static_cast<Log *>(data)->seen->push_back(static_cast<const itk::ProcessObject *>(caller)->GetProgress());
+  });
+  itk::ReadDicomSeriesPixels(series, command);
+  ASSERT_EQ(seen.size(), series.slices.size());
+  EXPECT_FLOAT_EQ(seen.back(), 1.0f);
+  EXPECT_TRUE(std::is_sorted(seen.begin(), seen.end()));
+
+  // A file changed after the check (half its rows): refused by name, not read past its end.
+  const std::string changed = series.slices[4].file;
+  EditDicom(changed, [&](gdcm::DataSet & ds) {
+    const std::string pixels = ValueOf(ds, 0x7FE0, 0x0010);
+    SetUS(ds, 0x0028, 0x0010, 18);
+    SetPixelData(ds, pixels.substr(0, pixels.size() / 2));
+  });
+  try
+  {
+    itk::ReadDicomSeriesPixels(series);
+    ADD_FAILURE() << "a slice of another size was read";
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    EXPECT_NE(std::string(e.GetDescription()).find(changed), std::string::npos) << e.GetDescription();
+  }
+}
+
+TEST(DicomSeriesPixels, TheReaderKeepsTheStoredTypeAndTheFloatReadStaysFloat)
+{
+  itk::ImageBase<3>::Pointer stored = itk::ReadCurveFiducialImageInStoredType(PhantomSeries());
+  EXPECT_TRUE(Is<short>(stored));
+  EXPECT_EQ(itk::SliceFiles(stored).size(), 8u);
+  itk::CurveFiducialImageType::Pointer asFloat = itk::ReadCurveFiducialImage(PhantomSeries());
+  EXPECT_EQ(itk::SliceFiles(asFloat), itk::SliceFiles(stored));
+  const auto * s = dynamic_cast<const itk::Image<short, 3> *>(stored.GetPointer());
+  for (std::size_t i = 0; i < asFloat->GetPixelContainer()->Size(); ++i)
+  {
+    ASSERT_EQ(asFloat->GetBufferPointer()[i], static_cast<float>(s->GetBufferPointer()[i])) << i;
+  }
+}
