@@ -73,6 +73,7 @@ struct DicomSliceHeader
   unsigned pixelRepresentation = 0;                                ///< (0028,0103)
   double   rowSpacing = 0, columnSpacing = 0;                      ///< Pixel Spacing (0028,0030): between rows, between columns, mm
   double   sliceThickness = 0;                                     ///< (0018,0050), 0 when absent
+  double   rescaleSlope = 1, rescaleIntercept = 0;                 ///< (0028,1053), (0028,1052): value = slope × stored + intercept; 1, 0 when absent
   cfr::Vector3 position = cfr::Vector3::Zero();                    ///< Image Position Patient (0020,0032): first voxel's centre, LPS mm
   cfr::Vector3 rowDirection = cfr::Vector3::UnitX();               ///< Image Orientation Patient (0020,0037): along a row (column index grows)
   cfr::Vector3 columnDirection = cfr::Vector3::UnitY();            ///< … along a column (row index grows); both orthonormalised

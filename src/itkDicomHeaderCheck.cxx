@@ -19,6 +19,7 @@
 #include <optional>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include <sys/stat.h>
 
@@ -366,11 +367,13 @@ public:
     }
   }
 
+  // Kept in the header (1 and 0 when absent) so that the pixel read need not parse them again.
   void
   CheckRescale(const Fields & f)
   {
-    for (const auto & [element, name] : { std::pair<std::uint16_t, const char *>{ 0x1052, "Rescale Intercept (0028,1052)" },
-                                          std::pair<std::uint16_t, const char *>{ 0x1053, "Rescale Slope (0028,1053)" } })
+    for (const auto & [element, name, value] :
+         { std::tuple<std::uint16_t, const char *, double *>{ 0x1052, "Rescale Intercept (0028,1052)", &m_Header.rescaleIntercept },
+           std::tuple<std::uint16_t, const char *, double *>{ 0x1053, "Rescale Slope (0028,1053)", &m_Header.rescaleSlope } })
     {
       if (!f.Has(0x0028, element))
       {
@@ -381,7 +384,9 @@ public:
       {
         Fault(Effect::LeaveOut, name, "\"" + f.Text(0x0028, element) + "\": must be one finite number within ±1e6" +
                                         (element == 0x1053 ? ", not 0" : ""));
+        continue;
       }
+      *value = v[0];
     }
   }
 

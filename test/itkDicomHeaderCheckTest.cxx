@@ -196,6 +196,35 @@ TEST(DicomHeaderCheck, AConsistent32BitSliceIsUsableAndGdcmReadsIt)
   }
 }
 
+TEST(DicomHeaderCheck, RescaleSlopeAndInterceptAreKeptAsGdcmAppliesThem)
+{
+  // Kept in the header so that the pixel read does not parse them again: the values GDCM applies.
+  const itk::DicomSliceHeader h = Damaged("rescaled", [](gdcm::DataSet & ds) {
+    SetText(ds, 0x0028, 0x1053, "2.5");
+    SetText(ds, 0x0028, 0x1052, "-1024");
+  });
+  ASSERT_TRUE(h.Usable()) << h.FirstFault();
+  EXPECT_EQ(h.rescaleSlope, 2.5);
+  EXPECT_EQ(h.rescaleIntercept, -1024.0);
+  auto io = itk::GDCMImageIO::New();
+  io->SetFileName(h.file);
+  io->ReadImageInformation();
+  EXPECT_EQ(io->GetRescaleSlope(), h.rescaleSlope);
+  EXPECT_EQ(io->GetRescaleIntercept(), h.rescaleIntercept);
+  // Absent: the identity.
+  const itk::DicomSliceHeader plain = Damaged("unscaled", [](gdcm::DataSet & ds) {
+    Remove(ds, 0x0028, 0x1053);
+    Remove(ds, 0x0028, 0x1052);
+  });
+  ASSERT_TRUE(plain.Usable()) << plain.FirstFault();
+  EXPECT_EQ(plain.rescaleSlope, 1.0);
+  EXPECT_EQ(plain.rescaleIntercept, 0.0);
+  // Refused values are not kept: the file is left out, its fields stay the identity.
+  const itk::DicomSliceHeader bad = Damaged("intercept", [](gdcm::DataSet & ds) { SetText(ds, 0x0028, 0x1052, "1e300"); });
+  ExpectFault(bad, Effect::LeaveOut, "Rescale Intercept (0028,1052)", "within ±1e6");
+  EXPECT_EQ(bad.rescaleIntercept, 0.0);
+}
+
 TEST(DicomHeaderCheck, GeometryFaultsRefuseTheSeries)
 {
   ExpectFault(Damaged("spacing0", [](gdcm::DataSet & ds) { SetText(ds, 0x0028, 0x0030, "0\\0"); }), Effect::RefuseSeries,
