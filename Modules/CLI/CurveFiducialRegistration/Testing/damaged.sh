@@ -24,13 +24,17 @@ checksum() {
 
 # refused CODE MESSAGE INPUT [ARGS]: the exit code and message, no output file, the input intact.
 refused() {
-  local code=$1 message=$2 input=$3
-  shift 3
+  refused_as --input "$@" --qcPicture "$out/q.png"
+}
+# refused_as FLAG CODE MESSAGE INPUT [ARGS]: the same for the input given as FLAG.
+refused_as() {
+  local flag=$1 code=$2 message=$3 input=$4
+  shift 4
   local before
   before=$(checksum "$input")
   rm -rf "$out" && mkdir -p "$out"
-  expect_exit "$code" "$message" "$REG" --input "$input" --outputTransform "$out/t.tfm" --report "$out/r.json" \
-    --qcPicture "$out/q.png" --progress none "$@"
+  expect_exit "$code" "$message" "$REG" "$flag" "$input" --outputTransform "$out/t.tfm" --report "$out/r.json" \
+    --progress none "$@"
   [ -z "$(ls -A "$out")" ] || fail "outputs left after a refusal of $input: $(ls -A "$out")"
   [ "$before" = "$(checksum "$input")" ] || fail "the input changed: $input"
 }
@@ -163,6 +167,69 @@ awk -v a="$frame_min" -v b="$input_min" 'BEGIN { exit !(a > 0 && a < b) }' ||
 echo "ok   smallest spacing that fits: $input_min mm for the input, $frame_min mm for the frame's box"
 expect_exit 2 "--outputVolume needs an image input" "$REG" --points "$WORK/points.json" --outputVolume "$WORK/resampled.nrrd" --progress none
 [ ! -e "$WORK/resampled.nrrd" ] || fail "a resampled volume was written"
+
+# ---- Text inputs through the tool: a BOM read, NUL bytes and out-of-range numbers refused ----
+"$PHANTOM" --output "$WORK/text.nrrd" --size 40,40,40 --spacing 2,2,2 --rotation 12,-4,200 --translation 2,-3,5 \
+  --truthTransform "$WORK/text-truth.tfm" --truthPoints "$WORK/text.csv" --progress none >/dev/null || fail "phantom text.csv"
+{ printf '\xef\xbb\xbf' && cat "$WORK/text.csv"; } >"$WORK/bom.csv"
+rm -rf "$out" && mkdir -p "$out"
+if "$REG" --points "$WORK/bom.csv" --outputTransform "$out/t.tfm" --progress none >"$WORK/stdout" 2>"$WORK/stderr" &&
+  "$COMPARE" "$WORK/text-truth.tfm" "$out/t.tfm" 0.1 0.1 >"$WORK/compare"; then
+  echo "ok   a points file with a UTF-8 BOM registered: $(cat "$WORK/compare")"
+else
+  fail "a points file with a UTF-8 BOM: $(cat "$WORK/stderr" "$WORK/compare" 2>/dev/null)"
+fi
+# Line 2's first coordinate (the second field of the first data row) damaged three ways.
+damage_x() {
+  python3 - "$WORK/text.csv" "$1" "$2" <<'PY'
+import sys
+lines = open(sys.argv[1], "rb").read().split(b"\n")
+row = lines[1].split(b",")
+x = 1 + [c.strip() for c in lines[0].split(b",")][1:].index(b"x")
+row[x] = sys.argv[3].encode().replace(b"NUL", b"\0")
+lines[1] = b",".join(row)
+open(sys.argv[2], "wb").write(b"\n".join(lines))
+PY
+}
+damage_x "$WORK/nul.csv" "1NUL5"
+refused_as --points 3 "$WORK/nul.csv: holds a NUL byte on line 2" "$WORK/nul.csv"
+damage_x "$WORK/far.csv" "1e308"
+refused_as --points 3 "$WORK/far.csv:2: x = \"1e308\" is out of range" "$WORK/far.csv"
+damage_x "$WORK/overflow.csv" "1e309"
+refused_as --points 3 "$WORK/overflow.csv:2: x = \"1e309\" is out of range: it overflows a double" "$WORK/overflow.csv"
+PATTERNS=$(cd "$(dirname "$0")/../../../../Examples/Patterns" && pwd)
+# Normals of any size are directions (the axial 0,0,1 scaled by a huge and a subnormal factor).
+for scale in 1.7e308 1e-320; do
+  awk -F, -v OFS=, -v s="$scale" 'NR == 1 { print; next } { $8 = s; print }' \
+    "$WORK/text.csv" >"$WORK/normals.csv"
+  rm -rf "$out" && mkdir -p "$out"
+  if "$REG" --points "$WORK/normals.csv" --outputTransform "$out/t.tfm" --progress none >"$WORK/stdout" 2>"$WORK/stderr" &&
+    "$COMPARE" "$WORK/text-truth.tfm" "$out/t.tfm" 0.1 0.1 >"$WORK/compare"; then
+    echo "ok   normals 0,0,$scale registered: $(cat "$WORK/compare")"
+  else
+    fail "normals 0,0,$scale: $(cat "$WORK/stderr" "$WORK/compare" 2>/dev/null)"
+  fi
+done
+# A pattern file: a BOM read (the same pose as the built-in), a far point named by its field.
+{ printf '\xef\xbb\xbf' && cat "$PATTERNS/paper.json"; } >"$WORK/bom-pattern.json"
+rm -rf "$out" && mkdir -p "$out"
+if "$REG" --points "$WORK/text.csv" --pattern "$WORK/bom-pattern.json" --outputTransform "$out/t.tfm" --progress none \
+  >"$WORK/stdout" 2>"$WORK/stderr" && "$COMPARE" "$WORK/text-truth.tfm" "$out/t.tfm" 0.1 0.1 >"$WORK/compare"; then
+  echo "ok   a pattern file with a UTF-8 BOM registered: $(cat "$WORK/compare")"
+else
+  fail "a pattern file with a UTF-8 BOM: $(cat "$WORK/stderr" "$WORK/compare" 2>/dev/null)"
+fi
+python3 - "$PATTERNS/paper.json" "$WORK/far-pattern.json" <<'PY'
+import json, sys
+p = json.load(open(sys.argv[1]))
+p["fiducials"][0]["point"] = [1e308, 0, 0]
+json.dump(p, open(sys.argv[2], "w"))
+PY
+before=$(checksum "$WORK/text.csv")
+refused_as --points 3 "far-pattern.json" "$WORK/text.csv" --pattern "$WORK/far-pattern.json"
+grep -qF "fiducials[0].point" "$WORK/stderr" && grep -qF "out of range" "$WORK/stderr" ||
+  { fail "the far pattern point is not named as out of range"; sed 's/^/    /' "$WORK/stderr"; }
+[ "$before" = "$(checksum "$WORK/text.csv")" ] || fail "the points file changed"
 
 # ---- A run killed at any moment leaves no temporary file ----
 for delay in 0.1 0.3 0.6 1.0; do
