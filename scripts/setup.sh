@@ -8,7 +8,7 @@ packages=(
   libinsighttoolkit5-dev libgdcm-dev libgdcm-tools
   nlohmann-json3-dev libgtest-dev libbenchmark-dev
   libxml2-utils python3
-  libopenigtlink-dev dicom3tools dcmtk
+  libopenigtlink-dev dicom3tools dcmtk strace
   "$@"
 )
 

@@ -957,13 +957,18 @@ CommitFiles(const std::vector<std::pair<std::string, std::string>> & temporaryTo
 {
   for (std::size_t i = 0; i < temporaryToFinal.size(); ++i)
   {
-    if (std::rename(temporaryToFinal[i].first.c_str(), temporaryToFinal[i].second.c_str()) != 0)
+    try
     {
-      for (std::size_t j = i; j < temporaryToFinal.size(); ++j)
+      // Flushed, renamed, the directory flushed: the outputs are on the disk when we exit 0.
+      CommitTemporary(temporaryToFinal[i].first, temporaryToFinal[i].second);
+    }
+    catch (const std::exception & e)
+    {
+      for (std::size_t j = i + 1; j < temporaryToFinal.size(); ++j)
       {
-        std::remove(temporaryToFinal[j].first.c_str());
+        DiscardTemporary(temporaryToFinal[j].first);
       }
-      throw ToolError(ExitOutputFailed, temporaryToFinal[i].second + ": cannot write the file");
+      throw ToolError(ExitOutputFailed, e.what());
     }
   }
 }

@@ -28,8 +28,9 @@ PhantomParameters();
 int
 RunPhantomTool(int argc, const char * const * argv);
 
-/** Write every (temporary, final) pair's rename, or none: on a failed rename the ones done
- * are kept and the remaining temporaries removed; throws ToolError(ExitOutputFailed). */
+/** Commit every (temporary, final) pair (cfr::CommitTemporary: flushed, renamed, the directory
+ * flushed), or none: on a failure the ones done are kept and the remaining temporaries removed;
+ * throws ToolError(ExitOutputFailed) naming the file and the system's reason. */
 void
 CommitFiles(const std::vector<std::pair<std::string, std::string>> & temporaryToFinal);
 

@@ -231,6 +231,37 @@ grep -qF "fiducials[0].point" "$WORK/stderr" && grep -qF "out of range" "$WORK/s
   { fail "the far pattern point is not named as out of range"; sed 's/^/    /' "$WORK/stderr"; }
 [ "$before" = "$(checksum "$WORK/text.csv")" ] || fail "the points file changed"
 
+# ---- Every output flushed before its rename into place, its directory flushed after ----
+if command -v strace >/dev/null; then
+  rm -rf "$out" && mkdir -p "$out"
+  strace -f -e trace=openat,fsync,rename,renameat,renameat2 -o "$WORK/strace" "$REG" --points "$WORK/text.csv" \
+    --outputTransform "$out/t.tfm" --report "$out/r.json" --progress none >/dev/null 2>"$WORK/stderr" || fail "the traced run: exit $?"
+  python3 - "$WORK/strace" "$out" t.tfm r.json <<'PY' && echo "ok   each output flushed, renamed into place, its directory flushed" || fail "outputs not flushed"
+import re, sys
+lines, out = open(sys.argv[1]).read().splitlines(), sys.argv[2]
+fds, synced, events = {}, set(), []  # fd -> path; paths fsync'ed; (kind, path) in order
+for l in lines:
+    m = re.search(r'openat\(AT_FDCWD, "([^"]*)", [^)]*\) = (\d+)', l)
+    if m:
+        fds[m.group(2)] = m.group(1)
+    m = re.search(r'fsync\((\d+)\) += 0', l)
+    if m and m.group(1) in fds:
+        events.append(("fsync", fds[m.group(1)]))
+    m = re.search(r'rename\("([^"]*)", "([^"]*)"\) = 0', l)
+    if m:
+        events.append(("rename", m.group(1), m.group(2)))
+for name in sys.argv[3:]:
+    final = out + "/" + name
+    at = [i for i, e in enumerate(events) if e[0] == "rename" and e[2] == final]
+    assert at, (name, "never renamed into place")
+    i = at[-1]
+    assert ("fsync", events[i][1]) in events[:i], (name, "not flushed before its rename")
+    assert ("fsync", out) in events[i + 1:], (name, "its directory not flushed after the rename")
+PY
+else
+  fail "strace is missing (scripts/setup.sh installs it)"
+fi
+
 # ---- A run killed at any moment leaves no temporary file ----
 for delay in 0.1 0.3 0.6 1.0; do
   rm -rf "$out" && mkdir -p "$out"
