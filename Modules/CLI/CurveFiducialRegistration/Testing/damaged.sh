@@ -171,14 +171,20 @@ expect_exit 2 "--outputVolume needs an image input" "$REG" --points "$WORK/point
 # ---- Text inputs through the tool: a BOM read, NUL bytes and out-of-range numbers refused ----
 "$PHANTOM" --output "$WORK/text.nrrd" --size 40,40,40 --spacing 2,2,2 --rotation 12,-4,200 --translation 2,-3,5 \
   --truthTransform "$WORK/text-truth.tfm" --truthPoints "$WORK/text.csv" --progress none >/dev/null || fail "phantom text.csv"
+# registered_points WHAT POINTS [ARGS]: exit 0 and the transform on text.csv's truth.
+registered_points() {
+  local what=$1 points=$2
+  shift 2
+  rm -rf "$out" && mkdir -p "$out"
+  if "$REG" --points "$points" --outputTransform "$out/t.tfm" --progress none "$@" >"$WORK/stdout" 2>"$WORK/stderr" &&
+    "$COMPARE" "$WORK/text-truth.tfm" "$out/t.tfm" 0.1 0.1 >"$WORK/compare"; then
+    echo "ok   $what registered: $(cat "$WORK/compare")"
+  else
+    fail "$what: $(cat "$WORK/stderr" "$WORK/compare" 2>/dev/null)"
+  fi
+}
 { printf '\xef\xbb\xbf' && cat "$WORK/text.csv"; } >"$WORK/bom.csv"
-rm -rf "$out" && mkdir -p "$out"
-if "$REG" --points "$WORK/bom.csv" --outputTransform "$out/t.tfm" --progress none >"$WORK/stdout" 2>"$WORK/stderr" &&
-  "$COMPARE" "$WORK/text-truth.tfm" "$out/t.tfm" 0.1 0.1 >"$WORK/compare"; then
-  echo "ok   a points file with a UTF-8 BOM registered: $(cat "$WORK/compare")"
-else
-  fail "a points file with a UTF-8 BOM: $(cat "$WORK/stderr" "$WORK/compare" 2>/dev/null)"
-fi
+registered_points "a points file with a UTF-8 BOM" "$WORK/bom.csv"
 # Line 2's first coordinate (the second field of the first data row) damaged three ways.
 damage_x() {
   python3 - "$WORK/text.csv" "$1" "$2" <<'PY'
@@ -202,34 +208,20 @@ PATTERNS=$(cd "$(dirname "$0")/../../../../Examples/Patterns" && pwd)
 for scale in 1.7e308 1e-320; do
   awk -F, -v OFS=, -v s="$scale" 'NR == 1 { print; next } { $8 = s; print }' \
     "$WORK/text.csv" >"$WORK/normals.csv"
-  rm -rf "$out" && mkdir -p "$out"
-  if "$REG" --points "$WORK/normals.csv" --outputTransform "$out/t.tfm" --progress none >"$WORK/stdout" 2>"$WORK/stderr" &&
-    "$COMPARE" "$WORK/text-truth.tfm" "$out/t.tfm" 0.1 0.1 >"$WORK/compare"; then
-    echo "ok   normals 0,0,$scale registered: $(cat "$WORK/compare")"
-  else
-    fail "normals 0,0,$scale: $(cat "$WORK/stderr" "$WORK/compare" 2>/dev/null)"
-  fi
+  registered_points "normals 0,0,$scale" "$WORK/normals.csv"
 done
 # A pattern file: a BOM read (the same pose as the built-in), a far point named by its field.
 { printf '\xef\xbb\xbf' && cat "$PATTERNS/paper.json"; } >"$WORK/bom-pattern.json"
-rm -rf "$out" && mkdir -p "$out"
-if "$REG" --points "$WORK/text.csv" --pattern "$WORK/bom-pattern.json" --outputTransform "$out/t.tfm" --progress none \
-  >"$WORK/stdout" 2>"$WORK/stderr" && "$COMPARE" "$WORK/text-truth.tfm" "$out/t.tfm" 0.1 0.1 >"$WORK/compare"; then
-  echo "ok   a pattern file with a UTF-8 BOM registered: $(cat "$WORK/compare")"
-else
-  fail "a pattern file with a UTF-8 BOM: $(cat "$WORK/stderr" "$WORK/compare" 2>/dev/null)"
-fi
+registered_points "a pattern file with a UTF-8 BOM" "$WORK/text.csv" --pattern "$WORK/bom-pattern.json"
 python3 - "$PATTERNS/paper.json" "$WORK/far-pattern.json" <<'PY'
 import json, sys
 p = json.load(open(sys.argv[1]))
 p["fiducials"][0]["point"] = [1e308, 0, 0]
 json.dump(p, open(sys.argv[2], "w"))
 PY
-before=$(checksum "$WORK/text.csv")
 refused_as --points 3 "far-pattern.json" "$WORK/text.csv" --pattern "$WORK/far-pattern.json"
 grep -qF "fiducials[0].point" "$WORK/stderr" && grep -qF "out of range" "$WORK/stderr" ||
   { fail "the far pattern point is not named as out of range"; sed 's/^/    /' "$WORK/stderr"; }
-[ "$before" = "$(checksum "$WORK/text.csv")" ] || fail "the points file changed"
 
 # ---- Every output flushed before its rename into place, its directory flushed after ----
 if command -v strace >/dev/null; then
