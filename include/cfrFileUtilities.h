@@ -5,6 +5,7 @@
 #ifndef cfrFileUtilities_h
 #define cfrFileUtilities_h
 
+#include <functional>
 #include <string>
 
 namespace cfr
@@ -34,6 +35,13 @@ CommitTemporary(const std::string & temporary, const std::string & path);
 /** Remove `temporary` (if it exists) and forget it; never throws. */
 void
 DiscardTemporary(const std::string & temporary) noexcept;
+
+/** Makes any writer that takes a file name (ITK's, GDCM's) atomic: `write` writes the file it
+ * is given, a TemporarySibling of `path`, which is then committed (CommitTemporary). If `write`
+ * throws, the temporary is discarded and the exception passes on unchanged; a failed commit
+ * throws std::runtime_error naming `path`. */
+void
+WriteThroughTemporary(const std::string & path, const std::function<void(const std::string & temporary)> & write);
 
 /** Write `text` to `path` through TemporarySibling and CommitTemporary; throws
  * std::runtime_error naming the path. */

@@ -63,21 +63,20 @@ WriteImageStreamed(ImageSource<TImage> * source, const std::string & path, Volum
   if (!CurveFiducialDetail::EndsWith(path, ".nrrd") || type.empty() || !ByteSwapper<std::uint16_t>::SystemIsLittleEndian())
   {
     // Another format: ImageFileWriter, streaming if the format's ImageIO can.
-    const std::string temporary = cfr::TemporarySibling(path);
-    auto              writer = ImageFileWriter<TImage>::New();
+    auto writer = ImageFileWriter<TImage>::New();
     writer->SetInput(image);
-    writer->SetFileName(temporary);
     writer->SetUseCompression(compression != VolumeCompression::None);
     const double bytes = double(region.GetNumberOfPixels()) * sizeof(PixelType);
     writer->SetNumberOfStreamDivisions(unsigned(std::clamp(bytes / double(slabBytes), 1.0, double(region.GetSize()[2]))));
     try
     {
-      writer->Update();
-      cfr::CommitTemporary(temporary, path);
+      cfr::WriteThroughTemporary(path, [&](const std::string & temporary) {
+        writer->SetFileName(temporary);
+        writer->Update();
+      });
     }
     catch (const std::exception & e)
     {
-      std::remove(temporary.c_str());
       itkGenericExceptionMacro("cannot write the image \"" << path << "\": " << e.what());
     }
     return;

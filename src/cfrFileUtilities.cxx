@@ -240,6 +240,22 @@ CommitTemporary(const std::string & temporary, const std::string & path)
 }
 
 void
+WriteThroughTemporary(const std::string & path, const std::function<void(const std::string & temporary)> & write)
+{
+  const std::string temporary = TemporarySibling(path);
+  try
+  {
+    write(temporary);
+  }
+  catch (...)
+  {
+    DiscardTemporary(temporary);
+    throw;
+  }
+  CommitTemporary(temporary, path);
+}
+
+void
 WriteFileAtomically(const std::string & path, const std::string & text)
 {
   const std::string temporary = TemporarySibling(path);

@@ -326,24 +326,19 @@ SliceFiles(const ImageBase<3> * image)
 void
 WriteCurveFiducialImage(const CurveFiducialImageType * image, const std::string & path, bool compress)
 {
-  const std::string temporary = cfr::TemporarySibling(path);
-  auto              writer = ImageFileWriter<CurveFiducialImageType>::New();
+  auto writer = ImageFileWriter<CurveFiducialImageType>::New();
   writer->SetInput(image);
-  writer->SetFileName(temporary);
   writer->SetUseCompression(compress);
   try
   {
-    writer->Update();
+    cfr::WriteThroughTemporary(path, [&](const std::string & temporary) {
+      writer->SetFileName(temporary);
+      writer->Update();
+    });
   }
   catch (const ExceptionObject & e)
   {
-    std::error_code ec;
-    fs::remove(temporary, ec);
     Fail("cannot write the image \"" + path + "\": " + e.GetDescription());
-  }
-  try
-  {
-    cfr::CommitTemporary(temporary, path);
   }
   catch (const std::runtime_error & e)
   {

@@ -580,23 +580,19 @@ RenderCurveFiducialQCPicture(const Image<float, 3> *                    image,
 void
 WriteCurveFiducialQCPicture(const CurveFiducialQCImageType * picture, const std::string & path)
 {
-  const std::string temporary = cfr::TemporarySibling(path);
+  auto writer = ImageFileWriter<CurveFiducialQCImageType>::New();
+  writer->SetInput(picture);
+  writer->SetImageIO(PNGImageIO::New());
   try
   {
-    auto writer = ImageFileWriter<CurveFiducialQCImageType>::New();
-    writer->SetInput(picture);
-    writer->SetImageIO(PNGImageIO::New());
-    writer->SetFileName(temporary);
-    writer->Update();
+    cfr::WriteThroughTemporary(path, [&](const std::string & temporary) {
+      writer->SetFileName(temporary);
+      writer->Update();
+    });
   }
   catch (const ExceptionObject & e)
   {
-    std::remove(temporary.c_str());
     itkGenericExceptionMacro(<< path << ": cannot write the QC picture: " << e.GetDescription());
-  }
-  try
-  {
-    cfr::CommitTemporary(temporary, path);
   }
   catch (const std::runtime_error & e)
   {

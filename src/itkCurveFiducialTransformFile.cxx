@@ -54,23 +54,18 @@ WriteRigidTransformFile(const cfr::RigidTransform & imageFromRobot, const std::s
 {
   auto transform = MakeRigidTransform(imageFromRobot);
 
-  const std::string temporary = cfr::TemporarySibling(path);
-  auto              writer = TransformFileWriterTemplate<double>::New();
+  auto writer = TransformFileWriterTemplate<double>::New();
   writer->SetInput(transform);
-  writer->SetFileName(temporary);
   try
   {
-    writer->Update();
+    cfr::WriteThroughTemporary(path, [&](const std::string & temporary) {
+      writer->SetFileName(temporary);
+      writer->Update();
+    });
   }
   catch (const ExceptionObject & e)
   {
-    std::error_code ec;
-    fs::remove(temporary, ec);
     Fail("cannot write the transform \"" + path + "\" (.tfm, .txt, .h5 or .mat): " + e.GetDescription());
-  }
-  try
-  {
-    cfr::CommitTemporary(temporary, path);
   }
   catch (const std::runtime_error & e)
   {

@@ -130,6 +130,41 @@ TEST(FileUtilities, CommitMovesAFileWrittenByAnotherWriter)
 class FileUtilitiesSignal : public ::testing::TestWithParam<int>
 {};
 
+TEST(FileUtilities, WriteThroughTemporaryCommitsOrDiscardsAndPassesTheWritersErrorOn)
+{
+  const std::string dir = FreshDirectory("through");
+  std::string       given;
+  WriteThroughTemporary(dir + "/t.tfm", [&](const std::string & temporary) {
+    given = temporary;
+    std::ofstream(temporary) << "transform";
+  });
+  EXPECT_EQ(fs::path(given).parent_path().string(), dir);
+  EXPECT_EQ(fs::path(given).filename().string().rfind(".cfr-tmp-", 0), 0u) << given;
+  EXPECT_EQ(Listing(dir), std::vector<std::string>{ "t.tfm" });
+  // The writer fails after writing part of the file: its own exception, nothing left.
+  struct WriterError
+  {};
+  EXPECT_THROW(WriteThroughTemporary(dir + "/u.tfm",
+                                     [](const std::string & temporary) {
+                                       std::ofstream(temporary) << "half";
+                                       throw WriterError{};
+                                     }),
+               WriterError);
+  EXPECT_EQ(Listing(dir), std::vector<std::string>{ "t.tfm" });
+  // The writer succeeds but the file cannot be moved into place (a directory there): named.
+  fs::create_directories(dir + "/taken/inside");
+  try
+  {
+    WriteThroughTemporary(dir + "/taken", [](const std::string & temporary) { std::ofstream(temporary) << "x"; });
+    FAIL() << "no error";
+  }
+  catch (const std::runtime_error & e)
+  {
+    EXPECT_NE(std::string(e.what()).find(dir + "/taken: cannot move the written file into place"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(Listing(dir), (std::vector<std::string>{ "t.tfm", "taken" }));
+}
+
 TEST_P(FileUtilitiesSignal, RemovesTheLiveTemporaries)
 {
   GTEST_FLAG_SET(death_test_style, "threadsafe");
