@@ -10,6 +10,8 @@ build=${CFR_SANITIZE_BUILD_DIR:-$here/build-sanitize}
 seconds=${CFR_FUZZ_SECONDS:-120}
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+# Leaks inside GDCM that we cannot fix, each named with its input there.
+export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$here/test/fuzz/lsan-suppressions.txt}
 status=0
 for spec in "cfrPatternFileFuzzer pattern" "cfrPointsFileFuzzer points" "itkDicomHeaderFuzzer dicom"; do
   read -r target corpus <<<"$spec"
@@ -25,7 +27,7 @@ for spec in "cfrPatternFileFuzzer pattern" "cfrPointsFileFuzzer points" "itkDico
     >"$work/log" 2>&1; then
     status=1
     tail -n 60 "$work/log"
-    echo "fuzz: $target crashed; the input is $(ls "$work"/crash-* "$work"/timeout-* "$work"/oom-* 2>/dev/null | head -1)" >&2
+    echo "fuzz: $target crashed; the input is $(ls "$work"/crash-* "$work"/leak-* "$work"/timeout-* "$work"/oom-* 2>/dev/null | head -1)" >&2
   fi
   # The figures: executions, coverage (edges, features), corpus size.
   grep -E "^#[0-9]+ +DONE" "$work/log" | tail -n 1 || true

@@ -35,5 +35,6 @@ cd "$build"
 # Leaks count too; the reports name the stack of each fault.
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$here/test/fuzz/lsan-suppressions.txt}
 echo "sanitize: the whole ctest under AddressSanitizer and UndefinedBehaviorSanitizer"
 ctest --output-on-failure -j"$(nproc)"
