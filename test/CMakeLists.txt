@@ -76,15 +76,17 @@ target_compile_definitions(CurveFiducialITKTests PRIVATE
   CFR_SHARED_DIR="${CFR_SHARED_DIR}" CFR_DCIODVFY="${CFR_DCIODVFY}" CFR_DCMDUMP="${CFR_DCMDUMP}")
 gtest_discover_tests(CurveFiducialITKTests DISCOVERY_TIMEOUT 60)
 
-# The pipeline's stages timed on a large CT phantom; a program to run by hand, not by ctest.
-add_executable(CurveFiducialPipelineBenchmark itkPipelineBenchmark.cxx)
-target_link_libraries(CurveFiducialPipelineBenchmark PRIVATE CurveFiducialRegistration)
-target_compile_definitions(CurveFiducialPipelineBenchmark PRIVATE CFR_TEST_TEMP="${CMAKE_CURRENT_BINARY_DIR}/tmp"
-  CFR_TOOL_PATH="$<TARGET_FILE:CurveFiducialRegistrationCLI>")
-
-# The Monte Carlo figures of the robust solver (minutes; not run by ctest).
-add_executable(CurveFiducialMonteCarlo cfrSolverMonteCarlo.cxx)
-target_link_libraries(CurveFiducialMonteCarlo PRIVATE CurveFiducialCore)
+# Programs to run by hand, not by ctest (with the benchmarks: the sanitizer build leaves them out).
+if(CFR_BUILD_BENCHMARKS)
+  # The pipeline's stages timed on a large CT phantom.
+  add_executable(CurveFiducialPipelineBenchmark itkPipelineBenchmark.cxx)
+  target_link_libraries(CurveFiducialPipelineBenchmark PRIVATE CurveFiducialRegistration)
+  target_compile_definitions(CurveFiducialPipelineBenchmark PRIVATE CFR_TEST_TEMP="${CMAKE_CURRENT_BINARY_DIR}/tmp"
+    CFR_TOOL_PATH="$<TARGET_FILE:CurveFiducialRegistrationCLI>")
+  # The Monte Carlo figures of the robust solver (minutes).
+  add_executable(CurveFiducialMonteCarlo cfrSolverMonteCarlo.cxx)
+  target_link_libraries(CurveFiducialMonteCarlo PRIVATE CurveFiducialCore)
+endif()
 
 # The fuzz targets: their seeds and regression inputs replayed here; libFuzzer builds optional.
 add_subdirectory(fuzz)
