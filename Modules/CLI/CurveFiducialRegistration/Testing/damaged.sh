@@ -226,7 +226,9 @@ grep -qF "fiducials[0].point" "$WORK/stderr" && grep -qF "out of range" "$WORK/s
 # ---- Every output flushed before its rename into place, its directory flushed after ----
 if command -v strace >/dev/null; then
   rm -rf "$out" && mkdir -p "$out"
-  strace -f -e trace=openat,fsync,rename,renameat,renameat2 -o "$WORK/strace" "$REG" --points "$WORK/text.csv" \
+  # (LeakSanitizer cannot run under ptrace: off for this one run of a sanitizer build.)
+  ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0" \
+    strace -f -e trace=openat,fsync,rename,renameat,renameat2 -o "$WORK/strace" "$REG" --points "$WORK/text.csv" \
     --outputTransform "$out/t.tfm" --report "$out/r.json" --progress none >/dev/null 2>"$WORK/stderr" || fail "the traced run: exit $?"
   python3 - "$WORK/strace" "$out" t.tfm r.json <<'PY' && echo "ok   each output flushed, renamed into place, its directory flushed" || fail "outputs not flushed"
 import re, sys
