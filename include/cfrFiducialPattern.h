@@ -35,8 +35,9 @@ public:
 /** \class FiducialPattern
  * \brief The ordered, named fiducials of one frame, in the device frame (mm), with the
  * diameter of the fiducial tubes. Built-in patterns: "paper" (the seed paper's cylinder,
- * Table 1, the default), "zframe-z001" (the BWH Z-frame) and "nlocalizer-3n" (three
- * N-localizers, as on stereotactic frames).
+ * Table 1, the default), "zframe-z001" (the BWH Z-frame), "zframe-z003" (the BRP nine-rod
+ * Z-frame), "nlocalizer-3n" (three N-localizers, generic) and "leksell-g" (the Leksell G
+ * N-localizer box).
  * \ingroup CurveFiducialRegistration
  */
 class FiducialPattern
@@ -84,9 +85,17 @@ public:
   /** The BWH Z-frame z001: seven rods on the faces of a 60 mm cube. */
   static FiducialPattern
   ZFrame();
+  /** The BRP nine-rod Z-frame z003 (MRI-guided prostate robot cover template): three faces of
+   * three rods, 6 mm tubes. Like z001 it maps onto itself under a half turn about its y axis. */
+  static FiducialPattern
+  ZFrameZ003();
   /** A stereotactic-style localizer of three N's (nine rods) on three faces of a box. */
   static FiducialPattern
   NLocalizer();
+  /** The Leksell G stereotactic frame's N-localizer box (CT): three N-plates, left, right and
+   * anterior, 120 mm tall and wide, 2 mm rods; not symmetric. */
+  static FiducialPattern
+  LeksellG();
   /** A built-in pattern by name; throws PatternError listing the names for an unknown one. */
   static FiducialPattern
   BuiltIn(const std::string & name);

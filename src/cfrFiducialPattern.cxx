@@ -153,10 +153,58 @@ FiducialPattern::NLocalizer()
   return FiducialPattern("nlocalizer-3n", 3.0, std::move(f));
 }
 
+FiducialPattern
+FiducialPattern::ZFrameZ003()
+{
+  // The BRP cover template's nine rods (shared/data/frames/README.md), given in RAS-style axes:
+  // x and y negated for the LPS-like device frame.
+  const double ras[9][2][3] = { { { 61, 35, 35 }, { 61, 35, -35 } },       { { 61, 35, -35 }, { 61, -35, 35 } },
+                                { { 61, -35, 35 }, { 61, -35, -35 } },     { { 35, -115, 35 }, { 35, -115, -35 } },
+                                { { 35, -115, -35 }, { -35, -115, 35 } },  { { -35, -115, 35 }, { -35, -115, -35 } },
+                                { { -61, -35, 35 }, { -61, -35, -35 } },   { { -61, -35, -35 }, { -61, 35, 35 } },
+                                { { -61, 35, 35 }, { -61, 35, -35 } } };
+  std::vector<Fiducial> f;
+  for (int i = 0; i < 9; ++i)
+  {
+    const Vector3 from(-ras[i][0][0], -ras[i][0][1], ras[i][0][2]), to(-ras[i][1][0], -ras[i][1][1], ras[i][1][2]);
+    f.push_back({ "rod" + std::to_string(i + 1), FiducialCurve::Segment(from, to) });
+  }
+  // Filled tubes of about 6 mm in MR.
+  return FiducialPattern("zframe-z003", 6.0, std::move(f));
+}
+
+FiducialPattern
+FiducialPattern::LeksellG()
+{
+  // Three N-plates, 120 mm tall and wide, centred on the box (shared/data/frames/README.md): x
+  // toward the patient's left, y posterior, z superior.
+  struct Rod
+  {
+    const char * name;
+    Vector3      from, to;
+  };
+  const Rod rods[9] = { { "left-A", { -95, 60, -60 }, { -95, 60, 60 } },
+                        { "left-diagonal", { -95, 60, 60 }, { -95, -60, -60 } },
+                        { "left-C", { -95, -60, -60 }, { -95, -60, 60 } },
+                        { "anterior-D", { -60, -115, -60 }, { -60, -115, 60 } },
+                        { "anterior-diagonal", { -60, -115, 60 }, { 60, -115, -60 } },
+                        { "anterior-F", { 60, -115, -60 }, { 60, -115, 60 } },
+                        { "right-G", { 95, 60, -60 }, { 95, 60, 60 } },
+                        { "right-diagonal", { 95, 60, 60 }, { 95, -60, -60 } },
+                        { "right-I", { 95, -60, -60 }, { 95, -60, 60 } } };
+  std::vector<Fiducial> f;
+  for (const Rod & r : rods)
+  {
+    f.push_back({ r.name, FiducialCurve::Segment(r.from, r.to) });
+  }
+  // The rods show as bright dots of about 2 mm in CT.
+  return FiducialPattern("leksell-g", 2.0, std::move(f));
+}
+
 std::vector<std::string>
 FiducialPattern::BuiltInNames()
 {
-  return { "paper", "zframe-z001", "nlocalizer-3n" };
+  return { "paper", "zframe-z001", "zframe-z003", "nlocalizer-3n", "leksell-g" };
 }
 
 std::string
@@ -181,9 +229,17 @@ FiducialPattern::BuiltIn(const std::string & name)
   {
     return ZFrame();
   }
+  if (name == "zframe-z003")
+  {
+    return ZFrameZ003();
+  }
   if (name == "nlocalizer-3n")
   {
     return NLocalizer();
+  }
+  if (name == "leksell-g")
+  {
+    return LeksellG();
   }
   throw PatternError("unknown built-in pattern \"" + name + "\"; the built-in patterns are " + BuiltInNamesText() +
                      " (or give the path of a pattern file)");
