@@ -9,6 +9,8 @@
 #include "itk_eigen.h"
 #include ITK_EIGEN(Dense)
 
+#include <cmath>
+#include <limits>
 #include <vector>
 
 /** \namespace cfr
@@ -129,6 +131,22 @@ struct SliceObservation
 {
   ImagePlane                 plane;
   std::vector<ObservedPoint> points;
+  /** The part of the plane that was imaged, in plane coordinates (mm): a crossing outside it
+   * cannot show. Unbounded unless set (the ITK layer sets the image's extent or the region). */
+  Vector2 fieldMin = Vector2::Constant(-std::numeric_limits<double>::infinity());
+  Vector2 fieldMax = Vector2::Constant(std::numeric_limits<double>::infinity());
+
+  bool
+  HasField() const
+  {
+    return std::isfinite(fieldMin.x()) && std::isfinite(fieldMin.y()) && std::isfinite(fieldMax.x()) && std::isfinite(fieldMax.y());
+  }
+  /** True if the plane point q (plane coordinates) lies in the imaged field. */
+  bool
+  InField(const Vector2 & q) const
+  {
+    return q.x() >= fieldMin.x() && q.y() >= fieldMin.y() && q.x() <= fieldMax.x() && q.y() <= fieldMax.y();
+  }
 };
 
 } // namespace cfr

@@ -5,7 +5,8 @@
 #ifndef cfrPoseSolver_h
 #define cfrPoseSolver_h
 
-#include "cfrFiducialPattern.h"
+#include "cfrScaleCheck.h"
+#include "cfrVerdict.h"
 
 #include <string>
 
@@ -43,11 +44,14 @@ enum class StartingPoint
 
 enum class PoseStatus
 {
-  Converged,       ///< a unique pose that fits the data
+  Converged,       ///< a unique pose that fits the data and passes the verdict (Verdict)
   NotConverged,    ///< the iteration limit was reached before the stopping rule
-  Ambiguous,       ///< two or more poses explain the data about equally well
+  Ambiguous,       ///< two or more poses explain the data about equally well (see alternatives)
   UnderDetermined, ///< the data cannot fix a pose (too few points, degenerate slices)
-  Failed           ///< no pose fits the data
+  Failed,          ///< the algorithm found no pose (the paper's iterations left the fiducials)
+  NoFrame,         ///< no frame found: no placement of the pattern explains the data better than chance
+  PatternMismatch, ///< the pattern does not fit: a placement explains part of the data, not as the frame would
+  BudgetSpent      ///< the search budget or time limit ran out before the search could end
 };
 
 const char *
@@ -57,6 +61,30 @@ ToString(Algorithm algorithm);
 /** "robust", "paper1"/"distance", "paper2"/"joint"; throws std::invalid_argument otherwise. */
 Algorithm
 AlgorithmFromString(const std::string & name);
+
+/** \class SearchLimits
+ * \brief How long the robust search may run; PoseStatus::BudgetSpent when either runs out.
+ * \ingroup CurveFiducialRegistration
+ */
+struct SearchLimits
+{
+  /** Correspondence hypotheses the search may evaluate (a triangle of points solved against a
+   * triple of fiducials): deterministic, the same data end the same way on any machine. ≤ 0: no limit. */
+  long long maxHypotheses = 200000;
+  /** Wall-clock seconds (≤ 0: no limit): a guard for the procedure room, not deterministic. */
+  double timeLimit = 0.0;
+};
+
+/** \class CalibrationUncertainty
+ * \brief The scanner's calibration, as relative standard deviations: with either > 0 the
+ * predicted TRE includes what it adds (CalibrationTargetError, cfrScaleCheck.h).
+ * \ingroup CurveFiducialRegistration
+ */
+struct CalibrationUncertainty
+{
+  double inPlaneScale = 0.0;      ///< of the pixel spacing (e.g. 0.003 for 0.3%)
+  double throughPlaneScale = 0.0; ///< of the slice spacing and positions
+};
 
 /** \class SolverOptions
  * \brief The choices of SolvePose. The defaults serve the robust solver.
@@ -81,8 +109,18 @@ struct SolverOptions
 
   // The robust solver.
   double noiseSigma = 0.0;     ///< centroid noise (mm, per in-plane axis); 0 estimates it
+  /** The centroid noise the image allows (mm per in-plane axis), from its pixel size and slice
+   * thickness (the ITK layer fills it): what the verdict's residual test expects when noiseSigma
+   * is not given, and the floor of an estimated σ's predicted TRE. 0: unknown (the test then
+   * allows a quarter of the tube diameter). */
+  double expectedNoiseSigma = 0.0;
   bool   robustLoss = true;    ///< Huber-like down-weighting of outliers in the refinement
   double outlierDistance = 0.0; ///< mm; a point farther than this from every crossing is stray (0: from the tube diameter)
+
+  SearchLimits           limits;      ///< the search's budget and time limit
+  VerdictOptions         verdict;     ///< the thresholds of the absolute verdict (cfrVerdict.h)
+  double                 scaleTolerance = 0.005; ///< the scale check warns beyond 3σ and this relative departure
+  CalibrationUncertainty calibration; ///< folded into the predicted TRE when given
 
   /** Points in the device frame (mm) at which to predict the target registration error. */
   std::vector<Vector3> targets;
@@ -102,6 +140,35 @@ struct SliceResult
   double           rmsResidual = 0.0;
   bool             used = false;
   std::string      status;       ///< "used", or why the slice was dropped
+};
+
+/** \class AlternativePose
+ * \brief Another pose that explains the data about as well as the chosen one (Ambiguous).
+ * \ingroup CurveFiducialRegistration
+ */
+struct AlternativePose
+{
+  RigidTransform      deviceFromImage;
+  int                 pointsUsed = 0;
+  double              rmsResidual = 0.0;  ///< mm
+  double              sumSquares = 0.0;   ///< mm²
+  std::vector<double> predictedTRE;       ///< per SolverOptions::targets (empty without a covariance)
+};
+
+/** \class SearchSummary
+ * \brief What the robust search did.
+ * \ingroup CurveFiducialRegistration
+ */
+struct SearchSummary
+{
+  long long   hypotheses = 0;   ///< correspondence hypotheses evaluated
+  long long   budget = 0;       ///< SearchLimits::maxHypotheses
+  double      seconds = 0.0;
+  bool        budgetSpent = false;
+  std::string spent;            ///< what ran out: "the budget of N hypotheses", "the time limit of T s"
+  int         tracks = 0;       ///< tracks linked across the slices (cfrTracks.h)
+  int         seeds = 0;        ///< slices searched on their own
+  bool        acrossSlices = false; ///< triangles across slices were searched
 };
 
 /** \class PoseResult
@@ -128,8 +195,13 @@ struct PoseResult
   /** Per SolverOptions::targets: the RMS error expected there (mm). */
   std::vector<double> predictedTRE;
 
-  /** With Ambiguous: the other poses that fit about as well. */
-  std::vector<RigidTransform> alternatives;
+  /** With Ambiguous: the other poses that fit about as well, and their fits (same order). */
+  std::vector<RigidTransform>  alternatives;
+  std::vector<AlternativePose> alternativeFits;
+
+  Verdict       verdict; ///< the robust solver's absolute judgement of the pose (cfrVerdict.h)
+  ScaleCheck    scale;   ///< the image's scale against the frame (cfrScaleCheck.h)
+  SearchSummary search;
 
   bool
   Succeeded() const

@@ -11,7 +11,12 @@ set(CurveFiducialCore_SRCS
   cfrCrossingModel.cxx
   cfrCramerRao.cxx
   cfrPoseRefinement.cxx
+  cfrDistanceTriangle.cxx
+  cfrTracks.cxx
+  cfrSearchBudget.cxx
   cfrCorrespondenceSearch.cxx
+  cfrVerdict.cxx
+  cfrScaleCheck.cxx
   cfrRobustSolver.cxx
   cfrPoseSolver.cxx
   cfrPointsFile.cxx

@@ -27,6 +27,12 @@ ToString(PoseStatus status)
       return "ambiguous";
     case PoseStatus::UnderDetermined:
       return "under-determined";
+    case PoseStatus::NoFrame:
+      return "no-frame";
+    case PoseStatus::PatternMismatch:
+      return "does-not-fit";
+    case PoseStatus::BudgetSpent:
+      return "budget-spent";
     case PoseStatus::Failed:
       break;
   }

@@ -8,10 +8,16 @@
 #include "cfrCorrespondenceSearch.h"
 #include "cfrCramerRao.h"
 #include "cfrPoseRefinement.h"
+#include "cfrScaleCheck.h"
+#include "cfrSearchBudget.h"
+#include "cfrTracks.h"
+#include "cfrVerdict.h"
 
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
 #include <limits>
+#include <set>
 #include <sstream>
 #include <tuple>
 
@@ -30,6 +36,8 @@ struct Explanation
   bool                       hasCovariance = false;
   Matrix6                    covariance = Matrix6::Zero();
   double                     cost = 0.0; // MSAC, see Better
+  std::set<int>              sources;    // the seeds whose hypotheses led to it (-1: triangles across slices)
+  Verdict                    verdict;    // judged when ranked
 };
 
 int
@@ -115,19 +123,40 @@ PlausiblyMore(const Explanation & more, const Explanation & fewer)
   return F <= quantile;
 }
 
-// From a hypothesis of slice `seed` to a refined explanation of all slices: assign the points
-// to the predicted crossings (gates widened by the pose's uncertainty), refine, repeat until
-// the labels settle. The seed slice starts from the hypothesis' own labels, which its search
-// judged by the hypothesis' covariance (a fresh assignment knows none yet and could drop a
-// crossing past an end).
+// With σ unknown, is `more` (more points, a different pose or strays taken in) implausibly loose
+// next to `fewer`? Its residual variance against the one `fewer` shows, beyond the 99.9% quantile
+// of F(dof_more, dof_fewer); `fewer` needs 5 points (4 degrees of freedom). Variances are floored
+// at (1e-4 tube)², below which noise-free fits differ only by rounding.
+bool
+ImplausiblyLoose(const Explanation & more, const Explanation & fewer, double tube)
+{
+  const int dofMore = 2 * static_cast<int>(more.points.size()) - 6, dofFewer = 2 * static_cast<int>(fewer.points.size()) - 6;
+  if (more.points.size() <= fewer.points.size() || dofFewer < 4 || !fewer.refinement.converged)
+  {
+    return false;
+  }
+  const double floor = std::pow(1e-4 * tube, 2);
+  const double ratio = std::max(more.refinement.sumSquares / dofMore, floor) / std::max(fewer.refinement.sumSquares / dofFewer, floor);
+  return ratio > FQuantile(dofMore, dofFewer, 1e-3);
+}
+
+// From a hypothesis to a refined explanation of all slices: assign the points to the predicted
+// crossings (gates widened by the pose's uncertainty), refine, repeat until the labels settle.
+// The slices the hypothesis was verified on start from its own labels, which its search judged
+// by the hypothesis' covariance (a fresh assignment knows none yet and could drop a crossing
+// past an end).
 Explanation
 Explain(const FiducialPattern &              pattern,
         const std::vector<SliceObservation> & slices,
         const PoseHypothesis &               hypothesis,
-        int                                  seed,
         const SolverOptions &                options,
         double                               gate)
 {
+  std::set<int> verified;
+  for (const LabelledPoint & p : hypothesis.labels)
+  {
+    verified.insert(p.slice);
+  }
   Explanation e;
   e.deviceFromImage = hypothesis.deviceFromImage;
   const Matrix6 * covariance = nullptr;
@@ -137,12 +166,9 @@ Explain(const FiducialPattern &              pattern,
     std::vector<LabelledPoint> points = AssignLabels(pattern, slices, e.deviceFromImage, gate, covariance, sigma);
     if (round == 0 && !hypothesis.labels.empty())
     {
-      points.erase(std::remove_if(points.begin(), points.end(), [&](const LabelledPoint & p) { return p.slice == seed; }), points.end());
-      for (LabelledPoint p : hypothesis.labels)
-      {
-        p.slice = seed;
-        points.push_back(p);
-      }
+      points.erase(std::remove_if(points.begin(), points.end(), [&](const LabelledPoint & p) { return verified.count(p.slice) > 0; }),
+                   points.end());
+      points.insert(points.end(), hypothesis.labels.begin(), hypothesis.labels.end());
       std::sort(points.begin(), points.end(), [](const LabelledPoint & p, const LabelledPoint & q) {
         return std::tie(p.slice, p.point) < std::tie(q.slice, q.point);
       });
@@ -315,6 +341,518 @@ Refuse(PoseStatus status, const std::string & message, const std::vector<SliceOb
   }
   return r;
 }
+
+
+// True if every point of every slice lies on one line (to 1e-6 of their spread).
+bool
+OnOneLine(const std::vector<SliceObservation> & slices)
+{
+  std::vector<Vector3> y;
+  for (const SliceObservation & s : slices)
+  {
+    for (const ObservedPoint & p : s.points)
+    {
+      y.push_back(p.position);
+    }
+  }
+  Vector3 mean = Vector3::Zero();
+  for (const Vector3 & p : y)
+  {
+    mean += p / static_cast<double>(y.size());
+  }
+  Matrix3 scatter = Matrix3::Zero();
+  for (const Vector3 & p : y)
+  {
+    scatter += (p - mean) * (p - mean).transpose();
+  }
+  const Vector3 ev = Eigen::SelfAdjointEigenSolver<Matrix3>(scatter).eigenvalues();
+  return !(ev(1) > 1e-12 * ev(2));
+}
+
+// Everything the steps of a solve share.
+struct Search
+{
+  const FiducialPattern &               pattern;
+  const std::vector<SliceObservation> & slices;
+  const SolverOptions &                 options;
+  double                                gate = 0.0;
+  SearchBudget                          budget;
+  std::vector<Track>                    tracks;
+  std::vector<std::vector<int>>         member; // per slice and point: its track, or -1
+  int                                   seeds = 0;
+  bool                                  across = false;
+  std::vector<Explanation>              explanations;
+};
+
+Search
+Prepare(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices, const SolverOptions & options)
+{
+  Search s{ pattern, slices, options, 0.0, SearchBudget(options.limits.maxHypotheses, options.limits.timeLimit) };
+  s.gate = options.outlierDistance > 0 ? options.outlierDistance : std::max(pattern.GetTubeDiameter(), 6 * options.noiseSigma);
+  // A track may bend by half a tube between three slices (a helix seen through widely spaced
+  // slices), plus what the noise moves three centroids.
+  const double sigma = options.noiseSigma > 0 ? options.noiseSigma
+                       : options.expectedNoiseSigma > 0 ? options.expectedNoiseSigma
+                                                        : 0.05 * pattern.GetTubeDiameter();
+  TrackOptions to;
+  to.tolerance = 0.5 * pattern.GetTubeDiameter() + 3 * std::sqrt(6.0) * sigma;
+  s.tracks = LinkTracks(slices, to);
+  s.member = TrackMembership(slices, s.tracks);
+  return s;
+}
+
+int
+TrackedPoints(const Search & s, int k)
+{
+  return static_cast<int>(std::count_if(s.member[k].begin(), s.member[k].end(), [](int t) { return t >= 0; }));
+}
+
+// Seeds by fit, not by blob count: slices whose points join tracks, as many as the pattern has
+// fiducials, with the fewest blobs that join none (a slice full of streaks is the worst seed);
+// then nearest the middle of the tracked slices (their hypotheses reach all slices best).
+// Without tracks, slices with as many points as the pattern has fiducials, the cleanest first.
+// A slice needs 4 points (3 fix a pose, one verifies it) and 3 off one line.
+std::vector<int>
+SeedOrder(const Search & s)
+{
+  const int        m = static_cast<int>(s.pattern.size());
+  const bool       tracked = !s.tracks.empty();
+  std::vector<int> order;
+  int              low = static_cast<int>(s.slices.size()), high = -1;
+  for (int k = 0; k < static_cast<int>(s.slices.size()); ++k)
+  {
+    if (s.slices[k].points.size() >= 4 && !PointsCollinear(s.slices[k]))
+    {
+      order.push_back(k);
+    }
+    if (!tracked || TrackedPoints(s, k) > 0)
+    {
+      low = std::min(low, k);
+      high = std::max(high, k);
+    }
+  }
+  const double middle = 0.5 * (low + high);
+  const auto   key = [&](int k) {
+    const int n = static_cast<int>(s.slices[k].points.size()), t = tracked ? TrackedPoints(s, k) : n;
+    return std::make_tuple(-std::min(t, m), n - t, tracked ? 0 : n, std::abs(k - middle));
+  };
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return key(a) < key(b); });
+  return order;
+}
+
+// The slice a seed is searched in: its tracked points alone when at least 4 of its points join
+// tracks and some do not (blobs that join no track are unlikely fiducials), else all of it;
+// `map` takes its points back to the slice's.
+SliceObservation
+SeedSlice(const Search & s, int k, bool tracksOnly, std::vector<int> & map)
+{
+  SliceObservation seed = s.slices[k];
+  map.clear();
+  seed.points.clear();
+  for (int p = 0; p < static_cast<int>(s.slices[k].points.size()); ++p)
+  {
+    if (!tracksOnly || s.member[k][p] >= 0)
+    {
+      map.push_back(p);
+      seed.points.push_back(s.slices[k].points[p]);
+    }
+  }
+  return seed;
+}
+
+// The strongest few hypotheses compete over all slices: those that fit their slices about as
+// well as the best (cost within 25 × the best's own noise estimate, floored at 1% of a tube; or
+// within one point's cap, so that a hypothesis missing a point still runs), and the best that
+// explains more points than the best.
+void
+ExplainStrongest(Search & s, const std::vector<PoseHypothesis> & found, int source)
+{
+  const double gate = s.gate, sigma = s.options.noiseSigma;
+  const int    dof = std::max(1, 2 * found.front().inliers - 6);
+  const double variance = std::max(found.front().sumSquares / dof, std::pow(0.01 * s.pattern.GetTubeDiameter(), 2));
+  const double slack = std::max(25 * std::max(variance, sigma * sigma), 0.25 * gate * gate);
+  bool         richer = false; // the best hypothesis with more inliers than the best has run
+  for (std::size_t h = 0; h < found.size(); ++h)
+  {
+    const bool strong = h < 4 && found[h].cost <= found.front().cost + slack;
+    const bool more = !richer && found[h].inliers > found.front().inliers;
+    if (!strong && !more)
+    {
+      continue;
+    }
+    richer = richer || more;
+    Explanation e = Explain(s.pattern, s.slices, found[h], s.options, gate);
+    if (!e.refinement.valid)
+    {
+      continue;
+    }
+    // Seeds that lead to one pose (to within its uncertainty) confirm each other.
+    e.sources.insert(source);
+    bool duplicate = false;
+    for (Explanation & x : s.explanations)
+    {
+      if (SamePose(x.deviceFromImage, e.deviceFromImage) || WithinUncertainty(x, e.deviceFromImage))
+      {
+        x.sources.insert(source);
+        e.sources.insert(x.sources.begin(), x.sources.end());
+        duplicate = duplicate || SamePose(x.deviceFromImage, e.deviceFromImage);
+      }
+    }
+    if (!duplicate)
+    {
+      s.explanations.push_back(std::move(e));
+    }
+  }
+}
+
+// True if the explanation matches (nearly) every crossing it predicts in every slice.
+bool
+Covers(const Search & s, const Explanation & e)
+{
+  std::size_t predicted = 0;
+  for (const SliceObservation & slice : s.slices)
+  {
+    predicted += PredictCrossings(s.pattern, e.deviceFromImage, slice.plane, std::min(s.pattern.GetTubeDiameter(), 6 * e.sigma)).size();
+  }
+  return e.points.size() >= 0.95 * predicted;
+}
+
+// Confirmed: two seeds led to the same pose, and it covers every slice. Short of that, another
+// slice or a sparse set's points across slices may tell a better story.
+bool
+Confirmed(const Search & s, const Explanation & e)
+{
+  return e.sources.size() >= 2 && Covers(s, e);
+}
+
+// Step 1a: up to three seed slices, each searched on its own (SearchSlice), their strongest
+// hypotheses explained over all slices. With several slices a seed's search may be quick, the
+// other slices judge its hypotheses; once two seeds have run, an explanation that covers every
+// slice ends the search.
+void
+ExplainFromSlices(Search & s)
+{
+  SearchStop stop;
+  stop.sigma = s.options.noiseSigma;
+  stop.quick = s.slices.size() > 1;
+  for (const int k : SeedOrder(s))
+  {
+    if (s.seeds >= 3 || s.budget.Spent())
+    {
+      break;
+    }
+    const int                   tracked = TrackedPoints(s, k);
+    std::vector<int>            map;
+    std::vector<PoseHypothesis> found;
+    for (const bool tracksOnly : { true, false })
+    {
+      if (tracksOnly && !(tracked >= 4 && tracked < static_cast<int>(s.slices[k].points.size())))
+      {
+        continue;
+      }
+      found = SearchSlice(s.pattern, SeedSlice(s, k, tracksOnly, map), 2 * s.gate, s.gate, stop, s.budget);
+      if (!found.empty() && found.front().inliers >= 4)
+      {
+        break;
+      }
+    }
+    if (found.empty() || found.front().inliers < 3)
+    {
+      continue;
+    }
+    for (PoseHypothesis & h : found)
+    {
+      for (LabelledPoint & p : h.labels)
+      {
+        p.slice = k;
+        p.point = map[p.point];
+      }
+    }
+    ++s.seeds;
+    ExplainStrongest(s, found, k);
+    if (s.slices.size() > 1 && Confirmed(s, *std::min_element(s.explanations.begin(), s.explanations.end(), Better)))
+    {
+      break;
+    }
+  }
+}
+
+// Step 1b, for sparse data (no seed slice, or none explained the set): triangles whose corners
+// lie in different slices, taken first from the ends and then the middles of the longest
+// tracks (a track is one fiducial's path: its two ends fix that fiducial's direction), then the
+// points that join no track.
+void
+ExplainAcrossSlices(Search & s)
+{
+  std::vector<int> order(s.tracks.size());
+  for (std::size_t t = 0; t < order.size(); ++t)
+  {
+    order[t] = static_cast<int>(t);
+  }
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return s.tracks[a].points.size() > s.tracks[b].points.size(); });
+  std::vector<PointRef> pool;
+  std::vector<int>      poolTrack;
+  for (const bool ends : { true, false })
+  {
+    for (int t : order)
+    {
+      const std::vector<PointRef> & p = s.tracks[t].points;
+      for (std::size_t i = 0; i < p.size(); ++i)
+      {
+        if ((i == 0 || i + 1 == p.size()) == ends)
+        {
+          pool.push_back(p[i]);
+          poolTrack.push_back(t);
+        }
+      }
+    }
+  }
+  for (int k = 0; k < static_cast<int>(s.slices.size()); ++k)
+  {
+    for (int p = 0; p < static_cast<int>(s.slices[k].points.size()); ++p)
+    {
+      if (s.member[k][p] < 0)
+      {
+        pool.push_back({ k, p });
+        poolTrack.push_back(-1);
+      }
+    }
+  }
+  SearchStop stop;
+  stop.sigma = s.options.noiseSigma;
+  s.across = true;
+  const std::vector<PoseHypothesis> found = SearchAcrossSlices(s.pattern, s.slices, pool, poolTrack, 2 * s.gate, s.gate, stop, s.budget);
+  if (!found.empty() && found.front().inliers >= 4)
+  {
+    ExplainStrongest(s, found, -1);
+  }
+}
+
+// The noise the verdict expects: given, else what the image allows, else a quarter of a tube.
+std::pair<double, std::string>
+ExpectedNoise(const FiducialPattern & pattern, const SolverOptions & options)
+{
+  if (options.noiseSigma > 0)
+  {
+    return { options.noiseSigma, "given" };
+  }
+  if (options.expectedNoiseSigma > 0)
+  {
+    return { options.expectedNoiseSigma, "image" };
+  }
+  return { 0.25 * pattern.GetTubeDiameter(), "default" };
+}
+
+Verdict
+Judge(const Search & s, const Explanation & e)
+{
+  const auto [sigma, source] = ExpectedNoise(s.pattern, s.options);
+  return JudgePose(s.pattern, s.slices, e.deviceFromImage, e.points, e.refinement.residuals, s.tracks, s.gate, sigma, source, s.options.verdict);
+}
+
+// Best first by MSAC cost; with σ unknown the MSAC cap (half a tube) may drop a genuine
+// crossing for a tighter fit of fewer points at high noise: promote the best-ranked
+// explanation of more points that the leaner one's own noise makes plausible.
+void
+Rank(Search & s)
+{
+  std::vector<Explanation> & e = s.explanations;
+  std::stable_sort(e.begin(), e.end(), Better);
+  if (!(s.options.noiseSigma > 0))
+  {
+    for (std::size_t i = 1; i < e.size(); ++i)
+    {
+      if (PlausiblyMore(e[i], e.front()))
+      {
+        std::rotate(e.begin(), e.begin() + i, e.begin() + i + 1);
+      }
+    }
+    // Conversely, a lean explanation whose tight fit shows the noise to be far below what the
+    // winner's extra points need: the winner has taken in strays, or is another pose.
+    for (std::size_t i = 1; i < e.size(); ++i)
+    {
+      if (ImplausiblyLoose(e.front(), e[i], s.pattern.GetTubeDiameter()))
+      {
+        std::rotate(e.begin(), e.begin() + i, e.begin() + i + 1);
+        break;
+      }
+    }
+  }
+  // A pose that predicts crossings where the slices show nothing explains less than its cost
+  // says: those that explain the frame (Verdict (b)) go first.
+  for (Explanation & x : e)
+  {
+    x.verdict = Judge(s, x);
+  }
+  std::stable_partition(e.begin(), e.end(), [](const Explanation & x) { return x.verdict.explainsFrame; });
+}
+
+// The σ of the reported covariance and predicted TRE: the given one; or the estimate from ν
+// degrees of freedom — pooled with the σ the image allows, as a prior worth 4 degrees of
+// freedom, when known — scaled by the Student-t predictive variance ν / (ν − 2): an estimate
+// from a handful of points is often far too small (0 when ν ≤ 2: no prediction).
+double
+PredictiveSigma(const Explanation & e, const SolverOptions & options)
+{
+  if (options.noiseSigma > 0)
+  {
+    return options.noiseSigma;
+  }
+  double nu = e.sigmaDof, variance = e.sigma * e.sigma;
+  if (options.expectedNoiseSigma > 0)
+  {
+    variance = (nu * variance + 4 * options.expectedNoiseSigma * options.expectedNoiseSigma) / (nu + 4);
+    nu += 4;
+  }
+  return nu > 2 ? std::sqrt(variance * nu / (nu - 2)) : 0.0;
+}
+
+// The predicted TRE at the targets of an explanation's pose, calibration uncertainty added.
+bool
+PredictTRE(const Search & s, const Explanation & e, Matrix6 & covariance, std::vector<double> & tre)
+{
+  const double sigma = PredictiveSigma(e, s.options);
+  if (!(sigma > 0) || !CovarianceFromInformation(e.refinement.information, sigma, covariance))
+  {
+    return false;
+  }
+  const CalibrationUncertainty & c = s.options.calibration;
+  const std::vector<double>      calibration =
+    CalibrationTargetError(s.pattern, s.slices, e.deviceFromImage, e.points, s.options.targets, c.inPlaneScale, c.throughPlaneScale);
+  tre.clear();
+  for (std::size_t t = 0; t < s.options.targets.size(); ++t)
+  {
+    tre.push_back(std::hypot(TargetErrorRMS(covariance, s.options.targets[t]), calibration[t]));
+  }
+  return true;
+}
+
+// Step 3: the best explanation as a result: its pose, slices, covariance and predicted TRE, and
+// the other explanations with as many points that fit it about as well (alternatives).
+PoseResult
+Report(const Search & s)
+{
+  const Explanation & best = s.explanations.front();
+  PoseResult          result;
+  result.algorithm = Algorithm::Robust;
+  result.deviceFromImage = best.deviceFromImage;
+  result.iterations = best.refinement.iterations;
+  result.noiseSigma = best.sigma;
+  FillSlices(s.pattern, s.slices, best, s.gate, result);
+  for (std::size_t i = 1; i < s.explanations.size(); ++i)
+  {
+    const Explanation & other = s.explanations[i];
+    const bool listed = std::any_of(result.alternativeFits.begin(), result.alternativeFits.end(), [&](const AlternativePose & a) {
+      const auto x = std::find_if(s.explanations.begin(), s.explanations.end(),
+                                  [&](const Explanation & y) { return SamePose(y.deviceFromImage, a.deviceFromImage); });
+      return WithinUncertainty(*x, other.deviceFromImage);
+    });
+    if (EquallyGood(best, other) && !listed && (other.verdict.explainsFrame || !best.verdict.explainsFrame))
+    {
+      AlternativePose a;
+      a.deviceFromImage = other.deviceFromImage;
+      a.pointsUsed = static_cast<int>(other.points.size());
+      a.sumSquares = other.refinement.sumSquares;
+      a.rmsResidual = other.points.empty() ? 0.0 : std::sqrt(other.refinement.sumSquares / other.points.size());
+      Matrix6 unused;
+      PredictTRE(s, other, unused, a.predictedTRE);
+      result.alternatives.push_back(a.deviceFromImage);
+      result.alternativeFits.push_back(std::move(a));
+    }
+  }
+  result.hasCovariance = PredictTRE(s, best, result.covariance, result.predictedTRE);
+  return result;
+}
+
+std::string
+Millimetres(double x)
+{
+  std::ostringstream out;
+  out << std::setprecision(x < 0.1 ? 2 : 3) << x << " mm";
+  return out.str();
+}
+
+// Step 4: the verdict and the status. Converged only for a pose that fits within the expected
+// noise, explains the frame and is significant against chance (cfrVerdict.h), found by a search
+// that ran to its end.
+void
+Decide(const Search & s, PoseResult & result)
+{
+  const Explanation & best = s.explanations.front();
+  const int           used = static_cast<int>(best.points.size());
+  const int           total = CountPoints(s.slices);
+  const int           slicesUsed =
+    static_cast<int>(std::count_if(result.slices.begin(), result.slices.end(), [](const SliceResult & r) { return r.used; }));
+  Matrix6 unit;
+  if (used < 4)
+  {
+    result.status = PoseStatus::UnderDetermined;
+    result.message = "only " + std::to_string(used) + " point(s) match the pattern: at least 4 are needed";
+    return;
+  }
+  if (!CovarianceFromInformation(best.refinement.information, 1.0, unit))
+  {
+    result.status = PoseStatus::UnderDetermined;
+    result.message = "the points do not fix all six pose parameters (collinear points, or slices parallel to the fiducials)";
+    return;
+  }
+  const Verdict & v = result.verdict = best.verdict;
+  std::ostringstream fit, msg;
+  fit << used << " of " << total << " points matched in " << slicesUsed << " of " << s.slices.size() << " slices; rms residual "
+      << result.rmsResidual << " mm";
+  if (s.budget.Spent())
+  {
+    result.status = PoseStatus::BudgetSpent;
+    msg << "the search stopped on " << s.budget.Why() << " before it could end (" << s.budget.Used()
+        << " tried); the best pose so far (" << fit.str() << ") is not trusted";
+  }
+  else if (!v.significant)
+  {
+    result.status = v.tracksUnexplained >= 3 ? PoseStatus::PatternMismatch : PoseStatus::NoFrame;
+    msg << (result.status == PoseStatus::NoFrame ? "no frame found" : "the pattern does not fit")
+        << ": the best placement of the pattern explains " << used << " of " << total << " points (rms " << Millimetres(result.rmsResidual)
+        << "), no more than chance would (number of false alarms 10^" << std::setprecision(3) << v.log10FalseAlarms << ")";
+    if (result.status == PoseStatus::PatternMismatch)
+    {
+      msg << ", while " << v.tracksUnexplained << " tracks of blobs run through the slices unexplained — is the pattern right?";
+    }
+  }
+  else if (!v.residualConsistent || !v.explainsFrame)
+  {
+    result.status = PoseStatus::PatternMismatch;
+    msg << "the pattern does not fit: rms residual " << Millimetres(result.rmsResidual) << " where " << Millimetres(v.expectedSigma * std::sqrt(2.0))
+        << " is expected, " << used << " of " << total << " blobs explained, " << v.crossingsFound << " of " << v.crossingsPredicted
+        << " predicted crossings found";
+    if (v.tracksSplit > 0)
+    {
+      msg << ", " << v.tracksSplit << " track(s) of blobs explained only in part";
+    }
+    msg << " — is the pattern right?";
+  }
+  else
+  {
+    msg << fit.str();
+    if (!result.hasCovariance)
+    {
+      msg << "; no covariance (too few points to estimate the noise: give SolverOptions::noiseSigma)";
+    }
+    if (!best.refinement.converged)
+    {
+      result.status = PoseStatus::NotConverged;
+      msg << "; the refinement stopped at the iteration limit (" << s.options.maxIterations << ")";
+    }
+    else if (!result.alternatives.empty())
+    {
+      result.status = PoseStatus::Ambiguous;
+      msg << "; " << result.alternatives.size() << " other pose(s) explain the data about equally well (see alternatives)";
+    }
+    else
+    {
+      result.status = PoseStatus::Converged;
+    }
+  }
+  result.message = msg.str();
+}
 } // namespace
 
 PoseResult
@@ -332,182 +870,43 @@ SolveRobust(const FiducialPattern & pattern, const std::vector<SliceObservation>
                     " point(s) in all slices: at least 4 are needed to fix a pose and verify its correspondence",
                   slices);
   }
-  const double gate = options.outlierDistance > 0 ? options.outlierDistance
-                                                  : std::max(pattern.GetTubeDiameter(), 6 * options.noiseSigma);
-
-  std::vector<int> order(slices.size());
-  for (std::size_t k = 0; k < slices.size(); ++k)
+  Search s = Prepare(pattern, slices, options);
+  ExplainFromSlices(s);
+  Rank(s);
+  const int withPoints = static_cast<int>(std::count_if(slices.begin(), slices.end(), [](const SliceObservation & x) { return !x.points.empty(); }));
+  if (withPoints > 1 && !s.budget.Spent() && (s.explanations.empty() || !Confirmed(s, s.explanations.front())))
   {
-    order[k] = static_cast<int>(k);
+    ExplainAcrossSlices(s);
+    Rank(s);
   }
-  // Richest first, then nearest the middle of the set (its hypotheses reach all slices best).
-  const double middle = 0.5 * (static_cast<double>(slices.size()) - 1);
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-    if (slices[a].points.size() != slices[b].points.size())
-    {
-      return slices[a].points.size() > slices[b].points.size();
-    }
-    return std::abs(a - middle) < std::abs(b - middle);
-  });
-  // Seeds: up to three of the richest slices, nearest the middle first (one may fit nothing,
-  // or its quick search may miss the pose among stray points; the others then find it).
-  // With several slices a seed's hypotheses are checked on the others, so its search may be
-  // quick; once two seeds have run, an explanation matching (nearly) every crossing it
-  // predicts in every slice ends the search.
-  std::vector<Explanation> explanations;
-  bool                     anyNonCollinear = false;
-  std::vector<int>         seeded;
-  SearchStop               stop;
-  stop.sigma = options.noiseSigma;
-  stop.quick = slices.size() > 1;
-  for (int o : order)
-  {
-    const SliceObservation & seed = slices[o];
-    if (seeded.size() >= 3 || seed.points.size() < 3)
-    {
-      break;
-    }
-    if (PointsCollinear(seed))
-    {
-      continue;
-    }
-    anyNonCollinear = true;
-    const std::vector<PoseHypothesis> found = SearchSlice(pattern, seed, 2 * gate, gate, stop);
-    if (found.empty() || found.front().inliers < 3)
-    {
-      continue;
-    }
-    seeded.push_back(o);
-    // The strongest few of each seed compete over all slices: those that fit the seed about
-    // as well as its best (cost within 25 × the seed's own noise estimate, floored at 1% of
-    // a tube; or within one point's cap, so that a hypothesis missing a point still runs),
-    // and any that explains more of the seed's points than the best (see PlausiblyMore).
-    const int    dof = std::max(1, 2 * found.front().inliers - 6);
-    const double seedVariance = std::max(found.front().sumSquares / dof, std::pow(0.01 * pattern.GetTubeDiameter(), 2));
-    const double slack = std::max(25 * std::max(seedVariance, options.noiseSigma * options.noiseSigma), 0.25 * gate * gate);
-    bool richer = false; // the best hypothesis with more inliers than the best has run
-    for (std::size_t h = 0; h < found.size(); ++h)
-    {
-      const bool strong = h < 4 && found[h].cost <= found.front().cost + slack;
-      const bool more = !richer && found[h].inliers > found.front().inliers;
-      if (!strong && !more)
-      {
-        continue;
-      }
-      richer = richer || more;
-      Explanation e = Explain(pattern, slices, found[h], o, options, gate);
-      const bool  duplicate = std::any_of(explanations.begin(), explanations.end(),
-                                          [&](const Explanation & x) { return SamePose(x.deviceFromImage, e.deviceFromImage); });
-      if (e.refinement.valid && !duplicate)
-      {
-        explanations.push_back(std::move(e));
-      }
-    }
-    if (slices.size() == 1 || explanations.empty())
-    {
-      continue;
-    }
-    const Explanation & best = *std::min_element(explanations.begin(), explanations.end(), Better);
-    std::size_t         predicted = 0;
-    for (const SliceObservation & slice : slices)
-    {
-      predicted += PredictCrossings(pattern, best.deviceFromImage, slice.plane, std::min(pattern.GetTubeDiameter(), 6 * best.sigma)).size();
-    }
-    if (best.points.size() >= 0.95 * predicted && seeded.size() >= 2)
-    {
-      break;
-    }
-  }
-  if (explanations.empty())
-  {
-    if (!anyNonCollinear)
-    {
-      return Refuse(PoseStatus::UnderDetermined,
-                    "no slice has 3 points off one line (all points collinear in their slices, or fewer than 3 per slice)",
-                    slices);
-    }
-    return Refuse(PoseStatus::Failed, "no placement of the pattern explains the points of any slice", slices);
-  }
-  std::stable_sort(explanations.begin(), explanations.end(), Better);
-  if (!(options.noiseSigma > 0))
-  {
-    // σ unknown: the MSAC cap (half a tube) may drop a genuine crossing for a tighter fit of
-    // fewer points at high noise; promote the best-ranked explanation of more points that the
-    // leaner one's own noise makes plausible.
-    for (std::size_t i = 1; i < explanations.size(); ++i)
-    {
-      if (PlausiblyMore(explanations[i], explanations.front()))
-      {
-        std::rotate(explanations.begin(), explanations.begin() + i, explanations.begin() + i + 1);
-      }
-    }
-  }
-  const Explanation & best = explanations.front();
-
   PoseResult result;
-  result.algorithm = Algorithm::Robust;
-  result.deviceFromImage = best.deviceFromImage;
-  result.iterations = best.refinement.iterations;
-  FillSlices(pattern, slices, best, gate, result);
-  std::vector<const Explanation *> alternatives;
-  for (std::size_t i = 1; i < explanations.size(); ++i)
+  if (s.explanations.empty())
   {
-    const bool listed = std::any_of(alternatives.begin(), alternatives.end(), [&](const Explanation * a) {
-      return WithinUncertainty(*a, explanations[i].deviceFromImage);
-    });
-    if (EquallyGood(best, explanations[i]) && !listed)
-    {
-      alternatives.push_back(&explanations[i]);
-      result.alternatives.push_back(explanations[i].deviceFromImage);
-    }
-  }
-
-  const int used = static_cast<int>(best.points.size());
-  result.noiseSigma = best.sigma;
-  Matrix6 unit;
-  if (used < 4)
-  {
-    result.status = PoseStatus::UnderDetermined;
-    result.message = "only " + std::to_string(used) + " point(s) match the pattern: at least 4 are needed";
-    return result;
-  }
-  if (!CovarianceFromInformation(best.refinement.information, 1.0, unit))
-  {
-    result.status = PoseStatus::UnderDetermined;
-    result.message = "the points do not fix all six pose parameters (collinear points, or slices parallel to the fiducials)";
-    return result;
-  }
-  result.hasCovariance = best.hasCovariance;
-  result.covariance = best.covariance;
-  if (best.hasCovariance)
-  {
-    for (const Vector3 & x : options.targets)
-    {
-      result.predictedTRE.push_back(TargetErrorRMS(best.covariance, x));
-    }
-  }
-  std::ostringstream msg;
-  msg << used << " of " << total << " points matched in " << std::count_if(result.slices.begin(), result.slices.end(), [](const SliceResult & s) { return s.used; })
-      << " of " << slices.size() << " slices; rms residual " << result.rmsResidual << " mm";
-  if (!best.hasCovariance)
-  {
-    msg << "; no covariance (no redundancy to estimate the noise: give SolverOptions::noiseSigma)";
-  }
-  if (!best.refinement.converged)
-  {
-    result.status = PoseStatus::NotConverged;
-    msg << "; the refinement stopped at the iteration limit (" << options.maxIterations << ")";
-  }
-  else if (!result.alternatives.empty())
-  {
-    result.status = PoseStatus::Ambiguous;
-    msg << "; " << result.alternatives.size() << " other pose(s) explain the data about equally well (see alternatives)";
+    result = s.budget.Spent()
+               ? Refuse(PoseStatus::BudgetSpent,
+                        "the search stopped on " + s.budget.Why() + " before any placement of the pattern explained the points", slices)
+             : OnOneLine(slices)
+               ? Refuse(PoseStatus::UnderDetermined, "all points lie on one line (collinear): no pose can be fixed from them", slices)
+               : Refuse(PoseStatus::NoFrame, "no frame found: no placement of the pattern explains the points", slices);
   }
   else
   {
-    result.status = PoseStatus::Converged;
+    result = Report(s);
+    Decide(s, result);
+    const bool posed = result.status != PoseStatus::UnderDetermined && result.status != PoseStatus::NoFrame && result.status != PoseStatus::BudgetSpent;
+    if (posed)
+    {
+      result.scale = CheckScale(pattern, slices, result.deviceFromImage, s.explanations.front().points, options.noiseSigma, options.scaleTolerance);
+    }
   }
-  result.message = msg.str();
+  result.search.hypotheses = s.budget.Used();
+  result.search.budget = options.limits.maxHypotheses;
+  result.search.seconds = s.budget.Seconds();
+  result.search.budgetSpent = s.budget.Spent();
+  result.search.spent = s.budget.Why();
+  result.search.tracks = static_cast<int>(s.tracks.size());
+  result.search.seeds = s.seeds;
+  result.search.acrossSlices = s.across;
   return result;
 }
 

@@ -5,6 +5,7 @@
  *=========================================================================*/
 #include "cfrCramerRao.h"
 #include "cfrCorrespondenceSearch.h"
+#include "cfrDistanceTriangle.h"
 #include "cfrRobustSolver.h"
 #include "cfrTestUtilities.h"
 

@@ -1,0 +1,65 @@
+/*=========================================================================
+ *  CurveFiducialRegistration — numerical core.
+ *  Licensed under the Apache License, Version 2.0.
+ *=========================================================================*/
+#ifndef cfrSearchBudget_h
+#define cfrSearchBudget_h
+
+#include <chrono>
+#include <string>
+
+namespace cfr
+{
+/** \class SearchBudget
+ * \brief What the correspondence search may still spend: a count of hypotheses (deterministic:
+ * the same data end the same way on any machine) and an optional wall-clock limit (a guard for
+ * the procedure room). Once either runs out every Spend fails, so each loop of the search ends
+ * at its next hypothesis.
+ * \ingroup CurveFiducialRegistration
+ */
+class SearchBudget
+{
+public:
+  /** `maxHypotheses` ≤ 0: no count limit; `seconds` ≤ 0: no time limit. */
+  SearchBudget(long long maxHypotheses, double seconds);
+
+  /** Take `n` hypotheses from the budget; false (nothing taken) once it is spent. The clock is
+   * read every 64 hypotheses, so the time limit is overrun by at most that much work. */
+  bool
+  Spend(long long n = 1);
+
+  /** True once a Spend has failed: the search did not run to its own end. */
+  bool
+  Spent() const
+  {
+    return m_Spent;
+  }
+  long long
+  Used() const
+  {
+    return m_Used;
+  }
+  long long
+  Limit() const
+  {
+    return m_Max;
+  }
+  double
+  Seconds() const;
+  /** What ran out, for messages: "the budget of N hypotheses" or "the time limit of T s"; empty if nothing. */
+  std::string
+  Why() const;
+
+private:
+  long long                             m_Max;
+  double                                m_Seconds;
+  long long                             m_Used = 0;
+  long long                             m_NextClock = 64;
+  bool                                  m_Spent = false;
+  bool                                  m_TimedOut = false;
+  std::chrono::steady_clock::time_point m_Start;
+};
+
+} // namespace cfr
+
+#endif

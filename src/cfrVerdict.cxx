@@ -1,0 +1,226 @@
+/*=========================================================================
+ *  CurveFiducialRegistration — numerical core.
+ *  Licensed under the Apache License, Version 2.0.
+ *=========================================================================*/
+#include "cfrVerdict.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace cfr
+{
+namespace
+{
+constexpr double Pi = 3.14159265358979323846;
+
+double
+LogChoose(int n, int k)
+{
+  return std::lgamma(n + 1.0) - std::lgamma(k + 1.0) - std::lgamma(n - k + 1.0);
+}
+
+// The area (mm²) over which a slice's blobs may fall by chance: its field if known, else the
+// disc spanned by its points, at least the disc of the pattern's bounding sphere.
+double
+ChanceArea(const SliceObservation & slice, double patternRadius)
+{
+  if (slice.HasField())
+  {
+    const Vector2 size = slice.fieldMax - slice.fieldMin;
+    return std::max(size.x() * size.y(), 1e-6);
+  }
+  Vector2 centre = Vector2::Zero();
+  for (const ObservedPoint & p : slice.points)
+  {
+    centre += slice.plane.ToPlane(p.position) / static_cast<double>(slice.points.size());
+  }
+  double radius = patternRadius;
+  for (const ObservedPoint & p : slice.points)
+  {
+    radius = std::max(radius, (slice.plane.ToPlane(p.position) - centre).norm());
+  }
+  return Pi * radius * radius;
+}
+
+// True if the crossing lies more than a tube diameter inside its fiducial, where a blob must show.
+bool
+WellInside(const FiducialPattern & pattern, const Crossing & c)
+{
+  const FiducialCurve & curve = pattern.Curve(c.fiducial);
+  const Vector3         x = curve.Position(c.parameter);
+  return (x - curve.Position(curve.GetS0())).norm() > pattern.GetTubeDiameter() &&
+         (x - curve.Position(curve.GetS1())).norm() > pattern.GetTubeDiameter();
+}
+
+double
+NormalQuantile(double tail)
+{
+  // z with P(Z > z) = tail, by bisection on erfc.
+  double lo = -10.0, hi = 40.0;
+  for (int it = 0; it < 200; ++it)
+  {
+    const double z = 0.5 * (lo + hi);
+    (0.5 * std::erfc(z / std::sqrt(2.0)) > tail ? lo : hi) = z;
+  }
+  return 0.5 * (lo + hi);
+}
+} // namespace
+
+double
+ChiSquareQuantile(int dof, double tail)
+{
+  const double z = NormalQuantile(tail), c = 2.0 / (9.0 * std::max(1, dof));
+  return std::max(0.0, std::max(1, dof) * std::pow(1 - c + z * std::sqrt(c), 3));
+}
+
+double
+FQuantile(int d1, int d2, double tail)
+{
+  // Paulson: z = ((1 − b) x − (1 − a)) / sqrt(b x² + a), x = F^(1/3), a = 2/(9 d1), b = 2/(9 d2);
+  // solved for the larger root of the quadratic in x.
+  const double z = NormalQuantile(tail), a = 2.0 / (9.0 * std::max(1, d1)), b = 2.0 / (9.0 * std::max(1, d2));
+  const double A = (1 - b) * (1 - b) - z * z * b, B = -2 * (1 - a) * (1 - b), C = (1 - a) * (1 - a) - z * z * a;
+  if (!(A > 0))
+  {
+    return std::numeric_limits<double>::infinity();
+  }
+  const double x = (-B + std::sqrt(std::max(0.0, B * B - 4 * A * C))) / (2 * A);
+  return x * x * x;
+}
+
+double
+Log10FalseAlarms(int points, int explained, int fiducials, double t)
+{
+  const int q = explained - 3;
+  if (q < 1 || points < explained)
+  {
+    return std::numeric_limits<double>::infinity(); // three points fit some pose exactly: no evidence
+  }
+  const double m = std::max(1, fiducials);
+  const double tests = std::log(std::max(1, points - 3)) + LogChoose(points, explained) + LogChoose(explained, 3) + std::log(8 * m * m * m);
+  const double chance = std::min(0.0, q * std::log(std::max(t, 1e-300)) - std::lgamma(q + 1.0));
+  return (tests + chance) / std::log(10.0);
+}
+
+double
+PatternRadius(const FiducialPattern & pattern)
+{
+  std::vector<Vector3> x;
+  for (std::size_t i = 0; i < pattern.size(); ++i)
+  {
+    const FiducialCurve & c = pattern.Curve(i);
+    for (int k = 0; k <= 64; ++k)
+    {
+      x.push_back(c.Position(c.GetS0() + (c.GetS1() - c.GetS0()) * k / 64.0));
+    }
+  }
+  Vector3 lo = Vector3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (const Vector3 & p : x)
+  {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const Vector3 centre = 0.5 * (lo + hi);
+  double        radius = 0.0;
+  for (const Vector3 & p : x)
+  {
+    radius = std::max(radius, (p - centre).norm());
+  }
+  return radius;
+}
+
+Verdict
+JudgePose(const FiducialPattern &              pattern,
+          const std::vector<SliceObservation> & slices,
+          const RigidTransform &               deviceFromImage,
+          const std::vector<LabelledPoint> &   points,
+          const std::vector<Vector2> &         residuals,
+          const std::vector<Track> &           tracks,
+          double                               gate,
+          double                               expectedSigma,
+          const std::string &                  expectedSigmaSource,
+          const VerdictOptions &               options)
+{
+  Verdict v;
+  v.judged = true;
+  v.expectedSigma = expectedSigma;
+  v.expectedSigmaSource = expectedSigmaSource;
+  v.pointsExplained = static_cast<int>(points.size());
+  for (const SliceObservation & s : slices)
+  {
+    v.pointsTotal += static_cast<int>(s.points.size());
+  }
+
+  // (a) The residual against the noise expected.
+  double sumSquares = 0.0;
+  for (const Vector2 & r : residuals)
+  {
+    sumSquares += r.squaredNorm();
+  }
+  v.residualDof = 2 * v.pointsExplained - 6;
+  v.residualChiSquare = sumSquares / (expectedSigma * expectedSigma);
+  v.residualBound = ChiSquareQuantile(v.residualDof, options.residualFalseRejection);
+  v.residualConsistent = v.residualDof <= 0 || v.residualChiSquare <= v.residualBound;
+
+  // (b) The crossings where a blob must show, found; no track split.
+  std::vector<std::vector<int>> label(slices.size());
+  for (std::size_t k = 0; k < slices.size(); ++k)
+  {
+    label[k].assign(slices[k].points.size(), -1);
+  }
+  for (const LabelledPoint & p : points)
+  {
+    label[p.slice][p.point] = p.fiducial;
+  }
+  for (std::size_t k = 0; k < slices.size(); ++k)
+  {
+    const SliceObservation & slice = slices[k];
+    for (const Crossing & c : ComputeCrossings(pattern, deviceFromImage, slice.plane))
+    {
+      if (!WellInside(pattern, c) || !slice.InField(slice.plane.ToPlane(c.imagePoint)))
+      {
+        continue;
+      }
+      ++v.crossingsPredicted;
+      for (std::size_t p = 0; p < slice.points.size(); ++p)
+      {
+        if (label[k][p] == c.fiducial && (slice.points[p].position - c.imagePoint).norm() <= 2 * gate)
+        {
+          ++v.crossingsFound;
+          break;
+        }
+      }
+    }
+  }
+  for (const Track & t : tracks)
+  {
+    const int size = static_cast<int>(t.points.size());
+    const int explained = static_cast<int>(
+      std::count_if(t.points.begin(), t.points.end(), [&](const PointRef & p) { return label[p.slice][p.point] >= 0; }));
+    v.tracksUnexplained += explained == 0 && size >= 4;
+    v.tracksSplit += explained > 0 && size - explained >= std::max(3, (size + 1) / 2);
+  }
+  v.explainsFrame = v.crossingsFound >= options.minCrossingsFound * v.crossingsPredicted && v.tracksSplit == 0;
+
+  // (c) Significance: how surprising so many points this close to the crossings are by chance.
+  const double radius = PatternRadius(pattern);
+  std::vector<double> area(slices.size(), 0.0);
+  std::vector<int>    crossings(slices.size(), -1);
+  double              t = 0.0;
+  for (std::size_t i = 0; i < points.size() && i < residuals.size(); ++i)
+  {
+    const int k = points[i].slice;
+    if (crossings[k] < 0)
+    {
+      area[k] = ChanceArea(slices[k], radius);
+      crossings[k] = std::max<int>(1, static_cast<int>(PredictCrossings(pattern, deviceFromImage, slices[k].plane, pattern.GetTubeDiameter()).size()));
+    }
+    t += crossings[k] * Pi * residuals[i].squaredNorm() / area[k];
+  }
+  v.log10FalseAlarms = Log10FalseAlarms(v.pointsTotal, v.pointsExplained, static_cast<int>(pattern.size()), t);
+  v.significant = v.log10FalseAlarms < std::log10(options.maxFalseAlarms);
+  return v;
+}
+
+} // namespace cfr
