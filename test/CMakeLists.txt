@@ -4,6 +4,7 @@ include(GoogleTest)
 # One test executable per layer: heavy translation units make many small ones slow to build.
 add_executable(CurveFiducialCoreTests
   cfrGeometryTest.cxx
+  cfrOrientedBoxTest.cxx
   cfrFiducialPatternTest.cxx
   cfrPatternFileTest.cxx
   cfrAbsoluteOrientationTest.cxx
@@ -18,6 +19,12 @@ target_compile_definitions(CurveFiducialCoreTests PRIVATE
   CFR_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CFR_TEST_TEMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 gtest_discover_tests(CurveFiducialCoreTests DISCOVERY_TIMEOUT 60)
+
+# The tools' parameter table: parser, Slicer XML, return parameters.
+add_executable(CurveFiducialCLITests cfrCommandLineTest.cxx)
+target_link_libraries(CurveFiducialCLITests PRIVATE CurveFiducialCLICommon GTest::gtest_main)
+target_compile_definitions(CurveFiducialCLITests PRIVATE CFR_TEST_TEMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+gtest_discover_tests(CurveFiducialCLITests DISCOVERY_TIMEOUT 60)
 
 if(CFR_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
@@ -40,15 +47,24 @@ set_tests_properties(InstallAndConsume PROPERTIES TIMEOUT 600)
 set(CFR_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
   "The shared directory holding data/zframe/CoverTemplateMasked.nrrd")
 add_executable(CurveFiducialITKTests
-  itkCurveFiducialImageIOTest.cxx
+  itkCurveFiducialImageFileTest.cxx
+  itkCurveFiducialTransformFileTest.cxx
+  itkCurveFiducialPhantomGeneratorTest.cxx
   itkFiducialCandidateDetectorTest.cxx
   itkCurveFiducialQCPictureTest.cxx
   itkCurveFiducialRegistrationTest.cxx
+  itkCurveFiducialImageRegistrationFilterTest.cxx
+  itkOpenIGTLinkTransformSenderTest.cxx
+  itkSpatialRegistrationObjectWriterTest.cxx
   )
-target_link_libraries(CurveFiducialITKTests PRIVATE CurveFiducialRegistration GTest::gtest_main nlohmann_json::nlohmann_json)
+target_link_libraries(CurveFiducialITKTests PRIVATE CurveFiducialRegistration CurveFiducialOpenIGTLink GTest::gtest_main
+  nlohmann_json::nlohmann_json ${CFR_OPENIGTLINK_LIBRARY})
+# The sender's test runs a robot server of OpenIGTLink's own library.
+target_include_directories(CurveFiducialITKTests PRIVATE ${OpenIGTLink_INCLUDE_DIRS})
+# CFR_DCIODVFY, CFR_DCMDUMP: the DICOM checkers (top-level CMakeLists.txt).
 target_compile_definitions(CurveFiducialITKTests PRIVATE
   CFR_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CFR_TEST_TEMP="${CMAKE_CURRENT_BINARY_DIR}/tmp"
-  CFR_SHARED_DIR="${CFR_SHARED_DIR}")
+  CFR_SHARED_DIR="${CFR_SHARED_DIR}" CFR_DCIODVFY="${CFR_DCIODVFY}" CFR_DCMDUMP="${CFR_DCMDUMP}")
 gtest_discover_tests(CurveFiducialITKTests DISCOVERY_TIMEOUT 60)
 
 # The pipeline's stages timed on a large CT phantom; a program to run by hand, not by ctest.
