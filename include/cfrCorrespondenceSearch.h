@@ -44,7 +44,7 @@ struct SearchStop
  * among the first 24, 48, … (so the budget, not the number of points, bounds the work: order the
  * points likeliest first), each against every ordered triple of distinct fiducials that can hold
  * it (given labels restrict them). A hypothesis is complete when it explains every crossing it
- * predicts and ≥ min(points, fiducials) points; the search stops at a complete one that two
+ * predicts inside the slices' fields, or every point, and ≥ min(points, fiducials) points; the search stops at a complete one that two
  * triangles produced and that fits within the noise (σ given: a generous χ² bound; unknown: 5% of
  * a tube per point) or, if `stop.quick`, at any such one; or when `budget` is spent (one
  * hypothesis per triangle solved against a triple); else after every triangle. If no triangle

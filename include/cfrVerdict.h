@@ -92,8 +92,8 @@ struct Verdict
 double
 ChiSquareQuantile(int dof, double tail);
 
-/** The F(d1, d2) quantile exceeded with probability `tail` (Paulson's normal approximation;
- * needs d2 ≥ 4). */
+/** The F(d1, d2) quantile exceeded with probability `tail` (Paulson's normal approximation:
+ * within 5% for d1, d2 ≥ 20; too large, up to twice, for d2 near 4; infinite below). */
 double
 FQuantile(int d1, int d2, double tail);
 

@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <optional>
 #include <set>
 #include <tuple>
@@ -113,8 +114,12 @@ VerifyOnSlices(const FiducialPattern &              pattern,
   for (std::size_t i = 0; i < (only ? only->size() : slices.size()); ++i)
   {
     const std::size_t           k = only ? static_cast<std::size_t>((*only)[i]) : i;
-    const SliceObservation &    slice = slices[k];
-    const std::vector<Crossing> predicted = PredictCrossings(pattern, deviceFromImage, slice.plane, margin);
+    const SliceObservation & slice = slices[k];
+    std::vector<Crossing>    predicted = PredictCrossings(pattern, deviceFromImage, slice.plane, margin);
+    // Crossings outside the imaged field cannot show: they neither count nor match.
+    predicted.erase(std::remove_if(predicted.begin(), predicted.end(),
+                                   [&](const Crossing & c) { return !slice.InField(slice.plane.ToPlane(c.imagePoint)); }),
+                    predicted.end());
     h.predicted += static_cast<int>(predicted.size());
     h.cost += cap * static_cast<double>(slice.points.size());
     std::vector<Match> matches = MatchPoints(slice, predicted, std::vector<double>(predicted.size(), g));
@@ -139,8 +144,10 @@ VerifyOnSlices(const FiducialPattern &              pattern,
 // points, refined on them (the exact fit carries the noise of three points to the others) and
 // verified again within `gate`, its ends continued as the explanation's will be, by its own
 // covariance — so that hypotheses compete at their best.
-// With `local` (may be null), a first look on those slices only: a pose that matches fewer than
-// 4 points there goes no further (most do not, and a volume has hundreds of slices).
+// With `local` (may be null), a first look on those slices only, within `gate`: a pose that
+// matches fewer than 4 points there, or fewer than half the crossings it predicts there, goes no
+// further (most do not, and a volume has hundreds of slices), nor one that then finds fewer than
+// half its crossings in all slices.
 PoseHypothesis
 HypothesisFromTriangle(const FiducialPattern &              pattern,
                        const std::vector<SliceObservation> & slices,
@@ -150,12 +157,16 @@ HypothesisFromTriangle(const FiducialPattern &              pattern,
                        double                               sigma,
                        const std::vector<int> *             local)
 {
-  if (local && VerifyOnSlices(pattern, slices, triangleFit, passGate, gate, nullptr, sigma, local).inliers < 4)
+  if (local)
   {
-    return PoseHypothesis();
+    const PoseHypothesis first = VerifyOnSlices(pattern, slices, triangleFit, gate, gate, nullptr, sigma, local);
+    if (first.inliers < 4 || 2 * first.inliers < first.predicted)
+    {
+      return PoseHypothesis();
+    }
   }
   PoseHypothesis h = VerifyOnSlices(pattern, slices, triangleFit, passGate, gate, nullptr, sigma);
-  if (h.inliers < 4)
+  if (h.inliers < 4 || (local && 2 * h.inliers < h.predicted))
   {
     return h;
   }
@@ -341,6 +352,24 @@ struct TriangleSearch
   std::vector<PoseHypothesis>           hypotheses;
   CompleteHypotheses                    complete;
 
+  // Keep a hypothesis; past 1024 only the best 256 by cost and the 64 with the most inliers
+  // stay (the caller explains a few of the best, and the best with more points).
+  void
+  Keep(PoseHypothesis h)
+  {
+    hypotheses.push_back(std::move(h));
+    if (hypotheses.size() < 1024)
+    {
+      return;
+    }
+    std::stable_sort(hypotheses.begin(), hypotheses.end(), [](const PoseHypothesis & p, const PoseHypothesis & q) { return p.inliers > q.inliers; });
+    std::vector<PoseHypothesis> kept(std::make_move_iterator(hypotheses.begin()), std::make_move_iterator(hypotheses.begin() + 64));
+    hypotheses.erase(hypotheses.begin(), hypotheses.begin() + 64);
+    std::stable_sort(hypotheses.begin(), hypotheses.end(), [](const PoseHypothesis & p, const PoseHypothesis & q) { return p.cost < q.cost; });
+    std::move(hypotheses.begin(), hypotheses.begin() + 256, std::back_inserter(kept));
+    hypotheses = std::move(kept);
+  }
+
   // Solve one triangle against every triple of fiducials its corners allow, verify each pose.
   void
   Try(const Triangle & t, int index, double passGate)
@@ -394,13 +423,13 @@ struct TriangleSearch
               continue;
             }
             PoseHypothesis h = HypothesisFromTriangle(pattern, slices, *T, passGate, gate, stop.sigma, staged ? &local : nullptr);
-            if (h.inliers >= 4 && h.inliers == h.predicted && h.inliers >= std::min(points, nf))
+            if (h.inliers >= 4 && (h.inliers == h.predicted || h.inliers == points) && h.inliers >= std::min(points, nf))
             {
               complete.Record(h, index);
             }
             if (h.inliers >= 3)
             {
-              hypotheses.push_back(std::move(h));
+              Keep(std::move(h));
             }
           }
         }

@@ -152,9 +152,20 @@ std::vector<double>
 FiducialCurve::PlaneCrossings(const Vector3 & q, const Vector3 & n) const
 {
   std::vector<double> roots;
-  if (m_Kind == Kind::Line && std::abs(m_Axis.dot(n)) < 1e-12 * n.norm())
+  if (m_Kind == Kind::Line)
   {
-    return roots; // parallel to the plane: no single crossing
+    // (p + s a − q)·n = 0 directly; none when the line runs parallel to the plane.
+    const double an = m_Axis.dot(n);
+    if (std::abs(an) < 1e-12 * n.norm())
+    {
+      return roots;
+    }
+    const double s = (q - m_Point).dot(n) / an;
+    if (s >= m_S0 && s <= m_S1)
+    {
+      roots.push_back(s);
+    }
+    return roots;
   }
   const auto f = [&](double s) { return (Position(s) - q).dot(n); };
   const auto fp = [&](double s) { return Tangent(s).dot(n); };

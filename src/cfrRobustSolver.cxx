@@ -380,6 +380,7 @@ struct Search
   std::vector<Track>                    tracks;
   std::vector<std::vector<int>>         member; // per slice and point: its track, or -1
   int                                   seeds = 0;
+  int                                   cleanSeeds = 0; // seeds whose every point joins a track
   bool                                  across = false;
   std::vector<Explanation>              explanations;
 };
@@ -505,16 +506,15 @@ ExplainStrongest(Search & s, const std::vector<PoseHypothesis> & found, int sour
   }
 }
 
-// True if the explanation matches (nearly) every crossing it predicts in every slice.
+Verdict
+Judge(const Search & s, const Explanation & e);
+
+// True if the explanation finds (nearly) every crossing it predicts where a blob must show.
 bool
 Covers(const Search & s, const Explanation & e)
 {
-  std::size_t predicted = 0;
-  for (const SliceObservation & slice : s.slices)
-  {
-    predicted += PredictCrossings(s.pattern, e.deviceFromImage, slice.plane, std::min(s.pattern.GetTubeDiameter(), 6 * e.sigma)).size();
-  }
-  return e.points.size() >= 0.95 * predicted;
+  const Verdict v = Judge(s, e);
+  return v.crossingsFound >= 0.95 * v.crossingsPredicted;
 }
 
 // Confirmed: two seeds led to the same pose, and it covers every slice. Short of that, another
@@ -569,6 +569,7 @@ ExplainFromSlices(Search & s)
       }
     }
     ++s.seeds;
+    s.cleanSeeds += tracked == static_cast<int>(s.slices[k].points.size());
     ExplainStrongest(s, found, k);
     if (s.slices.size() > 1 && Confirmed(s, *std::min_element(s.explanations.begin(), s.explanations.end(), Better)))
     {
@@ -688,9 +689,9 @@ Rank(Search & s)
 }
 
 // The σ of the reported covariance and predicted TRE: the given one; or the estimate from ν
-// degrees of freedom — pooled with the σ the image allows, as a prior worth 4 degrees of
-// freedom, when known — scaled by the Student-t predictive variance ν / (ν − 2): an estimate
-// from a handful of points is often far too small (0 when ν ≤ 2: no prediction).
+// degrees of freedom scaled by the Student-t predictive variance ν / (ν − 2) — an estimate from a
+// handful of points is often far too small (√2 for a single slice of 5 points; 0 when ν ≤ 2:
+// no prediction).
 double
 PredictiveSigma(const Explanation & e, const SolverOptions & options)
 {
@@ -698,13 +699,8 @@ PredictiveSigma(const Explanation & e, const SolverOptions & options)
   {
     return options.noiseSigma;
   }
-  double nu = e.sigmaDof, variance = e.sigma * e.sigma;
-  if (options.expectedNoiseSigma > 0)
-  {
-    variance = (nu * variance + 4 * options.expectedNoiseSigma * options.expectedNoiseSigma) / (nu + 4);
-    nu += 4;
-  }
-  return nu > 2 ? std::sqrt(variance * nu / (nu - 2)) : 0.0;
+  const double nu = e.sigmaDof;
+  return nu > 2 ? e.sigma * std::sqrt(nu / (nu - 2)) : 0.0;
 }
 
 // The predicted TRE at the targets of an explanation's pose, calibration uncertainty added.
@@ -754,8 +750,7 @@ Report(const Search & s)
       a.pointsUsed = static_cast<int>(other.points.size());
       a.sumSquares = other.refinement.sumSquares;
       a.rmsResidual = other.points.empty() ? 0.0 : std::sqrt(other.refinement.sumSquares / other.points.size());
-      Matrix6 unused;
-      PredictTRE(s, other, unused, a.predictedTRE);
+      a.hasCovariance = PredictTRE(s, other, a.covariance, a.predictedTRE);
       result.alternatives.push_back(a.deviceFromImage);
       result.alternativeFits.push_back(std::move(a));
     }
@@ -803,8 +798,16 @@ Decide(const Search & s, PoseResult & result)
   if (s.budget.Spent())
   {
     result.status = PoseStatus::BudgetSpent;
-    msg << "the search stopped on " << s.budget.Why() << " before it could end (" << s.budget.Used()
-        << " tried); the best pose so far (" << fit.str() << ") is not trusted";
+    msg << "the search stopped on " << s.budget.Why() << " before it could end (" << s.budget.Used() << " hypotheses tried); ";
+    if (v.Passed())
+    {
+      msg << "the best pose so far (" << fit.str() << ") is not trusted: other poses were not all tried";
+    }
+    else
+    {
+      msg << "nothing found so far explains the points as the frame would (best: " << fit.str()
+          << "): the slices may not hold the frame, or hold too many other blobs";
+    }
   }
   else if (!v.significant)
   {
@@ -874,7 +877,9 @@ SolveRobust(const FiducialPattern & pattern, const std::vector<SliceObservation>
   ExplainFromSlices(s);
   Rank(s);
   const int withPoints = static_cast<int>(std::count_if(slices.begin(), slices.end(), [](const SliceObservation & x) { return !x.points.empty(); }));
-  if (withPoints > 1 && !s.budget.Spent() && (s.explanations.empty() || !Confirmed(s, s.explanations.front())))
+  // Triangles across slices when no two seeds agree — unless two seeds were clean (all their
+  // blobs on tracks) and still found nothing that agrees: then the pattern is not these tracks'.
+  if (withPoints > 1 && !s.budget.Spent() && s.cleanSeeds < 2 && (s.explanations.empty() || !Confirmed(s, s.explanations.front())))
   {
     ExplainAcrossSlices(s);
     Rank(s);

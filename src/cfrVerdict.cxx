@@ -27,7 +27,7 @@ ChanceArea(const SliceObservation & slice, double patternRadius)
 {
   if (slice.HasField())
   {
-    const Vector2 size = slice.fieldMax - slice.fieldMin;
+    const Vector2 size = (slice.fieldMax - slice.fieldMin).cwiseMax(0.0);
     return std::max(size.x() * size.y(), 1e-6);
   }
   Vector2 centre = Vector2::Zero();
