@@ -110,9 +110,8 @@ struct SolverOptions
   // The robust solver.
   double noiseSigma = 0.0;     ///< centroid noise (mm, per in-plane axis); 0 estimates it
   /** The centroid noise the image allows (mm per in-plane axis), from its pixel size and slice
-   * thickness (the ITK layer fills it): what the verdict's residual test expects when noiseSigma
-   * is not given, and the floor of an estimated σ's predicted TRE. 0: unknown (the test then
-   * allows a quarter of the tube diameter). */
+   * thickness (the ITK layer fills it): what the verdict's residual test allows when noiseSigma
+   * is not given. 0: unknown (the test then allows a quarter of the tube diameter). */
   double expectedNoiseSigma = 0.0;
   bool   robustLoss = true;    ///< Huber-like down-weighting of outliers in the refinement
   double outlierDistance = 0.0; ///< mm; a point farther than this from every crossing is stray (0: from the tube diameter)
@@ -153,6 +152,8 @@ struct AlternativePose
   double              rmsResidual = 0.0;  ///< mm
   double              sumSquares = 0.0;   ///< mm²
   std::vector<double> predictedTRE;       ///< per SolverOptions::targets (empty without a covariance)
+  bool                hasCovariance = false;
+  Matrix6             covariance = Matrix6::Zero(); ///< as PoseResult::covariance
 };
 
 /** \class SearchSummary

@@ -7,6 +7,7 @@
 
 #include "itkCurveFiducialImageRegistrationFilter.h"
 
+#include "itkExpectedCentroidNoise.h"
 #include "itkProgressAccumulator.h"
 
 namespace itk
@@ -201,6 +202,7 @@ CurveFiducialImageRegistrationFilter<TInputImage>::GenerateData()
   progress->RegisterInternalFilter(m_Detector, 0.9f);
   progress->RegisterInternalFilter(m_Registration, 0.1f);
 
+  m_Registration->SetExpectedNoiseSigma(ExpectedCentroidNoise(this->GetInput(), m_Detector->GetSliceThickness()));
   m_Registration->Update(); // detects first when the image or a detection parameter changed
   this->GetTransformOutput()->Set(m_Registration->GetTransformOutput()->Get());
 }

@@ -16,7 +16,8 @@ namespace itk
 {
 /** \class CurveFiducialRegistrationException
  * \brief Thrown by CurveFiducialRegistrationFilter when it has no pose to output: no
- * candidates, the solver refused the data, or it found no pose (Failed, UnderDetermined).
+ * candidates, the solver refused the data, or it found no pose (Failed, UnderDetermined, NoFrame,
+ * PatternMismatch, BudgetSpent: GetStatus says which).
  * GetStatus() says which, as the filter's GetResult() does.
  * \ingroup CurveFiducialRegistration
  */
@@ -68,10 +69,11 @@ private:
  *
  * GetResult() gives everything the solver said: status, per-slice labels, residuals and
  * status, covariance of the pose, estimated noise and predicted TRE (at
- * SolverOptions::targets, device frame). The update throws CurveFiducialRegistrationException
- * when no pose was found (no candidates, Failed, UnderDetermined, the solver refused the
- * data); then the output holds no transform. With Ambiguous or NotConverged the best pose is
- * output and the status says so: check it before trusting the transform.
+ * SolverOptions::targets, device frame), the verdict (cfr::Verdict), the scale check and what
+ * the search did. The update throws CurveFiducialRegistrationException when no pose was found
+ * (no candidates, Failed, UnderDetermined, NoFrame, PatternMismatch, BudgetSpent, the solver
+ * refused the data); then the output holds no transform. With Ambiguous or NotConverged the
+ * best pose is output and the status says so: check it before trusting the transform.
  * \ingroup CurveFiducialRegistration
  */
 class CurveFiducialRegistrationFilter : public ProcessObject
@@ -123,6 +125,12 @@ public:
   {
     return m_SolverOptions.targets;
   }
+
+  /** The centroid noise the image's sampling allows (mm per in-plane axis; see
+   * ExpectedCentroidNoise): the verdict's expectation when SolverOptions::expectedNoiseSigma is
+   * 0. CurveFiducialImageRegistrationFilter sets it from its image; 0 (default): unknown. */
+  itkSetMacro(ExpectedNoiseSigma, double);
+  itkGetConstMacro(ExpectedNoiseSigma, double);
 
   /** On (default): the paper's algorithms start from the data (see the class description);
    * off: SolverOptions::start as given, and no second attempt. */
@@ -231,6 +239,7 @@ private:
   cfr::FiducialPattern m_Pattern = cfr::FiducialPattern::Paper();
   cfr::SolverOptions   m_SolverOptions;
   bool                 m_ChooseStartingPoint = true;
+  double               m_ExpectedNoiseSigma = 0.0;
   cfr::RigidTransform  m_RobotFromDevice;
   bool                 m_UseOrientationHint = false;
   cfr::Vector3         m_HintDeviceAxis = cfr::Vector3::UnitZ();

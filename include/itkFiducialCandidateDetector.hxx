@@ -7,6 +7,7 @@
 
 #include "itkFiducialCandidateDetector.h"
 
+#include "itkExpectedCentroidNoise.h"
 #include "itkSlicePlane.h"
 #include "itkMetaDataObject.h"
 #include "itkMultiThreaderBase.h"
@@ -160,6 +161,38 @@ RobustLocationScale(std::vector<float> & v)
   std::nth_element(v.begin(), v.begin() + mid, v.end());
   return { med, 1.4826 * v[mid] };
 }
+/** Where in a slice (nx × ny floats, pixel spacing sx, sy, its first pixel at plane coordinates
+ * first) a crossing could be found, in plane coordinates: the pixels with signal (above the
+ * slice's minimum: a masked or blank slice has none, and then the field is empty), less `margin`
+ * at the border (a blob cut by it is dropped). */
+inline void
+SignalField(const std::vector<float> & slice, std::size_t nx, std::size_t ny, double sx, double sy, const cfr::Vector2 & first,
+            double margin, cfr::Vector2 & fieldMin, cfr::Vector2 & fieldMax)
+{
+  const float  lowest = *std::min_element(slice.begin(), slice.end());
+  std::size_t  i0 = nx, i1 = 0, j0 = ny, j1 = 0;
+  for (std::size_t j = 0; j < ny; ++j)
+  {
+    for (std::size_t i = 0; i < nx; ++i)
+    {
+      if (slice[j * nx + i] > lowest)
+      {
+        i0 = std::min(i0, i);
+        i1 = std::max(i1, i);
+        j0 = std::min(j0, j);
+        j1 = std::max(j1, j);
+      }
+    }
+  }
+  if (i0 > i1)
+  {
+    fieldMin = cfr::Vector2(1, 1);
+    fieldMax = cfr::Vector2(0, 0); // empty
+    return;
+  }
+  fieldMin = first + cfr::Vector2(i0 * sx + margin, j0 * sy + margin);
+  fieldMax = first + cfr::Vector2(i1 * sx - margin, j1 * sy - margin);
+}
 } // namespace CurveFiducialDetail
 
 template <typename TInputImage>
@@ -280,6 +313,22 @@ FiducialCandidateDetector<TInputImage>::DetectSlice(IndexValueType k, double thi
     {
       slice[i] = static_cast<float>(base[i]);
     }
+  }
+  // Where a crossing could show: the signal, a tube's radius in from the border, inside the region.
+  SignalField(slice, nx, ny, sx, sy, cfr::Vector2(region.GetIndex()[0] * sx, region.GetIndex()[1] * sy), 0.5 * d + s, out.fieldMin,
+              out.fieldMax);
+  if (m_UseRegionOfInterest)
+  {
+    cfr::Vector2 lo = cfr::Vector2::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+    for (int corner = 0; corner < 8; ++corner)
+    {
+      const cfr::Vector3 c = m_Region.center + m_Region.axes * m_Region.radius.cwiseProduct(
+                                                 cfr::Vector3(corner & 1 ? 1 : -1, corner & 2 ? 1 : -1, corner & 4 ? 1 : -1));
+      lo = lo.cwiseMin(out.plane.ToPlane(c));
+      hi = hi.cwiseMax(out.plane.ToPlane(c));
+    }
+    out.fieldMin = out.fieldMin.cwiseMax(lo);
+    out.fieldMax = out.fieldMax.cwiseMin(hi);
   }
 
   // 1. White top-hat by a square a tube's section cannot hold.
@@ -493,19 +542,7 @@ FiducialCandidateDetector<TInputImage>::GenerateData()
     itkExceptionMacro("the tube diameter is not set: call SetTubeDiameter (mm) or SetPattern");
   }
   const auto region = image->GetBufferedRegion();
-  double     thickness = m_SliceThickness;
-  if (!(thickness > 0))
-  {
-    std::string value;
-    if (ExposeMetaData<std::string>(image->GetMetaDataDictionary(), "0018|0050", value))
-    {
-      thickness = std::atof(value.c_str());
-    }
-    if (!(thickness > 0))
-    {
-      thickness = image->GetSpacing()[2];
-    }
-  }
+  const double thickness = SliceThicknessOf(image, m_SliceThickness);
   const SizeValueType                 nz = region.GetSize()[2];
   std::vector<FiducialCandidateSlice> slices(nz);
   this->GetMultiThreader()->ParallelizeArray(

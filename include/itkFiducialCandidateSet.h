@@ -37,6 +37,10 @@ struct FiducialCandidateSlice
   int                            sliceIndex = 0; ///< index along the image's third axis
   cfr::ImagePlane                plane;          ///< the slice's mid-plane, image LPS
   std::vector<FiducialCandidate> candidates;
+  /** The part of the plane where a crossing could be found (plane coordinates, mm; see
+   * cfr::SliceObservation): unbounded unless the detector set it; empty for a slice with no signal. */
+  cfr::Vector2 fieldMin = cfr::Vector2::Constant(-std::numeric_limits<double>::infinity());
+  cfr::Vector2 fieldMax = cfr::Vector2::Constant(std::numeric_limits<double>::infinity());
 };
 
 /** \class FiducialCandidateSet

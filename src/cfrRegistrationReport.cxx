@@ -159,6 +159,45 @@ AddFit(Json & report, const PoseResult & result, const RegistrationContext & con
                            { "matrix", cov } };
 }
 
+// The robust solver's verdict, its scale check and what its search did (null when not judged).
+void
+AddVerdict(Json & report, const PoseResult & result)
+{
+  const Verdict & v = result.verdict;
+  report["verdict"] = !v.judged ? Json(nullptr)
+                                : Json{ { "passed", v.Passed() },
+                                        { "expected_noise_sigma_mm", v.expectedSigma },
+                                        { "expected_noise_source", v.expectedSigmaSource },
+                                        { "residual_chi_square", v.residualChiSquare },
+                                        { "residual_dof", v.residualDof },
+                                        { "residual_bound", v.residualBound },
+                                        { "residual_consistent", v.residualConsistent },
+                                        { "crossings_predicted", v.crossingsPredicted },
+                                        { "crossings_found", v.crossingsFound },
+                                        { "points_explained", v.pointsExplained },
+                                        { "points_total", v.pointsTotal },
+                                        { "tracks_split", v.tracksSplit },
+                                        { "tracks_unexplained", v.tracksUnexplained },
+                                        { "explains_frame", v.explainsFrame },
+                                        { "log10_false_alarms", NumberOrNull(v.log10FalseAlarms) },
+                                        { "significant", v.significant } };
+  const ScaleCheck & c = result.scale;
+  report["scale_check"] = !c.estimated ? Json(nullptr)
+                                       : Json{ { "scale", c.scale },
+                                               { "sigma", c.sigma },
+                                               { "in_plane", c.separate ? Json(c.inPlane) : Json(nullptr) },
+                                               { "in_plane_sigma", c.separate ? Json(c.inPlaneSigma) : Json(nullptr) },
+                                               { "through_plane", c.separate ? Json(c.throughPlane) : Json(nullptr) },
+                                               { "through_plane_sigma", c.separate ? Json(c.throughPlaneSigma) : Json(nullptr) },
+                                               { "tolerance", c.tolerance },
+                                               { "warning", c.warning },
+                                               { "message", c.message } };
+  const SearchSummary & s = result.search;
+  report["search"] = { { "hypotheses", s.hypotheses }, { "budget", s.budget },       { "seconds", s.seconds },
+                       { "budget_spent", s.budgetSpent }, { "spent", s.spent },     { "tracks", s.tracks },
+                       { "seed_slices", s.seeds },        { "across_slices", s.acrossSlices } };
+}
+
 // One slice: its plane, its points with their labels and residuals, its fit.
 Json
 SliceJson(const FiducialPattern & pattern, std::size_t k, const SliceObservation & obs, const SliceResult * sr,
@@ -236,12 +275,38 @@ AddTargets(Json & report, const PoseResult & result, const RegistrationContext &
 void
 AddAlternativesAndOutputs(Json & report, const PoseResult & result, const RegistrationContext & context)
 {
-  Json alternatives = Json::array();
+  Json alternatives = Json::array(), fits = Json::array();
   for (const RigidTransform & a : result.alternatives)
   {
     alternatives.push_back(MatrixJson(a.Matrix()));
   }
   report["alternatives_device_from_image"] = alternatives;
+  // Ambiguous: every pose with its fit, the one the solver ranked first included.
+  std::vector<AlternativePose> poses;
+  if (result.status == PoseStatus::Ambiguous)
+  {
+    AlternativePose first;
+    first.deviceFromImage = result.deviceFromImage;
+    first.rmsResidual = result.rmsResidual;
+    first.pointsUsed = CountFit(std::vector<SliceObservation>(), result).pointsUsed;
+    first.hasCovariance = result.hasCovariance;
+    first.covariance = result.covariance;
+    poses.push_back(first);
+    poses.insert(poses.end(), result.alternativeFits.begin(), result.alternativeFits.end());
+  }
+  for (const AlternativePose & a : poses)
+  {
+    Json tre = Json::array();
+    for (const Vector3 & target : context.targets)
+    {
+      tre.push_back(a.hasCovariance ? NumberOrNull(TargetErrorRMS(a.covariance, a.deviceFromImage(target))) : Json(nullptr));
+    }
+    fits.push_back({ { "device_from_image", MatrixJson(a.deviceFromImage.Matrix()) },
+                     { "points_used", a.pointsUsed },
+                     { "rms_residual_mm", a.rmsResidual },
+                     { "predicted_tre_mm", tre } });
+  }
+  report["alternatives"] = fits;
   Json axes = Json::array();
   for (int k = 0; k < 3; ++k)
   {
@@ -270,6 +335,7 @@ RegistrationReportToJson(const FiducialPattern & pattern, const std::vector<Slic
   AddRunAndPattern(report, pattern, result, context);
   AddTransforms(report, result, context);
   AddFit(report, result, context);
+  AddVerdict(report, result);
   AddSlices(report, pattern, slices, result, context);
   AddTargets(report, result, context);
   AddAlternativesAndOutputs(report, result, context);
@@ -314,6 +380,18 @@ RegistrationSummary(const FiducialPattern & pattern, const std::vector<SliceObse
   out << "\n  pattern   " << pattern.GetName() << ", " << pattern.size() << " fiducials";
   out << "\n  slices    " << counts.slicesUsed << " of " << counts.slicesFound << " used, " << counts.pointsUsed << " of "
       << counts.pointsFound << " points";
+  if (result.verdict.judged)
+  {
+    const Verdict & v = result.verdict;
+    out << "\n  verdict   " << (v.Passed() ? "passed" : "failed") << ": residual chi2 " << std::setprecision(1) << v.residualChiSquare
+        << " of at most " << v.residualBound << " (sigma " << std::setprecision(3) << v.expectedSigma << " mm, "
+        << v.expectedSigmaSource << "), " << v.crossingsFound << " of " << v.crossingsPredicted
+        << " predicted crossings found, false alarms 10^" << std::setprecision(1) << v.log10FalseAlarms << std::setprecision(3);
+  }
+  if (result.scale.warning)
+  {
+    out << "\n  WARNING   " << result.scale.message;
+  }
   if (result.Succeeded())
   {
     out << "\n  residual  RMS " << result.rmsResidual << " mm";

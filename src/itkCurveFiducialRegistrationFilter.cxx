@@ -12,6 +12,16 @@
 
 namespace itk
 {
+namespace
+{
+// The statuses with a pose to output (the caller judges Ambiguous and NotConverged by the status).
+bool
+Posed(cfr::PoseStatus status)
+{
+  return status == cfr::PoseStatus::Converged || status == cfr::PoseStatus::Ambiguous || status == cfr::PoseStatus::NotConverged;
+}
+} // namespace
+
 CurveFiducialRegistrationFilter::CurveFiducialRegistrationFilter()
 {
   this->SetNumberOfRequiredInputs(1);
@@ -127,6 +137,10 @@ cfr::SolverOptions
 CurveFiducialRegistrationFilter::OptionsFor(const std::vector<cfr::SliceObservation> & observations) const
 {
   cfr::SolverOptions options = m_SolverOptions;
+  if (!(options.expectedNoiseSigma > 0))
+  {
+    options.expectedNoiseSigma = m_ExpectedNoiseSigma;
+  }
   if (m_ChooseStartingPoint && options.algorithm != cfr::Algorithm::Robust)
   {
     // With every point labelled the paper's iterations start from Horn; else the robust solver labels them.
@@ -190,7 +204,7 @@ CurveFiducialRegistrationFilter::GenerateData()
     m_Result.message = std::string("the solver refused the data: ") + e.what();
     Refuse(cfr::PoseStatus::Failed, m_Result.message);
   }
-  if (m_Result.status == cfr::PoseStatus::Failed || m_Result.status == cfr::PoseStatus::UnderDetermined)
+  if (!Posed(m_Result.status))
   {
     std::ostringstream message;
     message << "no pose found with pattern \"" << m_Pattern.GetName() << "\" from " << candidates->GetNumberOfCandidates()
@@ -212,7 +226,9 @@ CurveFiducialRegistrationFilter::PrintSelf(std::ostream & os, Indent indent) con
   os << indent << "Pattern: " << m_Pattern.GetName() << " (" << m_Pattern.size() << " fiducials, tube "
      << m_Pattern.GetTubeDiameter() << " mm)" << std::endl;
   os << indent << "SolverOptions: algorithm " << cfr::ToString(m_SolverOptions.algorithm) << ", noiseSigma "
-     << m_SolverOptions.noiseSigma << ", targets " << m_SolverOptions.targets.size() << std::endl;
+     << m_SolverOptions.noiseSigma << ", targets " << m_SolverOptions.targets.size() << ", hypotheses "
+     << m_SolverOptions.limits.maxHypotheses << ", time limit " << m_SolverOptions.limits.timeLimit << " s" << std::endl;
+  os << indent << "ExpectedNoiseSigma: " << m_ExpectedNoiseSigma << " mm" << std::endl;
   os << indent << "ChooseStartingPoint: " << m_ChooseStartingPoint << std::endl;
   os << indent << "RobotFromDevice:\n" << m_RobotFromDevice.Matrix() << std::endl;
   os << indent << "UseOrientationHint: " << m_UseOrientationHint << " (device " << m_HintDeviceAxis.transpose()

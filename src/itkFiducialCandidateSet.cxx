@@ -33,6 +33,8 @@ FiducialCandidateSet::ToObservations() const
   {
     cfr::SliceObservation o;
     o.plane = s.plane;
+    o.fieldMin = s.fieldMin;
+    o.fieldMax = s.fieldMax;
     for (const FiducialCandidate & c : s.candidates)
     {
       cfr::ObservedPoint p;
@@ -57,6 +59,8 @@ FiducialCandidateSet::SetObservations(const std::vector<cfr::SliceObservation> &
     FiducialCandidateSlice s;
     s.sliceIndex = static_cast<int>(k);
     s.plane = observations[k].plane;
+    s.fieldMin = observations[k].fieldMin;
+    s.fieldMax = observations[k].fieldMax;
     for (const cfr::ObservedPoint & p : observations[k].points)
     {
       FiducialCandidate c;

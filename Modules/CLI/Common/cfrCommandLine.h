@@ -26,10 +26,11 @@ enum ExitCode : int
   ExitInternalError = 1,         ///< a bug: please report it
   ExitBadArguments = 2,          ///< unknown flag, bad value, missing or conflicting options
   ExitUnreadableInput = 3,       ///< an input file (image, points, pattern, transform) cannot be read
-  ExitNoFiducials = 4,           ///< no fiducial cross-section found in the input
-  ExitRegistrationFailed = 5,    ///< no pose fits the data (failed, not converged or under-determined)
-  ExitRegistrationAmbiguous = 6, ///< several poses fit about equally well
+  ExitNoFiducials = 4,           ///< no frame found: no fiducial cross-section, or none the pattern explains beyond chance
+  ExitRegistrationFailed = 5,    ///< the pattern does not fit, or no pose (failed, not converged, under-determined)
+  ExitRegistrationAmbiguous = 6, ///< several poses fit about equally well (report and QC written, no transform)
   ExitOutputFailed = 7,          ///< an output file cannot be written
+  ExitSearchSpent = 8,           ///< the search's budget or --timeLimit ran out before it could end
   ExitRobotUnreachable = 71,     ///< the robot's OpenIGTLink server cannot be reached (after one retry)
   ExitRobotSendFailed = 72       ///< connected to the robot, but sending the registration failed
 };

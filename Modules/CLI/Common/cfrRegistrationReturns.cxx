@@ -75,6 +75,9 @@ SetFailureReturnValues(ReturnValues & values, const ToolError & error)
     case ExitRegistrationAmbiguous:
       status = "ambiguous";
       break;
+    case ExitSearchSpent:
+      status = "budget-spent";
+      break;
     case ExitOutputFailed:
       status = "output-failed";
       break;

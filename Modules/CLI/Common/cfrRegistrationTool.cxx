@@ -111,6 +111,10 @@ CheckOutput(const std::string & flag, const std::string & path, const std::vecto
 const std::vector<std::string> TransformExtensions = { ".tfm", ".txt", ".h5", ".mat" };
 const std::vector<std::string> VolumeExtensions = { ".nrrd", ".nhdr", ".nii", ".nii.gz", ".mha", ".mhd" };
 
+// Seconds the search may take by default: long enough for a 400-slice CT without a region of
+// interest on a two-core machine, short enough that the procedure room is not kept waiting.
+constexpr double DefaultTimeLimit = 60;
+
 /** Everything one registration run needs, from the arguments or from the demo. */
 struct Request
 {
@@ -121,6 +125,7 @@ struct Request
   std::string          algorithm = "robust";
   std::string          frameAxis = "none";
   double               noiseSigma = 0;
+  double               timeLimit = DefaultTimeLimit; // seconds; 0: none
   std::string          robotFromDeviceFile;
   std::vector<Vector3> targets;
   std::string          outputTransform, outputReport, outputVolume, qcPicture;
@@ -194,6 +199,7 @@ OptionsFromRequest(const Request & request)
   SolverOptions options;
   options.algorithm = AlgorithmFromString(request.algorithm);
   options.noiseSigma = request.noiseSigma;
+  options.limits.timeLimit = request.timeLimit;
   // With a known noise level the paper's iterations may judge their fit more tightly.
   if (request.noiseSigma > 0)
   {
@@ -314,6 +320,14 @@ Configure(TRegistration * registration, const Request & request, const FiducialP
 }
 
 std::string
+Seconds(double seconds)
+{
+  std::ostringstream out;
+  out << seconds << " s";
+  return out.str();
+}
+
+std::string
 RegionHint(const Request & request, const FiducialPattern & pattern)
 {
   return "; check that the frame is in the image, the pattern (--pattern " + pattern.GetName() + ", tube " +
@@ -343,10 +357,24 @@ RunRegistration(TRegistration * registration, const Request & request, const Fid
                                          RegionHint(request, pattern));
     }
     const PoseResult & result = registration->GetResult();
-    throw ToolError(ExitRegistrationFailed, context.input + ": the registration " + ToString(result.status) + ": " +
-                                              result.message + " (" + std::to_string(found) + " candidates in " +
-                                              std::to_string(candidates->GetSlices().size()) +
-                                              " slices); check --pattern, --roi and that the whole frame is imaged");
+    const std::string  counts = " (" + std::to_string(found) + " candidates in " + std::to_string(candidates->GetSlices().size()) + " slices)";
+    switch (result.status)
+    {
+      case PoseStatus::NoFrame:
+        throw ToolError(ExitNoFiducials, context.input + ": " + result.message + counts +
+                                           "; check that the frame is in the slices given (and inside --roi) and that --pattern " +
+                                           pattern.GetName() + " is the frame imaged");
+      case PoseStatus::PatternMismatch:
+        throw ToolError(ExitRegistrationFailed, context.input + ": " + result.message + counts + " Check --pattern (" +
+                                                  pattern.GetName() + "), and --noise if given");
+      case PoseStatus::BudgetSpent:
+        throw ToolError(ExitSearchSpent, context.input + ": " + result.message + counts +
+                                           "; allow more time with --timeLimit (now " + Seconds(request.timeLimit) +
+                                           "), or restrict --roi to the frame");
+      default:
+        throw ToolError(ExitRegistrationFailed, context.input + ": the registration " + ToString(result.status) + ": " +
+                                                  result.message + counts + "; check --pattern, --roi and that the whole frame is imaged");
+    }
   }
   catch (const itk::ExceptionObject & e)
   {
@@ -355,7 +383,8 @@ RunRegistration(TRegistration * registration, const Request & request, const Fid
   progress.EndStage();
 }
 
-// A pose the filter output but the tool will not write: ambiguous or not converged.
+// A pose the filter output but the tool will not write: ambiguous (the report and the QC picture,
+// which show every pose, are written first by the caller) or not converged.
 void
 RefuseDoubtfulPose(const Outcome & outcome)
 {
@@ -365,8 +394,9 @@ RefuseDoubtfulPose(const Outcome & outcome)
     throw ToolError(ExitRegistrationAmbiguous,
                     outcome.context.input + ": the registration is ambiguous: " + result.message + " (" +
                       std::to_string(result.alternatives.size() + 1) +
-                      " poses fit about equally well); if the frame is symmetric, say which way its +z axis faces with "
-                      "--frameAxis (e.g. superior); else image more of the frame or restrict --roi");
+                      " poses fit about equally well; the report lists them, no transform is written); if the frame is "
+                      "symmetric, say which way its +z axis faces with --frameAxis (e.g. superior); else image more of the "
+                      "frame or restrict --roi");
   }
   if (!result.Succeeded())
   {
@@ -530,20 +560,22 @@ SecondsSince(std::chrono::steady_clock::time_point start)
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
+// All the outputs asked for; with `diagnosticsOnly` (an ambiguous result) only the report and
+// the QC picture, never a transform or what is made with one.
 void
 WriteOutputs(const Request & request, Outcome & outcome, ProgressReporter & progress,
-             std::chrono::steady_clock::time_point start)
+             std::chrono::steady_clock::time_point start, bool diagnosticsOnly = false)
 {
-  progress.StartStage("Writing", "Writing the outputs");
+  progress.StartStage("Writing", diagnosticsOnly ? "Writing the report and the QC picture" : "Writing the outputs");
   try
   {
     OutputWriter write(request, outcome);
-    if (!request.outputTransform.empty())
+    if (!request.outputTransform.empty() && !diagnosticsOnly)
     {
       write.Transform();
     }
     progress.Update(0.2);
-    if (!request.outputVolume.empty())
+    if (!request.outputVolume.empty() && !diagnosticsOnly)
     {
       write.Volume();
     }
@@ -552,7 +584,7 @@ WriteOutputs(const Request & request, Outcome & outcome, ProgressReporter & prog
     {
       write.QCPicture();
     }
-    if (!request.robot.registrationObject.empty())
+    if (!request.robot.registrationObject.empty() && !diagnosticsOnly)
     {
       write.RegistrationObject();
     }
@@ -594,6 +626,10 @@ Run(const Request & request, ProgressReporter & progress, Outcome & outcome)
   {
     RegisterImage(request, progress, outcome);
   }
+  if (outcome.result.status == PoseStatus::Ambiguous)
+  {
+    WriteOutputs(request, outcome, progress, start, true);
+  }
   RefuseDoubtfulPose(outcome);
   WriteOutputs(request, outcome, progress, start);
   // Last: the robot gets only a registration that converged and whose files are written.
@@ -624,6 +660,7 @@ RequestFromArguments(const Arguments & args)
   r.algorithm = args.GetString("algorithm");
   r.frameAxis = args.GetString("frameAxis");
   r.noiseSigma = args.GetDouble("noiseSigma");
+  r.timeLimit = args.GetDouble("timeLimit");
   r.robotFromDeviceFile = args.GetString("robotFromDevice");
   r.targets = args.GetPoints("targets");
   r.outputTransform = args.GetString("outputTransform");
@@ -843,6 +880,16 @@ RegistrationParameters()
   p.maximum = 10;
   p.step = 0.05;
   t.Add(p);
+  p = { "timeLimit", "timeLimit", 0, ParameterType::Float, "", "Time limit (s)",
+        "How long the search for the frame may run before it gives up (exit 8); 0: no limit. It also ends after a fixed "
+        "number of hypotheses, the same on every machine." };
+  p.defaultValue = std::to_string(static_cast<int>(DefaultTimeLimit));
+  p.hasMinimum = true;
+  p.minimum = 0;
+  p.hasMaximum = true;
+  p.maximum = 3600;
+  p.step = 10;
+  t.Add(p);
   p = { "robotFromDevice", "robotFromDevice", 0, ParameterType::Transform, "input", "Robot from device",
         "The calibration robot_from_device (ITK transform file); without it the robot frame is the device frame." };
   p.fileExtensions = ".tfm,.h5,.mat,.txt";
@@ -852,7 +899,8 @@ RegistrationParameters()
   p.multiple = true;
   t.Add(p);
 
-  t.AddGroup("Output", "What is written; nothing is written when the registration fails.");
+  t.AddGroup("Output", "What is written; nothing is written when the registration fails, only the report and the QC "
+                       "picture when it is ambiguous.");
   p = { "outputTransform", "outputTransform", 'o', ParameterType::Transform, "output", "Output transform",
         "image_from_robot as an ITK transform file (.tfm, .h5, .mat): resamples the image into robot coordinates, "
         "and is what 3D Slicer expects." };

@@ -49,10 +49,10 @@ expect_exit 3 "--seriesUID" "$REG" --input "$WORK/two" "${outputs[@]}"
 expect_exit 4 "no fiducial cross-sections found" "$REG" --input "$WORK/empty.nrrd" "${outputs[@]}"
 expect_exit 4 "inside the region of interest" "$REG" --points "$WORK/three.csv" --roi 500,500,500,10,10,10 "${outputs[@]}"
 
-# 5: registration failed: points that fit no pose of the pattern (a 5 mm pentagon, the frame is 25 mm)
+# 4: no frame found: points that no placement of the pattern explains (a 5 mm pentagon, the frame is 25 mm)
 printf 'slice,x,y,z\n0,5,0,0\n0,1.545,4.755,0\n0,-4.045,2.939,0\n0,-4.045,-2.939,0\n0,1.545,-4.755,0\n' >"$WORK/pentagon.csv"
-expect_exit 5 "the registration" "$REG" --points "$WORK/pentagon.csv" "${outputs[@]}"
-expect_exit 5 "the registration" "$REG" --points "$WORK/pentagon.csv" --algorithm paper2 "${outputs[@]}"
+expect_exit 4 "no frame found" "$REG" --points "$WORK/pentagon.csv" "${outputs[@]}"
+expect_exit 4 "no frame found" "$REG" --points "$WORK/pentagon.csv" --algorithm paper2 "${outputs[@]}"
 
 # 7: an output that cannot be written
 expect_exit 7 "does not exist or is not writable" "$REG" --points "$WORK/three.csv" --outputTransform "$WORK/no/such/dir/t.tfm"
