@@ -13,6 +13,10 @@ add_executable(CurveFiducialCoreTests
   cfrRegistrationReportTest.cxx
   cfrOrientationChoiceTest.cxx
   cfrRobustSolverTest.cxx
+  cfrTracksTest.cxx
+  cfrSearchTest.cxx
+  cfrVerdictTest.cxx
+  cfrScaleCheckTest.cxx
   )
 target_link_libraries(CurveFiducialCoreTests PRIVATE CurveFiducialCore GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(CurveFiducialCoreTests PRIVATE

@@ -119,6 +119,48 @@ SliceStack(const ImagePlane & centre, int n, double spacing)
   return planes;
 }
 
+/** A stack of `n` parallel slices through an end of `pattern` (the paper's frame: its axis
+ * from z = 0 to 75 mm), 2–7 mm apart and tilted 20–80°, in which no slice cuts more than
+ * `maxPerSlice` fiducials and all of them together at least 6 (distinct blobs, a tube apart):
+ * sparse data, where no single slice fixes the pose. */
+inline SlicePose
+SparseEndStack(const FiducialPattern & pattern, std::mt19937_64 & rng, int n, int maxPerSlice, std::vector<ImagePlane> & planes)
+{
+  std::uniform_real_distribution<double> u01(0, 1);
+  const double                           pi = 3.14159265358979323846;
+  for (;;)
+  {
+    RigidTransform imageFrame;
+    imageFrame.R = RandomRotation(rng);
+    imageFrame.b = Vector3(200 * u01(rng) - 100, 200 * u01(rng) - 100, 200 * u01(rng) - 100);
+    const double    height = u01(rng) < 0.5 ? 75 + 15 * (u01(rng) - 0.5) : 15 * (u01(rng) - 0.5);
+    const SlicePose pose = MakeSlicePose(height, (20 + 60 * u01(rng)) * pi / 180, 2 * pi * u01(rng), 2 * pi * u01(rng),
+                                         Vector2(10 * u01(rng) - 5, 10 * u01(rng) - 5), imageFrame);
+    const std::vector<ImagePlane> stack = SliceStack(pose.plane, n, 2 + 5 * u01(rng));
+    int                           total = 0, nonEmpty = 0;
+    bool                          ok = true;
+    for (const ImagePlane & plane : stack)
+    {
+      const std::vector<Crossing> c = ComputeCrossings(pattern, pose.deviceFromImage, plane);
+      ok = ok && static_cast<int>(c.size()) <= maxPerSlice;
+      for (std::size_t a = 0; a < c.size(); ++a)
+      {
+        for (std::size_t b = a + 1; b < c.size(); ++b)
+        {
+          ok = ok && (c[a].imagePoint - c[b].imagePoint).norm() >= pattern.GetTubeDiameter();
+        }
+      }
+      total += static_cast<int>(c.size());
+      nonEmpty += !c.empty();
+    }
+    if (ok && total >= 6 && nonEmpty >= 3)
+    {
+      planes = stack;
+      return pose;
+    }
+  }
+}
+
 /** Unlabelled observations of `planes`, with in-plane Gaussian noise `sigma` on each centroid
  * (the truth labels, -1 for strays, in `truth` if given) and `strays` extra points (uniform in a disc of `strayRadius` mm about `strayCentre`'s
  * projection, at least `strayClearance` mm from every other point). */

@@ -156,7 +156,7 @@ TEST(CurveFiducialRegistration, SingleObliqueSliceRegistersAndPredictsItsError)
   std::mt19937_64            rng(303);
   std::uniform_real_distribution<double> U(0, 1);
   double                     sum = 0, predicted = 0;
-  int                        registered = 0;
+  int                        registered = 0, underHalf = 0;
   const int                  poses = 24;
   for (int i = 0; i < poses; ++i)
   {
@@ -184,6 +184,7 @@ TEST(CurveFiducialRegistration, SingleObliqueSliceRegistersAndPredictsItsError)
     }
     ++registered;
     ASSERT_FALSE(o.registration->GetResult().predictedTRE.empty()) << "a predicted TRE must be reported";
+    underHalf += o.msPredicted < 0.25 * o.msTRE;
     std::cout << "  slice " << i << ": TRE " << std::sqrt(o.msTRE) << " mm, predicted " << std::sqrt(o.msPredicted)
               << " mm (" << cfr::ToString(o.registration->GetResult().status) << ")\n";
     sum += o.msTRE;
@@ -192,7 +193,11 @@ TEST(CurveFiducialRegistration, SingleObliqueSliceRegistersAndPredictsItsError)
   ASSERT_GE(registered, poses - 1);
   const double observed = std::sqrt(sum / registered), expected = std::sqrt(predicted / registered);
   std::cout << "single oblique MR slice: RMS TRE " << observed << " mm, predicted " << expected << " mm\n";
-  EXPECT_NEAR(expected / observed, 1.0, 0.3);
+  // σ is estimated from 4 degrees of freedom: the predicted TRE carries the Student-t predictive
+  // factor √2, so that it is rarely far below the error (issue 10), and exceeds it on average.
+  EXPECT_GE(expected / observed, 0.8);
+  EXPECT_LE(expected / observed, 2.2);
+  EXPECT_LE(underHalf, 2) << "slices whose predicted TRE is below half their error";
 }
 
 TEST(CurveFiducialRegistration, ResamplingIntoRobotCoordinatesPutsTheFiducialsOnThePattern)

@@ -1,0 +1,252 @@
+/*=========================================================================
+ *  The search (issue 10): never a confident wrong pose, never an endless search. Sparse sets
+ *  through the frame's ends, stray blobs, random points, the budget, a 400-slice Leksell
+ *  volume with streaks, the BRP Z-frame, honest predicted TRE for single slices.
+ *=========================================================================*/
+#include "cfrRobustSolver.h"
+#include "cfrTestUtilities.h"
+
+#include <gtest/gtest.h>
+
+namespace cfr
+{
+namespace
+{
+constexpr double Pi = 3.14159265358979323846;
+
+bool
+Near(const RigidTransform & a, const RigidTransform & b, double tol)
+{
+  const auto [e1, e2] = testing::PoseErrors(a, b);
+  return e1 <= tol && e2 <= tol;
+}
+
+// Right: Converged at the truth, or Ambiguous with the truth among the poses.
+bool
+RightOrHonest(const PoseResult & r, const RigidTransform & truth, double tol)
+{
+  if (r.status == PoseStatus::Converged)
+  {
+    return Near(r.deviceFromImage, truth, tol);
+  }
+  return r.status == PoseStatus::Ambiguous &&
+         (Near(r.deviceFromImage, truth, tol) ||
+          std::any_of(r.alternatives.begin(), r.alternatives.end(), [&](const RigidTransform & a) { return Near(a, truth, tol); }));
+}
+
+TEST(Search, SparseSetsThroughTheFrameEndsAreAllRight)
+{
+  // Five parallel slices through an end of the paper's frame, no slice with more than three
+  // points: no slice fixes the pose on its own; triangles across slices do.
+  const FiducialPattern pattern = FiducialPattern::Paper();
+  std::mt19937_64       rng(71);
+  int                   converged = 0;
+  const int             sets = 1000;
+  for (int set = 0; set < sets; ++set)
+  {
+    std::vector<ImagePlane>       planes;
+    const testing::SlicePose      pose = testing::SparseEndStack(pattern, rng, 5, 3, planes);
+    const PoseResult              r = SolvePose(pattern, testing::Observe(pattern, pose.deviceFromImage, planes, 0.0, rng));
+    converged += r.status == PoseStatus::Converged;
+    ASSERT_TRUE(RightOrHonest(r, pose.deviceFromImage, 1e-6)) << "set " << set << ": " << ToString(r.status) << ", " << r.message;
+  }
+  EXPECT_GE(converged, sets - 5);
+}
+
+TEST(Search, SparseSetsWithStraysAreRightOrRefused)
+{
+  const FiducialPattern              pattern = FiducialPattern::Paper();
+  std::mt19937_64                    rng(72);
+  std::uniform_int_distribution<int> strays(1, 5);
+  int                                right = 0;
+  const int                          sets = 60;
+  for (int set = 0; set < sets; ++set)
+  {
+    std::vector<ImagePlane>       planes;
+    const testing::SlicePose      pose = testing::SparseEndStack(pattern, rng, 5, 3, planes);
+    std::vector<SliceObservation> slices;
+    for (const ImagePlane & plane : planes)
+    {
+      slices.push_back(testing::Observe(pattern, pose.deviceFromImage, { plane }, 0.0, rng, strays(rng))[0]);
+    }
+    const PoseResult r = SolvePose(pattern, slices);
+    ASSERT_FALSE(r.status == PoseStatus::Converged && !Near(r.deviceFromImage, pose.deviceFromImage, 1e-6))
+      << "set " << set << ": a wrong pose reported converged: " << r.message;
+    right += RightOrHonest(r, pose.deviceFromImage, 1e-6);
+  }
+  EXPECT_GE(right, sets - 3);
+}
+
+TEST(Search, RandomCoplanarPointsAreRefusedWithinTheBudget)
+{
+  const FiducialPattern pattern = FiducialPattern::Paper();
+  for (const int n : { 16, 64, 256 })
+  {
+    for (unsigned seed = 0; seed < 2; ++seed)
+    {
+      std::mt19937_64                        rng(seed);
+      std::uniform_real_distribution<double> u(-60, 60);
+      SliceObservation                       slice;
+      for (int p = 0; p < n; ++p)
+      {
+        ObservedPoint o;
+        o.position = Vector3(u(rng), u(rng), 0);
+        slice.points.push_back(o);
+      }
+      SolverOptions options;
+      options.limits.maxHypotheses = 20000;
+      const PoseResult r = SolvePose(pattern, { slice }, options);
+      EXPECT_TRUE(r.status == PoseStatus::NoFrame || r.status == PoseStatus::BudgetSpent)
+        << n << " points, seed " << seed << ": " << ToString(r.status) << ", " << r.message;
+      EXPECT_LE(r.search.hypotheses, options.limits.maxHypotheses);
+    }
+  }
+}
+
+TEST(Search, TheBudgetAndTheTimeLimitEndTheSearchWithTheirOwnStatus)
+{
+  // Twelve-slice sets with strays need a few thousand hypotheses; a budget of 50 is spent first.
+  const FiducialPattern pattern = FiducialPattern::Paper();
+  std::mt19937_64       rng(73);
+  const testing::SlicePose            pose = testing::RandomFullCut(pattern, rng, 40 * Pi / 180, 20, 55);
+  const std::vector<SliceObservation> slices =
+    testing::Observe(pattern, pose.deviceFromImage, testing::SliceStack(pose.plane, 12, 7.0), 0.0, rng, 3);
+  SolverOptions options;
+  options.limits.maxHypotheses = 50;
+  const PoseResult spent = SolvePose(pattern, slices, options);
+  EXPECT_EQ(spent.status, PoseStatus::BudgetSpent) << spent.message;
+  EXPECT_EQ(spent.search.hypotheses, 50);
+  EXPECT_TRUE(spent.search.budgetSpent);
+  EXPECT_NE(spent.message.find("the budget of 50 hypotheses"), std::string::npos) << spent.message;
+  EXPECT_FALSE(spent.Succeeded());
+
+  options.limits.maxHypotheses = 0;
+  options.limits.timeLimit = 1e-9;
+  const PoseResult late = SolvePose(pattern, slices, options);
+  EXPECT_EQ(late.status, PoseStatus::BudgetSpent) << late.message;
+  EXPECT_NE(late.message.find("the time limit"), std::string::npos) << late.message;
+
+  options.limits = SearchLimits();
+  const PoseResult full = SolvePose(pattern, slices, options);
+  EXPECT_EQ(full.status, PoseStatus::Converged) << full.message;
+  EXPECT_FALSE(full.search.budgetSpent);
+  EXPECT_LT(full.search.hypotheses, 20000);
+}
+
+// A head CT through a Leksell G frame: 400 slices 0.5 mm apart, the box's 120 mm in the middle,
+// 40 mm above and below it with a few blobs of tissue and no rods, and metal streaks (many bright
+// blobs) in the box's lowest 20 mm.
+std::vector<SliceObservation>
+LeksellVolume(const FiducialPattern & pattern, const RigidTransform & deviceFromImage, int slices, std::mt19937_64 & rng)
+{
+  std::uniform_real_distribution<double> u(-125, 125);
+  std::uniform_int_distribution<int>     streaks(20, 40), tissue(0, 3);
+  std::vector<SliceObservation>          out;
+  for (int k = 0; k < slices; ++k)
+  {
+    ImagePlane plane;
+    plane.origin = Vector3(0, 0, -100 + 200.0 * k / slices);
+    SliceObservation s = testing::Observe(pattern, deviceFromImage, { plane }, 0.15, rng)[0];
+    const double     z = deviceFromImage(plane.origin).z();
+    const int        extra = z > -60 && z < -40 ? streaks(rng) : tissue(rng);
+    for (int e = 0; e < extra; ++e)
+    {
+      ObservedPoint p;
+      p.position = plane.FromPlane(Vector2(u(rng), u(rng)));
+      s.points.push_back(p);
+    }
+    s.fieldMin = Vector2(-128, -128);
+    s.fieldMax = Vector2(128, 128);
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
+TEST(Search, ALeksellVolumeWithStreaksRegistersWithoutARegion)
+{
+  const FiducialPattern pattern = FiducialPattern::LeksellG();
+  std::mt19937_64       rng(74);
+  RigidTransform        truth;
+  truth.R = RotationFromVector(Vector3(0.08, -0.05, 0.03));
+  truth.b = Vector3(2, -3, 5);
+  long long hypotheses[2] = { 0, 0 };
+  for (const int n : { 40, 400 })
+  {
+    const std::vector<SliceObservation> slices = LeksellVolume(pattern, truth, n, rng);
+    const PoseResult                    r = SolvePose(pattern, slices);
+    ASSERT_EQ(r.status, PoseStatus::Converged) << n << " slices: " << r.message;
+    const double tre = std::sqrt(((r.deviceFromImage.R - truth.R) * Vector3(60, 60, 60)).squaredNorm()) + (r.deviceFromImage.b - truth.b).norm();
+    EXPECT_LT(tre, 0.2) << n << " slices";
+    hypotheses[n == 400] = r.search.hypotheses;
+  }
+  // The search does not grow with the slices: it seeds from the slices whose blobs join tracks.
+  EXPECT_LE(hypotheses[1], 2 * hypotheses[0] + 1000);
+}
+
+TEST(Search, TheBRPZFrameIsReportedWithItsHalfTurnMirror)
+{
+  const FiducialPattern pattern = FiducialPattern::ZFrameZ003();
+  std::mt19937_64       rng(75);
+  const Matrix3         S = Eigen::AngleAxisd(Pi, Vector3::UnitY()).toRotationMatrix();
+  for (int trial = 0; trial < 4; ++trial)
+  {
+    RigidTransform truth;
+    truth.R = RotationFromVector(Vector3(0.1 * (trial - 1.5), 0.05, 0.5 * trial));
+    truth.b = Vector3(2 * trial, -40, 3);
+    const std::vector<ImagePlane> planes = testing::SliceStack(ImagePlane::FromNormal(Vector3::Zero(), Vector3::UnitZ()), 8, 4.0);
+    const PoseResult              r = SolvePose(pattern, testing::Observe(pattern, truth, planes, 0.2, rng));
+    ASSERT_EQ(r.status, PoseStatus::Ambiguous) << "trial " << trial << ": " << r.message;
+    RigidTransform mirror;
+    mirror.R = S * truth.R;
+    mirror.b = S * truth.b;
+    const auto near = [](const RigidTransform & a, const RigidTransform & b) {
+      const auto [e1, e2] = testing::PoseErrors(a, b);
+      return e1 <= 0.01 && e2 <= 1.0; // σ = 0.2 mm noise
+    };
+    const bool found = (near(r.deviceFromImage, truth) && near(r.alternatives.at(0), mirror)) ||
+                       (near(r.deviceFromImage, mirror) && near(r.alternatives.at(0), truth));
+    EXPECT_TRUE(found) << "trial " << trial;
+  }
+}
+
+TEST(Search, SingleSlicePredictedTREIsRarelyFarBelowTheError)
+{
+  // σ estimated from a single slice's 4 degrees of freedom is often far too small; the
+  // predicted TRE carries the Student-t predictive factor (issue 10: was below half the error
+  // in ~10% of slices).
+  const FiducialPattern      pattern = FiducialPattern::Paper();
+  std::vector<Vector3>       targets;
+  for (double z : { 0.0, 37.5, 75.0 })
+  {
+    for (double r : { 0.0, 30.0, 60.0 })
+    {
+      targets.emplace_back(r, 0, z);
+    }
+  }
+  std::mt19937_64 rng(76);
+  int             converged = 0, below = 0;
+  for (int trial = 0; trial < 300; ++trial)
+  {
+    const testing::SlicePose pose = testing::RandomFullCut(pattern, rng, 45 * Pi / 180, 0, 75);
+    SolverOptions            options;
+    options.targets = targets;
+    const PoseResult r = SolvePose(pattern, testing::Observe(pattern, pose.deviceFromImage, { pose.plane }, 0.3, rng), options);
+    if (r.status != PoseStatus::Converged)
+    {
+      continue;
+    }
+    ++converged;
+    double actual = 0, predicted = 0;
+    for (std::size_t t = 0; t < targets.size(); ++t)
+    {
+      actual += (r.deviceFromImage(pose.deviceFromImage.Inverse()(targets[t])) - targets[t]).squaredNorm();
+      predicted += r.predictedTRE[t] * r.predictedTRE[t];
+    }
+    below += predicted < 0.25 * actual;
+  }
+  ASSERT_GE(converged, 270);
+  EXPECT_LE(below, converged * 6 / 100) << below << " of " << converged << " slices";
+}
+
+} // namespace
+} // namespace cfr
