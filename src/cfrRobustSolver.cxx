@@ -779,13 +779,7 @@ Decide(const Search & s, PoseResult & result)
   const int           slicesUsed =
     static_cast<int>(std::count_if(result.slices.begin(), result.slices.end(), [](const SliceResult & r) { return r.used; }));
   Matrix6 unit;
-  if (used < 4)
-  {
-    result.status = PoseStatus::UnderDetermined;
-    result.message = "only " + std::to_string(used) + " point(s) match the pattern: at least 4 are needed";
-    return;
-  }
-  if (!CovarianceFromInformation(best.refinement.information, 1.0, unit))
+  if (used >= 4 && !CovarianceFromInformation(best.refinement.information, 1.0, unit))
   {
     result.status = PoseStatus::UnderDetermined;
     result.message = "the points do not fix all six pose parameters (collinear points, or slices parallel to the fiducials)";
@@ -809,26 +803,31 @@ Decide(const Search & s, PoseResult & result)
           << "): the slices may not hold the frame, or hold too many other blobs";
     }
   }
-  else if (!v.significant)
+  else if (!v.significant && v.tracksUnexplained < 3)
   {
-    result.status = v.tracksUnexplained >= 3 ? PoseStatus::PatternMismatch : PoseStatus::NoFrame;
-    msg << (result.status == PoseStatus::NoFrame ? "no frame found" : "the pattern does not fit")
-        << ": the best placement of the pattern explains " << used << " of " << total << " points (rms " << Millimetres(result.rmsResidual)
-        << "), no more than chance would (number of false alarms 10^" << std::setprecision(3) << v.log10FalseAlarms << ")";
-    if (result.status == PoseStatus::PatternMismatch)
-    {
-      msg << ", while " << v.tracksUnexplained << " tracks of blobs run through the slices unexplained — is the pattern right?";
-    }
+    // Nothing beyond chance, and no frame-like tracks left over: no frame in these slices.
+    result.status = PoseStatus::NoFrame;
+    msg << "no frame found: the best placement of the pattern explains " << used << " of " << total << " points (rms "
+        << Millimetres(result.rmsResidual) << "), no more than chance would (number of false alarms 10^" << std::setprecision(3)
+        << v.log10FalseAlarms << ")";
   }
-  else if (!v.residualConsistent || !v.explainsFrame)
+  else if (!v.Passed())
   {
     result.status = PoseStatus::PatternMismatch;
     msg << "the pattern does not fit: rms residual " << Millimetres(result.rmsResidual) << " where " << Millimetres(v.expectedSigma * std::sqrt(2.0))
         << " is expected, " << used << " of " << total << " blobs explained, " << v.crossingsFound << " of " << v.crossingsPredicted
         << " predicted crossings found";
+    if (v.tracksUnexplained > 0)
+    {
+      msg << ", " << v.tracksUnexplained << " track(s) of blobs through the slices left unexplained";
+    }
     if (v.tracksSplit > 0)
     {
-      msg << ", " << v.tracksSplit << " track(s) of blobs explained only in part";
+      msg << ", " << v.tracksSplit << " track(s) explained only in part";
+    }
+    if (!v.significant)
+    {
+      msg << ", a match no better than chance";
     }
     msg << " — is the pattern right?";
   }
