@@ -48,6 +48,7 @@ set(CurveFiducialRegistration_SRCS
   itkCurveFiducialRegistrationFilter.cxx
   itkCurveFiducialPhantomGenerator.cxx
   itkCurveFiducialQCPicture.cxx
+  itkStreamedImageFileWriter.cxx
   itkDicomSeriesReference.cxx
   itkSpatialRegistrationObjectWriter.cxx
   )
