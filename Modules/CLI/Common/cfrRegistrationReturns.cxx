@@ -14,7 +14,7 @@ AddRegistrationReturnParameters(ParameterTable & t)
   t.AddGroup("Results", "What the run found (filled in by the module after it has run).");
   t.Add({ "status", "", 0, ParameterType::String, "output", "Status",
           "converged; else why there is no transform or it did not reach the robot: ambiguous, not-converged, "
-          "under-determined, failed, no-fiducials, unreadable-input, bad-arguments, output-failed, robot-unreachable, "
+          "under-determined, no-frame, does-not-fit, budget-spent, failed, no-fiducials, unreadable-input, bad-arguments, output-failed, robot-unreachable, "
           "robot-send-failed." });
   t.Add({ "pointsUsed", "", 0, ParameterType::Integer, "output", "Points used",
           "Fiducial cross-sections matched to the frame and used for the pose." });
@@ -26,6 +26,9 @@ AddRegistrationReturnParameters(ParameterTable & t)
   t.Add({ "predictedTRE", "", 0, ParameterType::FloatVector, "output", "Predicted TRE at the targets (mm)",
           "Per target, in the order given: the RMS target registration error expected there from the pose's "
           "covariance (nan where it cannot be predicted)." });
+  t.Add({ "scaleCheck", "", 0, ParameterType::String, "output", "Scale check",
+          "The image's scale against the frame's known dimensions, with its sigma (in-plane and through-plane apart "
+          "where the slices allow), and a warning naming the calibration to check when it departs from 1." });
   t.Add({ "robotFrameUID", "", 0, ParameterType::String, "output", "Robot Frame of Reference UID used",
           "The robot's Frame of Reference UID in the DICOM registration object (given or generated), when one was written." });
   t.Add({ "message", "", 0, ParameterType::String, "output", "Message", "The solver's or the error's message." });
@@ -47,6 +50,10 @@ SetRegistrationReturnValues(ReturnValues & values, const std::vector<SliceObserv
     tre.push_back(result.Succeeded() ? PredictTargetError(result, result.deviceFromImage(target)) : std::nan(""));
   }
   values.SetFloats("predictedTRE", tre);
+  if (!result.scale.message.empty())
+  {
+    values.SetString("scaleCheck", result.scale.message);
+  }
   values.SetString("message", result.message);
   for (const auto & output : context.outputs)
   {

@@ -77,6 +77,7 @@ assert abs(float(returned["rmsResidual"]) - report["rms_residual_mm"]) < 1e-12
 tre = [float(x) for x in returned["predictedTRE"].split(",")]
 assert len(tre) == 3 and all(abs(a - b) < 1e-12 for a, b in zip(tre, report["predicted_tre_mm"])), tre
 assert returned["message"] == report["message"]
+assert report["scale_check"] and returned["scaleCheck"] == report["scale_check"]["message"], returned.get("scaleCheck")
 targets = [t["image_mm"] for t in report["targets"]]
 expected = [[4, -6, 10], [-10.5, 20.25, 40], [0, 0, -30]]
 assert len(targets) == 3 and all(abs(a - b) < 1e-9 for t, e in zip(targets, expected) for a, b in zip(t, e)), targets
