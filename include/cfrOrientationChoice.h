@@ -17,7 +17,9 @@ namespace cfr
  * `imageDirection` (image LPS). If exactly one does, return it as the result: the points are
  * relabelled by their nearest crossings at that pose, the pose refined by maximum likelihood
  * over them (RefinePose), residuals, noise, covariance and predicted TRE (at
- * `options.targets`) recomputed, and the status Converged. Otherwise the result is returned
+ * `options.targets`) recomputed, and the status Converged — for the robust solver's results
+ * only if that pose passes the absolute verdict too (JudgePose, with the tracks as the solver
+ * judged them there; else PatternMismatch), its scale checked. Otherwise the result is returned
  * unchanged, with a message saying why. Results that are not Ambiguous are returned as they are. */
 PoseResult
 ChooseOrientation(const FiducialPattern &               pattern,

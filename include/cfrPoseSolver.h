@@ -154,6 +154,7 @@ struct AlternativePose
   std::vector<double> predictedTRE;       ///< per SolverOptions::targets (empty without a covariance)
   bool                hasCovariance = false;
   Matrix6             covariance = Matrix6::Zero(); ///< as PoseResult::covariance
+  Verdict             verdict;            ///< its own absolute judgement, as PoseResult::verdict
 };
 
 /** \class SearchSummary

@@ -6,7 +6,10 @@
 
 #include "cfrCramerRao.h"
 #include "cfrPoseRefinement.h"
+#include "cfrScaleCheck.h"
+#include "cfrVerdict.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -151,6 +154,30 @@ ChooseOrientation(const FiducialPattern &               pattern,
   if (chosen.status != PoseStatus::Converged)
   {
     message << "; the refinement at that pose did not converge";
+  }
+  chosen.search = result.search;
+  if (result.verdict.judged && chosen.status == PoseStatus::Converged)
+  {
+    // The pose facing the given way is judged as the solver's own would be: it must pass too.
+    const std::size_t alternative = facing.front() - 1;
+    const Verdict &   before = alternative < result.alternativeFits.size() && result.alternativeFits[alternative].verdict.judged
+                                 ? result.alternativeFits[alternative].verdict
+                                 : result.verdict;
+    const double verdictGate = options.outlierDistance > 0 ? options.outlierDistance : std::max(pattern.GetTubeDiameter(), 6 * options.noiseSigma);
+    Verdict v = JudgePose(pattern, slices, chosen.deviceFromImage, points, refined.residuals, {}, verdictGate, before.expectedSigma,
+                          before.expectedSigmaSource, options.verdict);
+    v.tracksSplit = before.tracksSplit; // the tracks are the solver's: as it judged them at this pose
+    v.tracksUnexplained = before.tracksUnexplained;
+    v.explainsFrame = v.explainsFrame && v.tracksSplit == 0;
+    chosen.verdict = v;
+    chosen.scale = CheckScale(pattern, slices, chosen.deviceFromImage, points, options.noiseSigma, options.scaleTolerance);
+    if (!v.Passed())
+    {
+      chosen.status = PoseStatus::PatternMismatch;
+      message << "; but that pose does not fit: rms residual " << chosen.rmsResidual << " mm where " << v.expectedSigma * std::sqrt(2.0)
+              << " mm is expected, " << v.crossingsFound << " of " << v.crossingsPredicted << " predicted crossings found"
+              << (v.significant ? "" : ", a match no better than chance") << " — is the pattern, or the direction given for the frame, right?";
+    }
   }
   chosen.message = message.str();
   return chosen;

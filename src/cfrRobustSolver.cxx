@@ -751,6 +751,7 @@ Report(const Search & s)
       a.sumSquares = other.refinement.sumSquares;
       a.rmsResidual = other.points.empty() ? 0.0 : std::sqrt(other.refinement.sumSquares / other.points.size());
       a.hasCovariance = PredictTRE(s, other, a.covariance, a.predictedTRE);
+      a.verdict = other.verdict;
       result.alternatives.push_back(a.deviceFromImage);
       result.alternativeFits.push_back(std::move(a));
     }
@@ -762,8 +763,8 @@ Report(const Search & s)
 std::string
 Millimetres(double x)
 {
-  std::ostringstream out;
-  out << std::setprecision(x < 0.1 ? 2 : 3) << x << " mm";
+  std::ostringstream out; // to the micrometre: a residual of 1e-13 mm (3 points fit exactly) reads 0
+  out << std::setprecision(x < 0.1 ? 2 : 3) << (std::abs(x) < 5e-4 ? 0.0 : x) << " mm";
   return out.str();
 }
 

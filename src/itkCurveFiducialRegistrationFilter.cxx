@@ -204,17 +204,22 @@ CurveFiducialRegistrationFilter::GenerateData()
     m_Result.message = std::string("the solver refused the data: ") + e.what();
     Refuse(cfr::PoseStatus::Failed, m_Result.message);
   }
-  if (!Posed(m_Result.status))
-  {
-    std::ostringstream message;
-    message << "no pose found with pattern \"" << m_Pattern.GetName() << "\" from " << candidates->GetNumberOfCandidates()
-            << " candidates in " << observations.size() << " slices (" << cfr::ToString(m_Result.status)
-            << "): " << m_Result.message;
-    Refuse(m_Result.status, message.str());
-  }
+  const auto refuseUnposed = [&]() {
+    if (!Posed(m_Result.status))
+    {
+      std::ostringstream message;
+      message << "no pose found with pattern \"" << m_Pattern.GetName() << "\" from " << candidates->GetNumberOfCandidates()
+              << " candidates in " << observations.size() << " slices (" << cfr::ToString(m_Result.status)
+              << "): " << m_Result.message;
+      Refuse(m_Result.status, message.str());
+    }
+  };
+  refuseUnposed();
   if (m_UseOrientationHint)
   {
+    // The pose facing the given way is judged again: it may not fit (cfr::ChooseOrientation).
     m_Result = cfr::ChooseOrientation(m_Pattern, observations, m_Result, m_HintDeviceAxis, m_HintImageDirection, options);
+    refuseUnposed();
   }
   this->GetTransformOutput()->Set(MakeRigidTransform(this->GetImageFromRobot()));
 }

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <iostream>
 #include <random>
 
 using namespace cfr;
@@ -80,4 +81,42 @@ TEST(OrientationChoice, TheGivenDirectionPicksTheTruePoseOfTheSymmetricZFrame)
     EXPECT_NE(undecided.message.find("does not decide"), std::string::npos);
   }
   EXPECT_THROW(AnatomicalDirection("up"), std::invalid_argument);
+}
+
+TEST(OrientationChoice, ThePoseFacingTheGivenWayMustPassTheVerdictToo)
+{
+  // The alternative chosen by the direction is relabelled and refined on points that are not
+  // where the frame puts them (1.5 mm off each, σ given as 0.2 mm): it must not be Converged.
+  ZFrameScan    scan(1.0);
+  SolverOptions options;
+  options.noiseSigma = 0.2;
+  const PoseResult ambiguous = SolvePose(scan.pattern, scan.slices, options);
+  ASSERT_EQ(ambiguous.status, PoseStatus::Ambiguous) << ambiguous.message;
+  ASSERT_EQ(ambiguous.alternativeFits.size(), 1u);
+  EXPECT_TRUE(ambiguous.alternativeFits[0].verdict.Passed()) << "each alternative carries its own verdict";
+  const RigidTransform & alternative = ambiguous.alternatives[0];
+  const std::string      facing = (alternative.R.transpose() * Vector3::UnitZ()).z() > 0 ? "superior" : "inferior";
+
+  const PoseResult chosen = ChooseOrientation(scan.pattern, scan.slices, ambiguous, Vector3::UnitZ(), AnatomicalDirection(facing), options);
+  ASSERT_EQ(chosen.status, PoseStatus::Converged) << chosen.message;
+  EXPECT_TRUE(chosen.verdict.Passed());
+  EXPECT_TRUE(chosen.scale.estimated) << "the chosen pose's scale is checked";
+  EXPECT_EQ(chosen.search.hypotheses, ambiguous.search.hypotheses);
+
+  std::vector<SliceObservation> moved = scan.slices;
+  std::mt19937_64               rng(12);
+  std::normal_distribution<double> off(0.0, 1.5);
+  for (SliceObservation & s : moved)
+  {
+    for (ObservedPoint & p : s.points)
+    {
+      p.position += off(rng) * s.plane.u + off(rng) * s.plane.v;
+    }
+  }
+  const PoseResult refused = ChooseOrientation(scan.pattern, moved, ambiguous, Vector3::UnitZ(), AnatomicalDirection(facing), options);
+  std::cout << "  refused: " << ToString(refused.status) << ": " << refused.message << "\n";
+  ASSERT_EQ(refused.status, PoseStatus::PatternMismatch) << refused.message;
+  EXPECT_NE(refused.message.find("does not fit"), std::string::npos) << refused.message;
+  EXPECT_FALSE(refused.verdict.residualConsistent);
+  EXPECT_GE(refused.verdict.pointsExplained, 20) << "enough points relabelled that only the verdict can refuse it";
 }
