@@ -291,6 +291,7 @@ AddAlternativesAndOutputs(Json & report, const PoseResult & result, const Regist
     first.pointsUsed = CountFit(std::vector<SliceObservation>(), result).pointsUsed;
     first.hasCovariance = result.hasCovariance;
     first.covariance = result.covariance;
+    first.verdict = result.verdict;
     poses.push_back(first);
     poses.insert(poses.end(), result.alternativeFits.begin(), result.alternativeFits.end());
   }
@@ -304,7 +305,10 @@ AddAlternativesAndOutputs(Json & report, const PoseResult & result, const Regist
     fits.push_back({ { "device_from_image", MatrixJson(a.deviceFromImage.Matrix()) },
                      { "points_used", a.pointsUsed },
                      { "rms_residual_mm", a.rmsResidual },
-                     { "predicted_tre_mm", tre } });
+                     { "predicted_tre_mm", tre },
+                     { "verdict_passed", a.verdict.judged ? Json(a.verdict.Passed()) : Json(nullptr) },
+                     { "crossings_found", a.verdict.judged ? Json(a.verdict.crossingsFound) : Json(nullptr) },
+                     { "crossings_predicted", a.verdict.judged ? Json(a.verdict.crossingsPredicted) : Json(nullptr) } });
   }
   report["alternatives"] = fits;
   Json axes = Json::array();

@@ -14,7 +14,7 @@ if(CFR_BUILD_TESTING)
   target_include_directories(cfrIGTLReceiver PRIVATE ${OpenIGTLink_INCLUDE_DIRS})
   target_link_libraries(cfrIGTLReceiver PRIVATE ${CFR_OPENIGTLINK_LIBRARY})
   find_program(CFR_XMLLINT xmllint)
-  set(scenarios demo dicom points errors)
+  set(scenarios demo dicom points errors trust)
   # xml and slicer read the XML as 3D Slicer does, with Testing/slicer_cli.py.
   find_package(Python3 COMPONENTS Interpreter)
   if(CFR_XMLLINT AND Python3_Interpreter_FOUND)
