@@ -149,6 +149,18 @@ struct SliceObservation
   }
 };
 
+/** The number of observed points in all `slices`. */
+inline int
+CountPoints(const std::vector<SliceObservation> & slices)
+{
+  int n = 0;
+  for (const SliceObservation & s : slices)
+  {
+    n += static_cast<int>(s.points.size());
+  }
+  return n;
+}
+
 } // namespace cfr
 
 #endif

@@ -476,17 +476,6 @@ struct TriangleSearch
     return UniqueBestFirst(std::move(hypotheses));
   }
 };
-
-int
-CountPoints(const std::vector<SliceObservation> & slices)
-{
-  int n = 0;
-  for (const SliceObservation & s : slices)
-  {
-    n += static_cast<int>(s.points.size());
-  }
-  return n;
-}
 } // namespace
 
 double

@@ -40,17 +40,6 @@ struct Explanation
   Verdict                    verdict;    // judged when ranked
 };
 
-int
-CountPoints(const std::vector<SliceObservation> & slices)
-{
-  int n = 0;
-  for (const SliceObservation & s : slices)
-  {
-    n += static_cast<int>(s.points.size());
-  }
-  return n;
-}
-
 // σ² from the residuals with 2N − 6 degrees of freedom; 0 when there are none.
 double
 EstimateSigma(const RefinementResult & r)

@@ -147,10 +147,7 @@ JudgePose(const FiducialPattern &              pattern,
   v.expectedSigma = expectedSigma;
   v.expectedSigmaSource = expectedSigmaSource;
   v.pointsExplained = static_cast<int>(points.size());
-  for (const SliceObservation & s : slices)
-  {
-    v.pointsTotal += static_cast<int>(s.points.size());
-  }
+  v.pointsTotal = CountPoints(slices);
 
   // (a) The residual against the noise expected.
   double sumSquares = 0.0;

@@ -110,6 +110,39 @@ BM_PaperJoint_60Slices_Labelled(benchmark::State & state)
   Run(state, Volumes(), Algorithm::PaperJoint, true);
 }
 
+// Solve time against the number of slices and blobs per slice (issue 10: linear in slices, at
+// most quadratic in blobs per slice): a stack of parallel slices 1 mm apart, tilted up to 30°,
+// centred on the middle of the 75 mm frame (beyond 75 slices, those past its ends hold strays only), 0.1 mm
+// noise, stray blobs added until each slice holds `blobs` (uniform within 60 mm of the axis,
+// 3 mm apart). Counters: the hypotheses the search tried, 1 if the pose is right.
+void
+BM_Robust_SlicesBlobs(benchmark::State & state)
+{
+  const int             n = static_cast<int>(state.range(0)), blobs = static_cast<int>(state.range(1));
+  const FiducialPattern pattern = FiducialPattern::Paper();
+  std::mt19937_64       rng(1000 + 7 * n + blobs);
+  const testing::SlicePose pose = testing::RandomFullCut(pattern, rng, 30 * Pi / 180, 35, 40);
+  std::vector<SliceObservation> slices;
+  for (const ImagePlane & plane : testing::SliceStack(pose.plane, n, 1.0))
+  {
+    const int crossings = static_cast<int>(ComputeCrossings(pattern, pose.deviceFromImage, plane).size());
+    slices.push_back(testing::Observe(pattern, pose.deviceFromImage, { plane }, 0.1, rng, std::max(0, blobs - crossings), 60.0, 3.0)[0]);
+  }
+  PoseResult r;
+  for (auto _ : state)
+  {
+    r = SolvePose(pattern, slices);
+    benchmark::DoNotOptimize(r.rmsResidual);
+  }
+  const auto [e1, e2] = testing::PoseErrors(pose.deviceFromImage, r.deviceFromImage);
+  state.counters["hypotheses"] = static_cast<double>(r.search.hypotheses);
+  state.counters["right"] = r.status == PoseStatus::Converged && e1 < 1e-2 && e2 < 0.5;
+}
+
+BENCHMARK(BM_Robust_SlicesBlobs)
+  ->ArgsProduct({ { 10, 25, 50, 100, 200, 400 }, { 5, 16, 32, 64 } })
+  ->Unit(benchmark::kMillisecond)
+  ->Iterations(1);
 BENCHMARK(BM_PaperJoint_SingleSlice_Labelled)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_PaperDistance_SingleSlice_Labelled)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Robust_SingleSlice_Unlabelled)->Unit(benchmark::kMicrosecond);

@@ -85,14 +85,7 @@ TEST(Search, RandomCoplanarPointsAreRefusedWithinTheBudget)
     for (unsigned seed = 0; seed < 2; ++seed)
     {
       std::mt19937_64                        rng(seed);
-      std::uniform_real_distribution<double> u(-60, 60);
-      SliceObservation                       slice;
-      for (int p = 0; p < n; ++p)
-      {
-        ObservedPoint o;
-        o.position = Vector3(u(rng), u(rng), 0);
-        slice.points.push_back(o);
-      }
+      const SliceObservation                 slice = testing::RandomCoplanarSlice(n, rng);
       SolverOptions options;
       options.limits.maxHypotheses = 20000;
       const PoseResult r = SolvePose(pattern, { slice }, options);

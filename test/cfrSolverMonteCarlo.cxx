@@ -5,7 +5,11 @@
  *  2. stray points, and multi-slice sets whose end slices miss fiducials;
  *  3. centroid noise: RMS TRE over the Cramér–Rao bound, predicted over observed TRE.
  *  4. the Z-frame (7 rods, axial slices): the pose and its half-turn mirror both reported.
+ *  5. sparse sets through the frame's ends (no slice fixes the pose), without and with strays;
+ *  6. random coplanar points (16, 64, 256): no frame, refused within the budget.
+ *  Every row counts the poses reported converged and wrong (must be 0) and right poses refused.
  *  Usage: CurveFiducialMonteCarlo [poses=10000] [strayTrials=2000] [noiseTrials=2000] [zframeTrials=1000]
+ *                                 [sparseSets=1000] [randomSets=20]
  *=========================================================================*/
 #include "cfrCramerRao.h"
 #include "cfrPoseRefinement.h"
@@ -28,6 +32,26 @@ Exact(const RigidTransform & truth, const PoseResult & r, double tol)
 {
   const auto [e1, e2] = PoseErrors(truth, r.deviceFromImage);
   return (r.status == PoseStatus::Converged) && e1 <= tol && e2 <= tol;
+}
+
+// Converged away from the truth (noise-free rows): the worst outcome, which must never happen.
+bool
+WrongAndConverged(const RigidTransform & truth, const PoseResult & r)
+{
+  const auto [e1, e2] = PoseErrors(truth, r.deviceFromImage);
+  return r.status == PoseStatus::Converged && (e1 > 1e-6 || e2 > 1e-6);
+}
+
+// Right (noise-free rows): Converged at the truth, or Ambiguous with the truth among the poses.
+bool
+RightOrHonest(const RigidTransform & truth, const PoseResult & r)
+{
+  const auto near = [&](const RigidTransform & a) {
+    const auto [e1, e2] = PoseErrors(truth, a);
+    return e1 <= 1e-6 && e2 <= 1e-6;
+  };
+  return (r.status == PoseStatus::Converged && near(r.deviceFromImage)) ||
+         (r.status == PoseStatus::Ambiguous && (near(r.deviceFromImage) || std::any_of(r.alternatives.begin(), r.alternatives.end(), near)));
 }
 
 std::vector<Vector3>
@@ -58,7 +82,7 @@ NoiseFree(int poses)
 {
   const FiducialPattern pattern = FiducialPattern::Paper();
   std::mt19937_64       rng(1);
-  int                   robust = 0, paper1 = 0, paper2 = 0, labels = 0;
+  int                   robust = 0, paper1 = 0, paper2 = 0, labels = 0, wrong = 0, refused = 0;
   double                worstR = 0, worstB = 0;
   const auto            t0 = std::chrono::steady_clock::now();
   double                robustTime = 0;
@@ -77,6 +101,8 @@ NoiseFree(int poses)
       worstB = std::max(worstB, e2);
     }
     robust += Exact(pose.deviceFromImage, r, 1e-9);
+    wrong += WrongAndConverged(pose.deviceFromImage, r);
+    refused += r.status != PoseStatus::Converged;
     labels += r.slices[0].labels == truth[0];
     for (std::size_t p = 0; p < truth[0].size(); ++p)
     {
@@ -93,6 +119,7 @@ NoiseFree(int poses)
   std::printf("   %-44s %10s\n", "method", "recovered");
   std::printf("   %-44s %9.3f%%   (|R-R0|_F, |b-b0| <= 1e-9; labels right %.3f%%; worst %.1e, %.1e; %.2f ms/solve)\n",
               "robust, no labels, no start", 100.0 * robust / poses, 100.0 * labels / poses, worstR, worstB, 1e3 * robustTime / poses);
+  std::printf("   %-44s wrong and converged %d, right pose refused %d (%.3f%%)\n", "robust", wrong, refused, 100.0 * refused / poses);
   std::printf("   %-44s %9.3f%%   (to 1e-6)\n", "paper algorithm 1, labels, MidLength start", 100.0 * paper1 / poses);
   std::printf("   %-44s %9.3f%%   (to 1e-6)\n", "paper algorithm 2, labels, MidLength start", 100.0 * paper2 / poses);
   std::printf("   (%.1f s)\n", Seconds(t0));
@@ -106,7 +133,7 @@ Strays(int trials)
   std::uniform_int_distribution<int> strayCount(1, 3);
   for (int multi = 0; multi < 2; ++multi)
   {
-    int         correct = 0, straysTotal = 0, straysFlagged = 0, fiducialPoints = 0, fiducialsLabelled = 0, partialSlices = 0;
+    int         correct = 0, wrong = 0, refused = 0, straysTotal = 0, straysFlagged = 0, fiducialPoints = 0, fiducialsLabelled = 0, partialSlices = 0;
     const int   n = multi ? trials / 4 : trials;
     const auto  t0 = std::chrono::steady_clock::now();
     for (int trial = 0; trial < n; ++trial)
@@ -122,6 +149,8 @@ Strays(int trials)
       }
       const PoseResult r = SolvePose(pattern, slices);
       correct += Exact(pose.deviceFromImage, r, 1e-9);
+      wrong += WrongAndConverged(pose.deviceFromImage, r);
+      refused += !RightOrHonest(pose.deviceFromImage, r);
       for (std::size_t k = 0; k < slices.size(); ++k)
       {
         int fid = 0;
@@ -145,6 +174,7 @@ Strays(int trials)
     }
     std::printf("\n2%s. %s with 1-3 stray points per slice (uniform within 35 mm of the axis, >= 3 mm from other points), noise-free (%d trials, seed 2)\n",
                 multi ? "b" : "a", multi ? "12-slice sets 7 mm apart (end slices miss fiducials)" : "single slices", n);
+    std::printf("   wrong and converged %d   right pose refused %d (%.3f%%)\n", wrong, refused, 100.0 * refused / n);
     std::printf("   correct poses %.3f%%   strays flagged -1: %.3f%% of %d   fiducial points labelled right: %.3f%% of %d",
                 100.0 * correct / n, 100.0 * straysFlagged / std::max(1, straysTotal), straysTotal,
                 100.0 * fiducialsLabelled / std::max(1, fiducialPoints), fiducialPoints);
@@ -166,16 +196,17 @@ Noise(int trials)
               "    ML = trials using every point whose sum of squares is within 1%% of (or below) that of the refinement started at the truth with the true labels;\n"
               "    truth-started = RMS TRE of that refinement / CRB: what the ML estimator itself reaches, without any search;\n"
               "    other-min = trials using every point with a sum of squares > 1%% below the truth-started one: the global ML estimate is another minimum;\n"
-              "    ratio-rest = ratio over the other trials)\n");
-  std::printf("   %-8s %-7s %-6s %7s %10s %10s %10s %9s %9s %9s %14s %9s %9s %10s\n", "slices", "sigma", "noise", "trials", "RMS TRE", "CRB", "ratio", "pred/obs",
-              "converged", "ML", "truth-started", "ms/solve", "other-min", "ratio-rest");
+              "    ratio-rest = ratio over the other trials; wrong = converged with a target > 1 mm and > 6 CRB off;\n"
+              "    refused = neither converged nor ambiguous: a right pose refused)\n");
+  std::printf("   %-8s %-7s %-6s %7s %10s %10s %10s %9s %9s %9s %14s %9s %9s %10s %6s %8s\n", "slices", "sigma", "noise", "trials", "RMS TRE", "CRB", "ratio", "pred/obs",
+              "converged", "ML", "truth-started", "ms/solve", "other-min", "ratio-rest", "wrong", "refused");
   for (const auto [slicesPerSet, sigmaGiven] : { std::pair<int, bool>{ 1, false }, { 1, true }, { 30, false } })
   {
     for (double sigma : { 0.1, 0.3, 0.5 })
     {
       std::mt19937_64 rng(3 + static_cast<int>(10 * sigma) + 100 * slicesPerSet);
       double          observed2 = 0, bound2 = 0, predicted2 = 0, truthStarted2 = 0;
-      int             ok = 0, count = 0, ml = 0, otherMinima = 0;
+      int             ok = 0, count = 0, ml = 0, otherMinima = 0, wrong = 0, rejected = 0;
       double          localObserved2 = 0, localBound2 = 0;
       double          time = 0;
       for (int trial = 0; trial < trials; ++trial)
@@ -191,6 +222,15 @@ Noise(int trials)
         const PoseResult r = SolvePose(pattern, slices, options);
         time += Seconds(ts);
         const CramerRaoResult crb = CramerRaoBound(pattern, planes, pose.deviceFromImage, sigma, targets);
+        // Wrong: converged, yet some target off by more than 1 mm and 6 times its bound.
+        bool off = false;
+        for (std::size_t t = 0; t < targets.size() && crb.determined && r.status == PoseStatus::Converged; ++t)
+        {
+          const double e = (r.deviceFromImage(pose.deviceFromImage.Inverse()(targets[t])) - targets[t]).norm();
+          off = off || (e > 1.0 && e > 6 * crb.targetError[t]);
+        }
+        wrong += off;
+        rejected += r.status != PoseStatus::Converged && r.status != PoseStatus::Ambiguous; // refused, not merely undecided
         if (!(r.status == PoseStatus::Converged && crb.determined && r.predictedTRE.size() == targets.size()))
         {
           continue;
@@ -238,9 +278,9 @@ Noise(int trials)
         }
       }
       const double obs = std::sqrt(observed2 / count), crb = std::sqrt(bound2 / count), pred = std::sqrt(predicted2 / count);
-      std::printf("   %-8d %-7.1f %-6s %7d %10.4f %10.4f %10.3f %9.3f %8.2f%% %8.2f%% %14.3f %9.2f %8.2f%% %10.3f\n", slicesPerSet, sigma, sigmaGiven ? "given" : "est.", trials, obs, crb, obs / crb,
+      std::printf("   %-8d %-7.1f %-6s %7d %10.4f %10.4f %10.3f %9.3f %8.2f%% %8.2f%% %14.3f %9.2f %8.2f%% %10.3f %6d %8d\n", slicesPerSet, sigma, sigmaGiven ? "given" : "est.", trials, obs, crb, obs / crb,
                   pred / obs, 100.0 * ok / trials, 100.0 * ml / trials, std::sqrt(truthStarted2 / count) / crb, 1e3 * time / trials,
-                  100.0 * otherMinima / trials, std::sqrt(localObserved2 / localBound2));
+                  100.0 * otherMinima / trials, std::sqrt(localObserved2 / localBound2), wrong, rejected);
       std::fflush(stdout);
     }
   }
@@ -254,7 +294,7 @@ ZFrame(int trials)
   std::uniform_real_distribution<double> u(-1, 1);
   for (int slicesPerSet : { 1, 10 })
   {
-    int        both = 0, cut = 0;
+    int        both = 0, cut = 0, wrong = 0;
     const auto t0 = std::chrono::steady_clock::now();
     for (int trial = 0; trial < trials; ++trial)
     {
@@ -286,11 +326,77 @@ ZFrame(int trials)
         truthFound = truthFound || near(pose.deviceFromImage, a);
         mirrorFound = mirrorFound || near(mirrored, a);
       }
+      wrong += WrongAndConverged(pose.deviceFromImage, r); // the mirror reported as the pose
       both += r.status == PoseStatus::Ambiguous && r.alternatives.size() == 1 && truthFound && mirrorFound;
     }
     std::printf("\n4. Z-frame z001, %d axial slice(s) (tilt <= 30 deg, any roll, 3 mm apart), noise-free (%d trials, seed 4)\n", slicesPerSet, trials);
-    std::printf("   Ambiguous with exactly the true pose and its half-turn mirror (both to 1e-9): %.3f%%   (%.1f s)\n", 100.0 * both / cut,
-                Seconds(t0));
+    std::printf("   Ambiguous with exactly the true pose and its half-turn mirror (both to 1e-9): %.3f%%   wrong and converged %d   (%.1f s)\n",
+                100.0 * both / cut, wrong, Seconds(t0));
+  }
+}
+// 5. Sparse sets: five parallel slices through an end of the frame, no slice with more than
+// three points (none fixes the pose alone), noise-free; then with 1-5 strays per slice.
+void
+Sparse(int trials)
+{
+  const FiducialPattern              pattern = FiducialPattern::Paper();
+  std::uniform_int_distribution<int> strayCount(1, 5);
+  for (int withStrays = 0; withStrays < 2; ++withStrays)
+  {
+    std::mt19937_64 rng(5 + withStrays);
+    int             right = 0, converged = 0, wrong = 0;
+    const auto      t0 = std::chrono::steady_clock::now();
+    for (int trial = 0; trial < trials; ++trial)
+    {
+      std::vector<ImagePlane>       planes;
+      const SlicePose               pose = SparseEndStack(pattern, rng, 5, 3, planes);
+      std::vector<SliceObservation> slices;
+      for (const ImagePlane & plane : planes)
+      {
+        slices.push_back(Observe(pattern, pose.deviceFromImage, { plane }, 0.0, rng, withStrays ? strayCount(rng) : 0)[0]);
+      }
+      const PoseResult r = SolvePose(pattern, slices);
+      right += RightOrHonest(pose.deviceFromImage, r);
+      converged += r.status == PoseStatus::Converged;
+      if (WrongAndConverged(pose.deviceFromImage, r))
+      {
+        ++wrong;
+        const auto [e1, e2] = PoseErrors(pose.deviceFromImage, r.deviceFromImage);
+        std::printf("   set %d: wrong and converged, |R-R0|_F %.2e, |b-b0| %.2e mm: %s\n", trial, e1, e2, r.message.c_str());
+      }
+    }
+    std::printf("\n5%s. Five parallel slices through an end of \"paper\" (2-7 mm apart, tilt 20-80 deg, <= 3 points per slice)%s, noise-free (%d sets, seed %d)\n",
+                withStrays ? "b" : "a", withStrays ? " with 1-5 strays per slice" : "", trials, 5 + withStrays);
+    std::printf("   right (converged at the truth, or ambiguous with it) %.3f%%   converged %.3f%%   wrong and converged %d   refused %d   (%.1f s)\n",
+                100.0 * right / trials, 100.0 * converged / trials, wrong, trials - right, Seconds(t0));
+  }
+}
+
+// 6. No frame: uniformly random coplanar points (no pattern in them), the budget 20000 hypotheses.
+void
+RandomPoints(int trials)
+{
+  const FiducialPattern pattern = FiducialPattern::Paper();
+  std::printf("\n6. Random coplanar points within 60 mm (no frame), budget 20000 hypotheses (%d sets per size, seeds 0..)\n", trials);
+  std::printf("   %-8s %10s %10s %12s %14s %10s\n", "points", "no-frame", "budget", "converged", "max hyp.", "s/set");
+  for (const int n : { 16, 64, 256 })
+  {
+    int        noFrame = 0, spent = 0, converged = 0;
+    long long  most = 0;
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int trial = 0; trial < trials; ++trial)
+    {
+      std::mt19937_64                        rng(trial);
+      const SliceObservation                 slice = RandomCoplanarSlice(n, rng);
+      SolverOptions options;
+      options.limits.maxHypotheses = 20000;
+      const PoseResult r = SolvePose(pattern, { slice }, options);
+      noFrame += r.status == PoseStatus::NoFrame;
+      spent += r.status == PoseStatus::BudgetSpent;
+      converged += r.status == PoseStatus::Converged;
+      most = std::max(most, r.search.hypotheses);
+    }
+    std::printf("   %-8d %10d %10d %12d %14lld %10.2f\n", n, noFrame, spent, converged, most, Seconds(t0) / trials);
   }
 }
 } // namespace
@@ -298,6 +404,7 @@ ZFrame(int trials)
 int
 main(int argc, char * argv[])
 {
+  std::setvbuf(stdout, nullptr, _IOLBF, 0); // line by line, also into a file: long rows show progress
   const int poses = argc > 1 ? std::atoi(argv[1]) : 10000;
   const int strays = argc > 2 ? std::atoi(argv[2]) : 2000;
   const int noise = argc > 3 ? std::atoi(argv[3]) : 2000;
@@ -317,6 +424,16 @@ main(int argc, char * argv[])
   if (zframe > 0)
   {
     ZFrame(zframe);
+  }
+  const int sparse = argc > 5 ? std::atoi(argv[5]) : 1000;
+  if (sparse > 0)
+  {
+    Sparse(sparse);
+  }
+  const int random = argc > 6 ? std::atoi(argv[6]) : 20;
+  if (random > 0)
+  {
+    RandomPoints(random);
   }
   return 0;
 }

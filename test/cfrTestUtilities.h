@@ -68,6 +68,32 @@ MakeSlicePose(double height, double tilt, double azimuth, double roll, const Vec
   return out;
 }
 
+/** A random rigid placement of the device in the image: any rotation, within 100 mm. */
+inline RigidTransform
+RandomImageFrame(std::mt19937_64 & rng)
+{
+  std::uniform_real_distribution<double> u01(0, 1);
+  RigidTransform                         imageFrame;
+  imageFrame.R = RandomRotation(rng);
+  imageFrame.b = Vector3(200 * u01(rng) - 100, 200 * u01(rng) - 100, 200 * u01(rng) - 100);
+  return imageFrame;
+}
+
+/** `n` points uniform in a square of ±`half` mm in the plane z = 0: a slice with no frame in it. */
+inline SliceObservation
+RandomCoplanarSlice(int n, std::mt19937_64 & rng, double half = 60)
+{
+  std::uniform_real_distribution<double> u(-half, half);
+  SliceObservation                       slice;
+  for (int p = 0; p < n; ++p)
+  {
+    ObservedPoint o;
+    o.position = Vector3(u(rng), u(rng), 0);
+    slice.points.push_back(o);
+  }
+  return slice;
+}
+
 /** A random single-slice pose of `pattern` (seeded) whose slice cuts every fiducial exactly
  * once, the crossings at least a tube diameter apart: tilt up to maxTilt, any roll and azimuth, the axis point anywhere along [z0, z1]. */
 inline SlicePose
@@ -77,9 +103,7 @@ RandomFullCut(const FiducialPattern & pattern, std::mt19937_64 & rng, double max
   const double                           pi = 3.14159265358979323846;
   for (;;)
   {
-    RigidTransform imageFrame;
-    imageFrame.R = RandomRotation(rng);
-    imageFrame.b = Vector3(200 * u01(rng) - 100, 200 * u01(rng) - 100, 200 * u01(rng) - 100);
+    const RigidTransform imageFrame = RandomImageFrame(rng);
     const SlicePose pose = MakeSlicePose(z0 + (z1 - z0) * u01(rng), std::acos(1 - (1 - std::cos(maxTilt)) * u01(rng)),
                                          2 * pi * u01(rng), 2 * pi * u01(rng),
                                          Vector2(10 * u01(rng) - 5, 10 * u01(rng) - 5), imageFrame);
@@ -130,9 +154,7 @@ SparseEndStack(const FiducialPattern & pattern, std::mt19937_64 & rng, int n, in
   const double                           pi = 3.14159265358979323846;
   for (;;)
   {
-    RigidTransform imageFrame;
-    imageFrame.R = RandomRotation(rng);
-    imageFrame.b = Vector3(200 * u01(rng) - 100, 200 * u01(rng) - 100, 200 * u01(rng) - 100);
+    const RigidTransform imageFrame = RandomImageFrame(rng);
     const double    height = u01(rng) < 0.5 ? 75 + 15 * (u01(rng) - 0.5) : 15 * (u01(rng) - 0.5);
     const SlicePose pose = MakeSlicePose(height, (20 + 60 * u01(rng)) * pi / 180, 2 * pi * u01(rng), 2 * pi * u01(rng),
                                          Vector2(10 * u01(rng) - 5, 10 * u01(rng) - 5), imageFrame);
