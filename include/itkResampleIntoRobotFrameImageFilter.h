@@ -63,6 +63,9 @@ public:
 
   using PointType = typename OutputImageType::PointType;
 
+  /** The largest grid the filter builds (voxels): a finer one is refused at update. */
+  static constexpr double MaximumNumberOfVoxels = 2.0e9;
+
   /** The output's isotropic spacing (mm); 0 (default): the input's spacing, per robot axis
    * that of the nearest image axis. */
   itkSetClampMacro(IsotropicSpacing, double, 0.0, NumericTraits<double>::max());
@@ -115,6 +118,16 @@ BoxInRobot(const cfr::OrientedBox & box, const cfr::RigidTransform & transform);
  * \ingroup CurveFiducialRegistration */
 std::pair<cfr::Vector3, cfr::Vector3>
 FrameBoxInRobot(const cfr::FiducialPattern & pattern, const cfr::RigidTransform & robotFromDevice, double margin = 10.0);
+
+/** The most voxels ResampleIntoRobotFrameImageFilter's grid can have for `image`, whatever the
+ * pose (so before the registration): along each robot axis the input's footprint spans at most
+ * its diagonal, and at most `clipExtent`'s entry (mm) when the grid is clipped to a box of
+ * that size; at `isotropicSpacing`, or (0) the input's spacings assigned to the robot axes in
+ * the way that gives the most voxels.
+ * \ingroup CurveFiducialRegistration */
+template <typename TImage>
+double
+MostRobotFrameGridVoxels(const TImage * image, double isotropicSpacing, const std::array<double, 3> & clipExtent);
 
 /** The filter run once, outside a pipeline: `image` resampled into robot coordinates through
  * `imageFromRobot` (e.g. CurveFiducialRegistrationFilter::GetTransform()), isotropic

@@ -84,7 +84,7 @@ ResampleIntoRobotFrameImageFilter<TInputImage, TOutputImage>::GenerateOutputInfo
     origin[d] = lo[d] + 0.5 * spacing[d]; // voxel centres inside the box
     outSpacing[d] = spacing[d];
   }
-  if (double(size[0]) * double(size[1]) * double(size[2]) > 2.0e9)
+  if (double(size[0]) * double(size[1]) * double(size[2]) > MaximumNumberOfVoxels)
   {
     itkExceptionMacro("a grid of " << size[0] << " x " << size[1] << " x " << size[2] << " voxels of " << spacing[0] << " x "
                                    << spacing[1] << " x " << spacing[2]
@@ -367,6 +367,32 @@ FrameBoxInRobot(const cfr::FiducialPattern & pattern, const cfr::RigidTransform 
   }
   const double grow = 0.5 * pattern.GetTubeDiameter() + margin;
   return { lo.array() - grow, hi.array() + grow };
+}
+
+template <typename TImage>
+double
+MostRobotFrameGridVoxels(const TImage * image, double isotropicSpacing, const std::array<double, 3> & clipExtent)
+{
+  const auto & spacing = image->GetSpacing();
+  const auto   size = image->GetLargestPossibleRegion().GetSize();
+  double       diagonal = 0;
+  for (unsigned d = 0; d < 3; ++d)
+  {
+    diagonal = std::hypot(diagonal, double(size[d]) * spacing[d]);
+  }
+  std::array<int, 3> axis = { 0, 1, 2 };
+  double             most = 0;
+  do
+  {
+    double voxels = 1;
+    for (unsigned i = 0; i < 3; ++i)
+    {
+      const double step = isotropicSpacing > 0 ? isotropicSpacing : spacing[axis[i]];
+      voxels *= std::max(1.0, std::ceil(std::min(diagonal, clipExtent[i]) / step));
+    }
+    most = std::max(most, voxels);
+  } while (std::next_permutation(axis.begin(), axis.end()));
+  return most;
 }
 
 } // namespace itk

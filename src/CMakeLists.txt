@@ -44,6 +44,10 @@ install(TARGETS CurveFiducialCore EXPORT CurveFiducialRegistrationTargets
 set(CurveFiducialRegistration_SRCS
   itkCurveFiducialImageFile.cxx
   itkCurveFiducialTransformFile.cxx
+  itkDicomFileStructure.cxx
+  itkDicomHeaderCheck.cxx
+  itkDicomSeriesScan.cxx
+  itkSliceGeometry.cxx
   itkFiducialCandidateSet.cxx
   itkCurveFiducialRegistrationFilter.cxx
   itkCurveFiducialPhantomGenerator.cxx

@@ -5,6 +5,7 @@ include(GoogleTest)
 add_executable(CurveFiducialCoreTests
   cfrGeometryTest.cxx
   cfrOrientedBoxTest.cxx
+  cfrFileUtilitiesTest.cxx
   cfrFiducialPatternTest.cxx
   cfrPatternFileTest.cxx
   cfrAbsoluteOrientationTest.cxx
@@ -43,8 +44,11 @@ if(CFR_BUILD_BENCHMARKS)
 endif()
 
 # The installed package works for another project (find_package + link + run).
+# (With this build's compilers and flags: a sanitizer build's library needs them in its users too.)
 add_test(NAME InstallAndConsume COMMAND ${CMAKE_COMMAND}
   -DBUILD_DIR=${PROJECT_BINARY_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer
+  -DC_COMPILER=${CMAKE_C_COMPILER} -DCXX_COMPILER=${CMAKE_CXX_COMPILER} "-DCXX_FLAGS=${CMAKE_CXX_FLAGS}"
+  "-DLINKER_FLAGS=${CMAKE_EXE_LINKER_FLAGS}"
   -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/RunConsumer.cmake)
 set_tests_properties(InstallAndConsume PROPERTIES TIMEOUT 600)
 
@@ -55,6 +59,9 @@ add_executable(CurveFiducialITKTests
   itkCurveFiducialImageFileTest.cxx
   itkCurveFiducialTransformFileTest.cxx
   itkCurveFiducialPhantomGeneratorTest.cxx
+  itkDicomHeaderCheckTest.cxx
+  itkSliceGeometryTest.cxx
+  itkDicomSeriesReadTest.cxx
   itkFiducialCandidateDetectorTest.cxx
   itkCurveFiducialQCPictureTest.cxx
   itkCurveFiducialRegistrationTest.cxx
@@ -82,3 +89,6 @@ target_compile_definitions(CurveFiducialPipelineBenchmark PRIVATE CFR_TEST_TEMP=
 # The Monte Carlo figures of the robust solver (minutes; not run by ctest).
 add_executable(CurveFiducialMonteCarlo cfrSolverMonteCarlo.cxx)
 target_link_libraries(CurveFiducialMonteCarlo PRIVATE CurveFiducialCore)
+
+# The fuzz targets: their seeds and regression inputs replayed here; libFuzzer builds optional.
+add_subdirectory(fuzz)

@@ -14,8 +14,11 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
 namespace
 {
@@ -188,6 +191,65 @@ TEST(ResampleIntoRobotFrame, AClipBoxLimitsTheGridAndOneOutsideTheImageIsRefused
   }
   resampler->SetClipBox(lower, upper);
   EXPECT_THROW(resampler->Update(), itk::ExceptionObject);
+}
+
+TEST(ResampleIntoRobotFrame, NoPoseBuildsAGridLargerThanTheBoundJudgedBeforeTheRegistration)
+{
+  // The tool judges --outputVolume before the pose is known, by MostRobotFrameGridVoxels: the
+  // grid the filter builds must never exceed it, whatever the pose, spacing or clip box.
+  auto image = TestVolume<FloatImage>();
+  using Resampler = itk::ResampleIntoRobotFrameImageFilter<FloatImage>;
+  const double          unbounded = std::numeric_limits<double>::infinity();
+  const std::array<double, 3> noClip = { unbounded, unbounded, unbounded }, clip = { 9, 40, 13 };
+  double                closest = 0; // the largest actual / bound seen without a clip box
+  for (int k = 0; k < 60; ++k)
+  {
+    cfr::RigidTransform imageFromRobot;
+    imageFromRobot.R = itk::testing::TiltRoll(0.37 * k, 1.1 * k + 0.2, 0.53 * k);
+    imageFromRobot.b = cfr::Vector3(k, -2 * k, 3);
+    for (const double spacing : { 0.0, 0.45, 1.3 })
+    {
+      for (const bool clipped : { false, true })
+      {
+        auto resampler = Resampler::New();
+        resampler->SetInput(image);
+        resampler->SetTransform(itk::MakeRigidTransform(imageFromRobot));
+        resampler->SetIsotropicSpacing(spacing);
+        if (clipped)
+        {
+          // A box of the clip's extents around the footprint's robot-frame centre.
+          itk::ContinuousIndex<double, 3> middle;
+          FloatImage::PointType           p;
+          for (unsigned d = 0; d < 3; ++d)
+          {
+            middle[d] = 0.5 * double(image->GetLargestPossibleRegion().GetSize()[d] - 1);
+          }
+          image->TransformContinuousIndexToPhysicalPoint(middle, p);
+          const cfr::Vector3 centre = imageFromRobot.Inverse()(cfr::Vector3(p[0], p[1], p[2]));
+          Resampler::PointType lower, upper;
+          for (unsigned d = 0; d < 3; ++d)
+          {
+            lower[d] = centre(d) - 0.4 * clip[d];
+            upper[d] = centre(d) + 0.6 * clip[d];
+          }
+          resampler->SetClipBox(lower, upper);
+        }
+        resampler->UpdateOutputInformation();
+        const double actual = double(resampler->GetOutput()->GetLargestPossibleRegion().GetNumberOfPixels());
+        const double bound = itk::MostRobotFrameGridVoxels<FloatImage>(image, spacing, clipped ? clip : noClip);
+        EXPECT_LE(actual, bound) << "pose " << k << ", spacing " << spacing << (clipped ? ", clipped" : "");
+        if (!clipped)
+        {
+          closest = std::max(closest, actual / bound);
+        }
+      }
+    }
+  }
+  // Not a bound that refuses everything: some pose comes within a factor 4 of it.
+  EXPECT_GT(closest, 0.25);
+  // A spacing too fine for any pose: more than the filter builds.
+  EXPECT_GT(itk::MostRobotFrameGridVoxels<FloatImage>(image, 1e-3, noClip), Resampler::MaximumNumberOfVoxels);
+  EXPECT_FALSE(std::isfinite(itk::MostRobotFrameGridVoxels<FloatImage>(image, 1e-300, noClip)));
 }
 
 TEST(ResampleIntoRobotFrame, TheFramesBoxHoldsEveryFiducialAndAnRoiMovesAsABox)

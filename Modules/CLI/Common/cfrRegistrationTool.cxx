@@ -21,13 +21,17 @@
 #include "itkResampleIntoRobotFrameImageFilter.h"
 #include "itkStreamedImageFileWriter.h"
 
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <sstream>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -180,6 +184,153 @@ CheckOutputs(const Request & request)
   }
 }
 
+// Each input file as (flag, path): a DICOM directory's files each, the pattern when it is a file.
+std::vector<std::pair<std::string, std::string>>
+InputFiles(const Request & request)
+{
+  std::vector<std::pair<std::string, std::string>> inputs;
+  std::error_code                                  ec;
+  if (!request.input.empty() && std::filesystem::is_directory(request.input, ec))
+  {
+    for (std::filesystem::directory_iterator it(request.input, ec), end; !ec && it != end; it.increment(ec))
+    {
+      inputs.emplace_back("--input", it->path().string());
+    }
+  }
+  else if (!request.input.empty())
+  {
+    inputs.emplace_back("--input", request.input);
+  }
+  for (const auto & [flag, path] : { std::pair<const char *, std::string>{ "--points", request.points },
+                                     { "--pattern", request.patternSource }, { "--robotFromDevice", request.robotFromDeviceFile } })
+  {
+    if (!path.empty() && Exists(path))
+    {
+      inputs.emplace_back(flag, path);
+    }
+  }
+  return inputs;
+}
+
+// Whether two paths name one file: the same path once links are resolved, or the same inode (a
+// hard link).
+bool
+SameFile(const std::string & a, const std::string & b)
+{
+  struct stat sa, sb;
+  if (stat(a.c_str(), &sa) == 0 && stat(b.c_str(), &sb) == 0 && sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino)
+  {
+    return true;
+  }
+  std::error_code ec1, ec2;
+  const auto      ca = std::filesystem::weakly_canonical(a, ec1), cb = std::filesystem::weakly_canonical(b, ec2);
+  return !ec1 && !ec2 && ca == cb;
+}
+
+// An output that is (or, through a link, resolves to) an input would destroy it: refused first.
+void
+CheckOutputsAreNotInputs(const Request & request)
+{
+  const std::pair<const char *, std::string> outputs[] = { { "--outputTransform", request.outputTransform },
+                                                           { "--report", request.outputReport },
+                                                           { "--outputVolume", request.outputVolume },
+                                                           { "--qcPicture", request.qcPicture },
+                                                           { "--outputRegistrationObject", request.robot.registrationObject } };
+  const auto inputs = InputFiles(request);
+  for (const auto & [flag, output] : outputs)
+  {
+    for (const auto & [inputFlag, input] : inputs)
+    {
+      if (!output.empty() && SameFile(output, input))
+      {
+        throw ToolError(ExitBadArguments, std::string(flag) + " " + output + " is the input " + inputFlag + " " + input +
+                                            (output == input ? "" : " (a link to it, or it under another name)") +
+                                            ": writing it would destroy the input; choose another output name");
+      }
+    }
+  }
+  if (!request.outputVolume.empty() && request.input.empty())
+  {
+    throw ToolError(ExitBadArguments, "--outputVolume needs an image input (--input), not a points file");
+  }
+}
+
+// The resampled volume's grid, before the registration: it depends on the pose, so it is
+// judged at its largest for any pose (MostRobotFrameGridVoxels), within the filter's limit.
+// Written as NRRD it is computed slab by slab; another format may hold it whole in memory.
+void
+CheckResampledGrid(const Request & request, const Outcome & outcome)
+{
+  if (request.outputVolume.empty())
+  {
+    return;
+  }
+  using Resampler = itk::ResampleIntoRobotFrameImageFilter<ImageType>;
+  constexpr double      unbounded = std::numeric_limits<double>::infinity();
+  std::array<double, 3> clip = { unbounded, unbounded, unbounded };
+  if (request.resampleRegion == "frame")
+  {
+    const auto box = itk::FrameBoxInRobot(outcome.pattern, outcome.context.robotFromDevice);
+    for (unsigned d = 0; d < 3; ++d)
+    {
+      clip[d] = box.second(d) - box.first(d);
+    }
+  }
+  else if (request.resampleRegion == "roi")
+  {
+    clip.fill(2 * request.region.radius.norm()); // the box's diagonal, however it is turned
+  }
+  const ImageType * image = outcome.image;
+  const auto        voxels = [&](double spacing) { return itk::MostRobotFrameGridVoxels(image, spacing, clip); };
+  const std::string & path = request.outputVolume;
+  const bool          wholeInMemory = path.size() < 5 || path.compare(path.size() - 5, 5, ".nrrd") != 0;
+  const auto        fits = [&](double spacing) {
+    const double n = voxels(spacing);
+    return n <= Resampler::MaximumNumberOfVoxels &&
+           (!wholeInMemory || itk::MemoryShortfall(static_cast<std::uint64_t>(n * sizeof(ImageType::PixelType))).empty());
+  };
+  if (fits(request.resampleSpacing))
+  {
+    return;
+  }
+  // The smallest isotropic spacing that fits, to two digits, rounded up.
+  double lo = 1e-6, hi = 1e6;
+  for (int i = 0; i < 100 && hi / lo > 1.001; ++i)
+  {
+    const double mid = std::sqrt(lo * hi);
+    (fits(mid) ? hi : lo) = mid;
+  }
+  const double       unit = std::pow(10.0, std::floor(std::log10(hi)) - 1);
+  std::ostringstream what;
+  what << "--resampleSpacing " << request.resampleSpacing << " mm";
+  if (request.resampleSpacing == 0)
+  {
+    what << " (the input's spacing)";
+  }
+  what << ": the volume resampled into robot coordinates (--resampleRegion " << request.resampleRegion
+       << ") could need ";
+  if (std::isfinite(voxels(request.resampleSpacing)))
+  {
+    what << std::setprecision(3) << voxels(request.resampleSpacing) << " voxels, whatever the pose; ";
+  }
+  else
+  {
+    what << "more voxels than can be counted; ";
+  }
+  if (voxels(request.resampleSpacing) > Resampler::MaximumNumberOfVoxels)
+  {
+    what << "more than " << Resampler::MaximumNumberOfVoxels << " are refused";
+  }
+  else
+  {
+    what << request.outputVolume << " is not .nrrd, so the whole grid is held in memory: "
+         << itk::MemoryShortfall(static_cast<std::uint64_t>(voxels(request.resampleSpacing) * sizeof(ImageType::PixelType)));
+  }
+  what << "; give --resampleSpacing " << std::ceil(hi / unit) * unit << " or more"
+       << (request.resampleRegion == "input" ? ", or clip it with --resampleRegion frame" : "");
+  throw ToolError(ExitBadArguments, what.str());
+}
+
 // A built-in name is an argument; a file that does not parse is an input.
 FiducialPattern
 LoadRequestedPattern(const Request & request)
@@ -265,6 +416,12 @@ ReadInputImage(const Request & request, ProgressReporter & progress, Registratio
     throw ToolError(ExitUnreadableInput, "--input " + request.input + ": " + e.what());
   }
   progress.EndStage();
+  // What the read warned about goes to the user now and into the report.
+  context.inputWarnings = itk::ReadWarnings(image);
+  for (const std::string & w : context.inputWarnings)
+  {
+    std::cerr << "CurveFiducialRegistration: warning: " << w << std::endl;
+  }
   context.input = request.input;
   context.seriesUID = request.seriesUID;
   context.inputKind = IsDirectory(request.input) ? "dicom-directory" : (IsDicomFile(request.input) ? "dicom-file" : "volume");
@@ -430,6 +587,7 @@ void
 RegisterImage(const Request & request, ProgressReporter & progress, Outcome & outcome)
 {
   outcome.image = ReadInputImage(request, progress, outcome.context);
+  CheckResampledGrid(request, outcome);
   auto registration = ImageRegistration::New();
   registration->SetInput(outcome.image);
   Configure(registration.GetPointer(), request, outcome.pattern, outcome.context);
@@ -439,9 +597,15 @@ RegisterImage(const Request & request, ProgressReporter & progress, Outcome & ou
   }
   RunRegistration(registration.GetPointer(), request, outcome.pattern, outcome.context, progress,
                   "Detecting the fiducial cross-sections and solving for the pose (" + request.algorithm + ")");
+  // A DICOM slice is named by its file.
+  const std::vector<std::string> files = itk::SliceFiles(outcome.image);
   for (const itk::FiducialCandidateSlice & s : registration->GetCandidates()->GetSlices())
   {
     outcome.context.sliceIndices.push_back(s.sliceIndex);
+    if (s.sliceIndex >= 0 && static_cast<std::size_t>(s.sliceIndex) < files.size())
+    {
+      outcome.context.sliceIds.push_back(std::filesystem::path(files[s.sliceIndex]).filename().string());
+    }
   }
   KeepResults(registration.GetPointer(), outcome);
 }
@@ -471,7 +635,7 @@ public:
   {
     for (const auto & f : m_Files)
     {
-      std::remove(f.first.c_str()); // left only when a later step failed
+      DiscardTemporary(f.first); // left only when a later step failed
     }
   }
 
@@ -487,10 +651,6 @@ public:
   void
   Volume()
   {
-    if (!m_Outcome.image)
-    {
-      throw ToolError(ExitBadArguments, "--outputVolume needs an image input (--input), not a points file");
-    }
     using Resampler = itk::ResampleIntoRobotFrameImageFilter<ImageType>;
     auto resampler = Resampler::New();
     resampler->SetInput(m_Outcome.image);
@@ -530,7 +690,8 @@ public:
   {
     const RobotOutputs & robot = m_Request.robot;
     const std::string    uid = WriteRegistrationObject(robot, m_Request.input, m_Request.seriesUID, m_Outcome.imageFromRobot,
-                                                       this->Temporary(robot.registrationObject));
+                                                       this->Temporary(robot.registrationObject),
+                                                       m_Outcome.image ? itk::SliceFiles(m_Outcome.image) : std::vector<std::string>());
     m_Outcome.context.outputs.emplace_back("registration_object", robot.registrationObject);
     m_Outcome.context.outputs.emplace_back("robot_frame_of_reference_uid", uid);
   }
@@ -626,6 +787,7 @@ Run(const Request & request, ProgressReporter & progress, Outcome & outcome)
 {
   const auto start = std::chrono::steady_clock::now();
   CheckOutputs(request);
+  CheckOutputsAreNotInputs(request);
   outcome.pattern = LoadRequestedPattern(request);
   outcome.context = ContextFromRequest(request);
   if (!request.points.empty())
