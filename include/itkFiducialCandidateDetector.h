@@ -178,6 +178,10 @@ private:
    * searched whole, else copied (and converted) into the workspace. */
   const float *
   LoadSlice(IndexValueType k, const Limits & limits, Workspace & workspace) const;
+  /** The part of a loaded slice where a crossing could show (out.fieldMin/Max): its signal, a
+   * tube's radius in from the border, within the region of interest's shadow on the slice. */
+  void
+  RecordField(const float * slice, const Limits & limits, FiducialCandidateSlice & out) const;
   /** Sets the slices and the rectangle limits searches: all, or what the region of interest
    * (plus a margin) reaches. */
   void

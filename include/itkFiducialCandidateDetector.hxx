@@ -8,6 +8,7 @@
 #include "itkFiducialCandidateDetector.h"
 
 #include "cfrRankSelection.h"
+#include "itkExpectedCentroidNoise.h"
 #include "itkFiducialTopHat.h"
 #include "itkSlicePlane.h"
 #include "itkMetaDataObject.h"
@@ -249,6 +250,39 @@ DropFaintCandidates(std::vector<FiducialCandidate> & candidates, const std::vect
   }
   candidates.swap(kept);
 }
+
+/** Where in a slice (nx × ny floats, pixel spacing sx, sy, its first pixel at plane coordinates
+ * first) a crossing could be found, in plane coordinates: the pixels with signal (above the
+ * slice's minimum: a masked or blank slice has none, and then the field is empty), less `margin`
+ * at the border (a blob cut by it is dropped). */
+inline void
+SignalField(const float * slice, std::size_t nx, std::size_t ny, double sx, double sy, const cfr::Vector2 & first, double margin,
+            cfr::Vector2 & fieldMin, cfr::Vector2 & fieldMax)
+{
+  const float lowest = *std::min_element(slice, slice + nx * ny);
+  std::size_t i0 = nx, i1 = 0, j0 = ny, j1 = 0;
+  for (std::size_t j = 0; j < ny; ++j)
+  {
+    for (std::size_t i = 0; i < nx; ++i)
+    {
+      if (slice[j * nx + i] > lowest)
+      {
+        i0 = std::min(i0, i);
+        i1 = std::max(i1, i);
+        j0 = std::min(j0, j);
+        j1 = std::max(j1, j);
+      }
+    }
+  }
+  if (i0 > i1)
+  {
+    fieldMin = cfr::Vector2(1, 1);
+    fieldMax = cfr::Vector2(0, 0); // empty
+    return;
+  }
+  fieldMin = first + cfr::Vector2(i0 * sx + margin, j0 * sy + margin);
+  fieldMax = first + cfr::Vector2(i1 * sx - margin, j1 * sy - margin);
+}
 } // namespace CurveFiducialDetail
 
 template <typename TInputImage>
@@ -383,11 +417,14 @@ FiducialCandidateDetector<TInputImage>::DetectSlice(IndexValueType k, const Limi
   out.plane = SlicePlane(image, k);
   if (k < limits.kFirst || k > limits.kLast)
   {
-    return out; // the region of interest does not reach this slice: no candidate could be kept
+    out.fieldMin = cfr::Vector2(1, 1);
+    out.fieldMax = cfr::Vector2(0, 0); // the region of interest does not reach this slice: nothing could show
+    return out;
   }
+  const float * slice = this->LoadSlice(k, limits, ws);
+  this->RecordField(slice, limits, out);
 
   // 1. White top-hat by a square a tube's section cannot hold.
-  const float * slice = this->LoadSlice(k, limits, ws);
   const float   topMax = WhiteTopHat(slice, nx, ny, limits.wx, limits.wy, limits.wd, ws.topHat, ws.top);
   if (!(topMax > 0))
   {
@@ -533,24 +570,34 @@ FiducialCandidateDetector<TInputImage>::MeasureBlobs(IndexValueType       k,
 }
 
 template <typename TInputImage>
+void
+FiducialCandidateDetector<TInputImage>::RecordField(const float * slice, const Limits & limits, FiducialCandidateSlice & out) const
+{
+  // Where a crossing could show: the signal, a tube's radius in from the border, inside the region.
+  const auto         region = this->GetInput()->GetBufferedRegion();
+  const cfr::Vector2 first((region.GetIndex()[0] + double(limits.x0)) * limits.sx, (region.GetIndex()[1] + double(limits.y0)) * limits.sy);
+  CurveFiducialDetail::SignalField(slice, limits.nx, limits.ny, limits.sx, limits.sy, first, 0.5 * limits.d + limits.s, out.fieldMin,
+                                   out.fieldMax);
+  if (m_UseRegionOfInterest)
+  {
+    cfr::Vector2 lo = cfr::Vector2::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+    for (int corner = 0; corner < 8; ++corner)
+    {
+      const cfr::Vector3 sign(corner & 1 ? 1 : -1, corner & 2 ? 1 : -1, corner & 4 ? 1 : -1);
+      const cfr::Vector2 c = out.plane.ToPlane(m_Region.center + m_Region.axes * m_Region.radius.cwiseProduct(sign));
+      lo = lo.cwiseMin(c);
+      hi = hi.cwiseMax(c);
+    }
+    out.fieldMin = out.fieldMin.cwiseMax(lo);
+    out.fieldMax = out.fieldMax.cwiseMin(hi);
+  }
+}
+
+template <typename TInputImage>
 double
 FiducialCandidateDetector<TInputImage>::EffectiveSliceThickness() const
 {
-  if (m_SliceThickness > 0)
-  {
-    return m_SliceThickness;
-  }
-  const InputImageType * image = this->GetInput();
-  std::string            value;
-  if (ExposeMetaData<std::string>(image->GetMetaDataDictionary(), "0018|0050", value))
-  {
-    const double thickness = std::atof(value.c_str());
-    if (thickness > 0)
-    {
-      return thickness;
-    }
-  }
-  return image->GetSpacing()[2];
+  return SliceThicknessOf(this->GetInput(), m_SliceThickness);
 }
 
 template <typename TInputImage>
