@@ -115,14 +115,15 @@ private:
   {
     return static_cast<long>(std::floor(x / m_Cell));
   }
-  static long long
+  // Shifted as unsigned: a negative cell index shifted left is undefined behaviour.
+  static unsigned long long
   Key(long i, long j)
   {
-    return (static_cast<long long>(i) << 32) ^ static_cast<long long>(static_cast<unsigned int>(j));
+    return (static_cast<unsigned long long>(static_cast<unsigned int>(i)) << 32) | static_cast<unsigned int>(j);
   }
   const std::vector<Vector2> &                   m_Q;
   double                                         m_Cell;
-  std::unordered_map<long long, std::vector<int>> m_Cells;
+  std::unordered_map<unsigned long long, std::vector<int>> m_Cells;
 };
 
 struct Triplet
