@@ -8,6 +8,8 @@ set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 build=${CFR_SANITIZE_BUILD_DIR:-$here/build-sanitize}
 seconds=${CFR_FUZZ_SECONDS:-120}
+# A fixed seed by default, so that a CI run is repeatable; set CFR_FUZZ_SEED=0 for a random one.
+seed=${CFR_FUZZ_SEED:-1}
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 # Leaks inside GDCM that we cannot fix, each named with its input there.
@@ -22,7 +24,7 @@ for spec in "cfrPatternFileFuzzer pattern" "cfrPointsFileFuzzer points" "itkDico
   mkdir -p "$work/found"
   echo "fuzz: $target for ${seconds} s from test/fuzz/corpus/$corpus (log: $work/log)"
   # New inputs go to $work/found, never into the checked-in corpus.
-  if ! "$program" -max_total_time="$seconds" -print_final_stats=1 -timeout=20 -rss_limit_mb=2560 \
+  if ! "$program" -max_total_time="$seconds" -seed="$seed" -print_final_stats=1 -timeout=20 -rss_limit_mb=2560 \
     -artifact_prefix="$work/" "$work/found" "$here/test/fuzz/corpus/$corpus" "$here/test/fuzz/regressions/$corpus" \
     >"$work/log" 2>&1; then
     status=1
