@@ -26,8 +26,9 @@ grep -qF "is not trusted" "$WORK/stderr" || fail "a spent time limit must say th
 
 # 4: a CT-like volume with bright fiducial-sized blobs and no frame.
 /usr/bin/python3 "$here/noframe.py" "$WORK/noframe.nrrd" 2 8 || fail "the frameless volume"
+# No time limit: the deterministic budget must end it, however slow the build (sanitizers).
 expect_exit 4 "no frame found" "$REG" --input "$WORK/noframe.nrrd" --pattern zframe-z001 --outputTransform "$WORK/none.tfm" \
-  --report "$WORK/none.json" --progress none
+  --report "$WORK/none.json" --progress none --timeLimit 0
 grep -qF "no more than chance" "$WORK/stderr" || fail "no frame found must say the best match is no better than chance"
 [ ! -e "$WORK/none.tfm" ] || fail "a frameless volume wrote a transform"
 finish
