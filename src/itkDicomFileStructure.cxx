@@ -45,6 +45,31 @@ const VRInfo VRs[] = { { "AE", false, 0 }, { "AS", false, 0 }, { "AT", false, 4 
                        { "TM", false, 0 }, { "UC", true, 0 },  { "UI", false, 0 }, { "UL", false, 4 }, { "UN", true, 0 },
                        { "UR", true, 0 },  { "US", false, 2 }, { "UT", true, 0 },  { "UV", true, 8 } };
 
+// Image attributes GDCM reads through gdcm::Attribute, which asserts on a VR other than the
+// standard's (or UN), and that the header check's fields do not cover: checked here.
+struct ImageAttribute
+{
+  std::uint16_t group, element;
+  char          vr[3];
+};
+const ImageAttribute ImageAttributes[] = { { 0x0018, 0x0088, "DS" }, { 0x0018, 0x1164, "DS" }, { 0x0018, 0x2010, "DS" },
+                                           { 0x0028, 0x0009, "AT" }, { 0x0028, 0x0034, "IS" }, { 0x3004, 0x000C, "DS" } };
+
+// The VR an image attribute must have, or null when the tag is not one of them or vr is right.
+const char *
+WrongImageAttributeVR(std::uint16_t group, std::uint16_t element, const char * vr)
+{
+  for (const ImageAttribute & a : ImageAttributes)
+  {
+    if (a.group == group && a.element == element)
+    {
+      const bool right = (vr[0] == a.vr[0] && vr[1] == a.vr[1]) || (vr[0] == 'U' && vr[1] == 'N');
+      return right ? nullptr : a.vr;
+    }
+  }
+  return nullptr;
+}
+
 const VRInfo *
 FindVR(const char * vr)
 {
@@ -258,6 +283,10 @@ private:
         {
           throw Malformed{ "element " + tag + " at byte " + std::to_string(pos) + " has no valid VR" };
         }
+        if (const char * expected = top ? WrongImageAttributeVR(group, element, vr) : nullptr)
+        {
+          throw Malformed{ "element " + tag + " has VR " + std::string(vr, 2) + " where " + expected + " belongs (GDCM asserts on it)" };
+        }
         if (info->longForm)
         {
           Need(pos, 12, "a data element");
@@ -276,8 +305,14 @@ private:
       const std::uint64_t value = pos + header;
       if (top && group == 0x7FE0 && element == 0x0010)
       {
-        PixelData(value, length, explicitVR ? std::string(vr, 2) : std::string());
-        return value;
+        // GDCM reads the elements after the pixel data too: walk them as well.
+        const std::uint64_t after = PixelData(value, length, explicitVR ? std::string(vr, 2) : std::string());
+        if (after >= m_FileSize)
+        {
+          return value;
+        }
+        pos = after;
+        continue;
       }
       if (length == Undefined && group == 0x7FE0 && element == 0x0010)
       {
@@ -362,7 +397,8 @@ private:
     }
   }
 
-  void
+  // Returns the position after the pixel data (the file's size when it is cut short).
+  std::uint64_t
   PixelData(std::uint64_t value, std::uint64_t length, const std::string & vr)
   {
     m_Out.hasPixelData = true;
@@ -379,7 +415,7 @@ private:
       }
       m_Out.pixelDataLength = length;
       m_Out.pixelDataAvailable = value + length <= m_FileSize ? length : m_FileSize - value;
-      return;
+      return value + length;
     }
     if (!m_Encapsulated)
     {
@@ -387,8 +423,9 @@ private:
                        m_Out.transferSyntax };
     }
     m_Out.encapsulated = true;
-    Fragments(value, &m_Out.pixelDataLength);
+    const std::uint64_t after = Fragments(value, &m_Out.pixelDataLength);
     m_Out.pixelDataAvailable = m_Out.pixelDataLength;
+    return after;
   }
 
   // Fragments from `pos` (the offset table and the compressed frames, each an item of defined
