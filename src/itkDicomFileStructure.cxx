@@ -4,7 +4,13 @@
  *=========================================================================*/
 #include "itkDicomFileStructure.h"
 
+#include "gdcmDicts.h"
+#include "gdcmGlobal.h"
+#include "gdcmVR.h"
+
+#include <algorithm>
 #include <cstdio>
+#include <iterator>
 #include <cstring>
 
 namespace itk
@@ -55,19 +61,35 @@ struct ImageAttribute
 const ImageAttribute ImageAttributes[] = { { 0x0018, 0x0088, "DS" }, { 0x0018, 0x1164, "DS" }, { 0x0018, 0x2010, "DS" },
                                            { 0x0028, 0x0009, "AT" }, { 0x0028, 0x0034, "IS" }, { 0x3004, 0x000C, "DS" } };
 
-// The VR an image attribute must have, or null when the tag is not one of them or vr is right.
-const char *
+// The VR an image attribute must have, or empty when the tag is not one of them or vr is right:
+// the listed tags and every tag of the Image Pixel group (0028), against GDCM's own dictionary.
+std::string
 WrongImageAttributeVR(std::uint16_t group, std::uint16_t element, const char * vr)
 {
+  const gdcm::VR found = gdcm::VR::GetVRType(std::string(vr, 2).c_str());
+  if (found == gdcm::VR::UN)
+  {
+    return std::string();
+  }
   for (const ImageAttribute & a : ImageAttributes)
   {
     if (a.group == group && a.element == element)
     {
-      const bool right = (vr[0] == a.vr[0] && vr[1] == a.vr[1]) || (vr[0] == 'U' && vr[1] == 'N');
-      return right ? nullptr : a.vr;
+      return vr[0] == a.vr[0] && vr[1] == a.vr[1] ? std::string() : std::string(a.vr);
     }
   }
-  return nullptr;
+  // The header check's own fields (ReadDicomSliceHeader) name these better.
+  static const std::uint16_t fields[] = { 0x0002, 0x0004, 0x0008, 0x0010, 0x0011, 0x0030, 0x0100, 0x0101, 0x0102, 0x0103, 0x1052, 0x1053 };
+  if (group != 0x0028 || std::find(std::begin(fields), std::end(fields), element) != std::end(fields))
+  {
+    return std::string();
+  }
+  const gdcm::VR expected = gdcm::Global::GetInstance().GetDicts().GetDictEntry(gdcm::Tag(group, element)).GetVR();
+  if (expected == gdcm::VR::INVALID || expected.Compatible(found))
+  {
+    return std::string();
+  }
+  return gdcm::VR::GetVRString(expected);
 }
 
 const VRInfo *
@@ -283,7 +305,7 @@ private:
         {
           throw Malformed{ "element " + tag + " at byte " + std::to_string(pos) + " has no valid VR" };
         }
-        if (const char * expected = top ? WrongImageAttributeVR(group, element, vr) : nullptr)
+        if (const std::string expected = top ? WrongImageAttributeVR(group, element, vr) : std::string(); !expected.empty())
         {
           throw Malformed{ "element " + tag + " has VR " + std::string(vr, 2) + " where " + expected + " belongs (GDCM asserts on it)" };
         }
