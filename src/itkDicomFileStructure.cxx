@@ -78,8 +78,8 @@ WrongImageAttributeVR(std::uint16_t group, std::uint16_t element, const char * v
       return vr[0] == a.vr[0] && vr[1] == a.vr[1] ? std::string() : std::string(a.vr);
     }
   }
-  // The header check's own fields (ReadDicomSliceHeader) name these better.
-  static const std::uint16_t fields[] = { 0x0002, 0x0004, 0x0008, 0x0010, 0x0011, 0x0030, 0x0100, 0x0101, 0x0102, 0x0103, 0x1052, 0x1053 };
+  // The header check names these unsigned 16-bit fields itself (RequireUnsigned), by their names.
+  static const std::uint16_t fields[] = { 0x0002, 0x0010, 0x0011, 0x0100, 0x0101, 0x0102, 0x0103 };
   if (group != 0x0028 || std::find(std::begin(fields), std::end(fields), element) != std::end(fields))
   {
     return std::string();
