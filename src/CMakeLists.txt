@@ -45,6 +45,7 @@ set(CurveFiducialRegistration_SRCS
   itkCurveFiducialImageFile.cxx
   itkCurveFiducialTransformFile.cxx
   itkDicomFileStructure.cxx
+  itkDicomGdcmProbe.cxx
   itkDicomHeaderCheck.cxx
   itkDicomSeriesScan.cxx
   itkDicomSeriesPixels.cxx

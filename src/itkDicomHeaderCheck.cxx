@@ -4,6 +4,8 @@
  *=========================================================================*/
 #include "itkDicomHeaderCheck.h"
 
+#include "itkDicomGdcmProbe.h"
+
 #include "itkDicomFileStructure.h"
 
 #include "gdcmDataSet.h"
@@ -538,7 +540,8 @@ ReadDicomSliceHeader(const std::string & file)
   }
   // GDCM reads the header only: up to the pixel data, from the bytes the walk accepted.
   const std::uint64_t headerBytes = structure.hasPixelData ? structure.pixelDataOffset : buffer.size();
-  std::istringstream  stream(buffer.substr(0, headerBytes));
+  const std::string   headerText = buffer.substr(0, headerBytes);
+  std::istringstream  stream(headerText);
   gdcm::Reader        reader;
   reader.SetStream(stream);
   const gdcm::Tag pixelData(0x7FE0, 0x0010);
@@ -570,6 +573,15 @@ ReadDicomSliceHeader(const std::string & file)
   check.CheckPixelData(structure);
   check.CheckRescale(fields);
   check.CheckGeometry(fields);
+  if (header.faults.empty())
+  {
+    // Last, on a slice every rule of ours passed: GDCM's own reading, where it may abort.
+    const std::string died = ProbeHeaderWithGdcm(headerText, structure.explicitVR, structure.encapsulated);
+    if (!died.empty())
+    {
+      check.Fault(DicomFault::Effect::LeaveOut, "", died + "; the file is not read (GDCM " GDCM_VERSION ")");
+    }
+  }
   return header;
 }
 

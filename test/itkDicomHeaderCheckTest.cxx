@@ -165,6 +165,52 @@ TEST(DicomHeaderCheck, PixelModuleFaultsLeaveTheFileOut)
               "missing");
 }
 
+// An overlay plane in the Overlay Data element (60xx,3000), as scanners write them.
+void
+AddOverlay(gdcm::DataSet & ds, const std::string & compression)
+{
+  SetUS(ds, 0x6000, 0x0010, 36);
+  SetUS(ds, 0x6000, 0x0011, 40);
+  SetText(ds, 0x6000, 0x0040, "G", gdcm::VR::CS);
+  SetUS(ds, 0x6000, 0x0100, 1);
+  SetUS(ds, 0x6000, 0x0102, 0);
+  if (!compression.empty())
+  {
+    SetText(ds, 0x6000, 0x0060, compression, gdcm::VR::CS); // retired: GDCM asserts it is NONE
+  }
+  gdcm::DataElement data(gdcm::Tag(0x6000, 0x3000));
+  data.SetVR(gdcm::VR::OW);
+  const std::string bits(36 * 40 / 8, '\x55');
+  data.SetByteValue(bits.data(), static_cast<std::uint32_t>(bits.size()));
+  ds.Replace(data);
+}
+
+TEST(DicomHeaderCheck, HeadersGdcmAbortsOnAreLeftOutAndThisProcessGoesOn)
+{
+  // Each aborted the whole process inside GDCM's PixmapReader (the fuzzer found them): GDCM now
+  // reads every header first in a child process, and the slice is left out naming the assertion.
+  ExpectFault(Damaged("recognition-code", [](gdcm::DataSet & ds) { SetText(ds, 0x0008, 0x0010, "NOT-ACR", gdcm::VR::SH); }),
+              Effect::LeaveOut, "", "GDCM dies reading its header (signal 6");
+  const itk::DicomSliceHeader compressed = Damaged("overlay-compressed", [](gdcm::DataSet & ds) { AddOverlay(ds, "LZW"); });
+  ExpectFault(compressed, Effect::LeaveOut, "", "GDCM dies reading its header");
+  EXPECT_NE(compressed.FirstFault().find("gdcmOverlay.cxx"), std::string::npos) << compressed.FirstFault();
+  EXPECT_NE(compressed.FirstFault().find("Assertion"), std::string::npos) << compressed.FirstFault();
+  ExpectFault(Damaged("overlay-unknown-element", [](gdcm::DataSet & ds) {
+                AddOverlay(ds, "");
+                SetUS(ds, 0x6000, 0x0099, 1); // no element GDCM's Overlay knows
+              }),
+              Effect::LeaveOut, "", "GDCM dies reading its header");
+  // What GDCM reads survives the probe: an overlay as scanners write it, and Recognition Codes
+  // of the ACR-NEMA files GDCM names.
+  const itk::DicomSliceHeader overlay = Damaged("overlay", [](gdcm::DataSet & ds) { AddOverlay(ds, "NONE"); });
+  EXPECT_TRUE(overlay.Usable()) << overlay.FirstFault();
+  const itk::DicomSliceHeader acrNema = Damaged("acr-nema", [](gdcm::DataSet & ds) { SetText(ds, 0x0008, 0x0010, "ACR-NEMA 2.0", gdcm::VR::SH); });
+  EXPECT_TRUE(acrNema.Usable()) << acrNema.FirstFault();
+  auto io = itk::GDCMImageIO::New();
+  io->SetFileName(overlay.file);
+  EXPECT_NO_THROW(io->ReadImageInformation());
+}
+
 TEST(DicomHeaderCheck, AConsistent32BitSliceIsUsableAndGdcmReadsIt)
 {
   const itk::DicomSliceHeader h = Damaged("bits32-32", [](gdcm::DataSet & ds) {

@@ -1,0 +1,372 @@
+/*=========================================================================
+ *  CurveFiducialRegistration — ITK layer.
+ *  Licensed under the Apache License, Version 2.0.
+ *=========================================================================*/
+#include "itkDicomGdcmProbe.h"
+
+#include "gdcmImageHelper.h"
+#include "gdcmImageReader.h"
+#include "gdcmTrace.h"
+
+#include <cerrno>
+#include <chrono>
+#include <cstdint>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <mutex>
+#include <sstream>
+
+#if defined(__unix__) || defined(__APPLE__)
+#  include <fcntl.h>
+#  include <poll.h>
+#  include <sys/socket.h>
+#  include <sys/wait.h>
+#  include <unistd.h>
+#  define CFR_CAN_FORK 1
+#endif
+
+namespace itk
+{
+namespace
+{
+// The Pixel Data element (7FE0,0010) as it starts in little-endian files.
+const char PixelDataTag[] = { '\xE0', '\x7F', '\x10', '\x00' };
+
+// The header with its Pixel Data element emptied: GDCM then interprets every attribute it reads
+// for an image (overlays, curves, LUTs, icon, geometry) without the pixels being read twice.
+std::string
+WithEmptyPixelData(const std::string & header, bool explicitVR, bool encapsulated)
+{
+  const std::size_t elementHeader = explicitVR ? 12 : 8;
+  if (header.size() < elementHeader || header.compare(header.size() - elementHeader, 4, PixelDataTag, 4) != 0)
+  {
+    return header; // no pixel data: GDCM says so itself
+  }
+  std::string bytes = header.substr(0, header.size() - elementHeader);
+  bytes.append(PixelDataTag, 4);
+  if (explicitVR)
+  {
+    bytes.append(encapsulated ? "OB" : "OW");
+    bytes.append(2, '\0');
+  }
+  if (encapsulated)
+  {
+    // Undefined length, an empty offset table item and the sequence delimiter.
+    bytes.append("\xFF\xFF\xFF\xFF"
+                 "\xFE\xFF\x00\xE0\x00\x00\x00\x00"
+                 "\xFE\xFF\xDD\xE0\x00\x00\x00\x00",
+                 20);
+  }
+  else
+  {
+    bytes.append(4, '\0');
+  }
+  return bytes;
+}
+
+#ifdef CFR_CAN_FORK
+// The line of what the child printed that says why it ended: an assertion, else the last line.
+std::string
+Reason(const std::string & said)
+{
+  std::istringstream lines(said);
+  std::string        line, last;
+  while (std::getline(lines, line))
+  {
+    if (line.find("Assertion") != std::string::npos || line.find("ERROR:") != std::string::npos)
+    {
+      last = line;
+      break;
+    }
+    if (!line.empty())
+    {
+      last = line;
+    }
+  }
+  // "program: ./Source/.../gdcmOverlay.cxx:245: void gdcm::...: Assertion `0' failed."
+  const std::size_t at = last.find(".cxx:");
+  const std::size_t source = at == std::string::npos ? std::string::npos : last.rfind('/', at);
+  if (source != std::string::npos)
+  {
+    last = last.substr(source + 1);
+  }
+  return last.size() > 300 ? last.substr(0, 300) + "…" : last;
+}
+
+bool
+ReadAll(int from, char * to, std::size_t n)
+{
+  while (n > 0)
+  {
+    const ssize_t got = ::read(from, to, n);
+    if (got < 0 && errno == EINTR)
+    {
+      continue;
+    }
+    if (got <= 0)
+    {
+      return false;
+    }
+    to += got;
+    n -= static_cast<std::size_t>(got);
+  }
+  return true;
+}
+
+bool
+SendAll(int to, const char * from, std::size_t n)
+{
+  while (n > 0)
+  {
+    const ssize_t sent = ::send(to, from, n, MSG_NOSIGNAL); // a dead worker is an answer, not a SIGPIPE
+    if (sent < 0 && errno == EINTR)
+    {
+      continue;
+    }
+    if (sent <= 0)
+    {
+      return false;
+    }
+    from += sent;
+    n -= static_cast<std::size_t>(sent);
+  }
+  return true;
+}
+
+/** A child process that reads headers with GDCM, one after the other, for as long as it lives:
+ * one fork per process (and one more after each header GDCM died on), not one per slice. */
+class GdcmWorker
+{
+public:
+  static GdcmWorker &
+  Instance()
+  {
+    static GdcmWorker worker;
+    return worker;
+  }
+  ~GdcmWorker() { Stop(); }
+
+  // Empty when GDCM read the bytes, else what ended the worker; empty too when none can start.
+  std::string
+  Read(const std::string & bytes, double seconds)
+  {
+    const std::lock_guard<std::mutex> lock(m_Mutex);
+    if (m_Child < 0 && !Start())
+    {
+      return std::string();
+    }
+    const std::uint64_t n = bytes.size();
+    char                answer = 0;
+    m_Said.clear();
+    const bool sent = SendAll(m_Channel, reinterpret_cast<const char *>(&n), sizeof n) && SendAll(m_Channel, bytes.data(), bytes.size());
+    const Wait wait = sent ? Answer(seconds, answer) : Wait::Died;
+    if (wait == Wait::Answered)
+    {
+      return std::string();
+    }
+    if (wait == Wait::TimedOut)
+    {
+      Stop();
+      return "GDCM did not finish reading its header in " + std::to_string(static_cast<int>(seconds)) + " s";
+    }
+    const int         status = Stop();
+    const std::string why = Reason(m_Said);
+    const std::string how = WIFSIGNALED(status) ? "signal " + std::to_string(WTERMSIG(status)) + ", " + ::strsignal(WTERMSIG(status))
+                                                : "exit status " + std::to_string(WEXITSTATUS(status));
+    return "GDCM dies reading its header (" + how + (why.empty() ? "" : ": " + why) + ")";
+  }
+
+private:
+  enum class Wait
+  {
+    Answered,
+    Died,
+    TimedOut
+  };
+
+  GdcmWorker() = default;
+
+  bool
+  Start()
+  {
+    int channel[2], errors[2];
+    if (::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, channel) != 0)
+    {
+      return false;
+    }
+    if (::pipe2(errors, O_CLOEXEC) != 0)
+    {
+      ::close(channel[0]);
+      ::close(channel[1]);
+      return false;
+    }
+    std::fflush(nullptr);
+    const pid_t child = ::fork();
+    if (child == 0)
+    {
+      ::close(channel[0]);
+      ::close(errors[0]);
+      Serve(channel[1], errors[1]);
+    }
+    ::close(channel[1]);
+    ::close(errors[1]);
+    if (child < 0)
+    {
+      ::close(channel[0]);
+      ::close(errors[0]);
+      return false;
+    }
+    m_Child = child;
+    m_Channel = channel[0];
+    m_Errors = errors[0];
+    return true;
+  }
+
+  // The worker's exit status; the worker is gone after it.
+  int
+  Stop()
+  {
+    int status = 0;
+    if (m_Child > 0)
+    {
+      ::close(m_Channel);
+      ::kill(m_Child, SIGKILL); // harmless if it has died already: it is a zombie until waited for
+      while (::waitpid(m_Child, &status, 0) < 0 && errno == EINTR)
+      {
+      }
+      Drain();
+      ::close(m_Errors);
+    }
+    m_Child = m_Channel = m_Errors = -1;
+    return status;
+  }
+
+  // What the worker wrote to its stderr so far (kept for the message of its death).
+  void
+  Drain()
+  {
+    char buffer[4096];
+    for (;;)
+    {
+      pollfd p = { m_Errors, POLLIN, 0 };
+      if (::poll(&p, 1, 0) <= 0)
+      {
+        return;
+      }
+      const ssize_t n = ::read(m_Errors, buffer, sizeof buffer);
+      if (n <= 0)
+      {
+        return;
+      }
+      if (m_Said.size() < 65536)
+      {
+        m_Said.append(buffer, static_cast<std::size_t>(n));
+      }
+    }
+  }
+
+  // The worker's one-byte answer, its death (end of the channel) or the end of the time.
+  Wait
+  Answer(double seconds, char & answer)
+  {
+    using Clock = std::chrono::steady_clock;
+    const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
+    for (;;)
+    {
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(end - Clock::now()).count();
+      if (left <= 0)
+      {
+        return Wait::TimedOut;
+      }
+      pollfd p[2] = { { m_Channel, POLLIN, 0 }, { m_Errors, POLLIN, 0 } };
+      const int ready = ::poll(p, 2, static_cast<int>(left));
+      if (ready < 0 && errno != EINTR)
+      {
+        return Wait::Died;
+      }
+      if (ready > 0 && (p[1].revents & POLLIN))
+      {
+        Drain(); // read as it comes: a full pipe would stall the worker
+      }
+      if (ready > 0 && (p[0].revents & (POLLIN | POLLHUP | POLLERR)))
+      {
+        return ReadAll(m_Channel, &answer, 1) ? Wait::Answered : Wait::Died;
+      }
+    }
+  }
+
+  // The worker's loop: a header in, GDCM's image reader over it, a byte out.
+  [[noreturn]] static void
+  Serve(int channel, int errors)
+  {
+    // The default action for every signal a fault raises, so that the parent's handlers
+    // (libFuzzer's, the sanitizers', the temporary-file cleanup) do not run for the worker's death.
+    for (int s : { SIGABRT, SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGINT, SIGTERM, SIGPIPE })
+    {
+      std::signal(s, SIG_DFL);
+    }
+    ::dup2(errors, STDERR_FILENO);
+    gdcm::Trace::WarningOff();
+    gdcm::Trace::ErrorOff();
+    gdcm::Trace::DebugOff();
+    // As both readers after it set them (ours and ITK's GDCMImageIO): GDCM reads those attributes too.
+    gdcm::ImageHelper::SetForceRescaleInterceptSlope(true);
+    gdcm::ImageHelper::SetForcePixelSpacing(true);
+    for (;;)
+    {
+      std::uint64_t n = 0;
+      if (!ReadAll(channel, reinterpret_cast<char *>(&n), sizeof n))
+      {
+        ::_exit(0); // the parent has gone or stopped us
+      }
+      std::string bytes(n, '\0');
+      if (!ReadAll(channel, &bytes[0], n))
+      {
+        ::_exit(0);
+      }
+      {
+        std::istringstream stream(bytes);
+        gdcm::ImageReader  reader;
+        reader.SetStream(stream);
+        try
+        {
+          reader.Read();
+        }
+        catch (...)
+        {
+          // an exception is GDCM refusing the header, which the reads after the probe report themselves
+        }
+      }
+      const char done = 1;
+      if (!SendAll(channel, &done, 1))
+      {
+        ::_exit(0);
+      }
+    }
+  }
+
+  std::mutex  m_Mutex;
+  pid_t       m_Child = -1;
+  int         m_Channel = -1;
+  int         m_Errors = -1;
+  std::string m_Said;
+};
+#endif
+} // namespace
+
+std::string
+ProbeHeaderWithGdcm(const std::string & header, bool explicitVR, bool encapsulated, double seconds)
+{
+#ifdef CFR_CAN_FORK
+  return GdcmWorker::Instance().Read(WithEmptyPixelData(header, explicitVR, encapsulated), seconds);
+#else
+  (void)header;
+  (void)explicitVR;
+  (void)encapsulated;
+  (void)seconds;
+  return std::string();
+#endif
+}
+
+} // namespace itk
