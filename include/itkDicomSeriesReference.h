@@ -42,7 +42,8 @@ ReadDicomSeriesReference(const std::vector<std::string> & fileNames);
 
 /** The same for the DICOM files of `directory` (not its subdirectories) whose Series Instance
  * UID is `seriesUID`; with an empty `seriesUID` the directory must hold exactly one series.
- * Files that are not DICOM are skipped. */
+ * The directory is scanned with ScanDicomDirectory first: files that are not DICOM images, and
+ * slices its header check leaves out, are skipped (gdcm::Scanner aborts on some of those). */
 DicomSeriesReference
 ReadDicomSeriesReference(const std::string & directory, const std::string & seriesUID);
 

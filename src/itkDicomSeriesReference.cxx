@@ -4,9 +4,10 @@
  *=========================================================================*/
 #include "itkDicomSeriesReference.h"
 
+#include "itkDicomSeriesScan.h"
+
 #include "itkMacro.h"
 
-#include "gdcmDirectory.h"
 #include "gdcmScanner.h"
 
 #include <set>
@@ -122,26 +123,20 @@ ReadDicomSeriesReference(const std::vector<std::string> & fileNames)
 DicomSeriesReference
 ReadDicomSeriesReference(const std::string & directory, const std::string & seriesUID)
 {
-  gdcm::Directory listing;
-  if (listing.Load(directory, false) == 0)
-  {
-    Fail(directory + " holds no files");
-  }
-  gdcm::Scanner scanner;
-  Scan(scanner, listing.GetFilenames());
-  std::set<std::string> series;
+  // The header check first: gdcm::Scanner asserts on some broken files, as GDCMImageIO does.
+  const DicomDirectoryScan scan = ScanDicomDirectory(directory);
+  std::set<std::string>    series;
   std::vector<std::string> chosen;
-  for (const std::string & file : listing.GetFilenames())
+  for (const DicomSliceHeader & h : scan.files)
   {
-    if (!scanner.IsKey(file.c_str()) || Value(scanner, file, SOPInstanceUID).empty())
+    if (!h.isImage || h.LeftOut())
     {
-      continue; // not DICOM, or not an instance
+      continue; // not DICOM, not an image, or a slice the read leaves out too
     }
-    const std::string uid = Value(scanner, file, SeriesUID);
-    series.insert(uid);
-    if (seriesUID.empty() || uid == seriesUID)
+    series.insert(h.seriesInstanceUID);
+    if (seriesUID.empty() || h.seriesInstanceUID == seriesUID)
     {
-      chosen.push_back(file);
+      chosen.push_back(h.file);
     }
   }
   if (seriesUID.empty() && series.size() > 1)
@@ -155,9 +150,9 @@ ReadDicomSeriesReference(const std::string & directory, const std::string & seri
   }
   if (chosen.empty())
   {
-    Fail(directory + " holds no DICOM instance" + (seriesUID.empty() ? std::string() : " of the series " + seriesUID));
+    Fail(directory + " holds no usable DICOM image" + (seriesUID.empty() ? std::string() : " of the series " + seriesUID));
   }
-  return FromScan(scanner, chosen);
+  return ReadDicomSeriesReference(chosen);
 }
 
 } // namespace itk

@@ -209,6 +209,18 @@ TEST(DicomSeriesReference, RefusesAmbiguousOrForeignFiles)
   EXPECT_THROW(ReadDicomSeriesReference(testing::TempPath("sro-no-such-dir"), ""), ExceptionObject);
 }
 
+TEST(DicomSeriesReference, ADirectoryWithAFileGdcmsScannerAbortsOnIsReadWithoutIt)
+{
+  // gdcm::Scanner asserts on this file (a file meta group, then the end of the file): the
+  // directory's series is found from the header check's scan, which leaves the file out.
+  const Series s = WriteSeries("sro-broken-file");
+  std::filesystem::copy_file(std::string(CFR_SOURCE_DIR) + "/test/fuzz/regressions/dicom/meta-group-then-end-of-file.dcm",
+                             s.directory + "/broken.dcm");
+  const DicomSeriesReference r = ReadDicomSeriesReference(s.directory, "");
+  EXPECT_EQ(r.instances.size(), 4u);
+  EXPECT_EQ(r.seriesInstanceUID, s.options.seriesInstanceUID);
+}
+
 TEST(SpatialRegistrationObject, HoldsRobotFromImageAndReferencesTheSeries)
 {
   const Series               s = WriteSeries("sro-write");
