@@ -25,6 +25,18 @@ namespace cfr
 std::string
 TemporarySibling(const std::string & path);
 
+/** A directory beside `path`, created, to fill with files and then move into place (a series
+ * of files that must appear whole or not at all): named as TemporarySibling names a file, and
+ * live the same way: on SIGINT, SIGTERM or SIGHUP the handler removes the files in it and it
+ * (not subdirectories). Throws std::runtime_error naming `path` when it cannot be created. */
+std::string
+TemporaryDirectorySibling(const std::string & path);
+
+/** Remove a temporary directory with what is left in it (nothing, once its files were moved
+ * into place or it was renamed) and forget it; never throws. */
+void
+ForgetTemporaryDirectory(const std::string & directory) noexcept;
+
 /** Move `temporary` into place as `path`: the file's data is flushed to the disk (fsync), it is
  * renamed, and the directory holding it is flushed too, so that after a power loss `path` is
  * either the old file or the whole new one. On failure removes `temporary` and throws

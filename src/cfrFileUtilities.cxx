@@ -14,7 +14,9 @@
 #include <mutex>
 #include <stdexcept>
 
+#include <dirent.h>
 #include <fcntl.h>
+#include <sys/syscall.h>
 #include <unistd.h>
 
 namespace cfr
@@ -38,6 +40,7 @@ enum SlotState : int
 struct Slot
 {
   std::atomic<int> state{ Free };
+  bool             directory = false; // set before the slot goes Live
   char             path[SlotPathSize];
 };
 static_assert(std::atomic<int>::is_always_lock_free, "the signal handler needs lock-free atomics");
@@ -46,6 +49,39 @@ std::atomic<unsigned long> g_Counter{ 0 };
 
 const int CleanupSignals[] = { SIGINT, SIGTERM, SIGHUP };
 
+// A temporary directory's files, then the directory, with system calls only (no allocation):
+// the directory is read with getdents64, twice, as removing entries while reading may skip some.
+void
+RemoveDirectoryInHandler(const char * path)
+{
+#ifdef __linux__
+  for (int pass = 0; pass < 2; ++pass)
+  {
+    const int fd = ::open(path, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (fd < 0)
+    {
+      return;
+    }
+    alignas(struct dirent64) char entries[4096];
+    long                          n;
+    while ((n = ::syscall(SYS_getdents64, fd, entries, sizeof entries)) > 0)
+    {
+      for (long at = 0; at < n;)
+      {
+        const auto * entry = reinterpret_cast<const struct dirent64 *>(entries + at);
+        if (std::strcmp(entry->d_name, ".") != 0 && std::strcmp(entry->d_name, "..") != 0)
+        {
+          ::unlinkat(fd, entry->d_name, 0);
+        }
+        at += entry->d_reclen;
+      }
+    }
+    ::close(fd);
+  }
+#endif
+  ::rmdir(path);
+}
+
 extern "C" void
 RemoveLiveTemporaries(int signal)
 {
@@ -53,7 +89,14 @@ RemoveLiveTemporaries(int signal)
   {
     if (slot.state.load() == Live)
     {
-      ::unlink(slot.path);
+      if (slot.directory)
+      {
+        RemoveDirectoryInHandler(slot.path);
+      }
+      else
+      {
+        ::unlink(slot.path);
+      }
     }
   }
   // Then die of the signal, as without this handler (it is delivered when the handler returns).
@@ -103,7 +146,7 @@ ReclaimVanishedSlots()
 }
 
 void
-Register(const std::string & name)
+Register(const std::string & name, bool directory = false)
 {
   if (name.size() >= SlotPathSize)
   {
@@ -117,6 +160,7 @@ Register(const std::string & name)
       if (slot.state.compare_exchange_strong(expected, Busy))
       {
         std::memcpy(slot.path, name.c_str(), name.size() + 1);
+        slot.directory = directory;
         slot.state.store(Live);
         return;
       }
@@ -196,18 +240,47 @@ DirectoryOf(const std::string & path)
   const fs::path parent = fs::path(path).parent_path();
   return parent.empty() ? std::string(".") : parent.string();
 }
+
+std::string
+SiblingName(const std::string & path)
+{
+  const fs::path    p(path);
+  const std::string name = std::string(Prefix) + std::to_string(::getpid()) + "-" + std::to_string(++g_Counter) + "-" +
+                           FinalName(p.filename().string());
+  return (p.parent_path() / name).string();
+}
 } // namespace
 
 std::string
 TemporarySibling(const std::string & path)
 {
-  const fs::path    p(path);
-  const std::string name = std::string(Prefix) + std::to_string(::getpid()) + "-" + std::to_string(++g_Counter) + "-" +
-                           FinalName(p.filename().string());
-  const std::string temporary = (p.parent_path() / name).string();
+  const std::string temporary = SiblingName(path);
   InstallCleanupHandler();
   Register(temporary);
   return temporary;
+}
+
+std::string
+TemporaryDirectorySibling(const std::string & path)
+{
+  const std::string temporary = SiblingName(path);
+  std::error_code   ec;
+  if (!fs::create_directory(temporary, ec))
+  {
+    throw std::runtime_error(path + ": cannot create the directory " + temporary + " beside it: " +
+                             (ec ? ec.message() : std::string("it exists")));
+  }
+  InstallCleanupHandler();
+  Register(temporary, true);
+  return temporary;
+}
+
+void
+ForgetTemporaryDirectory(const std::string & directory) noexcept
+{
+  std::error_code ec;
+  fs::remove_all(directory, ec); // nothing left once it was moved into place
+  Unregister(directory);
 }
 
 void

@@ -379,19 +379,20 @@ SeriesIdentity(const CurveFiducialImageType * image, const DicomWriteOptions & o
   return id;
 }
 
-/** A sibling directory, emptied, where the files are written before they move into place. */
+/** A sibling directory where the files are written before they move into place; removed with
+ * its files if the process is interrupted (cfr::TemporaryDirectorySibling). */
 fs::path
 MakeStagingDirectory(const fs::path & target)
 {
-  const fs::path staging = target.parent_path() / (".tmp-" + std::to_string(::getpid()) + "-" + target.filename().string());
-  std::error_code ec;
-  fs::remove_all(staging, ec);
-  fs::create_directories(staging, ec);
-  if (ec)
+  try
   {
-    Fail("WriteDicomSeries: cannot create \"" + staging.string() + "\": " + ec.message());
+    return cfr::TemporaryDirectorySibling(target.string());
   }
-  return staging;
+  catch (const std::runtime_error & e)
+  {
+    Fail(std::string("WriteDicomSeries: ") + e.what());
+  }
+  return {};
 }
 
 /** Slice k of the image as int16 at its own origin: CT pixels are HU, stored as HU + 1024. */
@@ -516,9 +517,9 @@ MoveSeriesIntoPlace(const fs::path & staging, const fs::path & target, const std
       fs::remove(target, ec);
     }
     fs::rename(staging, target, ec);
+    cfr::ForgetTemporaryDirectory(staging.string());
     if (ec)
     {
-      fs::remove_all(staging, ec);
       Fail("WriteDicomSeries: cannot move the series into place at \"" + target.string() + "\"");
     }
     return;
@@ -527,7 +528,7 @@ MoveSeriesIntoPlace(const fs::path & staging, const fs::path & target, const std
   {
     if (fs::exists(target / name))
     {
-      fs::remove_all(staging, ec);
+      cfr::ForgetTemporaryDirectory(staging.string());
       Fail("WriteDicomSeries: \"" + (target / name).string() +
            "\" exists; choose another fileNamePrefix or seriesNumber, or an empty directory");
     }
@@ -536,7 +537,7 @@ MoveSeriesIntoPlace(const fs::path & staging, const fs::path & target, const std
   {
     fs::rename(staging / name, target / name, ec);
   }
-  fs::remove_all(staging, ec);
+  cfr::ForgetTemporaryDirectory(staging.string());
 }
 } // namespace
 
@@ -553,7 +554,11 @@ WriteDicomSeries(const CurveFiducialImageType * image, const std::string & direc
     Fail("WriteDicomSeries: modality must be \"CT\" or \"MR\", not \"" + options.modality + "\"");
   }
   const DicomSeriesIdentity id = SeriesIdentity(image, options);
-  const fs::path            target(directory);
+  fs::path                  target = fs::path(directory).lexically_normal();
+  if (target.filename().empty())
+  {
+    target = target.parent_path(); // "out/" is "out"
+  }
   if (fs::exists(target) && !fs::is_directory(target))
   {
     Fail("WriteDicomSeries: \"" + directory + "\" exists and is not a directory");
@@ -572,8 +577,7 @@ WriteDicomSeries(const CurveFiducialImageType * image, const std::string & direc
   }
   catch (const ExceptionObject & e)
   {
-    std::error_code ec;
-    fs::remove_all(staging, ec);
+    cfr::ForgetTemporaryDirectory(staging.string());
     Fail("WriteDicomSeries: cannot write the series into \"" + directory + "\": " + e.GetDescription());
   }
   MoveSeriesIntoPlace(staging, target, names);

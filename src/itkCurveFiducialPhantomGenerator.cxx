@@ -4,6 +4,8 @@
  *=========================================================================*/
 #include "itkCurveFiducialPhantomGenerator.h"
 
+#include "cfrFileUtilities.h"
+
 #include "itkCurveFiducialTransformFile.h"
 
 #include "itkMetaDataObject.h"
@@ -12,14 +14,10 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 #include <iomanip>
 #include <random>
 #include <sstream>
-#include <unistd.h>
 
-namespace fs = std::filesystem;
 
 namespace itk
 {
@@ -900,22 +898,15 @@ CurveFiducialPhantomGenerator::WriteTruth(const std::string & jsonPath, const st
   j["image_from_device"] = MatrixJson(m_ImageFromDevice.Matrix());
   j["device_from_image"] = MatrixJson(m_ImageFromDevice.Inverse().Matrix());
 
-  const fs::path    p(jsonPath);
-  const std::string temporary = (p.parent_path() / (".tmp-" + std::to_string(::getpid()) + "-" + p.filename().string())).string();
+  std::ostringstream text;
+  text << std::setprecision(17) << j.dump(2) << "\n";
+  try
   {
-    std::ofstream file(temporary);
-    file << std::setprecision(17) << j.dump(2) << "\n";
-    if (!file)
-    {
-      Fail("cannot write the truth file \"" + jsonPath + "\"");
-    }
+    cfr::WriteFileAtomically(jsonPath, text.str());
   }
-  std::error_code ec;
-  fs::rename(temporary, jsonPath, ec);
-  if (ec)
+  catch (const std::runtime_error & e)
   {
-    fs::remove(temporary, ec);
-    Fail("cannot move the truth file into place at \"" + jsonPath + "\"");
+    Fail(std::string("cannot write the truth file: ") + e.what());
   }
   if (!transformPath.empty())
   {

@@ -183,7 +183,39 @@ TEST_P(FileUtilitiesSignal, RemovesTheLiveTemporaries)
   EXPECT_EQ(Contents(dir + "/kept.txt"), "an earlier output");
 }
 
+TEST_P(FileUtilitiesSignal, RemovesALiveTemporaryDirectoryWithItsFiles)
+{
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  const int         signal = GetParam();
+  const std::string dir = FreshDirectory("signal-directory-" + std::to_string(signal));
+  WriteFileAtomically(dir + "/kept.txt", "an earlier output");
+  const auto killedWhileWritingASeries = [&] {
+    const std::string series = TemporaryDirectorySibling(dir + "/series");
+    for (int k = 0; k < 300; ++k) // more names than one read of the directory returns
+    {
+      std::ofstream(series + "/slice-with-a-long-name-" + std::to_string(k) + ".dcm") << "half";
+    }
+    std::raise(signal);
+  };
+  EXPECT_EXIT(killedWhileWritingASeries(), ::testing::KilledBySignal(signal), "");
+  EXPECT_EQ(Listing(dir), std::vector<std::string>{ "kept.txt" });
+}
+
 INSTANTIATE_TEST_SUITE_P(Signals, FileUtilitiesSignal, ::testing::Values(SIGINT, SIGTERM, SIGHUP));
+
+TEST(FileUtilities, ATemporaryDirectoryIsNamedLikeAFilesAndForgottenWithWhatIsLeft)
+{
+  const std::string dir = FreshDirectory("temporary-directory");
+  const std::string series = TemporaryDirectorySibling(dir + "/series");
+  EXPECT_EQ(fs::path(series).parent_path().string(), dir);
+  EXPECT_EQ(fs::path(series).filename().string().rfind(".cfr-tmp-", 0), 0u) << series;
+  EXPECT_TRUE(fs::is_directory(series));
+  std::ofstream(series + "/a.dcm") << "x";
+  ForgetTemporaryDirectory(series);
+  EXPECT_TRUE(Listing(dir).empty());
+  // Where it cannot be created: the final name in the message.
+  EXPECT_THROW(TemporaryDirectorySibling(dir + "/no-such-parent/series"), std::runtime_error);
+}
 
 TEST(FileUtilities, ManyForgottenTemporariesDoNotExhaustTheRegistry)
 {

@@ -120,6 +120,11 @@ TEST(CurveFiducialImageFile, SeveralSeriesInOneDirectoryAreServedByUID)
   b.seriesNumber = 2;
   itk::WriteDicomSeries(mr, dir, b); // into the existing directory
   EXPECT_THROW(itk::WriteDicomSeries(mr, dir, b), itk::ExceptionObject) << "must not overwrite files";
+  // Neither the written series nor the refused one left its staging directory beside dir.
+  for (const auto & entry : fs::directory_iterator(fs::path(dir).parent_path()))
+  {
+    EXPECT_NE(entry.path().filename().string().rfind(".cfr-tmp-", 0), 0u) << "staging left behind: " << entry.path();
+  }
 
   const auto series = itk::ListDicomSeries(dir);
   ASSERT_EQ(series.size(), 2u);
@@ -196,7 +201,7 @@ TEST(CurveFiducialImageFile, VolumeFilesKeepTheirGeometry)
   }
   for (const auto & entry : fs::directory_iterator(fs::path(itk::testing::TempPath("x")).parent_path()))
   {
-    EXPECT_NE(entry.path().filename().string().rfind(".tmp-", 0), 0u) << "temporary left behind: " << entry.path();
+    EXPECT_NE(entry.path().filename().string().rfind(".cfr-tmp-", 0), 0u) << "temporary left behind: " << entry.path();
   }
 }
 
