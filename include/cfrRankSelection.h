@@ -102,13 +102,29 @@ public:
   std::pair<double, double>
   WholeNumberMedianAndScale(const float * values, std::size_t n, std::uint32_t largest, TKeep keep)
   {
-    m_Count.assign(std::size_t(largest) + 1, 0);
-    std::size_t kept = 0;
-    for (std::size_t i = 0; i < n; ++i)
+    // Four interleaved counts, summed after: runs of equal values (the top-hat's zeros) would
+    // otherwise make each increment wait for the previous one's store.
+    const std::size_t bins = std::size_t(largest) + 1;
+    m_Count.assign(4 * bins, 0);
+    std::uint32_t * const count[4] = { &m_Count[0], &m_Count[bins], &m_Count[2 * bins], &m_Count[3 * bins] };
+    const std::size_t     whole = n - n % 4;
+    std::size_t           i = 0;
+    for (; i < whole; i += 4)
     {
-      const bool k = keep(i);
-      m_Count[std::uint32_t(values[i])] += k;
-      kept += k;
+      for (std::size_t j = 0; j < 4; ++j)
+      {
+        count[j][std::uint32_t(values[i + j])] += keep(i + j);
+      }
+    }
+    for (; i < n; ++i)
+    {
+      count[0][std::uint32_t(values[i])] += keep(i);
+    }
+    std::size_t kept = 0;
+    for (std::size_t v = 0; v < bins; ++v)
+    {
+      m_Count[v] += m_Count[bins + v] + m_Count[2 * bins + v] + m_Count[3 * bins + v];
+      kept += m_Count[v];
     }
     if (kept == 0)
     {

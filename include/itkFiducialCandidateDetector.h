@@ -19,6 +19,7 @@ namespace itk
 namespace CurveFiducialDetail
 {
 struct DetectionLimits;
+template <typename TPixel>
 struct SliceWorkspace;
 } // namespace CurveFiducialDetail
 
@@ -27,8 +28,9 @@ struct SliceWorkspace;
  * outputs them, with each slice's plane, as a FiducialCandidateSet.
  *
  * Per slice, independently and in parallel (MultiThreaderBase::ParallelizeArray, each thread
- * reusing its own buffers), on the slice converted to float (any scalar pixel type: the
- * stored short or unsigned short of a DICOM series, float):
+ * reusing its own buffers), on the slice in its own pixel type when that is an integer of at
+ * most 16 bits (the stored short or unsigned short of a DICOM series: read in place, no
+ * copy), else converted to float; the values, and so the candidates, are the same either way:
  * 1. **Background removal: a white top-hat** (itkFiducialTopHat.h). The slice minus its grey-scale opening by a
  *    square of side W = 1.75 d + one pixel (d: tube diameter). A tube's cross-section is never
  *    wide enough to hold that square (its narrowest width is d even when cut obliquely), so
@@ -108,6 +110,12 @@ public:
                 "FiducialCandidateDetector works on scalar images (integer or floating-point pixels)");
 
   using InputImageType = TInputImage;
+  /** The type a slice is searched in: the stored integer type up to 16 bits (its differences
+   * are exact in float, so every value is the float search's), else float. */
+  using WorkPixelType = std::conditional_t<std::is_integral<typename TInputImage::PixelType>::value &&
+                                             sizeof(typename TInputImage::PixelType) <= 2,
+                                           typename TInputImage::PixelType,
+                                           float>;
   using MaskImageType = Image<unsigned char, 3>;
   using OutputType = FiducialCandidateSet;
 
@@ -169,19 +177,19 @@ protected:
 
 private:
   using Limits = CurveFiducialDetail::DetectionLimits;
-  using Workspace = CurveFiducialDetail::SliceWorkspace;
+  using Workspace = CurveFiducialDetail::SliceWorkspace<WorkPixelType>;
 
   /** Detect in slice k with a workspace no other thread uses meanwhile; thread-safe. */
   FiducialCandidateSlice
   DetectSlice(IndexValueType k, const Limits & limits, Workspace & workspace) const;
-  /** The searched rectangle of slice k as float: the image's own buffer for a float image
-   * searched whole, else copied (and converted) into the workspace. */
-  const float *
+  /** The searched rectangle of slice k in the work type: the image's own buffer when the
+   * types agree and whole rows are searched, else copied (and converted) into the workspace. */
+  const WorkPixelType *
   LoadSlice(IndexValueType k, const Limits & limits, Workspace & workspace) const;
   /** The part of a loaded slice where a crossing could show (out.fieldMin/Max): its signal, a
    * tube's radius in from the border, within the region of interest's shadow on the slice. */
   void
-  RecordField(const float * slice, const Limits & limits, FiducialCandidateSlice & out) const;
+  RecordField(const WorkPixelType * slice, const Limits & limits, FiducialCandidateSlice & out) const;
   /** Sets the slices and the rectangle limits searches: all, or what the region of interest
    * (plus a margin) reaches. */
   void
@@ -189,7 +197,7 @@ private:
   /** The tube-shaped blobs of slice k (labelled in workspace.blobs) as candidates, with each
    * one's peak top-hat contrast in `peaks`. */
   void
-  MeasureBlobs(IndexValueType k, const float * slice, int blobs, double noiseMedian, const Limits & limits,
+  MeasureBlobs(IndexValueType k, const WorkPixelType * slice, int blobs, double noiseMedian, const Limits & limits,
                Workspace & workspace, FiducialCandidateSlice & out, std::vector<double> & peaks) const;
   /** The slice thickness: SetSliceThickness, else Slice Thickness (0018|0050), else the spacing. */
   double

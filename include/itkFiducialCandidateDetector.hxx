@@ -130,11 +130,13 @@ private:
   std::vector<std::size_t> m_Pixels, m_Stack;
 };
 
-/** Everything a slice's detection writes, kept by one thread from slice to slice. */
+/** Everything a slice's detection writes, kept by one thread from slice to slice; TPixel is
+ * the type the slice is searched in. */
+template <typename TPixel>
 struct SliceWorkspace
 {
-  std::vector<float>       slice; // the slice as float, for other pixel types
-  TopHatBuffers            topHat;
+  std::vector<TPixel>      slice; // the slice converted, or a rectangle of it copied
+  TopHatBuffers<TPixel>    topHat;
   std::vector<float>       top, values, peak;
   cfr::RankSelector        ranks;
   std::vector<std::size_t> above, seeds;
@@ -177,8 +179,9 @@ private:
 /** The top-hat's noise: median and 1.4826·MAD over the pixels not exactly zero (a masked-out
  * region does not count), exactly. The top-hat of whole numbers is whole numbers (differences
  * of pixel values): then counted, in one pass; else by radix selection. */
-inline std::pair<double, double>
-EstimateNoise(const float * slice, std::size_t n, float topMax, bool wholeNumbers, SliceWorkspace & ws)
+template <typename TPixel>
+std::pair<double, double>
+EstimateNoise(const TPixel * slice, std::size_t n, float topMax, bool wholeNumbers, SliceWorkspace<TPixel> & ws)
 {
   const float * top = ws.top.data();
   if (wholeNumbers && topMax < 65536.0f)
@@ -197,16 +200,39 @@ EstimateNoise(const float * slice, std::size_t n, float topMax, bool wholeNumber
 
 /** Components of the top-hat above `low` that peak above `seed`, each cut at half its own
  * peak, labelled in ws.blobs; returns their number. */
-inline int
-FindBlobs(std::size_t nx, std::size_t ny, double low, double seed, SliceWorkspace & ws)
+template <typename TPixel>
+int
+FindBlobs(std::size_t nx, std::size_t ny, double low, double seed, SliceWorkspace<TPixel> & ws)
 {
   const std::vector<float> & top = ws.top;
-  ws.above.resize(nx * ny);
-  std::size_t m = 0;
-  for (std::size_t i = 0; i < nx * ny; ++i)
+  const std::size_t          n = nx * ny;
+  ws.above.resize(n);
+  // Most of a slice is below `low`: blocks of pixels none of which is above a float at or
+  // below `low` (a vectorised test) are skipped; the others are listed by the exact test.
+  float lowFloat = float(low);
+  if (double(lowFloat) > low)
   {
-    ws.above[m] = i; // kept only if above `low`: no branch
-    m += top[i] > low;
+    lowFloat = std::nextafter(lowFloat, -std::numeric_limits<float>::infinity());
+  }
+  constexpr std::size_t block = 32;
+  std::size_t           m = 0;
+  for (std::size_t b = 0; b < n; b += block)
+  {
+    const std::size_t e = std::min(n, b + block);
+    bool              any = false;
+    for (std::size_t i = b; i < e; ++i)
+    {
+      any |= top[i] > lowFloat;
+    }
+    if (!any)
+    {
+      continue;
+    }
+    for (std::size_t i = b; i < e; ++i)
+    {
+      ws.above[m] = i; // kept only if above `low`: no branch
+      m += top[i] > low;
+    }
   }
   const int components = ws.components.Label(ws.above.data(), m, nx, ny);
   ws.peak.assign(std::size_t(components) + 1, 0.0f);
@@ -251,30 +277,68 @@ DropFaintCandidates(std::vector<FiducialCandidate> & candidates, const std::vect
   candidates.swap(kept);
 }
 
-/** Where in a slice (nx × ny floats, pixel spacing sx, sy, its first pixel at plane coordinates
+/** The smallest value of a slice and, per row, whether any pixel is above it. Reductions of
+ * one row at a time in the slice's type: they vectorise, where a search for each pixel
+ * above the minimum would branch on every one. */
+template <typename TPixel>
+TPixel
+SliceMinimum(const TPixel * slice, std::size_t n)
+{
+  TPixel lowest = slice[0];
+  for (std::size_t i = 1; i < n; ++i)
+  {
+    lowest = slice[i] < lowest ? slice[i] : lowest;
+  }
+  return lowest;
+}
+
+/** Where in a slice (nx × ny pixels, pixel spacing sx, sy, its first pixel at plane coordinates
  * first) a crossing could be found, in plane coordinates: the pixels with signal (above the
  * slice's minimum: a masked or blank slice has none, and then the field is empty), less `margin`
- * at the border (a blob cut by it is dropped). */
-inline void
-SignalField(const float * slice, std::size_t nx, std::size_t ny, double sx, double sy, const cfr::Vector2 & first, double margin,
+ * at the border (a blob cut by it is dropped). The box of the pixels above the minimum is
+ * found from each row's maximum; only the rows that have such a pixel are searched, from
+ * each end, and only up to the columns already reached. */
+template <typename TPixel>
+void
+SignalField(const TPixel * slice, std::size_t nx, std::size_t ny, double sx, double sy, const cfr::Vector2 & first, double margin,
             cfr::Vector2 & fieldMin, cfr::Vector2 & fieldMax)
 {
-  const float lowest = *std::min_element(slice, slice + nx * ny);
-  std::size_t i0 = nx, i1 = 0, j0 = ny, j1 = 0;
+  const TPixel lowest = SliceMinimum(slice, nx * ny);
+  std::size_t  i0 = nx, i1 = 0, j0 = ny, j1 = 0;
+  bool         found = false;
   for (std::size_t j = 0; j < ny; ++j)
   {
-    for (std::size_t i = 0; i < nx; ++i)
+    const TPixel * row = slice + j * nx;
+    TPixel         highest = row[0];
+    for (std::size_t i = 1; i < nx; ++i)
     {
-      if (slice[j * nx + i] > lowest)
+      highest = row[i] > highest ? row[i] : highest;
+    }
+    if (!(highest > lowest))
+    {
+      continue;
+    }
+    found = true;
+    j0 = std::min(j0, j);
+    j1 = j;
+    for (std::size_t i = 0; i < i0; ++i) // the first such pixel left of those found so far
+    {
+      if (row[i] > lowest)
       {
-        i0 = std::min(i0, i);
-        i1 = std::max(i1, i);
-        j0 = std::min(j0, j);
-        j1 = std::max(j1, j);
+        i0 = i;
+        break;
+      }
+    }
+    for (std::size_t i = nx; i-- > i1;) // the last one right of them
+    {
+      if (row[i] > lowest)
+      {
+        i1 = i;
+        break;
       }
     }
   }
-  if (i0 > i1)
+  if (!found)
   {
     fieldMin = cfr::Vector2(1, 1);
     fieldMax = cfr::Vector2(0, 0); // empty
@@ -378,8 +442,8 @@ FiducialCandidateDetector<TInputImage>::Keep(const cfr::Vector3 & position) cons
 }
 
 template <typename TInputImage>
-const float *
-FiducialCandidateDetector<TInputImage>::LoadSlice(IndexValueType k, const Limits & limits, Workspace & ws) const
+auto
+FiducialCandidateDetector<TInputImage>::LoadSlice(IndexValueType k, const Limits & limits, Workspace & ws) const -> const WorkPixelType *
 {
   const InputImageType * image = this->GetInput();
   const auto             region = image->GetBufferedRegion();
@@ -389,7 +453,7 @@ FiducialCandidateDetector<TInputImage>::LoadSlice(IndexValueType k, const Limits
   index[1] += IndexValueType(limits.y0);
   index[2] = k;
   const auto * base = image->GetBufferPointer() + image->ComputeOffset(index);
-  if constexpr (std::is_same<typename InputImageType::PixelType, float>::value)
+  if constexpr (std::is_same<typename InputImageType::PixelType, WorkPixelType>::value)
   {
     if (limits.nx == width)
     {
@@ -400,7 +464,7 @@ FiducialCandidateDetector<TInputImage>::LoadSlice(IndexValueType k, const Limits
   for (std::size_t y = 0; y < limits.ny; ++y)
   {
     std::transform(base + y * width, base + y * width + limits.nx, ws.slice.begin() + y * limits.nx,
-                   [](auto v) { return static_cast<float>(v); });
+                   [](auto v) { return static_cast<WorkPixelType>(v); });
   }
   return ws.slice.data();
 }
@@ -421,7 +485,7 @@ FiducialCandidateDetector<TInputImage>::DetectSlice(IndexValueType k, const Limi
     out.fieldMax = cfr::Vector2(0, 0); // the region of interest does not reach this slice: nothing could show
     return out;
   }
-  const float * slice = this->LoadSlice(k, limits, ws);
+  const WorkPixelType * slice = this->LoadSlice(k, limits, ws);
   this->RecordField(slice, limits, out);
 
   // 1. White top-hat by a square a tube's section cannot hold.
@@ -450,7 +514,7 @@ FiducialCandidateDetector<TInputImage>::DetectSlice(IndexValueType k, const Limi
 template <typename TInputImage>
 void
 FiducialCandidateDetector<TInputImage>::MeasureBlobs(IndexValueType       k,
-                                                     const float *        slice,
+                                                     const WorkPixelType * slice,
                                                      int                  blobs,
                                                      double               noiseMedian,
                                                      const Limits &       limits,
@@ -464,7 +528,7 @@ FiducialCandidateDetector<TInputImage>::MeasureBlobs(IndexValueType       k,
   const std::size_t          nx = limits.nx, ny = limits.ny;
   const double               sx = limits.sx, sy = limits.sy;
   const std::vector<float> & top = ws.top;
-  const std::vector<float> & opening = ws.topHat.opening;
+  const auto &               opening = ws.topHat.opening;
   const SparseLabels &       blobLabel = ws.blobs;
   std::vector<BlobMoments> m(std::size_t(blobs) + 1);
   for (std::size_t i : blobLabel.Pixels())
@@ -571,7 +635,7 @@ FiducialCandidateDetector<TInputImage>::MeasureBlobs(IndexValueType       k,
 
 template <typename TInputImage>
 void
-FiducialCandidateDetector<TInputImage>::RecordField(const float * slice, const Limits & limits, FiducialCandidateSlice & out) const
+FiducialCandidateDetector<TInputImage>::RecordField(const WorkPixelType * slice, const Limits & limits, FiducialCandidateSlice & out) const
 {
   // Where a crossing could show: the signal, a tube's radius in from the border, inside the region.
   const auto         region = this->GetInput()->GetBufferedRegion();

@@ -8,25 +8,32 @@
 #include <algorithm>
 #include <cstddef>
 #include <limits>
+#include <type_traits>
 #include <vector>
 
 namespace itk
 {
 namespace CurveFiducialDetail
 {
-/** The detector's background removal on one slice (float pixels, row-major, nx × ny): a white
+/** The detector's background removal on one slice (row-major, nx × ny): a white
  * top-hat by the union of a square and a square turned 45°, from separable running min/max
  * filters (van Herk/Gil–Werman: three comparisons per pixel whatever the window). Every
  * window is clipped to the slice: the extreme is over the pixels inside.
  *
  * The passes along rows run along each (contiguous) row. The passes across rows — columns
  * and both diagonals — run row by row over whole rows at once, so they read memory in order
- * and vectorise, where one line at a time would stride through the slice. */
+ * and vectorise, where one line at a time would stride through the slice.
+ *
+ * The pixel type T is the slice's: float, or the stored integer type of a DICOM series
+ * (short, unsigned short). Minima and maxima are exact in either, so the opening and the
+ * top-hat hold the same values; 16-bit pixels are half the memory traffic and twice the
+ * lanes per vector instruction of float. */
 
 /** Grows v to at least n elements; never shrinks it, so buffers shared by passes of different
  * sizes are not zero-filled again. */
+template <typename T>
 inline void
-Reserve(std::vector<float> & v, std::size_t n)
+Reserve(std::vector<T> & v, std::size_t n)
 {
   if (v.size() < n)
   {
@@ -34,54 +41,68 @@ Reserve(std::vector<float> & v, std::size_t n)
   }
 }
 
-template <bool TMax>
-inline float
-Better(float a, float b)
+template <bool TMax, typename T>
+inline T
+Better(T a, T b)
 {
   return TMax ? std::max(a, b) : std::min(a, b);
 }
 
-template <bool TMax>
-constexpr float
+/** What no pixel beats: ±infinity, or the integer type's extremes. */
+template <bool TMax, typename T>
+constexpr T
 Identity()
 {
-  return TMax ? -std::numeric_limits<float>::infinity() : std::numeric_limits<float>::infinity();
+  using L = std::numeric_limits<T>;
+  if constexpr (L::has_infinity)
+  {
+    return TMax ? -L::infinity() : L::infinity();
+  }
+  else
+  {
+    return TMax ? L::lowest() : L::max();
+  }
 }
 
 /** dst = running extreme of `w` (odd) pixels centred on each pixel, along every row of src.
- * Per row, in blocks of w padded pixels: the prefix extreme from each block's start and the
- * suffix extreme to its end, the two scans interleaved (independent chains); a window of w
- * pixels is one suffix and one prefix. */
-template <bool TMax>
+ * Per row, padded by w/2 pixels of `fill` each side, by doubling spans: after the pass of
+ * span s each pixel holds the extreme of the s pixels from it, so the next pass (one
+ * comparison with the pixel s further) gives 2s; a window of w is two overlapping spans of
+ * the largest power of two s ≤ w. ⌊log₂ w⌋ + 1 passes over contiguous memory, each
+ * vectorised; van Herk's prefix and suffix scans (three comparisons a pixel) are chains a
+ * vector unit cannot run. */
+template <bool TMax, typename T>
 void
-ExtremeAlongRows(const float * src, float * dst, std::size_t nx, std::size_t ny, int w, std::vector<float> & g, std::vector<float> & h)
+ExtremeAlongRows(const T * src, T * dst, std::size_t nx, std::size_t ny, int w, std::vector<T> & g, std::vector<T> & h)
 {
-  const std::size_t r = std::size_t(w / 2), mm = (nx + 2 * r + w - 1) / w * w; // padded, whole blocks
-  Reserve(g, 2 * mm);
-  Reserve(h, mm);
-  float * padded = g.data();    // the row, `fill` outside
-  float * prefix = g.data() + mm;
-  float * suffix = h.data();
-  std::fill(padded, padded + r, Identity<TMax>());
-  std::fill(padded + r + nx, padded + mm, Identity<TMax>());
+  const std::size_t r = std::size_t(w / 2), length = nx + 2 * r;
+  Reserve(g, length);
+  Reserve(h, length);
   for (std::size_t y = 0; y < ny; ++y)
   {
-    std::copy(src + y * nx, src + (y + 1) * nx, padded + r);
-    for (std::size_t b = 0; b < mm; b += w)
+    T * cur = g.data();
+    T * next = h.data();
+    std::fill(cur, cur + r, Identity<TMax, T>());
+    std::copy(src + y * nx, src + (y + 1) * nx, cur + r);
+    std::fill(cur + r + nx, cur + length, Identity<TMax, T>());
+    std::size_t s = 1, valid = length; // cur[i] for i < valid: the extreme of padded [i, i + s)
+    for (; 2 * s <= std::size_t(w); s *= 2)
     {
-      const std::size_t e = b + w - 1;
-      float             forward = prefix[b] = padded[b];
-      float             backward = suffix[e] = padded[e];
-      for (std::size_t j = 1; j < std::size_t(w); ++j)
+      valid -= s;
+      const T * __restrict in = cur;
+      T * __restrict       out = next;
+      for (std::size_t i = 0; i < valid; ++i)
       {
-        prefix[b + j] = forward = Better<TMax>(padded[b + j], forward);
-        suffix[e - j] = backward = Better<TMax>(padded[e - j], backward);
+        out[i] = Better<TMax>(in[i], in[i + s]);
       }
+      std::swap(cur, next);
     }
-    float * out = dst + y * nx;
+    const T * __restrict in = cur;
+    T * __restrict       out = dst + y * nx;
+    const std::size_t    second = std::size_t(w) - s; // [i, i + s) and [i + w − s, i + w): padded [i, i + w)
     for (std::size_t i = 0; i < nx; ++i)
     {
-      out[i] = Better<TMax>(suffix[i], prefix[i + 2 * r]); // the window [i − r, i + r]
+      out[i] = Better<TMax>(in[i], in[i + second]);
     }
   }
 }
@@ -90,18 +111,11 @@ ExtremeAlongRows(const float * src, float * dst, std::size_t nx, std::size_t ny,
  * (columns for 0, the diagonals for ±1), centred on each pixel. Blocks of w padded rows:
  * g holds the extreme from its block's first row down to each pixel along its line, h from
  * each pixel down to its block's last row; a window of w rows is one h and one g. */
-template <bool TMax>
+template <bool TMax, typename T>
 void
-ExtremeAcrossRows(const float *        src,
-                  float *              dst,
-                  std::size_t          nx,
-                  std::size_t          ny,
-                  int                  w,
-                  int                  dx,
-                  std::vector<float> & g,
-                  std::vector<float> & h)
+ExtremeAcrossRows(const T * src, T * dst, std::size_t nx, std::size_t ny, int w, int dx, std::vector<T> & g, std::vector<T> & h)
 {
-  constexpr float   fill = Identity<TMax>();
+  constexpr T       fill = Identity<TMax, T>();
   const std::size_t r = std::size_t(w / 2);
   const std::size_t pad = dx == 0 ? 0 : r;                  // a diagonal's window leaves the slice sideways
   const std::size_t width = nx + 2 * pad;                   // padded columns
@@ -109,7 +123,7 @@ ExtremeAcrossRows(const float *        src,
   Reserve(g, rows * width);
   Reserve(h, rows * width);
   // Row p of the padded slice: image row p − r, columns shifted by pad, `fill` outside.
-  const auto load = [&](std::size_t p, float * row) {
+  const auto load = [&](std::size_t p, T * row) {
     if (p < r || p >= ny + r)
     {
       std::fill(row, row + width, fill);
@@ -120,7 +134,7 @@ ExtremeAcrossRows(const float *        src,
     std::fill(row + pad + nx, row + width, fill);
   };
   // row[x] = Better(row[x], previous[x − shift]); outside the padded row the line has left the slice.
-  const auto combine = [&](float * row, const float * previous, int shift) {
+  const auto combine = [&](T * row, const T * previous, int shift) {
     const std::size_t first = shift > 0 ? 1 : 0, last = shift < 0 ? width - 1 : width;
     for (std::size_t x = first; x < last; ++x)
     {
@@ -147,9 +161,9 @@ ExtremeAcrossRows(const float *        src,
   const long back = long(pad) - dx * long(r), ahead = long(pad) + dx * long(r);
   for (std::size_t y = 0; y < ny; ++y)
   {
-    const float * first = &h[y * width] + back;
-    const float * last = &g[(y + 2 * r) * width] + ahead;
-    float *       out = dst + y * nx;
+    const T * first = &h[y * width] + back;
+    const T * last = &g[(y + 2 * r) * width] + ahead;
+    T *       out = dst + y * nx;
     for (std::size_t x = 0; x < nx; ++x)
     {
       out[x] = Better<TMax>(first[x], last[x]);
@@ -158,17 +172,20 @@ ExtremeAcrossRows(const float *        src,
 }
 
 /** What the top-hat keeps from slice to slice: no allocation once the slice size is known. */
+template <typename T>
 struct TopHatBuffers
 {
-  std::vector<float> opening, turned, scratch, g, h;
+  std::vector<T> opening, turned, scratch, g, h;
 };
 
 /** top = max(0, slice − opening), the opening being the larger of the openings by a wx × wy
  * rectangle and by a square of wd pixels along each diagonal (all odd): together they follow
  * a curved edge where the rectangle alone leaves slivers. buffers.opening keeps the opening
- * (the local background). Returns the largest value of top. */
-inline float
-WhiteTopHat(const float * slice, std::size_t nx, std::size_t ny, int wx, int wy, int wd, TopHatBuffers & buffers,
+ * (the local background). Returns the largest value of top. For integer pixels top is the
+ * difference in int, then as float: the same value as float arithmetic gives (exact below 2²⁴). */
+template <typename T>
+float
+WhiteTopHat(const T * slice, std::size_t nx, std::size_t ny, int wx, int wy, int wd, TopHatBuffers<T> & buffers,
             std::vector<float> & top)
 {
   const std::size_t n = nx * ny;
@@ -176,9 +193,9 @@ WhiteTopHat(const float * slice, std::size_t nx, std::size_t ny, int wx, int wy,
   Reserve(buffers.turned, n);
   Reserve(buffers.scratch, n);
   Reserve(top, n);
-  float * opening = buffers.opening.data();
-  float * turned = buffers.turned.data();
-  float * scratch = buffers.scratch.data();
+  T *    opening = buffers.opening.data();
+  T *    turned = buffers.turned.data();
+  T *    scratch = buffers.scratch.data();
   auto &  g = buffers.g;
   auto &  h = buffers.h;
   // The rectangle: erosion then dilation, each along rows and across them.
@@ -191,14 +208,30 @@ WhiteTopHat(const float * slice, std::size_t nx, std::size_t ny, int wx, int wy,
   ExtremeAcrossRows<false>(scratch, turned, nx, ny, wd, -1, g, h);
   ExtremeAcrossRows<true>(turned, scratch, nx, ny, wd, 1, g, h);
   ExtremeAcrossRows<true>(scratch, turned, nx, ny, wd, -1, g, h);
-  float topMax = 0;
-  for (std::size_t i = 0; i < n; ++i)
+  float * out = top.data();
+  if constexpr (std::is_integral<T>::value)
   {
-    opening[i] = std::max(opening[i], turned[i]);
-    top[i] = std::max(0.0f, slice[i] - opening[i]);
-    topMax = std::max(topMax, top[i]);
+    int topMax = 0; // an integer maximum vectorises; a float one would not (NaN and −0 rules)
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      opening[i] = std::max(opening[i], turned[i]);
+      const int t = std::max(0, int(slice[i]) - int(opening[i]));
+      out[i] = float(t);
+      topMax = std::max(topMax, t);
+    }
+    return float(topMax);
   }
-  return topMax;
+  else
+  {
+    float topMax = 0;
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      opening[i] = std::max(opening[i], turned[i]);
+      out[i] = std::max(0.0f, slice[i] - opening[i]);
+      topMax = std::max(topMax, out[i]);
+    }
+    return topMax;
+  }
 }
 
 } // namespace CurveFiducialDetail

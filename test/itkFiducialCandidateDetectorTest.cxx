@@ -337,7 +337,35 @@ ExpectSameCandidates(const itk::FiducialCandidateSet & a, const itk::FiducialCan
       EXPECT_EQ(ca[i].roundness, cb[i].roundness) << what << ", slice " << k;
       EXPECT_EQ(ca[i].meanIntensity, cb[i].meanIntensity) << what << ", slice " << k;
     }
+    EXPECT_EQ(a.GetSlices()[k].fieldMin, b.GetSlices()[k].fieldMin) << what << ", slice " << k;
+    EXPECT_EQ(a.GetSlices()[k].fieldMax, b.GetSlices()[k].fieldMax) << what << ", slice " << k;
   }
+}
+
+/** A copy of a float image in another pixel type (values cast as they are). */
+template <typename TPixel>
+typename itk::Image<TPixel, 3>::Pointer
+ConvertImage(const ImageType * image)
+{
+  auto converted = itk::Image<TPixel, 3>::New();
+  converted->CopyInformation(image);
+  converted->SetRegions(image->GetBufferedRegion());
+  converted->Allocate();
+  std::transform(image->GetBufferPointer(), image->GetBufferPointer() + image->GetBufferedRegion().GetNumberOfPixels(),
+                 converted->GetBufferPointer(), [](float v) { return TPixel(v); });
+  return converted;
+}
+
+template <typename TImage>
+itk::FiducialCandidateSet::Pointer
+DetectTyped(const TImage * image, double tubeDiameter)
+{
+  auto detector = itk::FiducialCandidateDetector<TImage>::New();
+  detector->SetInput(image);
+  detector->SetTubeDiameter(tubeDiameter);
+  detector->Update();
+  itk::FiducialCandidateSet::Pointer out = detector->GetOutput();
+  return out;
 }
 } // namespace
 
@@ -405,7 +433,7 @@ TEST(FiducialCandidateDetector, ItsNoiseThresholdIsTheExactOne)
   ImageType::Pointer image = CTPhantom(160, 160, 6, 11);
   const std::size_t  nx = 160, ny = 160, n = nx * ny;
   const auto         limits = MakeDetectionLimits(0.5, 0.5, cfr::FiducialPattern::Paper().GetTubeDiameter(), 1.0, 60.0);
-  SliceWorkspace     ws;
+  SliceWorkspace<float> ws;
   for (int variant = 0; variant < 4; ++variant)
   {
     const bool masked = variant & 1, rounded = variant & 2;
@@ -598,4 +626,361 @@ TEST(FiducialCandidateDetector, ARegionOfInterestBoundsTheWorkNotTheCandidatesIn
       EXPECT_GE(inside, r == 4 ? 1u : 10u) << "region " << r << " holds too few candidates to show anything";
     }
   }
+}
+
+namespace
+{
+/** Every running extreme of a slice of TPixel, in every direction, against its definition. */
+template <typename TPixel>
+void
+ExpectRunningExtremesMeetTheirDefinition(const char * type)
+{
+  using namespace itk::CurveFiducialDetail;
+  std::mt19937 rng(11);
+  // The type's whole range, its extremes included (they are also what pads the windows).
+  std::uniform_int_distribution<int> value(int(std::numeric_limits<TPixel>::lowest()), int(std::numeric_limits<TPixel>::max()));
+  std::vector<TPixel>                g, h;
+  for (int nx : { 1, 2, 7, 33 })
+  {
+    for (int ny : { 1, 4, 9 })
+    {
+      std::vector<TPixel> src(std::size_t(nx) * ny), dst(src.size());
+      for (std::size_t i = 0; i < src.size(); ++i)
+      {
+        src[i] = i % 5 == 0 ? std::numeric_limits<TPixel>::max() : i % 7 == 0 ? std::numeric_limits<TPixel>::lowest() : TPixel(value(rng));
+      }
+      const std::vector<float> reference(src.begin(), src.end()); // exact: 16-bit values
+      for (int w : { 1, 3, 5, 7, 9, 15, 17, 31, 41, 101 })
+      {
+        const std::string where = std::string(type) + " " + std::to_string(nx) + "x" + std::to_string(ny) + ", w " + std::to_string(w);
+        for (bool maximum : { false, true })
+        {
+          if (maximum)
+          {
+            ExtremeAlongRows<true>(src.data(), dst.data(), nx, ny, w, g, h);
+          }
+          else
+          {
+            ExtremeAlongRows<false>(src.data(), dst.data(), nx, ny, w, g, h);
+          }
+          for (int y = 0; y < ny; ++y)
+          {
+            for (int x = 0; x < nx; ++x)
+            {
+              ASSERT_EQ(float(dst[std::size_t(y) * nx + x]), BruteExtreme(reference, nx, ny, x, y, w, 1, 0, maximum))
+                << where << " rows" << (maximum ? " max" : " min");
+            }
+          }
+          for (int dx : { 0, 1, -1 })
+          {
+            if (maximum)
+            {
+              ExtremeAcrossRows<true>(src.data(), dst.data(), nx, ny, w, dx, g, h);
+            }
+            else
+            {
+              ExtremeAcrossRows<false>(src.data(), dst.data(), nx, ny, w, dx, g, h);
+            }
+            for (int y = 0; y < ny; ++y)
+            {
+              for (int x = 0; x < nx; ++x)
+              {
+                ASSERT_EQ(float(dst[std::size_t(y) * nx + x]), BruteExtreme(reference, nx, ny, x, y, w, dx, 1, maximum))
+                  << where << ", dx " << dx << (maximum ? " max" : " min");
+              }
+            }
+          }
+        }
+      }
+    }
+  }
+}
+
+/** SignalField by its definition: the box of the pixels above the slice's minimum. */
+template <typename TPixel>
+void
+BruteSignalField(const std::vector<TPixel> & slice, std::size_t nx, std::size_t ny, cfr::Vector2 & lo, cfr::Vector2 & hi)
+{
+  const TPixel lowest = *std::min_element(slice.begin(), slice.end());
+  long         i0 = long(nx), i1 = -1, j0 = long(ny), j1 = -1;
+  for (std::size_t j = 0; j < ny; ++j)
+  {
+    for (std::size_t i = 0; i < nx; ++i)
+    {
+      if (slice[j * nx + i] > lowest)
+      {
+        i0 = std::min(i0, long(i));
+        i1 = std::max(i1, long(i));
+        j0 = std::min(j0, long(j));
+        j1 = std::max(j1, long(j));
+      }
+    }
+  }
+  if (i1 < 0)
+  {
+    lo = cfr::Vector2(1, 1);
+    hi = cfr::Vector2(0, 0);
+    return;
+  }
+  const cfr::Vector2 first(-3.0, 7.0); // as the test calls SignalField
+  lo = first + cfr::Vector2(i0 * 0.5 + 1.25, j0 * 0.75 + 1.25);
+  hi = first + cfr::Vector2(i1 * 0.5 - 1.25, j1 * 0.75 - 1.25);
+}
+
+template <typename TPixel>
+void
+ExpectSignalFieldMeetsItsDefinition(const char * type)
+{
+  using namespace itk::CurveFiducialDetail;
+  std::mt19937 rng(5);
+  const TPixel floor = std::is_signed<TPixel>::value ? TPixel(-1000) : TPixel(3);
+  for (std::size_t nx : { 1, 2, 13, 64 })
+  {
+    for (std::size_t ny : { 1, 3, 40 })
+    {
+      // Blank; one pixel above the floor at each corner, in the middle of each edge and
+      // inside; a row; a column; two opposite pixels; sparse random pixels; every pixel but
+      // one above the floor (the floor itself at a corner or inside).
+      std::vector<std::vector<std::size_t>> cases = { {} };
+      for (std::size_t p : { std::size_t(0), nx - 1, (ny - 1) * nx, ny * nx - 1, nx / 2, (ny - 1) * nx + nx / 2, (ny / 2) * nx,
+                             (ny / 2) * nx + nx - 1, (ny / 2) * nx + nx / 2 })
+      {
+        cases.push_back({ p });
+      }
+      cases.push_back({});
+      for (std::size_t i = 0; i < nx; ++i)
+      {
+        cases.back().push_back((ny / 2) * nx + i);
+      }
+      cases.push_back({});
+      for (std::size_t j = 0; j < ny; ++j)
+      {
+        cases.back().push_back(j * nx + nx / 3);
+      }
+      cases.push_back({ nx - 1, (ny - 1) * nx });
+      cases.push_back({});
+      for (std::size_t i = 0; i < nx * ny; ++i)
+      {
+        if (rng() % 97 == 0)
+        {
+          cases.back().push_back(i);
+        }
+      }
+      for (std::size_t keep : { std::size_t(0), (ny / 2) * nx + nx / 2 })
+      {
+        cases.push_back({});
+        for (std::size_t i = 0; i < nx * ny; ++i)
+        {
+          if (i != keep)
+          {
+            cases.back().push_back(i);
+          }
+        }
+      }
+      for (std::size_t c = 0; c < cases.size(); ++c)
+      {
+        std::vector<TPixel> slice(nx * ny, floor);
+        for (std::size_t p : cases[c])
+        {
+          slice[p] = TPixel(floor + 1 + rng() % 50);
+        }
+        cfr::Vector2 lo, hi, expectedLo, expectedHi;
+        SignalField(slice.data(), nx, ny, 0.5, 0.75, cfr::Vector2(-3.0, 7.0), 1.25, lo, hi);
+        BruteSignalField(slice, nx, ny, expectedLo, expectedHi);
+        ASSERT_EQ(lo, expectedLo) << type << " " << nx << "x" << ny << ", case " << c;
+        ASSERT_EQ(hi, expectedHi) << type << " " << nx << "x" << ny << ", case " << c;
+      }
+    }
+  }
+}
+} // namespace
+
+TEST(FiducialTopHat, RunningExtremesInTheStoredIntegerTypesMeetTheirDefinition)
+{
+  // The 16-bit passes pad with the type's own extremes, which the data may hold too.
+  ExpectRunningExtremesMeetTheirDefinition<short>("short");
+  ExpectRunningExtremesMeetTheirDefinition<unsigned short>("unsigned short");
+}
+
+TEST(FiducialTopHat, TheStoredTypesTopHatIsTheFloatOnesValueForValue)
+{
+  // Opening and top-hat in short or unsigned short hold exactly the values the float top-hat
+  // gives on the same pixels, up to the types' extremes (a top-hat of 65535).
+  using namespace itk::CurveFiducialDetail;
+  const std::size_t nx = 61, ny = 47;
+  std::mt19937      rng(8);
+  const auto        compare = [&](auto pixel, int lowest, int highest) {
+    using P = decltype(pixel);
+    std::uniform_int_distribution<int> noise(lowest, lowest + 40);
+    std::vector<P>                     slice(nx * ny);
+    for (std::size_t i = 0; i < slice.size(); ++i)
+    {
+      slice[i] = P(noise(rng));
+    }
+    for (std::size_t i : { std::size_t(0), nx * ny - 1, 20 * nx + 30, 20 * nx + 31, 21 * nx + 30, 5 * nx + nx - 1 })
+    {
+      slice[i] = P(highest); // spikes at the corners, inside and on an edge
+    }
+    const std::vector<float> asFloat(slice.begin(), slice.end());
+    TopHatBuffers<P>         typed;
+    TopHatBuffers<float>     floating;
+    std::vector<float>       topTyped, topFloat;
+    for (int w : { 3, 13, 25 })
+    {
+      const float maxTyped = WhiteTopHat(slice.data(), nx, ny, w, w + 2, w - 2, typed, topTyped);
+      const float maxFloat = WhiteTopHat(asFloat.data(), nx, ny, w, w + 2, w - 2, floating, topFloat);
+      ASSERT_EQ(maxTyped, maxFloat) << "w " << w;
+      for (std::size_t i = 0; i < nx * ny; ++i)
+      {
+        ASSERT_EQ(topTyped[i], topFloat[i]) << "pixel " << i << ", w " << w;
+        ASSERT_EQ(float(typed.opening[i]), floating.opening[i]) << "pixel " << i << ", w " << w;
+      }
+    }
+    EXPECT_GE(*std::max_element(topTyped.begin(), topTyped.end()), float(highest - lowest - 40));
+  };
+  compare(short(0), -32768, 32767);
+  compare((unsigned short)(0), 0, 65535);
+  compare(short(0), -1024, 3071);
+}
+
+TEST(FiducialCandidateDetector, ItsSignalFieldIsTheBoxOfThePixelsAboveTheSlicesMinimum)
+{
+  // The field is found from row maxima and searches from each end of the rows with signal:
+  // a lone pixel at any corner or edge, one row, one column, a floor pixel anywhere.
+  ExpectSignalFieldMeetsItsDefinition<float>("float");
+  ExpectSignalFieldMeetsItsDefinition<short>("short");
+  ExpectSignalFieldMeetsItsDefinition<unsigned short>("unsigned short");
+}
+
+TEST(FiducialCandidateDetector, ItsBlockSkipNeverDropsAPixelAboveTheLowThreshold)
+{
+  // FindBlobs skips the blocks with no pixel above a float at or below `low`: a pixel just
+  // above `low` (where float(low) rounds up past it), alone in its block, in the last and
+  // partial block, at the first pixel, must be listed as the exact test lists it; a pixel
+  // equal to `low` must not be.
+  using namespace itk::CurveFiducialDetail;
+  std::mt19937 rng(21);
+  for (std::size_t nx : { 1, 31, 33, 100 })
+  {
+    for (std::size_t ny : { 1, 7 })
+    {
+      const std::size_t n = nx * ny;
+      const float       v = 123.456f;
+      for (double low : { double(v) - 1e-9, double(v), double(std::nextafter(v, 0.0f)), 0.5 * double(v) })
+      {
+        SliceWorkspace<short> ws;
+        ws.top.assign(n, 0.0f);
+        for (std::size_t i = 0; i < n; ++i)
+        {
+          ws.top[i] = rng() % 41 == 0 ? v : float(rng() % 100); // below v, sometimes v
+        }
+        for (std::size_t i : { std::size_t(0), n - 1, n / 2 })
+        {
+          ws.top[i] = v;
+        }
+        FindBlobs(nx, ny, low, 1e30, ws); // no seed: only the listing and the components
+        std::vector<std::size_t> expected;
+        for (std::size_t i = 0; i < n; ++i)
+        {
+          if (ws.top[i] > low)
+          {
+            expected.push_back(i);
+          }
+        }
+        ASSERT_EQ(ws.components.Pixels(), expected) << nx << "x" << ny << ", low " << low;
+        if (low < double(v))
+        {
+          EXPECT_GE(expected.size(), std::min<std::size_t>(n, 2u));
+        }
+      }
+    }
+  }
+}
+
+TEST(FiducialCandidateDetector, EdgeFaintSmallAndFramelessSlicesGiveTheSameCandidatesInEveryPixelType)
+{
+  // Adversarial slices for the stored-type search: tube sections 3, 4 and 8 pixels from the
+  // slice's border (a blob within two pixels of it is dropped), one cut by the border, one
+  // faint (half the others' contrast, above the 30% rule), one at the smallest area the
+  // limits allow; a slice of noise alone, a constant slice, a slice of zeros (masked). Each
+  // pixel type finds the float image's candidates and fields, bit for bit, and the sections
+  // that should be found are.
+  const double d = 4.0; // tube diameter (mm); spacing 0.5 mm
+  auto         image = ImageType::New();
+  ImageType::RegionType region({ { 0, 0, 0 } }, { { 120, 100, 5 } });
+  image->SetRegions(region);
+  const double spacing[3] = { 0.5, 0.5, 1.0 };
+  image->SetSpacing(spacing);
+  image->Allocate();
+  std::mt19937                     rng(17);
+  std::normal_distribution<double> noise(0.0, 15.0);
+  struct Disc
+  {
+    double x, y, radius, contrast; // pixels, pixels, mm, HU
+    bool   found;
+  };
+  const double      r = 0.5 * d / 0.5; // the radius in pixels
+  std::vector<Disc> discs = { { 3 + r, 50, 0.5 * d, 600, true },           // its edge 3 pixels from the border
+                              { 60, 99 - r - 4, 0.5 * d, 600, true },      // 4 pixels from the far edge
+                              { 119 - r - 8, 20, 0.5 * d, 600, true },     // 8 pixels from the right
+                              { 60, 1, 0.5 * d, 600, false },              // cut by the border
+                              { 40, 30, 0.5 * d, 300, true },              // faint: half the contrast
+                              { 80, 70, 0.55 * 0.5 * d, 600, true } };     // small: 0.3 of a section's area (floor 0.25)
+  for (std::size_t k = 0; k < 5; ++k)
+  {
+    for (int y = 0; y < 100; ++y)
+    {
+      for (int x = 0; x < 120; ++x)
+      {
+        double value = 200.0; // positive: the unsigned short copy holds the same values
+        if (k <= 1)
+        {
+          for (const Disc & c : discs)
+          {
+            // Partial volume: the fraction of the pixel inside the disc, 4×4 subsamples.
+            int inside = 0;
+            for (int s = 0; s < 16; ++s)
+            {
+              const double px = x - 0.375 + 0.25 * (s % 4), py = y - 0.375 + 0.25 * (s / 4);
+              inside += std::hypot(px - c.x, py - c.y) * 0.5 <= c.radius;
+            }
+            value += c.contrast * inside / 16.0;
+          }
+        }
+        if (k <= 2)
+        {
+          value += noise(rng); // slice 2: noise alone
+        }
+        if (k == 4)
+        {
+          value = 0.0; // masked
+        }
+        image->SetPixel({ { x, y, long(k) } }, float(std::round(value)));
+      }
+    }
+  }
+  auto reference = DetectTyped(image.GetPointer(), d);
+  ExpectSameCandidates(*reference, *DetectTyped(ConvertImage<short>(image).GetPointer(), d), "short");
+  ExpectSameCandidates(*reference, *DetectTyped(ConvertImage<unsigned short>(image).GetPointer(), d), "unsigned short");
+  const auto & slices = reference->GetSlices();
+  for (std::size_t k = 0; k < 2; ++k)
+  {
+    for (const Disc & c : discs)
+    {
+      bool seen = false;
+      for (const auto & candidate : slices[k].candidates)
+      {
+        seen |= std::hypot(candidate.position.x() - c.x * 0.5, candidate.position.y() - c.y * 0.5) < 0.2;
+      }
+      EXPECT_EQ(seen, c.found) << "slice " << k << ", the disc at (" << c.x << ", " << c.y << ")";
+    }
+    EXPECT_EQ(slices[k].candidates.size(), 5u) << "slice " << k;
+  }
+  for (std::size_t k = 2; k < 5; ++k)
+  {
+    EXPECT_TRUE(slices[k].candidates.empty()) << "slice " << k << " holds no tube";
+  }
+  EXPECT_GT(slices[3].fieldMin.x(), slices[3].fieldMax.x()) << "a constant slice has no field";
+  EXPECT_GT(slices[4].fieldMin.x(), slices[4].fieldMax.x()) << "a slice of zeros has no field";
+  EXPECT_LT(slices[2].fieldMin.x(), slices[2].fieldMax.x());
 }
