@@ -119,16 +119,41 @@ Rescale(const TRaw * raw, std::size_t n, double slope, double intercept, TOut * 
     {
       return false;
     }
-    const auto   s = static_cast<std::int64_t>(slope), b = static_cast<std::int64_t>(intercept);
-    std::int64_t lo = std::numeric_limits<std::int64_t>::max(), hi = std::numeric_limits<std::int64_t>::min();
+    if (n == 0)
+    {
+      return true;
+    }
+    // The rescale is monotone: the stored extremes bound every value. Found in the stored
+    // type and checked once, so the loop below is a plain (vectorised) multiply-add.
+    TRaw rawLow = raw[0], rawHigh = raw[0];
+    for (std::size_t i = 1; i < n; ++i)
+    {
+      rawLow = raw[i] < rawLow ? raw[i] : rawLow;
+      rawHigh = raw[i] > rawHigh ? raw[i] : rawHigh;
+    }
+    const auto         s = static_cast<std::int64_t>(slope), b = static_cast<std::int64_t>(intercept);
+    const std::int64_t a = s * static_cast<std::int64_t>(rawLow) + b, c = s * static_cast<std::int64_t>(rawHigh) + b;
+    if (std::min(a, c) < std::numeric_limits<TOut>::min() || std::max(a, c) > std::numeric_limits<TOut>::max())
+    {
+      return false;
+    }
+    // Every value fits TOut (16 bits), so slope × stored = value − intercept fits int32 when
+    // |intercept| < 2³⁰: then the multiply-add in int32 is exact.
+    constexpr std::int64_t bound = std::int64_t(1) << 30;
+    if (sizeof(TRaw) <= 2 && b > -bound && b < bound && s > -bound && s < bound)
+    {
+      const auto s32 = static_cast<std::int32_t>(s), b32 = static_cast<std::int32_t>(b);
+      for (std::size_t i = 0; i < n; ++i)
+      {
+        out[i] = static_cast<TOut>(s32 * static_cast<std::int32_t>(raw[i]) + b32);
+      }
+      return true;
+    }
     for (std::size_t i = 0; i < n; ++i)
     {
-      const std::int64_t v = s * static_cast<std::int64_t>(raw[i]) + b;
-      lo = std::min(lo, v);
-      hi = std::max(hi, v);
-      out[i] = static_cast<TOut>(v);
+      out[i] = static_cast<TOut>(s * static_cast<std::int64_t>(raw[i]) + b);
     }
-    return lo >= std::numeric_limits<TOut>::min() && hi <= std::numeric_limits<TOut>::max();
+    return true;
   }
 }
 

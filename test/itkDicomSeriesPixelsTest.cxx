@@ -162,6 +162,26 @@ TEST(DicomSeriesPixels, IntegerSlopeStaysShortWhileInRange)
   EXPECT_TRUE(Is<short>(ExpectSameAsFloatSeriesRead(dir)));
 }
 
+TEST(DicomSeriesPixels, ANegativeSlopeIsBoundedByTheStoredExtremesTheOtherWayRound)
+{
+  // The range check takes the rescaled stored minimum and maximum: with slope −1 the stored
+  // maximum gives the smallest value. −(HU + 1024) fits short: it stays short, same voxels.
+  const std::string dir = CopyOf(PhantomSeries(), "pixels-slope-negative");
+  for (const std::string & f : FilesIn(dir))
+  {
+    EditDicom(f, [&](gdcm::DataSet & ds) {
+      SetText(ds, 0x0028, 0x1053, "-1");
+      SetText(ds, 0x0028, 0x1052, "0");
+    });
+  }
+  itk::ImageBase<3>::Pointer image = ExpectSameAsFloatSeriesRead(dir);
+  ASSERT_TRUE(Is<short>(image));
+  const auto * pixels = dynamic_cast<const itk::Image<short, 3> *>(image.GetPointer());
+  const auto   range = std::minmax_element(pixels->GetBufferPointer(), pixels->GetBufferPointer() + pixels->GetPixelContainer()->Size());
+  EXPECT_LE(*range.second, 0) << "slope −1 of stored values ≥ 0";
+  EXPECT_LT(*range.first, -1000) << "the stored maximum gives the smallest value";
+}
+
 TEST(DicomSeriesPixels, EightBitSlicesReadAsShort)
 {
   const std::string dir = CopyOf(PhantomSeries(), "pixels-8bit");
