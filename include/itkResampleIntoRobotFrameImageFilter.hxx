@@ -15,6 +15,7 @@
 #include <limits>
 #include <string>
 #include <typeinfo>
+#include <vector>
 
 namespace itk
 {
@@ -181,64 +182,96 @@ ResampleIntoRobotFrameImageFilter<TInputImage, TOutputImage>::LinearThreadedGene
   const double          n = static_cast<double>(largest.GetSize(0));
   const IndexValueType  first = outputRegionForThread.GetIndex(0);
   const IndexValueType  count = static_cast<IndexValueType>(outputRegionForThread.GetSize(0));
-  for (IndexValueType z = outputRegionForThread.GetIndex(2); z < outputRegionForThread.GetUpperIndex()[2] + 1; ++z)
+  // Each scan line's ends and the stretch where it can be inside the input, as
+  // ResampleImageFilter computes them (independent of threading and streaming).
+  struct Line
   {
-    for (IndexValueType y = outputRegionForThread.GetIndex(1); y < outputRegionForThread.GetUpperIndex()[1] + 1; ++y)
+    ContinuousIndex<double, 3> a, b;
+    IndexValueType             inFirst, inLast;
+    OutputPixel *              row; // indexed by the output's x index
+  };
+  const auto scanLine = [&](IndexValueType y, IndexValueType z) {
+    Line                                 line;
+    typename OutputImageType::IndexType  index = { { largest.GetIndex(0), y, z } };
+    typename Superclass::OutputPointType point;
+    output->TransformIndexToPhysicalPoint(index, point);
+    input->TransformPhysicalPointToContinuousIndex(transform->TransformPoint(point), line.a);
+    index[0] += largest.GetSize(0);
+    output->TransformIndexToPhysicalPoint(index, point);
+    input->TransformPhysicalPointToContinuousIndex(transform->TransformPoint(point), line.b);
+    // Where the line can be inside: each axis's bounds solved for the pixel, a pixel wider
+    // each side (the exact test below still decides every pixel in between).
+    double from = -std::numeric_limits<double>::infinity(), to = std::numeric_limits<double>::infinity();
+    for (unsigned j = 0; j < 3; ++j)
     {
-      // As ResampleImageFilter: the continuous indices of the whole scan line's ends, and each
-      // pixel's by interpolating between them (independent of threading and streaming).
-      typename OutputImageType::IndexType index = { { largest.GetIndex(0), y, z } };
-      typename Superclass::OutputPointType point;
-      ContinuousIndex<double, 3>           a, b;
-      output->TransformIndexToPhysicalPoint(index, point);
-      input->TransformPhysicalPointToContinuousIndex(transform->TransformPoint(point), a);
-      index[0] += largest.GetSize(0);
-      output->TransformIndexToPhysicalPoint(index, point);
-      input->TransformPhysicalPointToContinuousIndex(transform->TransformPoint(point), b);
-      // Where the line can be inside: each axis's bounds solved for the pixel, a pixel wider
-      // each side (the exact test below still decides every pixel in between).
-      double from = -std::numeric_limits<double>::infinity(), to = std::numeric_limits<double>::infinity();
-      for (unsigned j = 0; j < 3; ++j)
+      const double slope = (line.b[j] - line.a[j]) / n;
+      if (slope == 0)
       {
-        const double slope = (b[j] - a[j]) / n;
-        if (slope == 0)
+        if (!(line.a[j] >= low[j] && line.a[j] < high[j]))
         {
-          if (!(a[j] >= low[j] && a[j] < high[j]))
+          from = std::numeric_limits<double>::infinity();
+        }
+        continue;
+      }
+      const double t0 = (low[j] - line.a[j]) / slope, t1 = (high[j] - line.a[j]) / slope;
+      from = std::max(from, std::min(t0, t1));
+      to = std::min(to, std::max(t0, t1));
+    }
+    const double origin = static_cast<double>(largest.GetIndex(0));
+    line.inFirst = line.inLast = first + count; // empty
+    if (from <= to)
+    {
+      line.inFirst = static_cast<IndexValueType>(std::clamp(std::floor(origin + from) - 1, double(first), double(first + count)));
+      line.inLast = static_cast<IndexValueType>(std::clamp(std::ceil(origin + to) + 2, double(first), double(first + count)));
+    }
+    index[0] = first;
+    line.row = output->GetBufferPointer() + output->ComputeOffset(index) - first;
+    return line;
+  };
+  // Tiles of lines neighbouring in y and z, done a stretch of x at a time: the lines of a
+  // tile read the same input rows, which then stay in cache. Each pixel's value is computed
+  // exactly as before; only the order of the pixels changes.
+  constexpr IndexValueType tileY = 8, tileZ = 4, stretch = 64;
+  const IndexValueType     y0 = outputRegionForThread.GetIndex(1), y1 = outputRegionForThread.GetUpperIndex()[1] + 1;
+  const IndexValueType     z0 = outputRegionForThread.GetIndex(2), z1 = outputRegionForThread.GetUpperIndex()[2] + 1;
+  std::vector<Line>        lines;
+  for (IndexValueType tz = z0; tz < z1; tz += tileZ)
+  {
+    for (IndexValueType ty = y0; ty < y1; ty += tileY)
+    {
+      lines.clear();
+      for (IndexValueType z = tz; z < std::min(z1, tz + tileZ); ++z)
+      {
+        for (IndexValueType y = ty; y < std::min(y1, ty + tileY); ++y)
+        {
+          lines.push_back(scanLine(y, z));
+          const Line & line = lines.back();
+          std::fill(line.row + first, line.row + line.inFirst, fill);
+          std::fill(line.row + std::max(line.inFirst, line.inLast), line.row + first + count, fill);
+        }
+      }
+      for (IndexValueType sx = first; sx < first + count; sx += stretch)
+      {
+        for (const Line & line : lines)
+        {
+          const IndexValueType xEnd = std::min(line.inLast, sx + stretch);
+          for (IndexValueType x = std::max(line.inFirst, sx); x < xEnd; ++x)
           {
-            from = std::numeric_limits<double>::infinity();
+            const double alpha = (x - largest.GetIndex(0)) / n;
+            double       ci[3];
+            bool         inside = true;
+            for (unsigned j = 0; j < 3; ++j)
+            {
+              ci[j] = line.a[j] + alpha * (line.b[j] - line.a[j]);
+              inside = inside && ci[j] >= low[j] && ci[j] < high[j];
+            }
+            line.row[x] = inside ? CurveFiducialDetail::ClampToPixel<OutputPixel>(
+                                     CurveFiducialDetail::ClampedTrilinear(buffer, start, end, stride, ci))
+                                 : fill;
           }
-          continue;
         }
-        const double t0 = (low[j] - a[j]) / slope, t1 = (high[j] - a[j]) / slope;
-        from = std::max(from, std::min(t0, t1));
-        to = std::min(to, std::max(t0, t1));
       }
-      const double   origin = static_cast<double>(largest.GetIndex(0));
-      IndexValueType inFirst = first + count, inLast = first + count; // empty
-      if (from <= to)
-      {
-        inFirst = static_cast<IndexValueType>(std::clamp(std::floor(origin + from) - 1, double(first), double(first + count)));
-        inLast = static_cast<IndexValueType>(std::clamp(std::ceil(origin + to) + 2, double(first), double(first + count)));
-      }
-      index[0] = first;
-      OutputPixel * row = output->GetBufferPointer() + output->ComputeOffset(index) - first;
-      std::fill(row + first, row + inFirst, fill);
-      for (IndexValueType x = inFirst; x < inLast; ++x)
-      {
-        const double alpha = (x - largest.GetIndex(0)) / n;
-        double       ci[3];
-        bool         inside = true;
-        for (unsigned j = 0; j < 3; ++j)
-        {
-          ci[j] = a[j] + alpha * (b[j] - a[j]);
-          inside = inside && ci[j] >= low[j] && ci[j] < high[j];
-        }
-        row[x] = inside ? CurveFiducialDetail::ClampToPixel<OutputPixel>(
-                            CurveFiducialDetail::ClampedTrilinear(buffer, start, end, stride, ci))
-                        : fill;
-      }
-      std::fill(row + std::max(inFirst, inLast), row + first + count, fill);
-      progress.Completed(outputRegionForThread.GetSize()[0]);
+      progress.Completed(lines.size() * outputRegionForThread.GetSize()[0]);
     }
   }
 }

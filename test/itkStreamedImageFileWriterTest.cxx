@@ -407,6 +407,21 @@ ExpectTheInlinedLoopIsResampleImageFiltersOwn(const cfr::RigidTransform & imageF
   fast->Update();
   reference->Update();
   ExpectSameImage<TImage>(fast->GetOutput(), reference->GetOutput(), what);
+  // The loop runs in tiles of 8 × 4 lines, 64 pixels at a time: thread regions that cut
+  // across tiles (7 and 64 work units) give the same pixels.
+  const auto outputSize = fast->GetOutput()->GetLargestPossibleRegion().GetSize();
+  EXPECT_NE(outputSize[1] % 8, 0u) << what << ": a partial tile in y";
+  for (unsigned units : { 7u, 64u })
+  {
+    auto split = itk::ResampleIntoRobotFrameImageFilter<TImage>::New();
+    split->SetInput(image);
+    split->SetTransform(itk::MakeRigidTransform(imageFromRobot));
+    split->SetIsotropicSpacing(0.37);
+    split->SetDefaultPixelValue(-7);
+    split->GetMultiThreader()->SetNumberOfWorkUnits(units);
+    split->Update();
+    ExpectSameImage<TImage>(split->GetOutput(), reference->GetOutput(), what + ", " + std::to_string(units) + " work units");
+  }
   std::size_t inside = 0;
   for (itk::ImageRegionConstIterator<TImage> i(fast->GetOutput(), fast->GetOutput()->GetLargestPossibleRegion()); !i.IsAtEnd(); ++i)
   {
