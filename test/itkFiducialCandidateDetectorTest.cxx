@@ -369,60 +369,6 @@ DetectTyped(const TImage * image, double tubeDiameter)
 }
 } // namespace
 
-TEST(FiducialTopHat, RunningExtremesMeetTheirDefinitionOnEverySizeAndWindow)
-{
-  // Sizes smaller and larger than the window, windows from 1 pixel to wider than the slice.
-  using namespace itk::CurveFiducialDetail;
-  std::mt19937                          rng(4);
-  std::uniform_real_distribution<float> value(-100.0f, 100.0f);
-  std::vector<float>                    g, h;
-  for (int nx : { 1, 2, 5, 17 })
-  {
-    for (int ny : { 1, 3, 16 })
-    {
-      std::vector<float> src(std::size_t(nx) * ny), dst(src.size());
-      for (float & v : src)
-      {
-        v = float(int(value(rng))); // integers: ties happen
-      }
-      for (int w : { 1, 3, 5, 9, 41 })
-      {
-        const std::string where = std::to_string(nx) + "x" + std::to_string(ny) + ", w " + std::to_string(w);
-        ExtremeAlongRows<false>(src.data(), dst.data(), nx, ny, w, g, h);
-        for (int y = 0; y < ny; ++y)
-        {
-          for (int x = 0; x < nx; ++x)
-          {
-            ASSERT_EQ(dst[std::size_t(y) * nx + x], BruteExtreme(src, nx, ny, x, y, w, 1, 0, false)) << where << " rows";
-          }
-        }
-        for (int dx : { 0, 1, -1 })
-        {
-          for (bool maximum : { false, true })
-          {
-            if (maximum)
-            {
-              ExtremeAcrossRows<true>(src.data(), dst.data(), nx, ny, w, dx, g, h);
-            }
-            else
-            {
-              ExtremeAcrossRows<false>(src.data(), dst.data(), nx, ny, w, dx, g, h);
-            }
-            for (int y = 0; y < ny; ++y)
-            {
-              for (int x = 0; x < nx; ++x)
-              {
-                ASSERT_EQ(dst[std::size_t(y) * nx + x], BruteExtreme(src, nx, ny, x, y, w, dx, 1, maximum))
-                  << where << ", dx " << dx << (maximum ? " max" : " min");
-              }
-            }
-          }
-        }
-      }
-    }
-  }
-}
-
 TEST(FiducialCandidateDetector, ItsNoiseThresholdIsTheExactOne)
 {
   // The threshold median + 4σ equals the one from sorting-based selection (nth_element, what
@@ -637,8 +583,15 @@ ExpectRunningExtremesMeetTheirDefinition(const char * type)
 {
   using namespace itk::CurveFiducialDetail;
   std::mt19937 rng(11);
-  // The type's whole range, its extremes included (they are also what pads the windows).
-  std::uniform_int_distribution<int> value(int(std::numeric_limits<TPixel>::lowest()), int(std::numeric_limits<TPixel>::max()));
+  // Integers, so ties happen: the 16-bit types' whole range, float's [−100, 100]; and each
+  // type's extremes (for the integer types also what pads the windows).
+  int low = -100, high = 100;
+  if constexpr (std::is_integral<TPixel>::value)
+  {
+    low = int(std::numeric_limits<TPixel>::lowest());
+    high = int(std::numeric_limits<TPixel>::max());
+  }
+  std::uniform_int_distribution<int> value(low, high);
   std::vector<TPixel>                g, h;
   for (int nx : { 1, 2, 7, 33 })
   {
@@ -795,9 +748,11 @@ ExpectSignalFieldMeetsItsDefinition(const char * type)
 }
 } // namespace
 
-TEST(FiducialTopHat, RunningExtremesInTheStoredIntegerTypesMeetTheirDefinition)
+TEST(FiducialTopHat, RunningExtremesMeetTheirDefinitionInEveryPixelTypeSizeAndWindow)
 {
+  // Sizes smaller and larger than the window, windows from 1 pixel to wider than the slice.
   // The 16-bit passes pad with the type's own extremes, which the data may hold too.
+  ExpectRunningExtremesMeetTheirDefinition<float>("float");
   ExpectRunningExtremesMeetTheirDefinition<short>("short");
   ExpectRunningExtremesMeetTheirDefinition<unsigned short>("unsigned short");
 }
