@@ -332,7 +332,10 @@ public:
   {
     Ellipsoid    e;
     const double phi = 2 * Pi * U(m_Rng);
-    e.radii = cfr::Vector3(6 + 8 * U(m_Rng), 6 + 8 * U(m_Rng), 20 + 30 * U(m_Rng));
+    // Drawn z first: the order gcc gave a call's arguments (unspecified in C++), so a seed gives
+    // the same phantom with any compiler and as before.
+    const double rz = U(m_Rng), ry = U(m_Rng), rx = U(m_Rng);
+    e.radii = cfr::Vector3(6 + 8 * rx, 6 + 8 * ry, 20 + 30 * rz);
     e.center = Around(m_Scene.deviceRadius + e.radii.head<2>().maxCoeff() + 4 + 15 * U(m_Rng));
     e.axes.col(0) = std::cos(phi) * m_Scene.u + std::sin(phi) * m_Scene.v;
     e.axes.col(1) = -std::sin(phi) * m_Scene.u + std::cos(phi) * m_Scene.v;

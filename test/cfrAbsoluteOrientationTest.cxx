@@ -10,13 +10,22 @@ namespace cfr
 {
 namespace
 {
+// A point of three draws of `dist` (in the order of testing::Draws).
+template <class Distribution>
+Vector3
+Point(Distribution & dist, std::mt19937_64 & rng)
+{
+  const std::array<double, 3> d = testing::Draws<3>(dist, rng);
+  return Vector3(d[0], d[1], d[2]);
+}
+
 RigidTransform
 RandomTransform(std::mt19937_64 & rng)
 {
   std::uniform_real_distribution<double> u(-50, 50);
   RigidTransform                         t;
   t.R = testing::RandomRotation(rng);
-  t.b = Vector3(u(rng), u(rng), u(rng));
+  t.b = Point(u, rng);
   return t;
 }
 
@@ -30,7 +39,7 @@ TEST(AbsoluteOrientation, RecoversGeneralTransforms)
     std::vector<Vector3> from, to;
     for (int i = 0; i < 3 + trial % 8; ++i)
     {
-      from.emplace_back(u(rng), u(rng), u(rng));
+      from.push_back(Point(u, rng));
       to.push_back(truth(from.back()));
     }
     const auto t = AbsoluteOrientation(from, to);
@@ -52,7 +61,8 @@ TEST(AbsoluteOrientation, CoplanarPointsAreEnough)
     std::vector<Vector3> from, to;
     for (int i = 0; i < 3 + trial % 4; ++i)
     {
-      from.emplace_back(u(rng), u(rng), 0.0); // one image slice
+      const std::array<double, 2> d = testing::Draws<2>(u, rng);
+      from.emplace_back(d[0], d[1], 0.0); // one image slice
       to.push_back(truth(from.back()));
     }
     const auto t = AbsoluteOrientation(from, to);
@@ -72,8 +82,8 @@ TEST(AbsoluteOrientation, NoisyPointsGiveTheLeastSquaresFit)
   std::vector<Vector3>                   from, to;
   for (int i = 0; i < 2000; ++i)
   {
-    from.emplace_back(u(rng), u(rng), u(rng));
-    to.push_back(truth(from.back()) + Vector3(noise(rng), noise(rng), noise(rng)));
+    from.push_back(Point(u, rng));
+    to.push_back(truth(from.back()) + Point(noise, rng));
   }
   const auto t = AbsoluteOrientation(from, to);
   ASSERT_TRUE(t.has_value());
@@ -99,7 +109,7 @@ TEST(AbsoluteOrientation, WeightsSelectThePointsThatCount)
   std::vector<double>                    w;
   for (int i = 0; i < 10; ++i)
   {
-    from.emplace_back(u(rng), u(rng), u(rng));
+    from.push_back(Point(u, rng));
     to.push_back(truth(from.back()) + (i == 0 ? Vector3(30, 0, 0) : Vector3::Zero()));
     w.push_back(i == 0 ? 0.0 : 1.0); // the outlier weighs nothing
   }

@@ -37,7 +37,8 @@ struct ZFrameScan
       SliceObservation s = cfr::testing::SimulateSlice(pattern, imageFromDevice.Inverse(), plane, false);
       for (ObservedPoint & p : s.points)
       {
-        p.position += noise(rng) * plane.u + noise(rng) * plane.v;
+        const std::array<double, 2> d = cfr::testing::Draws<2>(noise, rng);
+        p.position += d[0] * plane.u + d[1] * plane.v;
       }
       slices.push_back(s);
     }
@@ -110,7 +111,8 @@ TEST(OrientationChoice, ThePoseFacingTheGivenWayMustPassTheVerdictToo)
   {
     for (ObservedPoint & p : s.points)
     {
-      p.position += off(rng) * s.plane.u + off(rng) * s.plane.v;
+      const std::array<double, 2> d = cfr::testing::Draws<2>(off, rng);
+      p.position += d[0] * s.plane.u + d[1] * s.plane.v;
     }
   }
   const PoseResult refused = ChooseOrientation(scan.pattern, moved, ambiguous, Vector3::UnitZ(), AnatomicalDirection(facing), options);

@@ -105,7 +105,8 @@ TEST(RegistrationReport, PredictedTargetErrorFollowsTheCovariance)
   const int     n = 20000;
   for (int i = 0; i < n; ++i)
   {
-    const Vector3 theta(g(rng) * 0.01, g(rng) * 0.01, g(rng) * 0.01), t(g(rng) * 0.01, g(rng) * 0.01, g(rng) * 0.01);
+    const std::array<double, 3> a = cfr::testing::Draws<3>(g, rng), c = cfr::testing::Draws<3>(g, rng);
+    const Vector3               theta = 0.01 * Vector3(a[0], a[1], a[2]), t = 0.01 * Vector3(c[0], c[1], c[2]);
     sum += (RotationFromVector(theta) * x + t - x).squaredNorm();
   }
   EXPECT_NEAR(PredictTargetError(r, x), std::sqrt(sum / n), 0.02 * std::sqrt(sum / n));

@@ -170,9 +170,10 @@ TEST(RobustSolver, SteepSlicesThatCutOnlySomeFiducials)
   {
     RigidTransform imageFrame;
     imageFrame.R = testing::RandomRotation(rng);
-    imageFrame.b = Vector3(50 * u01(rng), 50 * u01(rng), 50 * u01(rng));
-    const SlicePose pose = testing::MakeSlicePose(75 * u01(rng), (45 + 25 * u01(rng)) * Pi / 180, 2 * Pi * u01(rng), 2 * Pi * u01(rng),
-                                                  Vector2::Zero(), imageFrame);
+    const std::array<double, 3> b = testing::Draws<3>(u01, rng);
+    imageFrame.b = Vector3(50 * b[0], 50 * b[1], 50 * b[2]);
+    const std::array<double, 4> d = testing::Draws<4>(u01, rng); // height, tilt, azimuth, roll
+    const SlicePose pose = testing::MakeSlicePose(75 * d[0], (45 + 25 * d[1]) * Pi / 180, 2 * Pi * d[2], 2 * Pi * d[3], Vector2::Zero(), imageFrame);
     const std::vector<Crossing> c = ComputeCrossings(pattern, pose.deviceFromImage, pose.plane);
     bool                        distinct = c.size() >= 4;
     for (std::size_t a = 0; a < c.size(); ++a)
@@ -284,9 +285,10 @@ TEST(RobustSolver, ZFrameAxialSlicesReportTheSymmetricPoses)
     std::uniform_real_distribution<double> u(-1, 1);
     RigidTransform                         imageFrame;
     imageFrame.R = testing::RandomRotation(rng);
-    imageFrame.b = Vector3(50 * u(rng), 50 * u(rng), 50 * u(rng));
-    const SlicePose pose = testing::MakeSlicePose(12 * u(rng), 0.25 * std::abs(u(rng)), Pi * u(rng), Pi * u(rng),
-                                                  Vector2(5 * u(rng), 5 * u(rng)), imageFrame);
+    const std::array<double, 3> b = testing::Draws<3>(u, rng);
+    imageFrame.b = Vector3(50 * b[0], 50 * b[1], 50 * b[2]);
+    const std::array<double, 6> d = testing::Draws<6>(u, rng); // height, tilt, azimuth, roll, offset
+    const SlicePose pose = testing::MakeSlicePose(12 * d[0], 0.25 * std::abs(d[1]), Pi * d[2], Pi * d[3], Vector2(5 * d[4], 5 * d[5]), imageFrame);
     const std::vector<ImagePlane> planes = trial % 2 ? testing::SliceStack(pose.plane, 5, 6.0) : std::vector<ImagePlane>{ pose.plane };
     const std::vector<SliceObservation> slices = Observe(pattern, pose.deviceFromImage, planes, 0.0, rng);
     ASSERT_EQ(slices[0].points.size(), 7u);
@@ -586,8 +588,9 @@ TEST(RobustSolver, NLocalizerSlicesAreSolvedOrHonestlyAmbiguous)
   for (int trial = 0; trial < 50; ++trial)
   {
     RigidTransform truth;
-    truth.R = RotationFromVector(Vector3(0.3 * u(rng), 0.3 * u(rng), 3.14 * u(rng)));
-    truth.b = Vector3(5 * u(rng), 5 * u(rng), 60 + 30 * u(rng));
+    const std::array<double, 3> angles = testing::Draws<3>(u, rng), shift = testing::Draws<3>(u, rng);
+    truth.R = RotationFromVector(Vector3(0.3 * angles[0], 0.3 * angles[1], 3.14 * angles[2]));
+    truth.b = Vector3(5 * shift[0], 5 * shift[1], 60 + 30 * shift[2]);
     const PoseResult r = SolvePose(pattern, { SimulateSlice(pattern, truth, ImagePlane(), false) });
     const auto       near = [&](const RigidTransform & t) {
       return (t.R - truth.R).norm() < 1e-9 && (t.b - truth.b).norm() < 1e-9;

@@ -145,7 +145,8 @@ LeksellVolume(const FiducialPattern & pattern, const RigidTransform & deviceFrom
     for (int e = 0; e < extra; ++e)
     {
       ObservedPoint p;
-      p.position = plane.FromPlane(Vector2(u(rng), u(rng)));
+      const std::array<double, 2> d = testing::Draws<2>(u, rng);
+      p.position = plane.FromPlane(Vector2(d[0], d[1]));
       s.points.push_back(p);
     }
     s.fieldMin = Vector2(-128, -128);

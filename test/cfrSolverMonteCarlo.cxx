@@ -300,10 +300,11 @@ ZFrame(int trials)
     {
       RigidTransform imageFrame;
       imageFrame.R = RandomRotation(rng);
-      imageFrame.b = Vector3(100 * u(rng), 100 * u(rng), 100 * u(rng));
+      const std::array<double, 3> b = Draws<3>(u, rng);
+      imageFrame.b = Vector3(100 * b[0], 100 * b[1], 100 * b[2]);
       // Axial slices: tilt up to 30 deg, any roll, anywhere along the rods.
-      const SlicePose pose = MakeSlicePose(15 * u(rng), std::abs(u(rng)) * 30 * Pi / 180, Pi * u(rng), Pi * u(rng),
-                                           Vector2(5 * u(rng), 5 * u(rng)), imageFrame);
+      const std::array<double, 6> d = Draws<6>(u, rng); // height, tilt, azimuth, roll, offset
+      const SlicePose pose = MakeSlicePose(15 * d[0], std::abs(d[1]) * 30 * Pi / 180, Pi * d[2], Pi * d[3], Vector2(5 * d[4], 5 * d[5]), imageFrame);
       const std::vector<ImagePlane> planes = slicesPerSet > 1 ? SliceStack(pose.plane, slicesPerSet, 3.0) : std::vector<ImagePlane>{ pose.plane };
       const std::vector<SliceObservation> slices = Observe(pattern, pose.deviceFromImage, planes, 0.0, rng);
       if (slices[slicesPerSet / 2].points.size() != 7)

@@ -7,6 +7,7 @@
 #include "cfrFiducialPattern.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <random>
 
@@ -15,6 +16,22 @@ namespace cfr
 namespace testing
 {
 using cfr::SimulateSlice;
+
+/** `N` draws of `dist`, the last element drawn first. C++ leaves the order of a call's arguments
+ * unspecified: `Vector3(u(rng), u(rng), u(rng))` drew right to left with gcc and left to right
+ * with clang, so every seeded set differed between the compilers. Drawn here in gcc's order, the
+ * sets the tests were tuned on stay the same, on either compiler. */
+template <std::size_t N, class Distribution>
+std::array<double, N>
+Draws(Distribution & dist, std::mt19937_64 & rng)
+{
+  std::array<double, N> d{};
+  for (std::size_t i = N; i-- > 0;)
+  {
+    d[i] = dist(rng);
+  }
+  return d;
+}
 
 /** ε1 = ‖R_the − R_sim‖_F and ε2 = ‖b_the − b_sim‖, the paper's error measures. */
 inline std::pair<double, double>
@@ -34,8 +51,8 @@ inline Matrix3
 RandomRotation(std::mt19937_64 & rng)
 {
   std::normal_distribution<double> g;
-  Eigen::Quaterniond               q(g(rng), g(rng), g(rng), g(rng));
-  return q.normalized().toRotationMatrix();
+  const std::array<double, 4>      d = Draws<4>(g, rng);
+  return Eigen::Quaterniond(d[0], d[1], d[2], d[3]).normalized().toRotationMatrix();
 }
 
 
@@ -75,7 +92,8 @@ RandomImageFrame(std::mt19937_64 & rng)
   std::uniform_real_distribution<double> u01(0, 1);
   RigidTransform                         imageFrame;
   imageFrame.R = RandomRotation(rng);
-  imageFrame.b = Vector3(200 * u01(rng) - 100, 200 * u01(rng) - 100, 200 * u01(rng) - 100);
+  const std::array<double, 3>            d = Draws<3>(u01, rng);
+  imageFrame.b = Vector3(200 * d[0] - 100, 200 * d[1] - 100, 200 * d[2] - 100);
   return imageFrame;
 }
 
@@ -87,8 +105,9 @@ RandomCoplanarSlice(int n, std::mt19937_64 & rng, double half = 60)
   SliceObservation                       slice;
   for (int p = 0; p < n; ++p)
   {
-    ObservedPoint o;
-    o.position = Vector3(u(rng), u(rng), 0);
+    ObservedPoint               o;
+    const std::array<double, 2> d = Draws<2>(u, rng);
+    o.position = Vector3(d[0], d[1], 0);
     slice.points.push_back(o);
   }
   return slice;
@@ -103,10 +122,10 @@ RandomFullCut(const FiducialPattern & pattern, std::mt19937_64 & rng, double max
   const double                           pi = 3.14159265358979323846;
   for (;;)
   {
-    const RigidTransform imageFrame = RandomImageFrame(rng);
-    const SlicePose pose = MakeSlicePose(z0 + (z1 - z0) * u01(rng), std::acos(1 - (1 - std::cos(maxTilt)) * u01(rng)),
-                                         2 * pi * u01(rng), 2 * pi * u01(rng),
-                                         Vector2(10 * u01(rng) - 5, 10 * u01(rng) - 5), imageFrame);
+    const RigidTransform        imageFrame = RandomImageFrame(rng);
+    const std::array<double, 6> d = Draws<6>(u01, rng); // height, tilt, azimuth, roll, offset
+    const SlicePose pose = MakeSlicePose(z0 + (z1 - z0) * d[0], std::acos(1 - (1 - std::cos(maxTilt)) * d[1]), 2 * pi * d[2],
+                                         2 * pi * d[3], Vector2(10 * d[4] - 5, 10 * d[5] - 5), imageFrame);
     const std::vector<Crossing> c = ComputeCrossings(pattern, pose.deviceFromImage, pose.plane);
     std::vector<int>            count(pattern.size(), 0);
     for (const Crossing & x : c)
@@ -156,8 +175,9 @@ SparseEndStack(const FiducialPattern & pattern, std::mt19937_64 & rng, int n, in
   {
     const RigidTransform imageFrame = RandomImageFrame(rng);
     const double    height = u01(rng) < 0.5 ? 75 + 15 * (u01(rng) - 0.5) : 15 * (u01(rng) - 0.5);
-    const SlicePose pose = MakeSlicePose(height, (20 + 60 * u01(rng)) * pi / 180, 2 * pi * u01(rng), 2 * pi * u01(rng),
-                                         Vector2(10 * u01(rng) - 5, 10 * u01(rng) - 5), imageFrame);
+    const std::array<double, 5> d = Draws<5>(u01, rng); // tilt, azimuth, roll, offset
+    const SlicePose pose = MakeSlicePose(height, (20 + 60 * d[0]) * pi / 180, 2 * pi * d[1], 2 * pi * d[2],
+                                         Vector2(10 * d[3] - 5, 10 * d[4] - 5), imageFrame);
     const std::vector<ImagePlane> stack = SliceStack(pose.plane, n, 2 + 5 * u01(rng));
     int                           total = 0, nonEmpty = 0;
     bool                          ok = true;
@@ -206,7 +226,8 @@ Observe(const FiducialPattern &         pattern,
     SliceObservation s = SimulateSlice(pattern, deviceFromImage, plane, true);
     for (ObservedPoint & p : s.points)
     {
-      p.position += sigma * (g(rng) * plane.u + g(rng) * plane.v);
+      const std::array<double, 2> d = Draws<2>(g, rng);
+      p.position += sigma * (d[0] * plane.u + d[1] * plane.v);
     }
     // The frame's axis point in this slice: the centre of the stray disc.
     const Vector3 a = imageFromDevice(Vector3::Zero()), d = imageFromDevice.R * Vector3::UnitZ();

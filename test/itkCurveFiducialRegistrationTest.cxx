@@ -162,7 +162,8 @@ TEST(CurveFiducialRegistration, SingleObliqueSliceRegistersAndPredictsItsError)
   {
     auto                phantom = itk::CurveFiducialPhantomGenerator::New();
     cfr::RigidTransform imageFromDevice;
-    imageFromDevice.R = itk::testing::TiltRoll(20 * M_PI / 180 * U(rng), 2 * M_PI * U(rng), 2 * M_PI * U(rng));
+    const double        roll = U(rng), azimuth = U(rng), tilt = U(rng); // gcc's order of the arguments
+    imageFromDevice.R = itk::testing::TiltRoll(20 * M_PI / 180 * tilt, 2 * M_PI * azimuth, 2 * M_PI * roll);
     phantom->SetPattern(pattern);
     phantom->SetImageFromDevice(imageFromDevice);
     phantom->SetModality(Modality::MR);

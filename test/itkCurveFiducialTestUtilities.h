@@ -38,8 +38,12 @@ RandomPose(std::mt19937_64 & rng, double maxTilt)
 {
   std::uniform_real_distribution<double> U(0, 1);
   cfr::RigidTransform                    imageFromDevice;
-  imageFromDevice.R = TiltRoll(maxTilt * U(rng), 2 * M_PI * U(rng), 2 * M_PI * U(rng));
-  imageFromDevice.b = cfr::Vector3(20 * U(rng) - 10, 20 * U(rng) - 10, 20 * U(rng) - 10);
+  // Each group drawn last value first: the order gcc gave a call's arguments (unspecified in
+  // C++), so the seeded poses are the same with clang and as before.
+  const double roll = U(rng), azimuth = U(rng), tilt = U(rng);
+  imageFromDevice.R = TiltRoll(maxTilt * tilt, 2 * M_PI * azimuth, 2 * M_PI * roll);
+  const double z = U(rng), y = U(rng), x = U(rng);
+  imageFromDevice.b = cfr::Vector3(20 * x - 10, 20 * y - 10, 20 * z - 10);
   return imageFromDevice;
 }
 

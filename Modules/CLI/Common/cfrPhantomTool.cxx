@@ -137,7 +137,10 @@ TruthPoints(const Arguments & args, const itk::CurveFiducialImageType * image, c
     for (const Crossing & c : ComputeCrossings(pattern, imageFromDevice.Inverse(), slice.plane))
     {
       ObservedPoint point;
-      point.position = c.imagePoint + sigma * (gauss(rng) * slice.plane.u + gauss(rng) * slice.plane.v);
+      // Drawn v first: the order gcc gave the two draws of one expression (unspecified in C++),
+      // so a --seed gives the same points with any compiler and as before.
+      const double dv = gauss(rng), du = gauss(rng);
+      point.position = c.imagePoint + sigma * (du * slice.plane.u + dv * slice.plane.v);
       point.label = c.fiducial;
       slice.points.push_back(point);
     }
