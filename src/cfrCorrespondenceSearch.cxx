@@ -147,7 +147,10 @@ VerifyOnSlices(const FiducialPattern &              pattern,
 // With `local` (may be null), a first look on those slices only, within `gate`: a pose that
 // matches fewer than 4 points there, or fewer than half the crossings it predicts there, goes no
 // further (most do not, and a volume has hundreds of slices), nor one that then finds fewer than
-// half its crossings in all slices.
+// half its crossings in all slices — unless it matches every point (`localPoints` there,
+// `points` in all): a frame half outside an unbounded field predicts crossings nobody imaged,
+// and when its true pose was cut here a wrong one that left a third of the points out was all
+// that remained (converged 116 mm off).
 PoseHypothesis
 HypothesisFromTriangle(const FiducialPattern &              pattern,
                        const std::vector<SliceObservation> & slices,
@@ -155,18 +158,20 @@ HypothesisFromTriangle(const FiducialPattern &              pattern,
                        double                               passGate,
                        double                               gate,
                        double                               sigma,
-                       const std::vector<int> *             local)
+                       const std::vector<int> *             local,
+                       int                                  localPoints,
+                       int                                  points)
 {
   if (local)
   {
     const PoseHypothesis first = VerifyOnSlices(pattern, slices, triangleFit, gate, gate, nullptr, sigma, local);
-    if (first.inliers < 4 || 2 * first.inliers < first.predicted)
+    if (first.inliers < 4 || (2 * first.inliers < first.predicted && first.inliers < localPoints))
     {
       return PoseHypothesis();
     }
   }
   PoseHypothesis h = VerifyOnSlices(pattern, slices, triangleFit, passGate, gate, nullptr, sigma);
-  if (h.inliers < 4 || (local && 2 * h.inliers < h.predicted))
+  if (h.inliers < 4 || (local && 2 * h.inliers < h.predicted && h.inliers < points))
   {
     return h;
   }
@@ -349,6 +354,7 @@ struct TriangleSearch
   int                                   points = 0; // in all slices
   bool                                  staged = false; // verify on the slices of the corners first
   std::vector<int>                      local;          // those slices, for the current round
+  int                                   localPoints = 0; // the points in them
   std::vector<PoseHypothesis>           hypotheses;
   CompleteHypotheses                    complete;
 
@@ -422,7 +428,8 @@ struct TriangleSearch
             {
               continue;
             }
-            PoseHypothesis h = HypothesisFromTriangle(pattern, slices, *T, passGate, gate, stop.sigma, staged ? &local : nullptr);
+            PoseHypothesis h =
+              HypothesisFromTriangle(pattern, slices, *T, passGate, gate, stop.sigma, staged ? &local : nullptr, localPoints, points);
             if (h.inliers >= 4 && (h.inliers == h.predicted || h.inliers == points) && h.inliers >= std::min(points, nf))
             {
               complete.Record(h, index);
@@ -458,6 +465,11 @@ struct TriangleSearch
           round.insert(corners.refs[c].slice);
         }
         local.assign(round.begin(), round.end());
+        localPoints = 0;
+        for (const int k : local)
+        {
+          localPoints += static_cast<int>(slices[k].points.size());
+        }
         for (const Triangle & t : TriangleRound(corners, begin, end))
         {
           Try(t, index++, passGate);

@@ -238,6 +238,17 @@ EquallyGood(const Explanation & best, const Explanation & other)
   return (other.refinement.sumSquares - best.refinement.sumSquares) / (sigma * sigma) <= bound;
 }
 
+// An explanation ranked behind `best` only because it predicts crossings where the slices show
+// nothing (Rank), though it fits the points better (lower MSAC cost), within the expected noise
+// and beyond chance: it may be the frame, partly outside an unbounded field, and `best` a wrong
+// pose that leaves true points out — neither can be trusted alone.
+bool
+DemotedButBetter(const Explanation & best, const Explanation & other)
+{
+  return best.verdict.explainsFrame && !other.verdict.explainsFrame && other.cost < best.cost && other.verdict.residualConsistent &&
+         other.verdict.significant && !WithinUncertainty(best, other.deviceFromImage);
+}
+
 bool
 SamePose(const RigidTransform & a, const RigidTransform & b)
 {
@@ -452,8 +463,10 @@ SeedSlice(const Search & s, int k, bool tracksOnly, std::vector<int> & map)
 
 // The strongest few hypotheses compete over all slices: those that fit their slices about as
 // well as the best (cost within 25 × the best's own noise estimate, floored at 1% of a tube; or
-// within one point's cap, so that a hypothesis missing a point still runs), and the best that
-// explains more points than the best.
+// within one point's cap, so that a hypothesis missing a point still runs), and the best 4 that
+// explain more points than the best — one correspondence of a noisy single slice can have two
+// minima, and the worse one's triangle may rank first (a set where only the first was explained
+// converged 86 mm from the truth while the true minimum fitted better).
 void
 ExplainStrongest(Search & s, const std::vector<PoseHypothesis> & found, int source)
 {
@@ -461,16 +474,16 @@ ExplainStrongest(Search & s, const std::vector<PoseHypothesis> & found, int sour
   const int    dof = std::max(1, 2 * found.front().inliers - 6);
   const double variance = std::max(found.front().sumSquares / dof, std::pow(0.01 * s.pattern.GetTubeDiameter(), 2));
   const double slack = std::max(25 * std::max(variance, sigma * sigma), 0.25 * gate * gate);
-  bool         richer = false; // the best hypothesis with more inliers than the best has run
+  int          richer = 0; // hypotheses with more inliers than the best that have run
   for (std::size_t h = 0; h < found.size(); ++h)
   {
     const bool strong = h < 4 && found[h].cost <= found.front().cost + slack;
-    const bool more = !richer && found[h].inliers > found.front().inliers;
+    const bool more = richer < 4 && found[h].inliers > found.front().inliers;
     if (!strong && !more)
     {
       continue;
     }
-    richer = richer || more;
+    richer += more;
     Explanation e = Explain(s.pattern, s.slices, found[h], s.options, gate);
     if (!e.refinement.valid)
     {
@@ -713,7 +726,8 @@ PredictTRE(const Search & s, const Explanation & e, Matrix6 & covariance, std::v
 }
 
 // Step 3: the best explanation as a result: its pose, slices, covariance and predicted TRE, and
-// the other explanations with as many points that fit it about as well (alternatives).
+// the other explanations with as many points that fit it about as well, or that fit the points
+// better but were ranked behind it (DemotedButBetter): the alternatives.
 PoseResult
 Report(const Search & s)
 {
@@ -732,7 +746,7 @@ Report(const Search & s)
                                   [&](const Explanation & y) { return SamePose(y.deviceFromImage, a.deviceFromImage); });
       return WithinUncertainty(*x, other.deviceFromImage);
     });
-    if (EquallyGood(best, other) && !listed && (other.verdict.explainsFrame || !best.verdict.explainsFrame))
+    if (!listed && ((EquallyGood(best, other) && (other.verdict.explainsFrame || !best.verdict.explainsFrame)) || DemotedButBetter(best, other)))
     {
       AlternativePose a;
       a.deviceFromImage = other.deviceFromImage;

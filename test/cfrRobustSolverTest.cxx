@@ -555,6 +555,48 @@ TEST(RobustSolver, HardNoisySingleSlicesReachTheTrueBasin)
   }
 }
 
+// One noisy single slice (σ = 0.5, σ estimated) whose true correspondence has two minima: the
+// true one (rms 0.78 mm) and one 86 mm off at the targets (rms 0.88 mm). Its search ranked the
+// worse minimum's triangle first among those explaining all 5 points, and only that one was
+// refined: Converged 86 mm off. It was trial 109 of NoisySingleSlicesKeepEveryCrossing as clang
+// drew it (before testing::Draws fixed the order of the draws), kept here to the last bit. Now
+// both minima are refined: the true one is the pose, and the other, nearly as good to 5 points,
+// makes it Ambiguous — never Converged away from the truth.
+TEST(RobustSolver, ACorrespondenceWithTwoMinimaIsNeverConvergedInTheWorse)
+{
+  const FiducialPattern pattern = FiducialPattern::Paper();
+  RigidTransform        truth;
+  truth.R << -0.39395457552097546, 0.84910617691966184, -0.35187851986582497, 0.66056547509082797, 0.52776054471055411,
+    0.53396822055703619, 0.63910331367011119, -0.02207957797818827, -0.7688039065276584;
+  truth.b = Vector3(39.481508144348041, 22.422966546126631, -0.6492498107832585);
+  SliceObservation slice;
+  slice.plane.origin = Vector3(12.523828535981437, -40.562571728649786, -8.676930216867575);
+  slice.plane.u = Vector3(0.26953350805354259, -0.95355727928852108, -0.13446264593642487);
+  slice.plane.v = Vector3(-0.92599777639378222, -0.21831091260725843, -0.30800724593807316);
+  for (const Vector3 & y : { Vector3(-7.0278175268566336, -23.312135301387737, -10.363476467700966),
+                             Vector3(29.487998842345171, -30.866930143021939, -1.7791301310372765),
+                             Vector3(19.835683874269741, -21.896945153737828, -2.5117694564419479),
+                             Vector3(-5.2461558700524513, -62.845843622673833, -18.574548674371997),
+                             Vector3(3.9038349767859137, -69.46600645277266, -17.465121968373076) })
+  {
+    ObservedPoint p;
+    p.position = y;
+    slice.points.push_back(p);
+  }
+  const std::vector<Vector3> targets = Targets();
+  const double               crb = CramerRaoBound(pattern, { slice.plane }, truth, 0.5, targets).rmsTargetError;
+  const auto                 tre = [&](const RigidTransform & T) { return std::sqrt(TargetErrorSquared(truth, T, targets) / targets.size()); };
+  const PoseResult           r = SolvePose(pattern, { slice });
+  ASSERT_TRUE(r.status == PoseStatus::Converged || r.status == PoseStatus::Ambiguous) << r.message;
+  EXPECT_LE(tre(r.deviceFromImage), 3 * crb) << r.message << ": the better minimum is the pose (CRB " << crb << " mm)";
+  EXPECT_EQ(r.slices[0].pointsUsed, 5);
+  if (r.status == PoseStatus::Ambiguous)
+  {
+    ASSERT_EQ(r.alternatives.size(), 1u);
+    EXPECT_GT(tre(r.alternatives[0]), 10 * crb) << "the other minimum, listed";
+  }
+}
+
 TEST(RobustSolver, GivenLabelsAreHonoured)
 {
   const FiducialPattern pattern = FiducialPattern::Paper();
