@@ -680,6 +680,25 @@ Rank(Search & s)
         break;
       }
     }
+    // The same test against the winner without its worst point: a stray just past a fiducial's
+    // end, taken for its crossing, inflates σ, which widens the end margin that admits it (noise-
+    // free sparse sets with strays were Converged 0.7–3.4 mm off so, every true point right).
+    if (!e.empty() && e.front().points.size() >= 6)
+    {
+      const Explanation &          winner = e.front();
+      const std::vector<Vector2> & r = winner.refinement.residuals;
+      const auto worst = std::max_element(r.begin(), r.end(), [](const Vector2 & x, const Vector2 & z) { return x.squaredNorm() < z.squaredNorm(); });
+      PoseHypothesis lean;
+      lean.deviceFromImage = winner.deviceFromImage;
+      lean.labels = winner.points;
+      lean.labels.erase(lean.labels.begin() + (worst - r.begin()));
+      Explanation x = Explain(s.pattern, s.slices, lean, s.options, s.gate);
+      if (x.refinement.valid && ImplausiblyLoose(winner, x, s.pattern.GetTubeDiameter()))
+      {
+        x.sources = winner.sources;
+        e.insert(e.begin(), std::move(x));
+      }
+    }
   }
   // A pose that predicts crossings where the slices show nothing explains less than its cost
   // says: those that explain the frame (Verdict (b)) go first.

@@ -77,6 +77,37 @@ TEST(Search, SparseSetsWithStraysAreRightOrRefused)
   EXPECT_GE(right, sets - 3);
 }
 
+// Sets 781, 787 and 804 of the Monte Carlo's row 5b (seed 6), replayed: every true point was
+// labelled right, but one stray just past a fiducial's end was taken for its crossing (the σ it
+// inflated widened the end margin that admitted it): Converged 0.66–3.4 mm off at rms 0.30–0.48
+// mm, within the default noise of a quarter tube. The winner without its worst point now
+// competes (Rank), and fits too much better for both to be noise. (Set 770, a pose 120 mm off
+// that labels its 8 points with the wrong fiducials at rms 0.11 mm, is still Converged: open.)
+TEST(Search, AStrayPastAFiducialsEndDoesNotPullASparseSetOff)
+{
+  const FiducialPattern              pattern = FiducialPattern::Paper();
+  std::uniform_int_distribution<int> strayCount(1, 5);
+  std::mt19937_64                    rng(6); // CurveFiducialMonteCarlo's row 5b
+  for (int set = 0; set <= 804; ++set)
+  {
+    std::vector<ImagePlane>       planes;
+    const testing::SlicePose      pose = testing::SparseEndStack(pattern, rng, 5, 3, planes);
+    std::vector<SliceObservation> slices;
+    for (const ImagePlane & plane : planes)
+    {
+      slices.push_back(testing::Observe(pattern, pose.deviceFromImage, { plane }, 0.0, rng, strayCount(rng))[0]);
+    }
+    if (set != 781 && set != 787 && set != 804)
+    {
+      continue;
+    }
+    const PoseResult r = SolvePose(pattern, slices);
+    EXPECT_FALSE(r.status == PoseStatus::Converged && !Near(r.deviceFromImage, pose.deviceFromImage, 1e-6))
+      << "set " << set << ": a wrong pose reported converged: " << r.message;
+    EXPECT_TRUE(RightOrHonest(r, pose.deviceFromImage, 1e-6)) << "set " << set << ": " << r.message;
+  }
+}
+
 TEST(Search, RandomCoplanarPointsAreRefusedWithinTheBudget)
 {
   const FiducialPattern pattern = FiducialPattern::Paper();
