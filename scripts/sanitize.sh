@@ -36,23 +36,6 @@ cd "$build"
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$here/test/fuzz/lsan-suppressions.txt}
-# Two tests of the core's search take another path under clang than under gcc (found when this
-# stage first ran on issue 10's search; issue 10 is open): with clang one noisy single slice
-# converges in another basin, so the RMS figure of NoisySingleSlicesKeepEveryCrossing is missed,
-# and Verdict.OnlyTheImagedFieldCountsForTheCrossingsThatMustShow (0.06 s with gcc) spends the
-# whole hypothesis budget, which under the sanitizers takes over ten minutes. scripts/test.sh
-# asserts both; here the first runs for the sanitizers' reports only (their exit code 99; 1 is the
-# figure), the second not at all. A test that hangs fails after 20 minutes instead of the run.
-figures='^RobustSolver\.NoisySingleSlicesKeepEveryCrossing$|^Verdict\.OnlyTheImagedFieldCountsForTheCrossingsThatMustShow$'
-echo "sanitize: the whole ctest but the two above, under AddressSanitizer and UndefinedBehaviorSanitizer"
-ctest --output-on-failure -j"$(nproc)" --timeout 1200 -E "$figures"
-echo "sanitize: RobustSolver.NoisySingleSlicesKeepEveryCrossing for the sanitizers' reports (its figure is checked by scripts/test.sh)"
-status=0
-ASAN_OPTIONS="$ASAN_OPTIONS:exitcode=99" UBSAN_OPTIONS="$UBSAN_OPTIONS:exitcode=99" \
-  bin/CurveFiducialCoreTests --gtest_filter=RobustSolver.NoisySingleSlicesKeepEveryCrossing >figures.log 2>&1 || status=$?
-tail -n 5 figures.log
-if [ "$status" -ne 0 ] && [ "$status" -ne 1 ]; then
-  cat figures.log >&2
-  echo "sanitize: a sanitizer report (exit $status) in RobustSolver.NoisySingleSlicesKeepEveryCrossing" >&2
-  exit 1
-fi
+# A test that hangs fails after 20 minutes instead of the run.
+echo "sanitize: the whole ctest under AddressSanitizer and UndefinedBehaviorSanitizer"
+ctest --output-on-failure -j"$(nproc)" --timeout 1200
