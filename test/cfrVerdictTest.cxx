@@ -98,21 +98,31 @@ TEST(Verdict, AnOptimisticNoiseIsRefusedWithTheResidualItSaw)
   EXPECT_EQ(SolvePose(pattern, slices, options).status, PoseStatus::Converged);
 }
 
-TEST(Verdict, OnlyTheImagedFieldCountsForTheCrossingsThatMustShow)
+// 16 slices 2 mm apart across the middle of the frame (noise 0.1 mm, seeded), the points beyond
+// the frame's axis cut off at plane coordinate x = `cut`.
+testing::SlicePose
+HalfCutFrame(const FiducialPattern & pattern, int seed, double & cut, std::vector<SliceObservation> & slices)
 {
-  // The frame half outside the field of view: its crossings there are not missing, they were
-  // not imaged. With the field given the verdict counts only what it could see.
-  const FiducialPattern pattern = FiducialPattern::Paper();
-  std::mt19937_64       rng(64);
-  const testing::SlicePose      pose = testing::RandomFullCut(pattern, rng, 20 * Pi / 180, 30, 45);
-  std::vector<SliceObservation> slices =
-    testing::Observe(pattern, pose.deviceFromImage, testing::SliceStack(pose.plane, 16, 2.0), 0.1, rng);
-  const double cut = pose.plane.ToPlane(pose.deviceFromImage.Inverse()(Vector3(0, 0, 37.5))).x();
+  std::mt19937_64          rng(seed);
+  const testing::SlicePose pose = testing::RandomFullCut(pattern, rng, 20 * Pi / 180, 30, 45);
+  slices = testing::Observe(pattern, pose.deviceFromImage, testing::SliceStack(pose.plane, 16, 2.0), 0.1, rng);
+  cut = pose.plane.ToPlane(pose.deviceFromImage.Inverse()(Vector3(0, 0, 37.5))).x();
   for (SliceObservation & s : slices)
   {
     s.points.erase(std::remove_if(s.points.begin(), s.points.end(), [&](const ObservedPoint & p) { return s.plane.ToPlane(p.position).x() > cut; }),
                    s.points.end());
   }
+  return pose;
+}
+
+TEST(Verdict, OnlyTheImagedFieldCountsForTheCrossingsThatMustShow)
+{
+  // The frame half outside the field of view: its crossings there are not missing, they were
+  // not imaged. With the field given the verdict counts only what it could see.
+  const FiducialPattern         pattern = FiducialPattern::Paper();
+  double                        cut = 0;
+  std::vector<SliceObservation> slices;
+  HalfCutFrame(pattern, 64, cut, slices);
   const PoseResult blind = SolvePose(pattern, slices);
   for (SliceObservation & s : slices)
   {
@@ -140,16 +150,9 @@ TEST(Verdict, AFrameHalfOutsideAnUnboundedFieldIsNeverConvergedWrong)
   const FiducialPattern pattern = FiducialPattern::Paper();
   for (int seed = 60; seed < 76; ++seed)
   {
-    std::mt19937_64               rng(seed);
-    const testing::SlicePose      pose = testing::RandomFullCut(pattern, rng, 20 * Pi / 180, 30, 45);
-    std::vector<SliceObservation> slices =
-      testing::Observe(pattern, pose.deviceFromImage, testing::SliceStack(pose.plane, 16, 2.0), 0.1, rng);
-    const double cut = pose.plane.ToPlane(pose.deviceFromImage.Inverse()(Vector3(0, 0, 37.5))).x();
-    for (SliceObservation & s : slices)
-    {
-      s.points.erase(std::remove_if(s.points.begin(), s.points.end(), [&](const ObservedPoint & p) { return s.plane.ToPlane(p.position).x() > cut; }),
-                     s.points.end());
-    }
+    double                        cut = 0;
+    std::vector<SliceObservation> slices;
+    const testing::SlicePose      pose = HalfCutFrame(pattern, seed, cut, slices);
     const auto right = [&](const RigidTransform & T) {
       double worst = 0;
       for (const Vector3 & x : { Vector3(0, 0, 0), Vector3(60, 0, 0), Vector3(0, 60, 75), Vector3(0, 0, 75) })
