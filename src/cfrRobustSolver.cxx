@@ -238,6 +238,17 @@ EquallyGood(const Explanation & best, const Explanation & other)
   return (other.refinement.sumSquares - best.refinement.sumSquares) / (sigma * sigma) <= bound;
 }
 
+// An explanation ranked behind `best` only because it predicts crossings where the slices show
+// nothing (Rank), though it fits the points better (lower MSAC cost), within the expected noise
+// and beyond chance: it may be the frame, partly outside an unbounded field, and `best` a wrong
+// pose that leaves true points out — neither can be trusted alone.
+bool
+DemotedButBetter(const Explanation & best, const Explanation & other)
+{
+  return best.verdict.explainsFrame && !other.verdict.explainsFrame && other.cost < best.cost && other.verdict.residualConsistent &&
+         other.verdict.significant && !WithinUncertainty(best, other.deviceFromImage);
+}
+
 bool
 SamePose(const RigidTransform & a, const RigidTransform & b)
 {
@@ -452,8 +463,10 @@ SeedSlice(const Search & s, int k, bool tracksOnly, std::vector<int> & map)
 
 // The strongest few hypotheses compete over all slices: those that fit their slices about as
 // well as the best (cost within 25 × the best's own noise estimate, floored at 1% of a tube; or
-// within one point's cap, so that a hypothesis missing a point still runs), and the best that
-// explains more points than the best.
+// within one point's cap, so that a hypothesis missing a point still runs), and the best 4 that
+// explain more points than the best — one correspondence of a noisy single slice can have two
+// minima, and the worse one's triangle may rank first (a set where only the first was explained
+// converged 86 mm from the truth while the true minimum fitted better).
 void
 ExplainStrongest(Search & s, const std::vector<PoseHypothesis> & found, int source)
 {
@@ -461,16 +474,16 @@ ExplainStrongest(Search & s, const std::vector<PoseHypothesis> & found, int sour
   const int    dof = std::max(1, 2 * found.front().inliers - 6);
   const double variance = std::max(found.front().sumSquares / dof, std::pow(0.01 * s.pattern.GetTubeDiameter(), 2));
   const double slack = std::max(25 * std::max(variance, sigma * sigma), 0.25 * gate * gate);
-  bool         richer = false; // the best hypothesis with more inliers than the best has run
+  int          richer = 0; // hypotheses with more inliers than the best that have run
   for (std::size_t h = 0; h < found.size(); ++h)
   {
     const bool strong = h < 4 && found[h].cost <= found.front().cost + slack;
-    const bool more = !richer && found[h].inliers > found.front().inliers;
+    const bool more = richer < 4 && found[h].inliers > found.front().inliers;
     if (!strong && !more)
     {
       continue;
     }
-    richer = richer || more;
+    richer += more;
     Explanation e = Explain(s.pattern, s.slices, found[h], s.options, gate);
     if (!e.refinement.valid)
     {
@@ -667,6 +680,25 @@ Rank(Search & s)
         break;
       }
     }
+    // The same test against the winner without its worst point: a stray just past a fiducial's
+    // end, taken for its crossing, inflates σ, which widens the end margin that admits it (noise-
+    // free sparse sets with strays were Converged 0.7–3.4 mm off so, every true point right).
+    if (!e.empty() && e.front().points.size() >= 6)
+    {
+      const Explanation &          winner = e.front();
+      const std::vector<Vector2> & r = winner.refinement.residuals;
+      const auto worst = std::max_element(r.begin(), r.end(), [](const Vector2 & x, const Vector2 & z) { return x.squaredNorm() < z.squaredNorm(); });
+      PoseHypothesis lean;
+      lean.deviceFromImage = winner.deviceFromImage;
+      lean.labels = winner.points;
+      lean.labels.erase(lean.labels.begin() + (worst - r.begin()));
+      Explanation x = Explain(s.pattern, s.slices, lean, s.options, s.gate);
+      if (x.refinement.valid && ImplausiblyLoose(winner, x, s.pattern.GetTubeDiameter()))
+      {
+        x.sources = winner.sources;
+        e.insert(e.begin(), std::move(x));
+      }
+    }
   }
   // A pose that predicts crossings where the slices show nothing explains less than its cost
   // says: those that explain the frame (Verdict (b)) go first.
@@ -713,7 +745,8 @@ PredictTRE(const Search & s, const Explanation & e, Matrix6 & covariance, std::v
 }
 
 // Step 3: the best explanation as a result: its pose, slices, covariance and predicted TRE, and
-// the other explanations with as many points that fit it about as well (alternatives).
+// the other explanations with as many points that fit it about as well, or that fit the points
+// better but were ranked behind it (DemotedButBetter): the alternatives.
 PoseResult
 Report(const Search & s)
 {
@@ -732,7 +765,7 @@ Report(const Search & s)
                                   [&](const Explanation & y) { return SamePose(y.deviceFromImage, a.deviceFromImage); });
       return WithinUncertainty(*x, other.deviceFromImage);
     });
-    if (EquallyGood(best, other) && !listed && (other.verdict.explainsFrame || !best.verdict.explainsFrame))
+    if (!listed && ((EquallyGood(best, other) && (other.verdict.explainsFrame || !best.verdict.explainsFrame)) || DemotedButBetter(best, other)))
     {
       AlternativePose a;
       a.deviceFromImage = other.deviceFromImage;

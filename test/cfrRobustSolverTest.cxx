@@ -170,9 +170,10 @@ TEST(RobustSolver, SteepSlicesThatCutOnlySomeFiducials)
   {
     RigidTransform imageFrame;
     imageFrame.R = testing::RandomRotation(rng);
-    imageFrame.b = Vector3(50 * u01(rng), 50 * u01(rng), 50 * u01(rng));
-    const SlicePose pose = testing::MakeSlicePose(75 * u01(rng), (45 + 25 * u01(rng)) * Pi / 180, 2 * Pi * u01(rng), 2 * Pi * u01(rng),
-                                                  Vector2::Zero(), imageFrame);
+    const std::array<double, 3> b = testing::Draws<3>(u01, rng);
+    imageFrame.b = Vector3(50 * b[0], 50 * b[1], 50 * b[2]);
+    const std::array<double, 4> d = testing::Draws<4>(u01, rng); // height, tilt, azimuth, roll
+    const SlicePose pose = testing::MakeSlicePose(75 * d[0], (45 + 25 * d[1]) * Pi / 180, 2 * Pi * d[2], 2 * Pi * d[3], Vector2::Zero(), imageFrame);
     const std::vector<Crossing> c = ComputeCrossings(pattern, pose.deviceFromImage, pose.plane);
     bool                        distinct = c.size() >= 4;
     for (std::size_t a = 0; a < c.size(); ++a)
@@ -284,9 +285,10 @@ TEST(RobustSolver, ZFrameAxialSlicesReportTheSymmetricPoses)
     std::uniform_real_distribution<double> u(-1, 1);
     RigidTransform                         imageFrame;
     imageFrame.R = testing::RandomRotation(rng);
-    imageFrame.b = Vector3(50 * u(rng), 50 * u(rng), 50 * u(rng));
-    const SlicePose pose = testing::MakeSlicePose(12 * u(rng), 0.25 * std::abs(u(rng)), Pi * u(rng), Pi * u(rng),
-                                                  Vector2(5 * u(rng), 5 * u(rng)), imageFrame);
+    const std::array<double, 3> b = testing::Draws<3>(u, rng);
+    imageFrame.b = Vector3(50 * b[0], 50 * b[1], 50 * b[2]);
+    const std::array<double, 6> d = testing::Draws<6>(u, rng); // height, tilt, azimuth, roll, offset
+    const SlicePose pose = testing::MakeSlicePose(12 * d[0], 0.25 * std::abs(d[1]), Pi * d[2], Pi * d[3], Vector2(5 * d[4], 5 * d[5]), imageFrame);
     const std::vector<ImagePlane> planes = trial % 2 ? testing::SliceStack(pose.plane, 5, 6.0) : std::vector<ImagePlane>{ pose.plane };
     const std::vector<SliceObservation> slices = Observe(pattern, pose.deviceFromImage, planes, 0.0, rng);
     ASSERT_EQ(slices[0].points.size(), 7u);
@@ -553,6 +555,48 @@ TEST(RobustSolver, HardNoisySingleSlicesReachTheTrueBasin)
   }
 }
 
+// One noisy single slice (σ = 0.5, σ estimated) whose true correspondence has two minima: the
+// true one (rms 0.78 mm) and one 86 mm off at the targets (rms 0.88 mm). Its search ranked the
+// worse minimum's triangle first among those explaining all 5 points, and only that one was
+// refined: Converged 86 mm off. It was trial 109 of NoisySingleSlicesKeepEveryCrossing as clang
+// drew it (before testing::Draws fixed the order of the draws), kept here to the last bit. Now
+// both minima are refined: the true one is the pose, and the other, nearly as good to 5 points,
+// makes it Ambiguous — never Converged away from the truth.
+TEST(RobustSolver, ACorrespondenceWithTwoMinimaIsNeverConvergedInTheWorse)
+{
+  const FiducialPattern pattern = FiducialPattern::Paper();
+  RigidTransform        truth;
+  truth.R << -0.39395457552097546, 0.84910617691966184, -0.35187851986582497, 0.66056547509082797, 0.52776054471055411,
+    0.53396822055703619, 0.63910331367011119, -0.02207957797818827, -0.7688039065276584;
+  truth.b = Vector3(39.481508144348041, 22.422966546126631, -0.6492498107832585);
+  SliceObservation slice;
+  slice.plane.origin = Vector3(12.523828535981437, -40.562571728649786, -8.676930216867575);
+  slice.plane.u = Vector3(0.26953350805354259, -0.95355727928852108, -0.13446264593642487);
+  slice.plane.v = Vector3(-0.92599777639378222, -0.21831091260725843, -0.30800724593807316);
+  for (const Vector3 & y : { Vector3(-7.0278175268566336, -23.312135301387737, -10.363476467700966),
+                             Vector3(29.487998842345171, -30.866930143021939, -1.7791301310372765),
+                             Vector3(19.835683874269741, -21.896945153737828, -2.5117694564419479),
+                             Vector3(-5.2461558700524513, -62.845843622673833, -18.574548674371997),
+                             Vector3(3.9038349767859137, -69.46600645277266, -17.465121968373076) })
+  {
+    ObservedPoint p;
+    p.position = y;
+    slice.points.push_back(p);
+  }
+  const std::vector<Vector3> targets = Targets();
+  const double               crb = CramerRaoBound(pattern, { slice.plane }, truth, 0.5, targets).rmsTargetError;
+  const auto                 tre = [&](const RigidTransform & T) { return std::sqrt(TargetErrorSquared(truth, T, targets) / targets.size()); };
+  const PoseResult           r = SolvePose(pattern, { slice });
+  ASSERT_TRUE(r.status == PoseStatus::Converged || r.status == PoseStatus::Ambiguous) << r.message;
+  EXPECT_LE(tre(r.deviceFromImage), 3 * crb) << r.message << ": the better minimum is the pose (CRB " << crb << " mm)";
+  EXPECT_EQ(r.slices[0].pointsUsed, 5);
+  if (r.status == PoseStatus::Ambiguous)
+  {
+    ASSERT_EQ(r.alternatives.size(), 1u);
+    EXPECT_GT(tre(r.alternatives[0]), 10 * crb) << "the other minimum, listed";
+  }
+}
+
 TEST(RobustSolver, GivenLabelsAreHonoured)
 {
   const FiducialPattern pattern = FiducialPattern::Paper();
@@ -586,8 +630,9 @@ TEST(RobustSolver, NLocalizerSlicesAreSolvedOrHonestlyAmbiguous)
   for (int trial = 0; trial < 50; ++trial)
   {
     RigidTransform truth;
-    truth.R = RotationFromVector(Vector3(0.3 * u(rng), 0.3 * u(rng), 3.14 * u(rng)));
-    truth.b = Vector3(5 * u(rng), 5 * u(rng), 60 + 30 * u(rng));
+    const std::array<double, 3> angles = testing::Draws<3>(u, rng), shift = testing::Draws<3>(u, rng);
+    truth.R = RotationFromVector(Vector3(0.3 * angles[0], 0.3 * angles[1], 3.14 * angles[2]));
+    truth.b = Vector3(5 * shift[0], 5 * shift[1], 60 + 30 * shift[2]);
     const PoseResult r = SolvePose(pattern, { SimulateSlice(pattern, truth, ImagePlane(), false) });
     const auto       near = [&](const RigidTransform & t) {
       return (t.R - truth.R).norm() < 1e-9 && (t.b - truth.b).norm() < 1e-9;
