@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 
@@ -158,7 +159,8 @@ TEST(PaperAlgorithms, NoisyCentroidsConvergeAndAreJudgedByTheirInPlaneResiduals)
     SliceObservation slice = testing::SimulateSlice(pattern, truth, plane);
     for (ObservedPoint & p : slice.points)
     {
-      p.position += noise(rng) * plane.u + noise(rng) * plane.v; // centroids move in their plane
+      const std::array<double, 2> d = testing::Draws<2>(noise, rng); // in one order under every compiler
+      p.position += d[0] * plane.u + d[1] * plane.v;                 // centroids move in their plane
     }
     slices.push_back(slice);
   }
