@@ -42,6 +42,20 @@ namespace itk
  * the σ given. Deterministic for a seed (slices are rendered in parallel, each with its
  * own generator).
  *
+ * Metal streaks (CT's artefact of dental fillings, pins and posts), independent of the
+ * tissue: each source is a small metal piece (3000 HU, 2.5–4 mm radius) in the first third
+ * of the slices (index axis 2 from 0: the inferior third of an axial LPS grid), in the middle
+ * half of the field in-plane, casting 6–10 straight bands across its slices (a slab 2–6 mm
+ * thick), alternately bright and dark, 300–800 HU at 30 mm from the metal and fading as
+ * 30 / (30 + r), each a Gaussian profile of σ 0.6–1.5 mm across. Added before the noise. MR
+ * has no such streaks: there the piece is a void and casts no bands. They are what makes the lower slices of a head CT in a stereotactic frame hard:
+ * where bands cross, or a band crosses a rod, the slice holds bright spots of a fiducial's
+ * size. Placed from the seed by their own generator, so turning them on changes nothing
+ * else of a phantom.
+ *
+ * The fiducial tubes can be left out (FiducialsOff): the same scene with the frame's markers
+ * removed, the case a registration must answer with "no frame found".
+ *
  * The grid: size, spacing, direction (orthonormal; oblique allowed), and origin — by
  * default chosen so that the grid's centre is the device's centre (the centre of the
  * pattern's bounding box) at the pose.
@@ -184,6 +198,13 @@ public:
   itkGetConstMacro(NumberOfCalcifications, unsigned int);
   itkSetMacro(NumberOfAirBubbles, unsigned int);
   itkGetConstMacro(NumberOfAirBubbles, unsigned int);
+  /** Metal pieces casting streaks in the first third of the slices (0: none). */
+  itkSetMacro(NumberOfStreakSources, unsigned int);
+  itkGetConstMacro(NumberOfStreakSources, unsigned int);
+  /** Render the fiducial tubes (default on); off leaves the rest of the scene as it is. */
+  itkSetMacro(Fiducials, bool);
+  itkGetConstMacro(Fiducials, bool);
+  itkBooleanMacro(Fiducials);
 
   /** Marker intensity (HU for CT); the other intensities are fixed per modality. */
   itkSetMacro(MarkerIntensity, double);
@@ -230,6 +251,8 @@ private:
   unsigned int                m_NumberOfBones = 3;
   unsigned int                m_NumberOfCalcifications = 2;
   unsigned int                m_NumberOfAirBubbles = 3;
+  unsigned int                m_NumberOfStreakSources = 0;
+  bool                        m_Fiducials = true;
   double                      m_MarkerIntensity = 1000.0;
   double                      m_NoiseSigma = 20.0;
   unsigned int                m_Seed = 1;

@@ -34,7 +34,7 @@ constexpr double Pi = 3.14159265358979323846;
 /** Intensities of one modality. */
 struct Palette
 {
-  double air, tissue, plastic, cancellous, cortex, calcification;
+  double air, tissue, plastic, cancellous, cortex, calcification, metal;
 };
 
 Palette
@@ -42,9 +42,9 @@ PaletteFor(CurveFiducialPhantomGenerator::Modality modality)
 {
   if (modality == CurveFiducialPhantomGenerator::Modality::CT)
   {
-    return { -1000, 40, 120, 300, 1400, 1000 };
+    return { -1000, 40, 120, 300, 1400, 1000, 3000 };
   }
-  return { 0, 300, 0, 600, 150, 900 };
+  return { 0, 300, 0, 600, 150, 900, 0 };
 }
 
 /** An ellipsoid (image frame) with an optional inner ellipsoid (a shell). */
@@ -68,6 +68,38 @@ struct Ellipsoid
   BoundingRadius() const
   {
     return radii.maxCoeff();
+  }
+};
+
+/** A metal piece's streaks: straight bands through it across the slices of its slab. */
+struct MetalStreaks
+{
+  struct Band
+  {
+    cfr::Vector3 along, across; // unit, in the slice plane
+    double       amplitude;     // at 30 mm from the metal; signed (bright or dark)
+    double       width;         // σ of the profile across the band
+  };
+  cfr::Vector3      center; // image frame
+  double            radius = 0;   // of the metal piece
+  double            halfSlab = 0; // the bands' slab along the slice normal
+  std::vector<Band> bands;        // none in MR
+
+  /** The streaks' value at p, a point of a slice within the slab. */
+  double
+  At(const cfr::Vector3 & p) const
+  {
+    const cfr::Vector3 d = p - center;
+    double             sum = 0;
+    for (const Band & b : bands)
+    {
+      const double e = d.dot(b.across) / b.width;
+      if (std::abs(e) < 5)
+      {
+        sum += b.amplitude * std::exp(-0.5 * e * e) * 30.0 / (30.0 + std::abs(d.dot(b.along)));
+      }
+    }
+    return sum;
   }
 };
 
@@ -181,8 +213,10 @@ struct PhantomScene
   cfr::Vector3           centerImage;
   double                 tissueA = 0, tissueB = 0; // the patient's elliptic cylinder
   DeviceSolid            body;
-  std::vector<Ellipsoid> distractors; // drawn in order: bones, calcifications, bubbles
+  std::vector<Ellipsoid> distractors; // drawn in order: bones, calcifications, bubbles, metal
   std::vector<Solid>     solids;
+  std::vector<MetalStreaks> streaks;
+  bool                      fiducials = true;
   // The voxels: supersampling of boundary voxels, noise.
   unsigned ns = 1, nt = 1;
   double   noise = 0;
@@ -217,6 +251,7 @@ SceneGrid(const CurveFiducialPhantomGenerator & g)
   s.noise = g.GetNoiseSigma();
   s.rician = g.GetModality() == CurveFiducialPhantomGenerator::Modality::MR;
   s.seed = g.GetSeed();
+  s.fiducials = g.GetFiducials();
   return s;
 }
 
@@ -443,6 +478,45 @@ PlacePatient(const CurveFiducialPhantomGenerator & g, PhantomScene & s)
   s.distractors = std::move(distractors);
 }
 
+/** The metal pieces and their streaks, from their own generator (a seed's other distractors
+ * stay as they were). Each draw is its own statement: the order is the same with any compiler. */
+void
+PlaceStreaks(const CurveFiducialPhantomGenerator & g, PhantomScene & s)
+{
+  std::mt19937_64                        rng(std::uint64_t(g.GetSeed()) * 2654435761ULL + 0x5354ULL);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  const double fovX = g.GetSize()[0] * s.sx, fovY = g.GetSize()[1] * s.sy, fovZ = g.GetSize()[2] * s.sliceSpacing;
+  for (unsigned i = 0; i < g.GetNumberOfStreakSources(); ++i)
+  {
+    MetalStreaks m;
+    const double a = U(rng);
+    const double b = U(rng);
+    const double c = U(rng);
+    m.center = s.origin + (0.25 + 0.5 * a) * fovX * s.u + (0.25 + 0.5 * b) * fovY * s.v + c * fovZ / 3.0 * s.n;
+    m.halfSlab = 1.0 + 2.0 * U(rng);
+    m.radius = 2.5 + 1.5 * U(rng);
+    Ellipsoid piece;
+    piece.center = m.center;
+    piece.axes = cfr::Matrix3::Identity();
+    piece.radii = cfr::Vector3::Constant(m.radius);
+    piece.value = s.palette.metal;
+    s.distractors.push_back(piece);
+    const int    count = s.rician ? 0 : 6 + int(5 * U(rng)); // MR: a void, no streaks
+    const double phase = Pi * U(rng);
+    for (int k = 0; k < count; ++k)
+    {
+      const double      theta = phase + Pi * (k + 0.6 * U(rng)) / count;
+      MetalStreaks::Band band;
+      band.along = std::cos(theta) * s.u + std::sin(theta) * s.v;
+      band.across = -std::sin(theta) * s.u + std::cos(theta) * s.v;
+      band.amplitude = (k % 2 == 0 ? 1.0 : -1.0) * (300.0 + 500.0 * U(rng));
+      band.width = 0.6 + 0.9 * U(rng);
+      m.bands.push_back(band);
+    }
+    s.streaks.push_back(std::move(m));
+  }
+}
+
 /** The scene's solids in order of precedence: tissue, distractors (outer then inner), device. */
 void
 CollectSolids(bool tissue, PhantomScene & s)
@@ -489,6 +563,7 @@ BuildScene(const CurveFiducialPhantomGenerator & g)
   }
   s.centerImage = g.GetImageFromDevice()(s.center);
   PlacePatient(g, s);
+  PlaceStreaks(g, s);
   CollectSolids(g.GetTissue(), s);
   return s;
 }
@@ -528,7 +603,17 @@ public:
     , m_NoiseRng(std::uint64_t(s.seed) * 1000003ULL + k)
   {
     this->FindActiveSolids();
-    this->FindNearbyTubes();
+    if (s.fiducials)
+    {
+      this->FindNearbyTubes();
+    }
+    for (const MetalStreaks & m : s.streaks)
+    {
+      if (std::abs((m_SliceOrigin - m.center).dot(s.n)) <= m.halfSlab)
+      {
+        m_Streaks.push_back(&m);
+      }
+    }
   }
 
   void
@@ -540,7 +625,12 @@ public:
       for (std::size_t x = 0; x < s.nx; ++x)
       {
         const cfr::Vector3 c = m_SliceOrigin + double(x) * s.sx * s.u + double(y) * s.sy * s.v;
-        out[y * s.nx + x] = static_cast<float>(this->AddNoise(this->VoxelValue(x, y, c)));
+        double             value = this->VoxelValue(x, y, c);
+        for (const MetalStreaks * m : m_Streaks)
+        {
+          value += m->At(c);
+        }
+        out[y * s.nx + x] = static_cast<float>(this->AddNoise(value));
       }
     }
   }
@@ -780,6 +870,7 @@ private:
   const cfr::Vector3                          m_SliceOrigin;
   std::vector<Window>                         m_Active;
   std::vector<TubeWindow>                     m_Tubes;
+  std::vector<const MetalStreaks *>           m_Streaks; // whose slab holds this slice
   std::vector<Near>                           m_Near;
   std::vector<std::pair<std::size_t, double>> m_Partial; // (fiducial, s) of tubes through the voxel
   std::mt19937_64                             m_NoiseRng;
@@ -898,6 +989,17 @@ CurveFiducialPhantomGenerator::WriteTruth(const std::string & jsonPath, const st
   j["noise_sigma"] = m_NoiseSigma;
   j["seed"] = m_Seed;
   j["tissue"] = m_Tissue;
+  j["fiducials"] = m_Fiducials;
+  PhantomScene scene = SceneGrid(*this);
+  PlaceStreaks(*this, scene);
+  j["streak_sources"] = nlohmann::json::array();
+  for (const MetalStreaks & m : scene.streaks)
+  {
+    j["streak_sources"].push_back({ { "center_lps_mm", { m.center[0], m.center[1], m.center[2] } },
+                                    { "radius_mm", m.radius },
+                                    { "slab_half_thickness_mm", m.halfSlab },
+                                    { "bands", m.bands.size() } });
+  }
   j["image_from_device"] = MatrixJson(m_ImageFromDevice.Matrix());
   j["device_from_image"] = MatrixJson(m_ImageFromDevice.Inverse().Matrix());
 
@@ -936,6 +1038,8 @@ CurveFiducialPhantomGenerator::PrintSelf(std::ostream & os, Indent indent) const
   os << indent << "NumberOfBones: " << m_NumberOfBones << std::endl;
   os << indent << "NumberOfCalcifications: " << m_NumberOfCalcifications << std::endl;
   os << indent << "NumberOfAirBubbles: " << m_NumberOfAirBubbles << std::endl;
+  os << indent << "NumberOfStreakSources: " << m_NumberOfStreakSources << std::endl;
+  os << indent << "Fiducials: " << m_Fiducials << std::endl;
   os << indent << "MarkerIntensity: " << m_MarkerIntensity << std::endl;
   os << indent << "NoiseSigma: " << m_NoiseSigma << std::endl;
   os << indent << "Seed: " << m_Seed << std::endl;

@@ -116,6 +116,8 @@ MakeGenerator(const Arguments & args, const FiducialPattern & pattern, const Rig
   generator->SetNumberOfBones(static_cast<unsigned int>(args.GetInt("bones")));
   generator->SetNumberOfCalcifications(static_cast<unsigned int>(args.GetInt("calcifications")));
   generator->SetNumberOfAirBubbles(static_cast<unsigned int>(args.GetInt("airBubbles")));
+  generator->SetNumberOfStreakSources(static_cast<unsigned int>(args.GetInt("streaks")));
+  generator->SetFiducials(!args.GetBool("noFiducials"));
   generator->SetSeed(static_cast<unsigned int>(args.GetInt("seed")));
   return generator;
 }
@@ -271,6 +273,17 @@ PhantomParameters()
     p.maximum = 50;
     t.Add(p);
   }
+  p = { "streaks", "streaks", 0, ParameterType::Integer, "", "Metal streak sources",
+        "CT: how many small metal pieces (dental fillings, pins) in the first third of the slices, each casting bright "
+        "and dark streaks across its slices; with or without --tissue. MR: voids without streaks." };
+  p.defaultValue = "0";
+  p.hasMinimum = p.hasMaximum = true;
+  p.minimum = 0;
+  p.maximum = 20;
+  t.Add(p);
+  t.Add({ "noFiducials", "noFiducials", 0, ParameterType::Boolean, "", "Without the fiducials",
+          "Leave the fiducial tubes out and render the rest as it would be (device body, tissue, distractors, streaks, "
+          "noise): a scene without the frame's markers, to which a registration must answer \"no frame found\"." });
   p = { "seed", "seed", 0, ParameterType::Integer, "", "Seed", "The noise and distractors' random seed." };
   p.defaultValue = "1";
   p.hasMinimum = true;
