@@ -30,9 +30,16 @@ if(CFR_BUILD_TESTING)
   if(EXISTS "${CFR_ZFRAME_IMAGE}")
     list(APPEND scenarios zframe)
   endif()
+  set(cli_environment "REG=$<TARGET_FILE:CurveFiducialRegistrationCLI>;PHANTOM=$<TARGET_FILE:CurveFiducialPhantom>;COMPARE=$<TARGET_FILE:cfrCompareTransforms>;RECEIVER=$<TARGET_FILE:cfrIGTLReceiver>;DCIODVFY=${CFR_DCIODVFY};DCMDUMP=${CFR_DCMDUMP};DCMODIFY=${CFR_DCMODIFY};ZFRAME=${CFR_ZFRAME_IMAGE}")
   foreach(scenario ${scenarios})
     add_test(NAME CLI.${scenario} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/Testing/${scenario}.sh)
     set_tests_properties(CLI.${scenario} PROPERTIES TIMEOUT 300 ENVIRONMENT
-      "REG=$<TARGET_FILE:CurveFiducialRegistrationCLI>;PHANTOM=$<TARGET_FILE:CurveFiducialPhantom>;COMPARE=$<TARGET_FILE:cfrCompareTransforms>;RECEIVER=$<TARGET_FILE:cfrIGTLReceiver>;DCIODVFY=${CFR_DCIODVFY};DCMDUMP=${CFR_DCMDUMP};DCMODIFY=${CFR_DCMODIFY};ZFRAME=${CFR_ZFRAME_IMAGE};WORK=${CMAKE_CURRENT_BINARY_DIR}/Testing/${scenario}")
+      "${cli_environment};WORK=${CMAKE_CURRENT_BINARY_DIR}/Testing/${scenario}")
   endforeach()
+  # frameless.sh by blob count: CLI.frameless the volumes with 8 blobs, CLI.frameless_many those
+  # with 15, 25 and 40, where each of the nine runs may take a minute when the search cannot end.
+  set_property(TEST CLI.frameless APPEND PROPERTY ENVIRONMENT "FRAMELESS_BLOBS=8")
+  add_test(NAME CLI.frameless_many COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/Testing/frameless.sh)
+  set_tests_properties(CLI.frameless_many PROPERTIES TIMEOUT 900 ENVIRONMENT
+    "${cli_environment};FRAMELESS_BLOBS=15 25 40;WORK=${CMAKE_CURRENT_BINARY_DIR}/Testing/frameless_many")
 endif()
