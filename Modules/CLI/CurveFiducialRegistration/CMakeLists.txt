@@ -14,7 +14,7 @@ if(CFR_BUILD_TESTING)
   target_include_directories(cfrIGTLReceiver PRIVATE ${OpenIGTLink_INCLUDE_DIRS})
   target_link_libraries(cfrIGTLReceiver PRIVATE ${CFR_OPENIGTLINK_LIBRARY})
   find_program(CFR_XMLLINT xmllint)
-  set(scenarios demo dicom points errors trust leksell frameless)
+  set(scenarios demo dicom points errors trust)
   if(CFR_DCMODIFY)
     list(APPEND scenarios damaged) # damaged DICOM series, outputs that are inputs
   endif()
@@ -31,15 +31,20 @@ if(CFR_BUILD_TESTING)
     list(APPEND scenarios zframe)
   endif()
   set(cli_environment "REG=$<TARGET_FILE:CurveFiducialRegistrationCLI>;PHANTOM=$<TARGET_FILE:CurveFiducialPhantom>;COMPARE=$<TARGET_FILE:cfrCompareTransforms>;RECEIVER=$<TARGET_FILE:cfrIGTLReceiver>;DCIODVFY=${CFR_DCIODVFY};DCMDUMP=${CFR_DCMDUMP};DCMODIFY=${CFR_DCMODIFY};ZFRAME=${CFR_ZFRAME_IMAGE}")
+  # CLI.<name>: Testing/<script>.sh with the tools, a scratch directory and the extra environment entries given.
+  function(cfr_cli_test name script timeout)
+    add_test(NAME CLI.${name} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/Testing/${script}.sh)
+    set(environment ${cli_environment} ${ARGN} WORK=${CMAKE_CURRENT_BINARY_DIR}/Testing/${name})
+    set_tests_properties(CLI.${name} PROPERTIES TIMEOUT ${timeout} ENVIRONMENT "${environment}")
+  endfunction()
   foreach(scenario ${scenarios})
-    add_test(NAME CLI.${scenario} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/Testing/${scenario}.sh)
-    set_tests_properties(CLI.${scenario} PROPERTIES TIMEOUT 300 ENVIRONMENT
-      "${cli_environment};WORK=${CMAKE_CURRENT_BINARY_DIR}/Testing/${scenario}")
+    cfr_cli_test(${scenario} ${scenario} 300)
   endforeach()
-  # frameless.sh by blob count: CLI.frameless the volumes with 8 blobs, CLI.frameless_many those
-  # with 15, 25 and 40, where each of the nine runs may take a minute when the search cannot end.
-  set_property(TEST CLI.frameless APPEND PROPERTY ENVIRONMENT "FRAMELESS_BLOBS=8")
-  add_test(NAME CLI.frameless_many COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/Testing/frameless.sh)
-  set_tests_properties(CLI.frameless_many PROPERTIES TIMEOUT 900 ENVIRONMENT
-    "${cli_environment};FRAMELESS_BLOBS=15 25 40;WORK=${CMAKE_CURRENT_BINARY_DIR}/Testing/frameless_many")
+  # Run apart: the 400-slice Leksell phantom with its rods and without; the frameless volumes
+  # with 8 blobs and with 15, 25, 40 (where each of the nine runs may take a minute when the
+  # search cannot end).
+  cfr_cli_test(leksell leksell 300 LEKSELL_PART=rods)
+  cfr_cli_test(leksell_norods leksell 300 LEKSELL_PART=norods)
+  cfr_cli_test(frameless frameless 300 FRAMELESS_BLOBS=8)
+  cfr_cli_test(frameless_many frameless 900 "FRAMELESS_BLOBS=15 25 40")
 endif()

@@ -1,8 +1,10 @@
 #!/bin/bash
 # Issue 10 through the image: a 400-slice head-CT-like volume of the Leksell G N-localizer box
 # with metal streaks in its lower slices registers with no --roi; the wrong pattern and the
-# same volume without its rods are never converged.
+# same volume without its rods are never converged. LEKSELL_PART: rods (the volume with its rods),
+# norods (without), or both (default); CMakeLists.txt runs the two apart.
 . "$(dirname "$0")/common.sh"
+part=${LEKSELL_PART:-both}
 
 # 256 x 256 x 400 voxels of 1 x 1 x 0.5 mm: soft tissue through every slice, the box's rods in
 # the middle slices only, and 6 metal pieces (dental fillings, pins) in the first third of the
@@ -10,9 +12,10 @@
 # the rods). Coarse in-plane pixels keep it cheap: about 6 s of CPU to render, 2 to register.
 scene=(--pattern leksell-g --size 256,256,400 --spacing 1,1,0.5 --rotation 3,-2,5 --translation 2,-3,4
   --tissue --streaks 6 --seed 4 --progress none)
+
+if [ "$part" != norods ]; then
 "$PHANTOM" "${scene[@]}" --outputVolume "$WORK/leksell.nrrd" --truthTransform "$WORK/truth.tfm" \
   --truthJson "$WORK/truth.json" --truthPoints "$WORK/truth.csv" >/dev/null || fail "the Leksell phantom"
-"$PHANTOM" "${scene[@]}" --noFiducials --outputVolume "$WORK/norods.nrrd" >/dev/null || fail "the Leksell phantom without rods"
 
 # The volume is what this test claims: rods in the middle slices only, at least 40 slices
 # without rods above and below them, and streaks among the rods' slices.
@@ -67,9 +70,13 @@ for pattern in paper zframe-z003; do
   echo "     $pattern: exit $code: $(head -c 200 "$WORK/stderr" | tr '\n' ' ')"
   [ ! -e "$WORK/wrong.tfm" ] || fail "$pattern on the Leksell box wrote a transform"
 done
+fi
 
 # The same volume with the rods removed (tissue, box, metal, streaks and noise as they were): 4.
+if [ "$part" != rods ]; then
+"$PHANTOM" "${scene[@]}" --noFiducials --outputVolume "$WORK/norods.nrrd" >/dev/null || fail "the Leksell phantom without rods"
 expect_exit 4 "no frame found" "$REG" --input "$WORK/norods.nrrd" --pattern leksell-g --outputTransform "$WORK/norods.tfm" \
   --timeLimit 0 --progress none
 [ ! -e "$WORK/norods.tfm" ] || fail "the Leksell volume without rods wrote a transform"
+fi
 finish
