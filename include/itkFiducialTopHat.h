@@ -110,18 +110,19 @@ ExtremeAlongRows(const T * src, T * dst, std::size_t nx, std::size_t ny, int w, 
 /** dst = running extreme of `w` (odd) pixels along the lines (x + dx t, y + t), dx ∈ {−1, 0, 1}
  * (columns for 0, the diagonals for ±1), centred on each pixel. Blocks of w padded rows:
  * g holds the extreme from its block's first row down to each pixel along its line, h from
- * each pixel down to its block's last row; a window of w rows is one h and one g. */
+ * each pixel down to its block's last row; a window of w rows is one h and one g. The output
+ * rows of block b need h of block b and g of blocks b and b + 1 only, so g is kept for two
+ * blocks and h for one (a few dozen rows, in cache) instead of for the whole slice. */
 template <bool TMax, typename T>
 void
 ExtremeAcrossRows(const T * src, T * dst, std::size_t nx, std::size_t ny, int w, int dx, std::vector<T> & g, std::vector<T> & h)
 {
   constexpr T       fill = Identity<TMax, T>();
-  const std::size_t r = std::size_t(w / 2);
+  const std::size_t r = std::size_t(w / 2), block = std::size_t(w);
   const std::size_t pad = dx == 0 ? 0 : r;                  // a diagonal's window leaves the slice sideways
   const std::size_t width = nx + 2 * pad;                   // padded columns
-  const std::size_t rows = (ny + 2 * r + w - 1) / w * w;    // padded rows r above, ≥ r below, whole blocks
-  Reserve(g, rows * width);
-  Reserve(h, rows * width);
+  Reserve(g, 2 * block * width);
+  Reserve(h, block * width);
   // Row p of the padded slice: image row p − r, columns shifted by pad, `fill` outside.
   const auto load = [&](std::size_t p, T * row) {
     if (p < r || p >= ny + r)
@@ -141,32 +142,41 @@ ExtremeAcrossRows(const T * src, T * dst, std::size_t nx, std::size_t ny, int w,
       row[x] = Better<TMax>(row[x], previous[x - shift]);
     }
   };
-  for (std::size_t p = 0; p < rows; ++p)
-  {
-    load(p, &g[p * width]);
-    if (p % w != 0)
+  const auto gRow = [&](std::size_t p) { return &g[(p % (2 * block)) * width]; }; // two blocks, in turn
+  const auto fillG = [&](std::size_t b) {
+    for (std::size_t p = b * block; p < (b + 1) * block; ++p)
     {
-      combine(&g[p * width], &g[(p - 1) * width], dx);
+      load(p, gRow(p));
+      if (p % block != 0)
+      {
+        combine(gRow(p), gRow(p - 1), dx);
+      }
     }
-  }
-  for (std::size_t p = rows; p-- > 0;)
-  {
-    load(p, &h[p * width]);
-    if (p % w != std::size_t(w - 1))
-    {
-      combine(&h[p * width], &h[(p + 1) * width], -dx);
-    }
-  }
+  };
   // Pixel (x, y): its window runs from padded (x + pad − dx r, y) to (x + pad + dx r, y + 2r).
   const long back = long(pad) - dx * long(r), ahead = long(pad) + dx * long(r);
-  for (std::size_t y = 0; y < ny; ++y)
+  fillG(0);
+  for (std::size_t b = 0; b * block < ny; ++b)
   {
-    const T * first = &h[y * width] + back;
-    const T * last = &g[(y + 2 * r) * width] + ahead;
-    T *       out = dst + y * nx;
-    for (std::size_t x = 0; x < nx; ++x)
+    fillG(b + 1); // y + 2r of an output row of block b lies in block b or b + 1
+    const std::size_t b0 = b * block;
+    for (std::size_t p = b0 + block; p-- > b0;)
     {
-      out[x] = Better<TMax>(first[x], last[x]);
+      load(p, &h[(p - b0) * width]);
+      if (p % block != block - 1)
+      {
+        combine(&h[(p - b0) * width], &h[(p - b0 + 1) * width], -dx);
+      }
+    }
+    for (std::size_t y = b0; y < std::min(ny, b0 + block); ++y)
+    {
+      const T * first = &h[(y - b0) * width] + back;
+      const T * last = gRow(y + 2 * r) + ahead;
+      T *       out = dst + y * nx;
+      for (std::size_t x = 0; x < nx; ++x)
+      {
+        out[x] = Better<TMax>(first[x], last[x]);
+      }
     }
   }
 }

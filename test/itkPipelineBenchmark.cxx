@@ -29,6 +29,10 @@
  *    CALLGRIND_ZERO_STATS and CALLGRIND_DUMP_STATS: under
  *    `valgrind --tool=callgrind` the dump callgrind.out.<pid>.1 counts detection only.
  *    --dump prints every candidate to full precision (to compare two builds' detections).
+ *
+ *  CurveFiducialPipelineBenchmark --coverage FILE
+ *    How much of each slice a coarse pass with a provable bound on the top-hat would still
+ *    leave to the exact search (see Coverage below); a measurement, not a timing.
  *=========================================================================*/
 #include "cfrRegistrationReport.h"
 #include "itkCurveFiducialImageFile.h"
@@ -57,6 +61,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -64,6 +69,7 @@
 #include <iostream>
 #include <map>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -314,6 +320,80 @@ DetectOnly(const std::string & file, bool asShort, bool dump)
     detect(image.GetPointer());
   }
   std::cout << candidates << " candidates\n";
+  return EXIT_SUCCESS;
+}
+
+/** How much of each slice a coarse pass with a provable bound would leave to the exact search.
+ * A section is a component of the top-hat holding a pixel above seed ≥ m + 8σ (the noise
+ * part of the seed threshold), and top-hat ≤ slice − opening by the rectangle alone ≤ slice −
+ * erosion by it, pointwise. Each bound is cheaper than the top-hat; the pixels where it exceeds
+ * m + 8σ, grown by the detector's region-of-interest margin (the top-hat's context and a
+ * section's extent), are what the exact search would still cover. "ideal" grows the true
+ * seeds. Also: the noise median and σ of (slice − rectangle opening), the estimate a pass that
+ * skipped the turned square would have, against the exact ones. */
+int
+Coverage(const std::string & file)
+{
+  using namespace itk::CurveFiducialDetail;
+  using ShortImage = itk::Image<short, 3>;
+  auto cast = itk::CastImageFilter<itk::CurveFiducialImageType, ShortImage>::New();
+  cast->SetInput(itk::ReadCurveFiducialImage(file));
+  cast->Update();
+  const ShortImage * image = cast->GetOutput();
+  const auto         size = image->GetBufferedRegion().GetSize();
+  const auto         spacing = image->GetSpacing();
+  const std::size_t  nx = size[0], ny = size[1], n = nx * ny;
+  const double       d = cfr::FiducialPattern::Paper().GetTubeDiameter(), tilt = 60 * M_PI / 180;
+  const DetectionLimits l = MakeDetectionLimits(spacing[0], spacing[1], d, spacing[2], 60.0);
+  const double marginMm = 2 * (1.75 * d + l.s) + d / std::cos(tilt) + spacing[2] * std::tan(tilt) + 2 * l.s;
+  const int    margin = int(std::ceil(marginMm / l.s));
+  TopHatBuffers<short> buffers;
+  std::vector<float>   top(n), rectTop(n);
+  std::vector<short>   erosion(n), scratch(n), opening(n), mask(n), grown(n), g, h;
+  cfr::RankSelector    ranks;
+  double               covered[3] = { 0, 0, 0 }, dm = 0, ds = 0;
+  for (std::size_t k = 0; k < size[2]; ++k)
+  {
+    const short * slice = image->GetBufferPointer() + k * n;
+    const float   topMax = WhiteTopHat(slice, nx, ny, l.wx, l.wy, l.wd, buffers, top);
+    const auto    keep = [slice](std::size_t i) { return slice[i] != 0; };
+    const auto    noise = ranks.WholeNumberMedianAndScale(top.data(), n, std::uint32_t(topMax), keep);
+    const double  seed = noise.first + 8 * noise.second;
+    ExtremeAlongRows<false>(slice, scratch.data(), nx, ny, l.wx, g, h);
+    ExtremeAcrossRows<false>(scratch.data(), erosion.data(), nx, ny, l.wy, 0, g, h);
+    ExtremeAcrossRows<true>(erosion.data(), scratch.data(), nx, ny, l.wy, 0, g, h);
+    ExtremeAlongRows<true>(scratch.data(), opening.data(), nx, ny, l.wx, g, h);
+    float rectMax = 0;
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      rectTop[i] = float(std::max(0, int(slice[i]) - int(opening[i])));
+      rectMax = std::max(rectMax, rectTop[i]);
+    }
+    const auto rectNoise = ranks.WholeNumberMedianAndScale(rectTop.data(), n, std::uint32_t(rectMax), keep);
+    dm += rectNoise.first - noise.first;
+    ds += rectNoise.second - noise.second;
+    for (int bound = 0; bound < 3; ++bound) // the true top-hat, slice − rectangle opening, slice − erosion
+    {
+      for (std::size_t i = 0; i < n; ++i)
+      {
+        const double b = bound == 0 ? top[i] : bound == 1 ? rectTop[i] : double(slice[i]) - erosion[i];
+        if (b < top[i])
+        {
+          throw std::runtime_error("a bound below the top-hat: the coverage figures would be wrong");
+        }
+        mask[i] = b > seed;
+      }
+      ExtremeAlongRows<true>(mask.data(), scratch.data(), nx, ny, 2 * margin + 1, g, h);
+      ExtremeAcrossRows<true>(scratch.data(), grown.data(), nx, ny, 2 * margin + 1, 0, g, h);
+      covered[bound] += double(std::count(grown.begin(), grown.end(), short(1))) / double(n);
+    }
+  }
+  const double nz = double(size[2]);
+  std::printf("%zu slices, windows %d/%d/%d px, margin %d px (%.2f mm)\n", std::size_t(size[2]), l.wx, l.wy, l.wd, margin, marginMm);
+  std::printf("share of the slice the exact search would still cover: ideal (true seeds) %.3f, "
+              "slice - rectangle opening %.3f, slice - erosion %.3f\n",
+              covered[0] / nz, covered[1] / nz, covered[2] / nz);
+  std::printf("noise of slice - rectangle opening minus the exact: median %+.2f, sigma %+.2f (mean over slices)\n", dm / nz, ds / nz);
   return EXIT_SUCCESS;
 }
 
@@ -613,6 +693,10 @@ main(int argc, char * argv[])
       const auto flag = [&](const std::string & f) { return std::find(a.begin() + 3, a.end(), f) != a.end(); };
       return DetectOnly(a[2], flag("--short"), flag("--dump"));
     }
+    if (a.size() >= 3 && a[1] == "--coverage")
+    {
+      return Coverage(a[2]);
+    }
     Options o;
     o.work = std::string(CFR_TEST_TEMP) + "/benchmark";
     for (std::size_t i = 1; i < a.size(); ++i)
@@ -656,7 +740,8 @@ main(int argc, char * argv[])
         std::cerr << "usage: " << a[0]
                   << " [--size nx ny nz] [--spacing sx sy sz] [--runs n] [--threads t] [--work dir] [--keep | --reuse]\n"
                      "       "
-                  << a[0] << " --detect FILE [--short] [--dump]   (detection alone, for callgrind)\n";
+                  << a[0] << " --detect FILE [--short] [--dump]   (detection alone, for callgrind)\n"
+                  << "       " << a[0] << " --coverage FILE   (what a provable coarse pass would leave to the exact search)\n";
         return 2;
       }
     }
