@@ -16,7 +16,8 @@
  *      the tool itself       CurveFiducialRegistration on the series, without and with
  *                            --outputVolume (whole processes: CPU and peak RSS as the kernel
  *                            counts them, start-up included).
- *    Each child measures each stage: CPU (getrusage, every thread), wall time, and peak RSS
+ *    Each child measures each stage: CPU (getrusage, every thread, plus its live child
+ *    processes from /proc: the header check's GDCM worker), wall time, and peak RSS
  *    (VmHWM, reset at the stage's start by writing 5 to /proc/self/clear_refs, so each stage's
  *    peak is its own, with whatever the earlier stages still hold). The parent prints the
  *    median of each figure over the runs, and each stage's CPU as a ratio to the bare read's
@@ -86,12 +87,63 @@ namespace fs = std::filesystem;
 
 // ---- measuring inside a child -------------------------------------------------------------
 
+/** The CPU seconds of this process's children that are still running, from /proc/PID/stat
+ * (getrusage counts a child only once it is reaped). The header check's GDCM worker is one: it
+ * reads every header of the series and lives until the process exits. */
+double
+LiveChildrenCpuSeconds()
+{
+  const long ticks = ::sysconf(_SC_CLK_TCK);
+  double     seconds = 0;
+  std::error_code error;
+  for (const auto & entry : fs::directory_iterator("/proc", error))
+  {
+    const std::string name = entry.path().filename().string();
+    if (name.empty() || name.find_first_not_of("0123456789") != std::string::npos)
+    {
+      continue;
+    }
+    std::ifstream in(entry.path() / "stat");
+    std::string   stat;
+    std::getline(in, stat);
+    const std::size_t close = stat.rfind(')'); // the command name may hold spaces
+    if (close == std::string::npos)
+    {
+      continue;
+    }
+    std::istringstream fields(stat.substr(close + 2));
+    std::string        field;
+    long               ppid = 0, utime = 0, stime = 0;
+    for (int k = 3; k <= 15 && fields >> field; ++k) // fields 3 (state) … 15 (stime), as proc(5) numbers them
+    {
+      if (k == 4)
+      {
+        ppid = std::atol(field.c_str());
+      }
+      else if (k == 14)
+      {
+        utime = std::atol(field.c_str());
+      }
+      else if (k == 15)
+      {
+        stime = std::atol(field.c_str());
+      }
+    }
+    if (ppid == long(::getpid()))
+    {
+      seconds += double(utime + stime) / double(ticks);
+    }
+  }
+  return seconds;
+}
+
+
 double
 CpuSeconds()
 {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
-  return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+  return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec) + LiveChildrenCpuSeconds();
 }
 
 /** A field of /proc/self/status in KiB (VmHWM, VmRSS). */
@@ -265,6 +317,7 @@ Pipeline(const std::string & directory, const std::string & out)
   meter.Start();
   itk::ImageBase<3>::Pointer image = itk::ReadCurveFiducialImageInStoredType(directory);
   meter.Stop("read");
+  std::cout << "info read-children-cpu " << LiveChildrenCpuSeconds() << std::endl; // in the read row too
   itk::VisitCurveFiducialImage(image, [&](const auto * typed) {
     using PixelType = typename std::remove_pointer_t<decltype(typed)>::PixelType;
     std::cout << "info read-as " << (std::is_same<PixelType, short>::value            ? "short"
@@ -659,6 +712,8 @@ Benchmark(const std::string & self, const Options & o)
               Median(processPeak) / 1024.0, Median(processPeak) * 1024.0 / volumeBytes, last.info["read-as"].c_str(),
               last.info["candidates"].c_str(), last.info["roi-candidates"].c_str(), last.info["status"].c_str(),
               last.info["resampled"].c_str());
+  std::printf("the read row includes the header check's GDCM worker process: %s s of CPU (clock ticks)\n",
+              last.info["read-children-cpu"].c_str());
   const cfr::RigidTransform imageFromRobot = itk::ReadRigidTransformFile(o.work + "/out/image_from_robot.tfm");
   std::printf("RMS TRE %.4f mm (targets within 60 mm of the axis, z 0..75 mm)\n", RmsTre(imageFromRobot, imageFromDevice));
   if (!o.keep)
