@@ -125,6 +125,11 @@ struct DicomSliceHeader
 DicomSliceHeader
 ReadDicomSliceHeader(const std::string & file);
 
+/** ReadDicomSliceHeader on each file, in order; the headers that pass go to GDCM's probe
+ * (itkDicomGdcmProbe.h) together, not one exchange per file. */
+std::vector<DicomSliceHeader>
+ReadDicomSliceHeaders(const std::vector<std::string> & files);
+
 } // namespace itk
 
 #endif

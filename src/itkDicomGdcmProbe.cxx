@@ -16,6 +16,7 @@
 #include <cstring>
 #include <mutex>
 #include <sstream>
+#include <vector>
 
 #if defined(__unix__) || defined(__APPLE__)
 #  include <fcntl.h>
@@ -147,34 +148,27 @@ public:
   }
   ~GdcmWorker() { Stop(); }
 
-  // Empty when GDCM read the bytes, else what ended the worker; empty too when none can start.
-  std::string
-  Read(const std::string & bytes, double seconds)
+  // For each header, empty when GDCM read it, else what ended the worker; empty too when none can start.
+  std::vector<std::string>
+  Read(const std::vector<std::string> & headers, double seconds)
   {
     const std::lock_guard<std::mutex> lock(m_Mutex);
-    if (m_Child < 0 && !Start())
+    std::vector<std::string>          died(headers.size());
+    for (std::size_t answered = 0; answered < headers.size(); ++answered)
     {
-      return std::string();
+      if (m_Child < 0 && !Start())
+      {
+        break;
+      }
+      m_Said.clear();
+      const Wait wait = Exchange(headers, answered, seconds);
+      if (wait == Wait::Answered)
+      {
+        break;
+      }
+      died[answered] = wait == Wait::TimedOut ? Hung(seconds) : Death(); // the header the worker did not answer
     }
-    const std::uint64_t n = bytes.size();
-    char                answer = 0;
-    m_Said.clear();
-    const bool sent = SendAll(m_Channel, reinterpret_cast<const char *>(&n), sizeof n) && SendAll(m_Channel, bytes.data(), bytes.size());
-    const Wait wait = sent ? Answer(seconds, answer) : Wait::Died;
-    if (wait == Wait::Answered)
-    {
-      return std::string();
-    }
-    if (wait == Wait::TimedOut)
-    {
-      Stop();
-      return "GDCM did not finish reading its header in " + std::to_string(static_cast<int>(seconds)) + " s";
-    }
-    const int         status = Stop();
-    const std::string why = Reason(m_Said);
-    const std::string how = WIFSIGNALED(status) ? "signal " + std::to_string(WTERMSIG(status)) + ", " + ::strsignal(WTERMSIG(status))
-                                                : "exit status " + std::to_string(WEXITSTATUS(status));
-    return "GDCM dies reading its header (" + how + (why.empty() ? "" : ": " + why) + ")";
+    return died;
   }
 
 private:
@@ -266,34 +260,90 @@ private:
     }
   }
 
-  // The worker's one-byte answer, its death (end of the channel) or the end of the time.
+  // Sends headers[answered...] back to back while reading the worker's one-byte answers, until
+  // every header is answered, the worker dies (end of the channel) or answers none for `seconds`;
+  // `answered` counts the answers.
   Wait
-  Answer(double seconds, char & answer)
+  Exchange(const std::vector<std::string> & headers, std::size_t & answered, double seconds)
   {
     using Clock = std::chrono::steady_clock;
-    const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
-    for (;;)
+    const auto  patience = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
+    std::string out;
+    for (std::size_t i = answered; i < headers.size(); ++i)
+    {
+      const std::uint64_t n = headers[i].size();
+      out.append(reinterpret_cast<const char *>(&n), sizeof n).append(headers[i]);
+    }
+    std::size_t sent = 0;
+    auto        end = Clock::now() + patience;
+    while (answered < headers.size())
     {
       const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(end - Clock::now()).count();
       if (left <= 0)
       {
         return Wait::TimedOut;
       }
-      pollfd p[2] = { { m_Channel, POLLIN, 0 }, { m_Errors, POLLIN, 0 } };
-      const int ready = ::poll(p, 2, static_cast<int>(left));
-      if (ready < 0 && errno != EINTR)
+      const short want = sent < out.size() ? POLLIN | POLLOUT : POLLIN;
+      pollfd      p[2] = { { m_Channel, want, 0 }, { m_Errors, POLLIN, 0 } };
+      if (::poll(p, 2, static_cast<int>(left)) < 0)
       {
+        if (errno == EINTR)
+        {
+          continue;
+        }
         return Wait::Died;
       }
-      if (ready > 0 && (p[1].revents & POLLIN))
+      if (p[1].revents & POLLIN)
       {
         Drain(); // read as it comes: a full pipe would stall the worker
       }
-      if (ready > 0 && (p[0].revents & (POLLIN | POLLHUP | POLLERR)))
+      if (p[0].revents & (POLLIN | POLLHUP | POLLERR))
       {
-        return ReadAll(m_Channel, &answer, 1) ? Wait::Answered : Wait::Died;
+        char          answers[4096];
+        const ssize_t got = ::read(m_Channel, answers, sizeof answers);
+        if (got < 0 && (errno == EINTR || errno == EAGAIN))
+        {
+          continue;
+        }
+        if (got <= 0)
+        {
+          return Wait::Died;
+        }
+        answered += static_cast<std::size_t>(got);
+        end = Clock::now() + patience; // the patience is per header
+        continue;
+      }
+      if (p[0].revents & POLLOUT)
+      {
+        const ssize_t n = ::send(m_Channel, out.data() + sent, out.size() - sent, MSG_NOSIGNAL | MSG_DONTWAIT);
+        if (n > 0)
+        {
+          sent += static_cast<std::size_t>(n);
+        }
+        else if (n < 0 && errno != EINTR && errno != EAGAIN)
+        {
+          return Wait::Died;
+        }
       }
     }
+    return Wait::Answered;
+  }
+
+  std::string
+  Hung(double seconds)
+  {
+    Stop();
+    return "GDCM did not finish reading its header in " + std::to_string(static_cast<int>(seconds)) + " s";
+  }
+
+  std::string
+  Death()
+  {
+    const int         status = Stop();
+    const std::string why = Reason(m_Said);
+    const std::string how = WIFSIGNALED(status) ? "signal " + std::to_string(WTERMSIG(status)) + ", " + ::strsignal(WTERMSIG(status))
+                                                : "exit status " + std::to_string(WEXITSTATUS(status));
+    return "GDCM dies reading its header (" + how + (why.empty() ? "" : ": " + why) + ")";
   }
 
   // The worker's loop: a header in, GDCM's image reader over it, a byte out.
@@ -355,17 +405,19 @@ private:
 #endif
 } // namespace
 
-std::string
-ProbeHeaderWithGdcm(const std::string & header, bool explicitVR, bool encapsulated, double seconds)
+std::vector<std::string>
+ProbeHeadersWithGdcm(const std::vector<GdcmProbeHeader> & headers, double seconds)
 {
 #ifdef CFR_CAN_FORK
-  return GdcmWorker::Instance().Read(WithEmptyPixelData(header, explicitVR, encapsulated), seconds);
+  std::vector<std::string> bytes;
+  for (const GdcmProbeHeader & h : headers)
+  {
+    bytes.push_back(WithEmptyPixelData(h.header, h.explicitVR, h.encapsulated));
+  }
+  return GdcmWorker::Instance().Read(bytes, seconds);
 #else
-  (void)header;
-  (void)explicitVR;
-  (void)encapsulated;
   (void)seconds;
-  return std::string();
+  return std::vector<std::string>(headers.size());
 #endif
 }
 

@@ -526,21 +526,32 @@ DicomSliceHeader::Plane() const
   return plane;
 }
 
-DicomSliceHeader
-ReadDicomSliceHeader(const std::string & file)
+namespace
 {
-  DicomSliceHeader   header;
+// One file's header checked by our rules, with what GDCM's probe reads when every rule passed.
+struct CheckedHeader
+{
+  DicomSliceHeader header;
+  bool             toProbe = false;
+  GdcmProbeHeader  probe;
+};
+
+CheckedHeader
+CheckSliceHeader(const std::string & file)
+{
+  CheckedHeader      checked;
+  DicomSliceHeader & header = checked.header;
   header.file = file;
   Checker            check(header);
   std::string        buffer;
   DicomFileStructure structure;
   if (!check.ReadStructure(buffer, structure))
   {
-    return header;
+    return checked;
   }
   // GDCM reads the header only: up to the pixel data, from the bytes the walk accepted.
   const std::uint64_t headerBytes = structure.hasPixelData ? structure.pixelDataOffset : buffer.size();
-  const std::string   headerText = buffer.substr(0, headerBytes);
+  std::string         headerText = buffer.substr(0, headerBytes);
   std::istringstream  stream(headerText);
   gdcm::Reader        reader;
   reader.SetStream(stream);
@@ -558,14 +569,14 @@ ReadDicomSliceHeader(const std::string & file)
   if (!read && structure.hasPixelData)
   {
     check.Fault(DicomFault::Effect::LeaveOut, "", "GDCM cannot read its header");
-    return header;
+    return checked;
   }
   const Fields fields(reader.GetFile().GetDataSet());
   check.ReadIdentity(fields);
   check.CheckSopClass(fields);
   if (!header.faults.empty())
   {
-    return header; // not an image: its other fields do not matter
+    return checked; // not an image: its other fields do not matter
   }
   header.isImage = true;
   check.RequireSeries();
@@ -573,16 +584,59 @@ ReadDicomSliceHeader(const std::string & file)
   check.CheckPixelData(structure);
   check.CheckRescale(fields);
   check.CheckGeometry(fields);
-  if (header.faults.empty())
-  {
-    // Last, on a slice every rule of ours passed: GDCM's own reading, where it may abort.
-    const std::string died = ProbeHeaderWithGdcm(headerText, structure.explicitVR, structure.encapsulated);
-    if (!died.empty())
+  // Last, on a slice every rule of ours passed: GDCM's own reading, where it may abort.
+  checked.toProbe = header.faults.empty();
+  checked.probe = { std::move(headerText), structure.explicitVR, structure.encapsulated };
+  return checked;
+}
+
+// Headers held for one probe exchange at most: a series of ordinary headers goes in one.
+constexpr std::size_t ProbeBatchBytes = 16u << 20;
+} // namespace
+
+std::vector<DicomSliceHeader>
+ReadDicomSliceHeaders(const std::vector<std::string> & files)
+{
+  std::vector<DicomSliceHeader> headers;
+  std::vector<GdcmProbeHeader>  batch;
+  std::vector<std::size_t>      of; // the header each of the batch is
+  std::size_t                   bytes = 0;
+  const auto                    probe = [&] {
+    const std::vector<std::string> died = ProbeHeadersWithGdcm(batch);
+    for (std::size_t i = 0; i < died.size(); ++i)
     {
-      check.Fault(DicomFault::Effect::LeaveOut, "", died + "; the file is not read (GDCM " GDCM_VERSION ")");
+      if (!died[i].empty())
+      {
+        Checker(headers[of[i]]).Fault(DicomFault::Effect::LeaveOut, "", died[i] + "; the file is not read (GDCM " GDCM_VERSION ")");
+      }
+    }
+    batch.clear();
+    of.clear();
+    bytes = 0;
+  };
+  for (const std::string & file : files)
+  {
+    CheckedHeader checked = CheckSliceHeader(file);
+    headers.push_back(std::move(checked.header));
+    if (checked.toProbe)
+    {
+      bytes += checked.probe.header.size();
+      batch.push_back(std::move(checked.probe));
+      of.push_back(headers.size() - 1);
+    }
+    if (bytes > ProbeBatchBytes)
+    {
+      probe();
     }
   }
-  return header;
+  probe();
+  return headers;
+}
+
+DicomSliceHeader
+ReadDicomSliceHeader(const std::string & file)
+{
+  return ReadDicomSliceHeaders({ file }).front();
 }
 
 } // namespace itk

@@ -321,16 +321,15 @@ ScanDicomDirectory(const std::string & directory)
     Refuse("cannot list the directory \"" + directory + "\": " + ec.message());
   }
   std::sort(names.begin(), names.end());
+  // Links to directories are not slices.
+  names.erase(std::remove_if(names.begin(), names.end(), [](const std::string & name) {
+                               std::error_code e;
+                               return fs::is_directory(name, e);
+                             }),
+              names.end());
   DicomDirectoryScan scan;
   scan.directory = directory;
-  for (const std::string & name : names)
-  {
-    if (fs::is_directory(name, ec))
-    {
-      continue; // a link to a directory
-    }
-    scan.files.push_back(ReadDicomSliceHeader(name));
-  }
+  scan.files = ReadDicomSliceHeaders(names);
   return scan;
 }
 

@@ -12,6 +12,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 namespace fs = std::filesystem;
 using namespace itk::testing;
 using Effect = itk::DicomFault::Effect;
@@ -209,6 +211,41 @@ TEST(DicomHeaderCheck, HeadersGdcmAbortsOnAreLeftOutAndThisProcessGoesOn)
   auto io = itk::GDCMImageIO::New();
   io->SetFileName(overlay.file);
   EXPECT_NO_THROW(io->ReadImageInformation());
+}
+
+TEST(DicomHeaderCheck, AScanProbesItsHeadersTogetherAndGoesOnAfterEachDeath)
+{
+  // A series' headers go to GDCM's child in one exchange: each death costs its own slice only,
+  // and the child started again reads the slices after it, the last one of the series included.
+  const std::string              dir = CopyOf(PhantomSeries(), "series-probe-deaths");
+  const std::vector<std::string> files = FilesIn(dir);
+  ASSERT_GE(files.size(), 8u);
+  const std::vector<std::size_t> deadly = { 0, 3, 4, files.size() - 1 }; // first, two in a row, last
+  for (std::size_t i : deadly)
+  {
+    EditDicom(files[i], [](gdcm::DataSet & ds) { AddOverlay(ds, "LZW"); });
+  }
+  const itk::DicomDirectoryScan scan = itk::ScanDicomDirectory(dir);
+  ASSERT_EQ(scan.files.size(), files.size());
+  for (std::size_t i = 0; i < files.size(); ++i)
+  {
+    const itk::DicomSliceHeader & h = scan.files[i];
+    EXPECT_EQ(h.file, files[i]);
+    if (std::find(deadly.begin(), deadly.end(), i) != deadly.end())
+    {
+      ExpectFault(h, Effect::LeaveOut, "", "GDCM dies reading its header (signal 6");
+      EXPECT_NE(h.FirstFault().find("gdcmOverlay.cxx"), std::string::npos) << h.FirstFault();
+    }
+    else
+    {
+      EXPECT_TRUE(h.Usable()) << h.FirstFault();
+    }
+  }
+  // The same files one at a time give the same verdicts.
+  for (std::size_t i = 0; i < files.size(); ++i)
+  {
+    EXPECT_EQ(itk::ReadDicomSliceHeader(files[i]).FirstFault(), scan.files[i].FirstFault()) << files[i];
+  }
 }
 
 TEST(DicomHeaderCheck, AConsistent32BitSliceIsUsableAndGdcmReadsIt)
