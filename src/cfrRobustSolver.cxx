@@ -631,6 +631,86 @@ ExplainAcrossSlices(Search & s)
   }
 }
 
+// The pattern's near-symmetries: for each ordered pair of fiducials of one kind, the rigid motion
+// (device frame) that best carries one onto the other, sampled at equal fractions of their
+// parameter ranges, either way along; where the samples lie on a line, the pattern's centre kept
+// in place fixes the turn about it. The paper frame's half-turn about its axis so carries helix
+// 2 onto 4 and 3 onto 5 (their pitches differ by 5%).
+std::vector<RigidTransform>
+NearSymmetries(const FiducialPattern & pattern)
+{
+  constexpr int        samples = 32;
+  std::vector<Vector3> centre(1, Vector3::Zero());
+  for (std::size_t i = 0; i < pattern.size(); ++i)
+  {
+    centre[0] += pattern.Curve(i).Position(pattern.Curve(i).MidParameter()) / static_cast<double>(pattern.size());
+  }
+  const auto sample = [&](std::size_t i, bool reversed) {
+    const FiducialCurve & c = pattern.Curve(i);
+    std::vector<Vector3>  x;
+    for (int n = 0; n < samples; ++n)
+    {
+      const double t = (reversed ? samples - 1 - n : n) / double(samples - 1);
+      x.push_back(c.Position(c.GetS0() + t * (c.GetS1() - c.GetS0())));
+    }
+    return x;
+  };
+  std::vector<RigidTransform> motions;
+  for (std::size_t i = 0; i < pattern.size(); ++i)
+  {
+    for (std::size_t j = 0; j < pattern.size(); ++j)
+    {
+      if (i == j || pattern.Curve(i).GetKind() != pattern.Curve(j).GetKind())
+      {
+        continue;
+      }
+      for (const bool reversed : { false, true })
+      {
+        std::vector<Vector3>          from = sample(i, false), to = sample(j, reversed);
+        std::optional<RigidTransform> m = AbsoluteOrientation(from, to);
+        if (!m)
+        {
+          from.push_back(centre[0]);
+          to.push_back(centre[0]);
+          m = AbsoluteOrientation(from, to);
+        }
+        if (m && std::none_of(motions.begin(), motions.end(), [&](const RigidTransform & x) { return SamePose(x, *m); }))
+        {
+          motions.push_back(*m);
+        }
+      }
+    }
+  }
+  return motions;
+}
+
+// Step 2: the winner's twins. A pose carried by one of the pattern's near-symmetries labels the
+// same points with swapped fiducials, and its triangles may never be tried (a sparse set through
+// the paper frame's end, noise-free, was Converged 120 mm off at rms 0.11 mm: the half-turn of
+// the truth, which fits exactly). Each twin is explained from scratch and competes in the
+// ranking: the better one wins, equally good ones make the result Ambiguous.
+void
+ExplainTwins(Search & s)
+{
+  const RigidTransform winner = s.explanations.front().deviceFromImage;
+  for (const RigidTransform & m : NearSymmetries(s.pattern))
+  {
+    PoseHypothesis twin;
+    twin.deviceFromImage = m * winner;
+    Explanation e = Explain(s.pattern, s.slices, twin, s.options, s.gate);
+    Matrix6     unit; // a twin whose points do not fix the pose is no rival
+    if (!e.refinement.valid || e.points.size() < 4 || !CovarianceFromInformation(e.refinement.information, 1.0, unit) ||
+        std::any_of(s.explanations.begin(), s.explanations.end(), [&](const Explanation & x) {
+          return SamePose(x.deviceFromImage, e.deviceFromImage) || WithinUncertainty(x, e.deviceFromImage);
+        }))
+    {
+      continue;
+    }
+    e.sources = s.explanations.front().sources;
+    s.explanations.push_back(std::move(e));
+  }
+}
+
 // The noise the verdict expects: given, else what the image allows, else a quarter of a tube.
 std::pair<double, std::string>
 ExpectedNoise(const FiducialPattern & pattern, const SolverOptions & options)
@@ -904,6 +984,11 @@ SolveRobust(const FiducialPattern & pattern, const std::vector<SliceObservation>
   if (withPoints > 1 && !s.budget.Spent() && s.cleanSeeds < 2 && (s.explanations.empty() || !Confirmed(s, s.explanations.front())))
   {
     ExplainAcrossSlices(s);
+    Rank(s);
+  }
+  if (!s.explanations.empty())
+  {
+    ExplainTwins(s);
     Rank(s);
   }
   PoseResult result;

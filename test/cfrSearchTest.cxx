@@ -81,8 +81,10 @@ TEST(Search, SparseSetsWithStraysAreRightOrRefused)
 // labelled right, but one stray just past a fiducial's end was taken for its crossing (the σ it
 // inflated widened the end margin that admitted it): Converged 0.66–3.4 mm off at rms 0.30–0.48
 // mm, within the default noise of a quarter tube. The winner without its worst point now
-// competes (Rank), and fits too much better for both to be noise. (Set 770, a pose 120 mm off
-// that labels its 8 points with the wrong fiducials at rms 0.11 mm, is still Converged: open.)
+// competes (Rank), and fits too much better for both to be noise. Set 770: a pose 120 mm off,
+// the truth's half-turn about the frame's axis, labelled its 8 points with the wrong helices at
+// rms 0.11 mm and was Converged; the truth (rms 0) was never explained. The winner's twins under
+// the pattern's near-symmetries now compete (ExplainTwins), and the truth wins.
 TEST(Search, AStrayPastAFiducialsEndDoesNotPullASparseSetOff)
 {
   const FiducialPattern              pattern = FiducialPattern::Paper();
@@ -97,7 +99,7 @@ TEST(Search, AStrayPastAFiducialsEndDoesNotPullASparseSetOff)
     {
       slices.push_back(testing::Observe(pattern, pose.deviceFromImage, { plane }, 0.0, rng, strayCount(rng))[0]);
     }
-    if (set != 781 && set != 787 && set != 804)
+    if (set != 770 && set != 781 && set != 787 && set != 804)
     {
       continue;
     }
