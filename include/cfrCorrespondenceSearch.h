@@ -32,6 +32,7 @@ struct PoseHypothesis
 struct SearchStop
 {
   double sigma = 0.0;  ///< the noise if known (mm): a complete fit within it ends the search
+  double expected = 0.0; ///< else the noise the image allows, if known (mm): the same, for the fit that ends it
   bool   quick = false; ///< end at a complete fit found from two triangles (others will check it)
 };
 
@@ -45,8 +46,8 @@ struct SearchStop
  * points likeliest first), each against every ordered triple of distinct fiducials that can hold
  * it (given labels restrict them). A hypothesis is complete when it explains every crossing it
  * predicts inside the slices' fields, or every point, and ≥ min(points, fiducials) points; the search stops at a complete one that two
- * triangles produced and that fits within the noise (σ given: a generous χ² bound; unknown: 5% of
- * a tube per point) or, if `stop.quick`, at any such one; or when `budget` is spent (one
+ * triangles produced and that fits within the noise (σ given, or else the σ the image allows:
+ * a generous χ² bound; unknown: a tenth of a tube per point) or, if `stop.quick`, at any such one; or when `budget` is spent (one
  * hypothesis per triangle solved against a triple); else after every triangle. If no triangle
  * gives a complete hypothesis with an rms residual within a quarter of `gate` (or 2σ), a second
  * pass verifies within twice `searchGate` (a triangle's exact fit can mispredict the other points

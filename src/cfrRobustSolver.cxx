@@ -536,6 +536,7 @@ ExplainFromSlices(Search & s)
 {
   SearchStop stop;
   stop.sigma = s.options.noiseSigma;
+  stop.expected = s.options.expectedNoiseSigma;
   stop.quick = s.slices.size() > 1;
   for (const int k : SeedOrder(s))
   {
@@ -623,6 +624,7 @@ ExplainAcrossSlices(Search & s)
   }
   SearchStop stop;
   stop.sigma = s.options.noiseSigma;
+  stop.expected = s.options.expectedNoiseSigma;
   s.across = true;
   const std::vector<PoseHypothesis> found = SearchAcrossSlices(s.pattern, s.slices, pool, poolTrack, 2 * s.gate, s.gate, stop, s.budget);
   if (!found.empty() && found.front().inliers >= 4)

@@ -143,12 +143,13 @@ TEST(Verdict, OnlyTheImagedFieldCountsForTheCrossingsThatMustShow)
 // crossings. Now the true pose is always followed up, and a pose that explains the frame but
 // fits the points worse than one ranked behind it is not trusted alone (Ambiguous). Each set must
 // end well within the budget, never Converged away from the truth, and Ambiguous only with the
-// truth among its poses. (Seed 76, its true pose complete, spends the whole budget: the search's
-// stopping rule with σ unknown asks a fit within 5% of a tube, this noise gives 4.7%; left out here.)
+// truth among its poses, with σ unknown and with the σ the image allows given. (Seed 76, its true
+// pose complete, spent the whole budget: the search's stopping rule with σ unknown asked a fit
+// within 5% of a tube per point, this noise gives 4.7% rms; now a tenth, or the image's σ.)
 TEST(Verdict, AFrameHalfOutsideAnUnboundedFieldIsNeverConvergedWrong)
 {
   const FiducialPattern pattern = FiducialPattern::Paper();
-  for (int seed = 60; seed < 76; ++seed)
+  for (int seed = 60; seed <= 76; ++seed)
   {
     double                        cut = 0;
     std::vector<SliceObservation> slices;
@@ -161,17 +162,22 @@ TEST(Verdict, AFrameHalfOutsideAnUnboundedFieldIsNeverConvergedWrong)
       }
       return worst < 1.0;
     };
-    const PoseResult r = SolvePose(pattern, slices);
-    const std::string which = "seed " + std::to_string(seed) + ": " + r.message;
-    EXPECT_LE(r.search.hypotheses, 20000) << which;
-    EXPECT_NE(r.status, PoseStatus::BudgetSpent) << which;
-    if (r.status == PoseStatus::Converged)
+    for (const double expected : { 0.0, 0.1 })
     {
-      EXPECT_TRUE(right(r.deviceFromImage)) << which;
-    }
-    if (r.status == PoseStatus::Ambiguous)
-    {
-      EXPECT_TRUE(right(r.deviceFromImage) || std::any_of(r.alternatives.begin(), r.alternatives.end(), right)) << which;
+      SolverOptions options;
+      options.expectedNoiseSigma = expected; // unknown; then the σ the image allows
+      const PoseResult r = SolvePose(pattern, slices, options);
+      const std::string which = "seed " + std::to_string(seed) + ", expected σ " + std::to_string(expected) + ": " + r.message;
+      EXPECT_LE(r.search.hypotheses, 20000) << which;
+      EXPECT_NE(r.status, PoseStatus::BudgetSpent) << which;
+      if (r.status == PoseStatus::Converged)
+      {
+        EXPECT_TRUE(right(r.deviceFromImage)) << which;
+      }
+      if (r.status == PoseStatus::Ambiguous)
+      {
+        EXPECT_TRUE(right(r.deviceFromImage) || std::any_of(r.alternatives.begin(), r.alternatives.end(), right)) << which;
+      }
     }
   }
 }
