@@ -33,6 +33,7 @@ struct SearchStop
 {
   double sigma = 0.0;  ///< the noise if known (mm): a complete fit within it ends the search
   double expected = 0.0; ///< else the noise the image allows, if known (mm): the same, for the fit that ends it
+  int    firstRound = 0; ///< the first round of triangles among this many leading points (the likeliest), 0: 12
   bool   quick = false; ///< end at a complete fit found from two triangles (others will check it)
 };
 

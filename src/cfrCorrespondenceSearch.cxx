@@ -459,7 +459,8 @@ struct TriangleSearch
       }
       int  index = 0;
       bool ended = false;
-      for (int begin = 0, end = std::min(n, FirstRound); begin < end && !ended; begin = end, end = std::min(n, 2 * end))
+      for (int begin = 0, end = std::min(n, stop.firstRound >= 3 ? stop.firstRound : FirstRound); begin < end && !ended;
+           begin = end, end = std::min(n, 2 * end))
       {
         std::set<int> round;
         for (int c = 0; c < end; ++c)

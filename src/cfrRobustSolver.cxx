@@ -17,6 +17,7 @@
 #include <cmath>
 #include <iomanip>
 #include <limits>
+#include <numeric>
 #include <set>
 #include <sstream>
 #include <tuple>
@@ -409,7 +410,8 @@ TrackedPoints(const Search & s, int k)
 }
 
 // Seeds by fit, not by blob count: slices whose points join tracks, as many as the pattern has
-// fiducials, with the fewest blobs that join none (a slice full of streaks is the worst seed);
+// fiducials, on the longest tracks, with the fewest blobs that join none (a slice full of streaks
+// is the worst seed; with dozens of strays per slice, chance tracks join many of them);
 // then nearest the middle of the tracked slices (their hypotheses reach all slices best).
 // Without tracks, slices with as many points as the pattern has fiducials, the cleanest first.
 // A slice needs 4 points (3 fix a pose, one verifies it) and 3 off one line.
@@ -433,30 +435,49 @@ SeedOrder(const Search & s)
     }
   }
   const double middle = 0.5 * (low + high);
-  const auto   key = [&](int k) {
+  // How long the slice's m longest tracks are: a fiducial's track runs through every slice
+  // that cuts it, a chance track of strays through a few.
+  const auto strength = [&](int k) {
+    std::vector<int> lengths;
+    for (const int t : s.member[k])
+    {
+      lengths.push_back(t >= 0 ? static_cast<int>(s.tracks[t].points.size()) : 0);
+    }
+    std::sort(lengths.rbegin(), lengths.rend());
+    return std::accumulate(lengths.begin(), lengths.begin() + std::min<std::size_t>(m, lengths.size()), 0);
+  };
+  const auto key = [&](int k) {
     const int n = static_cast<int>(s.slices[k].points.size()), t = tracked ? TrackedPoints(s, k) : n;
-    return std::make_tuple(-std::min(t, m), n - t, tracked ? 0 : n, std::abs(k - middle));
+    return std::make_tuple(-std::min(t, m), -strength(k), n - t, tracked ? 0 : n, std::abs(k - middle));
   };
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return key(a) < key(b); });
   return order;
 }
 
 // The slice a seed is searched in: its tracked points alone when at least 4 of its points join
-// tracks and some do not (blobs that join no track are unlikely fiducials), else all of it;
-// `map` takes its points back to the slice's.
+// tracks and some do not (blobs that join no track are unlikely fiducials), else all of it; the
+// points on the longest tracks first (the triangle search takes its first rounds among the first
+// points: a fiducial's track runs through many slices, a stray's chance track through few, so
+// with dozens of blobs per slice the frame's triangles come first); `map` takes its points back
+// to the slice's.
 SliceObservation
 SeedSlice(const Search & s, int k, bool tracksOnly, std::vector<int> & map)
 {
   SliceObservation seed = s.slices[k];
   map.clear();
   seed.points.clear();
+  const auto length = [&](int p) { return s.member[k][p] >= 0 ? static_cast<int>(s.tracks[s.member[k][p]].points.size()) : 0; };
   for (int p = 0; p < static_cast<int>(s.slices[k].points.size()); ++p)
   {
     if (!tracksOnly || s.member[k][p] >= 0)
     {
       map.push_back(p);
-      seed.points.push_back(s.slices[k].points[p]);
     }
+  }
+  std::stable_sort(map.begin(), map.end(), [&](int a, int b) { return length(a) > length(b); });
+  for (const int p : map)
+  {
+    seed.points.push_back(s.slices[k].points[p]);
   }
   return seed;
 }
@@ -545,6 +566,9 @@ ExplainFromSlices(Search & s)
       break;
     }
     const int                   tracked = TrackedPoints(s, k);
+    // The points on tracks lead (SeedSlice): the first triangles among them alone, lest a chance
+    // fit of strays end the seed's search first (32 strays per slice did so in every seed).
+    stop.firstRound = tracked >= 4 ? std::min({ tracked, static_cast<int>(s.pattern.size()), 12 }) : 0;
     std::vector<int>            map;
     std::vector<PoseHypothesis> found;
     for (const bool tracksOnly : { true, false })
