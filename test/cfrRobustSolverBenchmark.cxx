@@ -121,13 +121,8 @@ BM_Robust_SlicesBlobs(benchmark::State & state)
   const int             n = static_cast<int>(state.range(0)), blobs = static_cast<int>(state.range(1));
   const FiducialPattern pattern = FiducialPattern::Paper();
   std::mt19937_64       rng(1000 + 7 * n + blobs);
-  const testing::SlicePose pose = testing::RandomFullCut(pattern, rng, 30 * Pi / 180, 35, 40);
-  std::vector<SliceObservation> slices;
-  for (const ImagePlane & plane : testing::SliceStack(pose.plane, n, 1.0))
-  {
-    const int crossings = static_cast<int>(ComputeCrossings(pattern, pose.deviceFromImage, plane).size());
-    slices.push_back(testing::Observe(pattern, pose.deviceFromImage, { plane }, 0.1, rng, std::max(0, blobs - crossings), 60.0, 3.0)[0]);
-  }
+  testing::SlicePose    pose;
+  const std::vector<SliceObservation> slices = testing::CrowdedStack(pattern, n, blobs, rng, pose);
   PoseResult r;
   for (auto _ : state)
   {

@@ -110,6 +110,28 @@ TEST(Search, AStrayPastAFiducialsEndDoesNotPullASparseSetOff)
   }
 }
 
+// Dozens of stray blobs per slice (the SlicesBlobs benchmark's sets of 100 slices with 32 and 64
+// blobs): chance tracks of strays made every slice look tracked, and in each seed slice a chance
+// complete fit of strays among its first 12 points ended the seed's search before the frame's
+// triangles were tried — both sets spent the 200,000-hypothesis budget. Seeds chosen by the
+// length of their tracks, their first triangles among the tracked points, find the frame at once.
+TEST(Search, DozensOfStraysPerSliceDoNotHideTheFrame)
+{
+  const FiducialPattern pattern = FiducialPattern::Paper();
+  for (const int blobs : { 32, 64 })
+  {
+    const int          n = 100;
+    std::mt19937_64    rng(1000 + 7 * n + blobs);
+    testing::SlicePose pose;
+    const PoseResult   r = SolvePose(pattern, testing::CrowdedStack(pattern, n, blobs, rng, pose));
+    const auto [e1, e2] = testing::PoseErrors(pose.deviceFromImage, r.deviceFromImage);
+    EXPECT_EQ(r.status, PoseStatus::Converged) << blobs << " blobs: " << r.message;
+    EXPECT_LT(e1, 1e-2) << blobs << " blobs";
+    EXPECT_LT(e2, 0.5) << blobs << " blobs";
+    EXPECT_LE(r.search.hypotheses, 2000) << blobs << " blobs: " << r.message;
+  }
+}
+
 TEST(Search, RandomCoplanarPointsAreRefusedWithinTheBudget)
 {
   const FiducialPattern pattern = FiducialPattern::Paper();

@@ -261,6 +261,22 @@ Observe(const FiducialPattern &         pattern,
   return out;
 }
 
+/** A stack of `n` parallel slices 1 mm apart through the middle of the paper's 75 mm frame (tilt
+ * up to 30°; beyond 75 slices those past its ends hold strays only), 0.1 mm noise, stray blobs
+ * added until each slice holds `blobs` (uniform within 60 mm of the axis, 3 mm apart). */
+inline std::vector<SliceObservation>
+CrowdedStack(const FiducialPattern & pattern, int n, int blobs, std::mt19937_64 & rng, SlicePose & pose)
+{
+  pose = RandomFullCut(pattern, rng, 30 * 3.14159265358979323846 / 180, 35, 40);
+  std::vector<SliceObservation> slices;
+  for (const ImagePlane & plane : SliceStack(pose.plane, n, 1.0))
+  {
+    const int crossings = static_cast<int>(ComputeCrossings(pattern, pose.deviceFromImage, plane).size());
+    slices.push_back(Observe(pattern, pose.deviceFromImage, { plane }, 0.1, rng, std::max(0, blobs - crossings), 60.0, 3.0)[0]);
+  }
+  return slices;
+}
+
 } // namespace testing
 } // namespace cfr
 
