@@ -69,7 +69,9 @@ SearchSlice(const FiducialPattern &  pattern,
  * (-1: none). Two corners on one track are placed on one fiducial, corners on two tracks or in
  * one slice on two; an untracked corner in another slice may share a fiducial (two slices
  * crossing one rod). Every hypothesis is verified on all `slices`, the empty ones too (crossings
- * predicted where nothing was seen count against it). */
+ * predicted where nothing was seen count against it). With `pairsOfTracks`, only triangles
+ * with two corners on one track (a fiducial's direction) and the third on another: quadratic,
+ * not cubic, in the tracks. */
 std::vector<PoseHypothesis>
 SearchAcrossSlices(const FiducialPattern &              pattern,
                    const std::vector<SliceObservation> & slices,
@@ -78,7 +80,8 @@ SearchAcrossSlices(const FiducialPattern &              pattern,
                    double                               searchGate,
                    double                               gate,
                    const SearchStop &                   stop,
-                   SearchBudget &                       budget);
+                   SearchBudget &                       budget,
+                   bool                                 pairsOfTracks = false);
 
 /** Assign the points of every slice to the crossings predicted at `deviceFromImage`, one to
  * one, nearest first, within `gate` mm — widened to 3 standard deviations of the predicted

@@ -355,6 +355,7 @@ struct TriangleSearch
   DistanceTriangleSolver                solver;
   int                                   points = 0; // in all slices
   bool                                  staged = false; // verify on the slices of the corners first
+  bool                                  pairsOfTracks = false; // two corners on one track, one on another
   std::vector<int>                      local;          // those slices, for the current round
   int                                   localPoints = 0; // the points in them
   std::vector<PoseHypothesis>           hypotheses;
@@ -446,6 +447,19 @@ struct TriangleSearch
     }
   }
 
+  // The corner of a triangle off the track that holds its other two, if its corners lie on
+  // exactly two tracks that way; else -1.
+  int
+  PairOfTracks(const Triangle & t) const
+  {
+    const int a = corners.track[t.a], b = corners.track[t.b], c = corners.track[t.c];
+    if (a < 0 || b < 0 || c < 0)
+    {
+      return -1;
+    }
+    return a == b && c != a ? t.c : a == c && b != a ? t.b : b == c && a != b ? t.a : -1;
+  }
+
   // Every triangle, largest first, in rounds of corners, until the stopping rule or the budget.
   std::vector<PoseHypothesis>
   Run(double searchGate)
@@ -475,6 +489,10 @@ struct TriangleSearch
         }
         for (const Triangle & t : TriangleRound(corners, begin, end))
         {
+          if (pairsOfTracks && PairOfTracks(t) < 0)
+          {
+            continue;
+          }
           Try(t, index++, passGate);
           if (budget.Spent())
           {
@@ -569,7 +587,8 @@ SearchAcrossSlices(const FiducialPattern &              pattern,
                    double                               searchGate,
                    double                               gate,
                    const SearchStop &                   stop,
-                   SearchBudget &                       budget)
+                   SearchBudget &                       budget,
+                   bool                                 pairsOfTracks)
 {
   Corners corners;
   for (std::size_t q = 0; q < pool.size(); ++q)
@@ -587,6 +606,7 @@ SearchAcrossSlices(const FiducialPattern &              pattern,
   TriangleSearch search{ pattern, slices, corners, gate, stop, budget, DistanceTriangleSolver(pattern) };
   search.points = CountPoints(slices);
   search.staged = true;
+  search.pairsOfTracks = pairsOfTracks;
   return search.Run(searchGate);
 }
 

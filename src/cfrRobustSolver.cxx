@@ -605,6 +605,15 @@ ExplainFromSlices(Search & s)
   }
 }
 
+// Slices with points: from this many on, a frame in the slices shows as tracks.
+constexpr int MinStackForTracks = 8;
+
+int
+StackedSlices(const std::vector<SliceObservation> & slices)
+{
+  return static_cast<int>(std::count_if(slices.begin(), slices.end(), [](const SliceObservation & x) { return !x.points.empty(); }));
+}
+
 // Step 1b, for sparse data (no seed slice, or none explained the set): triangles whose corners
 // lie in different slices, taken first from the ends and then the middles of the longest
 // tracks (a track is one fiducial's path: its two ends fix that fiducial's direction), then the
@@ -620,10 +629,19 @@ ExplainAcrossSlices(Search & s)
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return s.tracks[a].points.size() > s.tracks[b].points.size(); });
   std::vector<PointRef> pool;
   std::vector<int>      poolTrack;
+  // Through a stack of many slices a frame shows as tracks: pairs of them (two ends of one, an
+  // end of another) fix every hypothesis worth trying; triangles of three tracks or of blobs
+  // that join none (cubic in them) are left out. Frameless volumes of 15–40 blobs spent the
+  // whole budget on those.
+  const bool stack = !s.tracks.empty() && StackedSlices(s.slices) >= MinStackForTracks;
   for (const bool ends : { true, false })
   {
     for (int t : order)
     {
+      if (stack && !ends)
+      {
+        break;
+      }
       const std::vector<PointRef> & p = s.tracks[t].points;
       for (std::size_t i = 0; i < p.size(); ++i)
       {
@@ -635,7 +653,7 @@ ExplainAcrossSlices(Search & s)
       }
     }
   }
-  for (int k = 0; k < static_cast<int>(s.slices.size()); ++k)
+  for (int k = 0; k < static_cast<int>(s.slices.size()) && !stack; ++k)
   {
     for (int p = 0; p < static_cast<int>(s.slices[k].points.size()); ++p)
     {
@@ -650,7 +668,8 @@ ExplainAcrossSlices(Search & s)
   stop.sigma = s.options.noiseSigma;
   stop.expected = s.options.expectedNoiseSigma;
   s.across = true;
-  const std::vector<PoseHypothesis> found = SearchAcrossSlices(s.pattern, s.slices, pool, poolTrack, 2 * s.gate, s.gate, stop, s.budget);
+  const std::vector<PoseHypothesis> found =
+    SearchAcrossSlices(s.pattern, s.slices, pool, poolTrack, 2 * s.gate, s.gate, stop, s.budget, stack);
   if (!found.empty() && found.front().inliers >= 4)
   {
     ExplainStrongest(s, found, -1);
@@ -908,7 +927,12 @@ Decide(const Search & s, PoseResult & result)
   const int           slicesUsed =
     static_cast<int>(std::count_if(result.slices.begin(), result.slices.end(), [](const SliceResult & r) { return r.used; }));
   Matrix6 unit;
-  if (used >= 4 && !CovarianceFromInformation(best.refinement.information, 1.0, unit))
+  // No frame: nothing beyond chance, or a pose that finds under a quarter of the crossings it
+  // predicts (blobs of one object in neighbouring slices are not independent points, so a few
+  // chance tracks can look significant); and no frame-like tracks left over.
+  const bool noFrame = (!best.verdict.significant || best.verdict.crossingsFound < 0.25 * best.verdict.crossingsPredicted) &&
+                       best.verdict.tracksUnexplained < 3;
+  if (used >= 4 && !noFrame && !CovarianceFromInformation(best.refinement.information, 1.0, unit))
   {
     result.status = PoseStatus::UnderDetermined;
     result.message = "the points do not fix all six pose parameters (collinear points, or slices parallel to the fiducials)";
@@ -932,13 +956,19 @@ Decide(const Search & s, PoseResult & result)
           << "): the slices may not hold the frame, or hold too many other blobs";
     }
   }
-  else if (!v.significant && v.tracksUnexplained < 3)
+  else if (noFrame)
   {
-    // Nothing beyond chance, and no frame-like tracks left over: no frame in these slices.
     result.status = PoseStatus::NoFrame;
     msg << "no frame found: the best placement of the pattern explains " << used << " of " << total << " points (rms "
-        << Millimetres(result.rmsResidual) << "), no more than chance would (number of false alarms 10^" << std::setprecision(3)
-        << v.log10FalseAlarms << ")";
+        << Millimetres(result.rmsResidual) << "), ";
+    if (v.significant)
+    {
+      msg << v.crossingsFound << " of the " << v.crossingsPredicted << " crossings it predicts";
+    }
+    else
+    {
+      msg << "no more than chance would (number of false alarms 10^" << std::setprecision(3) << v.log10FalseAlarms << ")";
+    }
   }
   else if (!v.Passed())
   {

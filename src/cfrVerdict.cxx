@@ -195,7 +195,11 @@ JudgePose(const FiducialPattern &              pattern,
     const int size = static_cast<int>(t.points.size());
     const int explained = static_cast<int>(
       std::count_if(t.points.begin(), t.points.end(), [&](const PointRef & p) { return label[p.slice][p.point] >= 0; }));
-    v.tracksUnexplained += explained == 0 && size >= 4;
+    // A frame-like track: 4 points or more, longer than four tube diameters (a round blob seen
+    // in the 3–4 slices it spans is no tube, nor two such blobs one above the other).
+    const Vector3 first = slices[t.points.front().slice].points[t.points.front().point].position;
+    const Vector3 last = slices[t.points.back().slice].points[t.points.back().point].position;
+    v.tracksUnexplained += explained == 0 && size >= 4 && (last - first).norm() > 4 * pattern.GetTubeDiameter();
     v.tracksSplit += explained > 0 && size - explained >= std::max(3, (size + 1) / 2);
   }
   v.explainsFrame = v.crossingsFound >= options.minCrossingsFound * v.crossingsPredicted && v.tracksSplit == 0;

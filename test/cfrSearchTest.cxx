@@ -132,6 +132,64 @@ TEST(Search, DozensOfStraysPerSliceDoNotHideTheFrame)
   }
 }
 
+// As Testing/noframe.py's volumes, at the points level: 40 axial slices 1.5 mm apart, `blobs`
+// round objects 3–5 mm across at random (x, y, z) in a ±30 mm body, each seen at one place in
+// the 2–4 slices it spans (short straight tracks along the normal, as a rod's), no frame.
+std::vector<SliceObservation>
+FramelessStack(int blobs, unsigned seed)
+{
+  std::mt19937_64                        rng(seed);
+  std::uniform_real_distribution<double> u(-30, 30), z(0, 60), radius(1.5, 2.5);
+  std::vector<std::array<double, 4>>     b;
+  for (int i = 0; i < blobs; ++i)
+  {
+    const std::array<double, 2> d = testing::Draws<2>(u, rng);
+    const double                height = z(rng);
+    b.push_back({ d[0], d[1], height, radius(rng) });
+  }
+  std::vector<SliceObservation> slices;
+  for (int k = 0; k < 40; ++k)
+  {
+    SliceObservation s;
+    s.plane.origin = Vector3(0, 0, 1.5 * k);
+    s.fieldMin = Vector2(-39, -39);
+    s.fieldMax = Vector2(39, 39);
+    for (const std::array<double, 4> & x : b)
+    {
+      if (std::abs(x[2] - 1.5 * k) < x[3])
+      {
+        ObservedPoint p;
+        p.position = Vector3(x[0], x[1], 1.5 * k);
+        s.points.push_back(p);
+      }
+    }
+    slices.push_back(s);
+  }
+  return slices;
+}
+
+// Frameless stacks of 15–40 fiducial-sized blobs spent the whole 200,000-hypothesis budget for
+// every pattern (triangles of three short tracks or of blobs that join none: cubic in them), and
+// once ended under-determined. Through a stack a frame shows as tracks, so pairs of tracks are
+// tried; a pose that finds under a quarter of its crossings with no frame-like track left over
+// is no frame (a blob's points in neighbouring slices are not independent: chance can look
+// significant). Each must end "no frame found" well within the budget.
+TEST(Search, FramelessStacksOfManyBlobsAreNoFrameWithinTheBudget)
+{
+  for (const char * name : { "zframe-z001", "paper", "leksell-g" })
+  {
+    const FiducialPattern pattern = FiducialPattern::BuiltIn(name);
+    for (const int blobs : { 15, 25, 40 })
+    {
+      SolverOptions options;
+      options.expectedNoiseSigma = 0.3;
+      const PoseResult r = SolvePose(pattern, FramelessStack(blobs, 2), options);
+      EXPECT_EQ(r.status, PoseStatus::NoFrame) << name << ", " << blobs << " blobs: " << ToString(r.status) << ", " << r.message;
+      EXPECT_LE(r.search.hypotheses, 100000) << name << ", " << blobs << " blobs";
+    }
+  }
+}
+
 TEST(Search, RandomCoplanarPointsAreRefusedWithinTheBudget)
 {
   const FiducialPattern pattern = FiducialPattern::Paper();
