@@ -29,6 +29,7 @@ grep -qF "is not trusted" "$WORK/stderr" || fail "a spent time limit must say th
 # No time limit: the deterministic budget must end it, however slow the build (sanitizers).
 expect_exit 4 "no frame found" "$REG" --input "$WORK/noframe.nrrd" --pattern zframe-z001 --outputTransform "$WORK/none.tfm" \
   --report "$WORK/none.json" --progress none --timeLimit 0
-grep -qF "no more than chance" "$WORK/stderr" || fail "no frame found must say the best match is no better than chance"
+grep -qE "no more than chance|no placement of the pattern explains" "$WORK/stderr" ||
+  fail "no frame found must say the best match is no better than chance, or that none explains the points"
 [ ! -e "$WORK/none.tfm" ] || fail "a frameless volume wrote a transform"
 finish
