@@ -17,6 +17,7 @@
 #include <cmath>
 #include <iomanip>
 #include <limits>
+#include <numeric>
 #include <set>
 #include <sstream>
 #include <tuple>
@@ -409,7 +410,8 @@ TrackedPoints(const Search & s, int k)
 }
 
 // Seeds by fit, not by blob count: slices whose points join tracks, as many as the pattern has
-// fiducials, with the fewest blobs that join none (a slice full of streaks is the worst seed);
+// fiducials, on the longest tracks, with the fewest blobs that join none (a slice full of streaks
+// is the worst seed; with dozens of strays per slice, chance tracks join many of them);
 // then nearest the middle of the tracked slices (their hypotheses reach all slices best).
 // Without tracks, slices with as many points as the pattern has fiducials, the cleanest first.
 // A slice needs 4 points (3 fix a pose, one verifies it) and 3 off one line.
@@ -433,30 +435,49 @@ SeedOrder(const Search & s)
     }
   }
   const double middle = 0.5 * (low + high);
-  const auto   key = [&](int k) {
+  // How long the slice's m longest tracks are: a fiducial's track runs through every slice
+  // that cuts it, a chance track of strays through a few.
+  const auto strength = [&](int k) {
+    std::vector<int> lengths;
+    for (const int t : s.member[k])
+    {
+      lengths.push_back(t >= 0 ? static_cast<int>(s.tracks[t].points.size()) : 0);
+    }
+    std::sort(lengths.rbegin(), lengths.rend());
+    return std::accumulate(lengths.begin(), lengths.begin() + std::min<std::size_t>(m, lengths.size()), 0);
+  };
+  const auto key = [&](int k) {
     const int n = static_cast<int>(s.slices[k].points.size()), t = tracked ? TrackedPoints(s, k) : n;
-    return std::make_tuple(-std::min(t, m), n - t, tracked ? 0 : n, std::abs(k - middle));
+    return std::make_tuple(-std::min(t, m), -strength(k), n - t, tracked ? 0 : n, std::abs(k - middle));
   };
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return key(a) < key(b); });
   return order;
 }
 
 // The slice a seed is searched in: its tracked points alone when at least 4 of its points join
-// tracks and some do not (blobs that join no track are unlikely fiducials), else all of it;
-// `map` takes its points back to the slice's.
+// tracks and some do not (blobs that join no track are unlikely fiducials), else all of it; the
+// points on the longest tracks first (the triangle search takes its first rounds among the first
+// points: a fiducial's track runs through many slices, a stray's chance track through few, so
+// with dozens of blobs per slice the frame's triangles come first); `map` takes its points back
+// to the slice's.
 SliceObservation
 SeedSlice(const Search & s, int k, bool tracksOnly, std::vector<int> & map)
 {
   SliceObservation seed = s.slices[k];
   map.clear();
   seed.points.clear();
+  const auto length = [&](int p) { return s.member[k][p] >= 0 ? static_cast<int>(s.tracks[s.member[k][p]].points.size()) : 0; };
   for (int p = 0; p < static_cast<int>(s.slices[k].points.size()); ++p)
   {
     if (!tracksOnly || s.member[k][p] >= 0)
     {
       map.push_back(p);
-      seed.points.push_back(s.slices[k].points[p]);
     }
+  }
+  std::stable_sort(map.begin(), map.end(), [&](int a, int b) { return length(a) > length(b); });
+  for (const int p : map)
+  {
+    seed.points.push_back(s.slices[k].points[p]);
   }
   return seed;
 }
@@ -536,6 +557,7 @@ ExplainFromSlices(Search & s)
 {
   SearchStop stop;
   stop.sigma = s.options.noiseSigma;
+  stop.expected = s.options.expectedNoiseSigma;
   stop.quick = s.slices.size() > 1;
   for (const int k : SeedOrder(s))
   {
@@ -544,6 +566,9 @@ ExplainFromSlices(Search & s)
       break;
     }
     const int                   tracked = TrackedPoints(s, k);
+    // The points on tracks lead (SeedSlice): the first triangles among them alone, lest a chance
+    // fit of strays end the seed's search first (32 strays per slice did so in every seed).
+    stop.firstRound = tracked >= 4 ? std::min({ tracked, static_cast<int>(s.pattern.size()), 12 }) : 0;
     std::vector<int>            map;
     std::vector<PoseHypothesis> found;
     for (const bool tracksOnly : { true, false })
@@ -580,6 +605,15 @@ ExplainFromSlices(Search & s)
   }
 }
 
+// Slices with points: from this many on, a frame in the slices shows as tracks.
+constexpr int MinStackForTracks = 8;
+
+int
+StackedSlices(const std::vector<SliceObservation> & slices)
+{
+  return static_cast<int>(std::count_if(slices.begin(), slices.end(), [](const SliceObservation & x) { return !x.points.empty(); }));
+}
+
 // Step 1b, for sparse data (no seed slice, or none explained the set): triangles whose corners
 // lie in different slices, taken first from the ends and then the middles of the longest
 // tracks (a track is one fiducial's path: its two ends fix that fiducial's direction), then the
@@ -595,10 +629,19 @@ ExplainAcrossSlices(Search & s)
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return s.tracks[a].points.size() > s.tracks[b].points.size(); });
   std::vector<PointRef> pool;
   std::vector<int>      poolTrack;
+  // Through a stack of many slices a frame shows as tracks: pairs of them (two ends of one, an
+  // end of another) fix every hypothesis worth trying; triangles of three tracks or of blobs
+  // that join none (cubic in them) are left out. Frameless volumes of 15–40 blobs spent the
+  // whole budget on those.
+  const bool stack = !s.tracks.empty() && StackedSlices(s.slices) >= MinStackForTracks;
   for (const bool ends : { true, false })
   {
     for (int t : order)
     {
+      if (stack && !ends)
+      {
+        break;
+      }
       const std::vector<PointRef> & p = s.tracks[t].points;
       for (std::size_t i = 0; i < p.size(); ++i)
       {
@@ -610,7 +653,7 @@ ExplainAcrossSlices(Search & s)
       }
     }
   }
-  for (int k = 0; k < static_cast<int>(s.slices.size()); ++k)
+  for (int k = 0; k < static_cast<int>(s.slices.size()) && !stack; ++k)
   {
     for (int p = 0; p < static_cast<int>(s.slices[k].points.size()); ++p)
     {
@@ -623,11 +666,93 @@ ExplainAcrossSlices(Search & s)
   }
   SearchStop stop;
   stop.sigma = s.options.noiseSigma;
+  stop.expected = s.options.expectedNoiseSigma;
   s.across = true;
-  const std::vector<PoseHypothesis> found = SearchAcrossSlices(s.pattern, s.slices, pool, poolTrack, 2 * s.gate, s.gate, stop, s.budget);
+  const std::vector<PoseHypothesis> found =
+    SearchAcrossSlices(s.pattern, s.slices, pool, poolTrack, 2 * s.gate, s.gate, stop, s.budget, stack);
   if (!found.empty() && found.front().inliers >= 4)
   {
     ExplainStrongest(s, found, -1);
+  }
+}
+
+// The pattern's near-symmetries: for each ordered pair of fiducials of one kind, the rigid motion
+// (device frame) that best carries one onto the other, sampled at equal fractions of their
+// parameter ranges, either way along; where the samples lie on a line, the pattern's centre kept
+// in place fixes the turn about it. The paper frame's half-turn about its axis so carries helix
+// 2 onto 4 and 3 onto 5 (their pitches differ by 5%).
+std::vector<RigidTransform>
+NearSymmetries(const FiducialPattern & pattern)
+{
+  constexpr int        samples = 32;
+  std::vector<Vector3> centre(1, Vector3::Zero());
+  for (std::size_t i = 0; i < pattern.size(); ++i)
+  {
+    centre[0] += pattern.Curve(i).Position(pattern.Curve(i).MidParameter()) / static_cast<double>(pattern.size());
+  }
+  const auto sample = [&](std::size_t i, bool reversed) {
+    const FiducialCurve & c = pattern.Curve(i);
+    std::vector<Vector3>  x;
+    for (int n = 0; n < samples; ++n)
+    {
+      const double t = (reversed ? samples - 1 - n : n) / double(samples - 1);
+      x.push_back(c.Position(c.GetS0() + t * (c.GetS1() - c.GetS0())));
+    }
+    return x;
+  };
+  std::vector<RigidTransform> motions;
+  for (std::size_t i = 0; i < pattern.size(); ++i)
+  {
+    for (std::size_t j = 0; j < pattern.size(); ++j)
+    {
+      if (i == j || pattern.Curve(i).GetKind() != pattern.Curve(j).GetKind())
+      {
+        continue;
+      }
+      for (const bool reversed : { false, true })
+      {
+        std::vector<Vector3>          from = sample(i, false), to = sample(j, reversed);
+        std::optional<RigidTransform> m = AbsoluteOrientation(from, to);
+        if (!m)
+        {
+          from.push_back(centre[0]);
+          to.push_back(centre[0]);
+          m = AbsoluteOrientation(from, to);
+        }
+        if (m && std::none_of(motions.begin(), motions.end(), [&](const RigidTransform & x) { return SamePose(x, *m); }))
+        {
+          motions.push_back(*m);
+        }
+      }
+    }
+  }
+  return motions;
+}
+
+// Step 2: the winner's twins. A pose carried by one of the pattern's near-symmetries labels the
+// same points with swapped fiducials, and its triangles may never be tried (a sparse set through
+// the paper frame's end, noise-free, was Converged 120 mm off at rms 0.11 mm: the half-turn of
+// the truth, which fits exactly). Each twin is explained from scratch and competes in the
+// ranking: the better one wins, equally good ones make the result Ambiguous.
+void
+ExplainTwins(Search & s)
+{
+  const RigidTransform winner = s.explanations.front().deviceFromImage;
+  for (const RigidTransform & m : NearSymmetries(s.pattern))
+  {
+    PoseHypothesis twin;
+    twin.deviceFromImage = m * winner;
+    Explanation e = Explain(s.pattern, s.slices, twin, s.options, s.gate);
+    Matrix6     unit; // a twin whose points do not fix the pose is no rival
+    if (!e.refinement.valid || e.points.size() < 4 || !CovarianceFromInformation(e.refinement.information, 1.0, unit) ||
+        std::any_of(s.explanations.begin(), s.explanations.end(), [&](const Explanation & x) {
+          return SamePose(x.deviceFromImage, e.deviceFromImage) || WithinUncertainty(x, e.deviceFromImage);
+        }))
+    {
+      continue;
+    }
+    e.sources = s.explanations.front().sources;
+    s.explanations.push_back(std::move(e));
   }
 }
 
@@ -802,7 +927,12 @@ Decide(const Search & s, PoseResult & result)
   const int           slicesUsed =
     static_cast<int>(std::count_if(result.slices.begin(), result.slices.end(), [](const SliceResult & r) { return r.used; }));
   Matrix6 unit;
-  if (used >= 4 && !CovarianceFromInformation(best.refinement.information, 1.0, unit))
+  // No frame: nothing beyond chance, or a pose that finds under a quarter of the crossings it
+  // predicts (blobs of one object in neighbouring slices are not independent points, so a few
+  // chance tracks can look significant); and no frame-like tracks left over.
+  const bool noFrame = (!best.verdict.significant || best.verdict.crossingsFound < 0.25 * best.verdict.crossingsPredicted) &&
+                       best.verdict.tracksUnexplained < 3;
+  if (used >= 4 && !noFrame && !CovarianceFromInformation(best.refinement.information, 1.0, unit))
   {
     result.status = PoseStatus::UnderDetermined;
     result.message = "the points do not fix all six pose parameters (collinear points, or slices parallel to the fiducials)";
@@ -826,13 +956,19 @@ Decide(const Search & s, PoseResult & result)
           << "): the slices may not hold the frame, or hold too many other blobs";
     }
   }
-  else if (!v.significant && v.tracksUnexplained < 3)
+  else if (noFrame)
   {
-    // Nothing beyond chance, and no frame-like tracks left over: no frame in these slices.
     result.status = PoseStatus::NoFrame;
     msg << "no frame found: the best placement of the pattern explains " << used << " of " << total << " points (rms "
-        << Millimetres(result.rmsResidual) << "), no more than chance would (number of false alarms 10^" << std::setprecision(3)
-        << v.log10FalseAlarms << ")";
+        << Millimetres(result.rmsResidual) << "), ";
+    if (v.significant)
+    {
+      msg << v.crossingsFound << " of the " << v.crossingsPredicted << " crossings it predicts";
+    }
+    else
+    {
+      msg << "no more than chance would (number of false alarms 10^" << std::setprecision(3) << v.log10FalseAlarms << ")";
+    }
   }
   else if (!v.Passed())
   {
@@ -904,6 +1040,11 @@ SolveRobust(const FiducialPattern & pattern, const std::vector<SliceObservation>
   if (withPoints > 1 && !s.budget.Spent() && s.cleanSeeds < 2 && (s.explanations.empty() || !Confirmed(s, s.explanations.front())))
   {
     ExplainAcrossSlices(s);
+    Rank(s);
+  }
+  if (!s.explanations.empty())
+  {
+    ExplainTwins(s);
     Rank(s);
   }
   PoseResult result;

@@ -81,8 +81,10 @@ TEST(Search, SparseSetsWithStraysAreRightOrRefused)
 // labelled right, but one stray just past a fiducial's end was taken for its crossing (the σ it
 // inflated widened the end margin that admitted it): Converged 0.66–3.4 mm off at rms 0.30–0.48
 // mm, within the default noise of a quarter tube. The winner without its worst point now
-// competes (Rank), and fits too much better for both to be noise. (Set 770, a pose 120 mm off
-// that labels its 8 points with the wrong fiducials at rms 0.11 mm, is still Converged: open.)
+// competes (Rank), and fits too much better for both to be noise. Set 770: a pose 120 mm off,
+// the truth's half-turn about the frame's axis, labelled its 8 points with the wrong helices at
+// rms 0.11 mm and was Converged; the truth (rms 0) was never explained. The winner's twins under
+// the pattern's near-symmetries now compete (ExplainTwins), and the truth wins.
 TEST(Search, AStrayPastAFiducialsEndDoesNotPullASparseSetOff)
 {
   const FiducialPattern              pattern = FiducialPattern::Paper();
@@ -97,7 +99,7 @@ TEST(Search, AStrayPastAFiducialsEndDoesNotPullASparseSetOff)
     {
       slices.push_back(testing::Observe(pattern, pose.deviceFromImage, { plane }, 0.0, rng, strayCount(rng))[0]);
     }
-    if (set != 781 && set != 787 && set != 804)
+    if (set != 770 && set != 781 && set != 787 && set != 804)
     {
       continue;
     }
@@ -105,6 +107,86 @@ TEST(Search, AStrayPastAFiducialsEndDoesNotPullASparseSetOff)
     EXPECT_FALSE(r.status == PoseStatus::Converged && !Near(r.deviceFromImage, pose.deviceFromImage, 1e-6))
       << "set " << set << ": a wrong pose reported converged: " << r.message;
     EXPECT_TRUE(RightOrHonest(r, pose.deviceFromImage, 1e-6)) << "set " << set << ": " << r.message;
+  }
+}
+
+// Dozens of stray blobs per slice (the SlicesBlobs benchmark's sets of 100 slices with 32 and 64
+// blobs): chance tracks of strays made every slice look tracked, and in each seed slice a chance
+// complete fit of strays among its first 12 points ended the seed's search before the frame's
+// triangles were tried — both sets spent the 200,000-hypothesis budget. Seeds chosen by the
+// length of their tracks, their first triangles among the tracked points, find the frame at once.
+TEST(Search, DozensOfStraysPerSliceDoNotHideTheFrame)
+{
+  const FiducialPattern pattern = FiducialPattern::Paper();
+  for (const int blobs : { 32, 64 })
+  {
+    const int          n = 100;
+    std::mt19937_64    rng(1000 + 7 * n + blobs);
+    testing::SlicePose pose;
+    const PoseResult   r = SolvePose(pattern, testing::CrowdedStack(pattern, n, blobs, rng, pose));
+    const auto [e1, e2] = testing::PoseErrors(pose.deviceFromImage, r.deviceFromImage);
+    EXPECT_EQ(r.status, PoseStatus::Converged) << blobs << " blobs: " << r.message;
+    EXPECT_LT(e1, 1e-2) << blobs << " blobs";
+    EXPECT_LT(e2, 0.5) << blobs << " blobs";
+    EXPECT_LE(r.search.hypotheses, 2000) << blobs << " blobs: " << r.message;
+  }
+}
+
+// As Testing/noframe.py's volumes, at the points level: 40 axial slices 1.5 mm apart, `blobs`
+// round objects 3–5 mm across at random (x, y, z) in a ±30 mm body, each seen at one place in
+// the 2–4 slices it spans (short straight tracks along the normal, as a rod's), no frame.
+std::vector<SliceObservation>
+FramelessStack(int blobs, unsigned seed)
+{
+  std::mt19937_64                        rng(seed);
+  std::uniform_real_distribution<double> u(-30, 30), z(0, 60), radius(1.5, 2.5);
+  std::vector<std::array<double, 4>>     b;
+  for (int i = 0; i < blobs; ++i)
+  {
+    const std::array<double, 2> d = testing::Draws<2>(u, rng);
+    const double                height = z(rng);
+    b.push_back({ d[0], d[1], height, radius(rng) });
+  }
+  std::vector<SliceObservation> slices;
+  for (int k = 0; k < 40; ++k)
+  {
+    SliceObservation s;
+    s.plane.origin = Vector3(0, 0, 1.5 * k);
+    s.fieldMin = Vector2(-39, -39);
+    s.fieldMax = Vector2(39, 39);
+    for (const std::array<double, 4> & x : b)
+    {
+      if (std::abs(x[2] - 1.5 * k) < x[3])
+      {
+        ObservedPoint p;
+        p.position = Vector3(x[0], x[1], 1.5 * k);
+        s.points.push_back(p);
+      }
+    }
+    slices.push_back(s);
+  }
+  return slices;
+}
+
+// Frameless stacks of 15–40 fiducial-sized blobs spent the whole 200,000-hypothesis budget for
+// every pattern (triangles of three short tracks or of blobs that join none: cubic in them), and
+// once ended under-determined. Through a stack a frame shows as tracks, so pairs of tracks are
+// tried; a pose that finds under a quarter of its crossings with no frame-like track left over
+// is no frame (a blob's points in neighbouring slices are not independent: chance can look
+// significant). Each must end "no frame found" well within the budget.
+TEST(Search, FramelessStacksOfManyBlobsAreNoFrameWithinTheBudget)
+{
+  for (const char * name : { "zframe-z001", "paper", "leksell-g" })
+  {
+    const FiducialPattern pattern = FiducialPattern::BuiltIn(name);
+    for (const int blobs : { 15, 25, 40 })
+    {
+      SolverOptions options;
+      options.expectedNoiseSigma = 0.3;
+      const PoseResult r = SolvePose(pattern, FramelessStack(blobs, 2), options);
+      EXPECT_EQ(r.status, PoseStatus::NoFrame) << name << ", " << blobs << " blobs: " << ToString(r.status) << ", " << r.message;
+      EXPECT_LE(r.search.hypotheses, 100000) << name << ", " << blobs << " blobs";
+    }
   }
 }
 
