@@ -42,8 +42,9 @@ if(CFR_BUILD_TESTING)
   endforeach()
   # Run apart: the 400-slice Leksell phantom with its rods and without; the frameless volumes
   # with 8 blobs and with 15, 25, 40 (where each of the nine runs may take a minute when the
-  # search cannot end).
-  cfr_cli_test(leksell leksell 300 LEKSELL_PART=rods)
+  # search cannot end). CLI.leksell: about 95 s of CPU with zframe-z003's refusal (60 s of it),
+  # several times that under the sanitizers.
+  cfr_cli_test(leksell leksell 900 LEKSELL_PART=rods)
   cfr_cli_test(leksell_norods leksell 300 LEKSELL_PART=norods)
   cfr_cli_test(frameless frameless 300 FRAMELESS_BLOBS=8)
   cfr_cli_test(frameless_many frameless 900 "FRAMELESS_BLOBS=15 25 40")
