@@ -495,6 +495,18 @@ Seconds(double seconds)
   return out.str();
 }
 
+// What to do when the search ended unfinished: more time only when the time limit ended it.
+std::string
+BudgetAdvice(const Request & request, const SearchSummary & search)
+{
+  const std::string roi = "restrict --roi to the frame, and check that the frame is in the slices given";
+  if (request.timeLimit > 0 && search.spent.rfind("the time limit", 0) == 0)
+  {
+    return "; allow more time with --timeLimit (now " + Seconds(request.timeLimit) + "), or " + roi;
+  }
+  return "; " + roi;
+}
+
 std::string
 RegionHint(const Request & request, const FiducialPattern & pattern)
 {
@@ -536,9 +548,7 @@ RunRegistration(TRegistration * registration, const Request & request, const Fid
         throw ToolError(ExitRegistrationFailed, context.input + ": " + result.message + counts + " Check --pattern (" +
                                                   pattern.GetName() + "), and --noise if given");
       case PoseStatus::BudgetSpent:
-        throw ToolError(ExitSearchSpent, context.input + ": " + result.message + counts +
-                                           "; allow more time with --timeLimit (now " + Seconds(request.timeLimit) +
-                                           "), or restrict --roi to the frame");
+        throw ToolError(ExitSearchSpent, context.input + ": " + result.message + counts + BudgetAdvice(request, result.search));
       default:
         throw ToolError(ExitRegistrationFailed, context.input + ": the registration " + ToString(result.status) + ": " +
                                                   result.message + counts + "; check --pattern, --roi and that the whole frame is imaged");
