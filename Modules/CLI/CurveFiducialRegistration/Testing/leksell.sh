@@ -2,7 +2,8 @@
 # Issue 10 through the image: a 400-slice head-CT-like volume of the Leksell G N-localizer box
 # with metal streaks in its lower slices registers with no --roi; the wrong pattern and the
 # same volume without its rods are never converged. LEKSELL_PART: rods (the volume with its rods),
-# norods (without), or both (default); CMakeLists.txt runs the two apart.
+# norods (without), both (default), or poses (8 more seeds and poses, each registered right);
+# CMakeLists.txt runs them apart.
 . "$(dirname "$0")/common.sh"
 part=${LEKSELL_PART:-both}
 
@@ -13,7 +14,19 @@ part=${LEKSELL_PART:-both}
 scene=(--pattern leksell-g --size 256,256,400 --spacing 1,1,0.5 --rotation 3,-2,5 --translation 2,-3,4
   --tissue --streaks 6 --seed 4 --progress none)
 
-if [ "$part" != norods ]; then
+if [ "$part" = poses ]; then
+  # seed, rotation (degrees), translation (mm), metal streak sources: each registers right.
+  for pose in "1 8,-4,20 5,10,-6 6" "2 -5,6,-40 -8,4,10 6" "3 2,2,90 0,0,0 6" "5 -3,-7,170 6,-6,3 6" \
+    "6 10,5,-120 -3,9,-5 6" "7 15,-10,30 5,10,-6 12" "8 0,0,0 0,0,0 20" "9 -20,3,60 4,-4,8 12"; do
+    set -- $pose
+    rm -f "$WORK/pose.tfm"
+    "$PHANTOM" --pattern leksell-g --size 256,256,400 --spacing 1,1,0.5 --rotation $2 --translation $3 --tissue --streaks $4 \
+      --seed $1 --progress none --outputVolume "$WORK/pose.nrrd" --truthTransform "$WORK/pose_truth.tfm" >/dev/null || fail "pose $pose: the phantom"
+    "$REG" --input "$WORK/pose.nrrd" --pattern leksell-g --outputTransform "$WORK/pose.tfm" --timeLimit 0 --progress none \
+      >"$WORK/out" 2>"$WORK/err" || { fail "pose $pose: exited $?"; head -c 400 "$WORK/err"; echo; continue; }
+    "$COMPARE" "$WORK/pose_truth.tfm" "$WORK/pose.tfm" 0.05 0.2 || fail "pose $pose: off the truth"
+  done
+elif [ "$part" != norods ]; then
 "$PHANTOM" "${scene[@]}" --outputVolume "$WORK/leksell.nrrd" --truthTransform "$WORK/truth.tfm" \
   --truthJson "$WORK/truth.json" --truthPoints "$WORK/truth.csv" >/dev/null || fail "the Leksell phantom"
 
