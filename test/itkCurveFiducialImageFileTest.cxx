@@ -107,7 +107,11 @@ TEST(CurveFiducialImageFile, SeveralSeriesInOneDirectoryAreServedByUID)
 {
   ImageType::Pointer     ct = SmallPhantom(cfr::Matrix3::Identity(), 4, itk::CurveFiducialPhantomGenerator::Modality::CT);
   ImageType::Pointer     mr = SmallPhantom(Oblique(), 3, itk::CurveFiducialPhantomGenerator::Modality::MR);
-  const std::string      dir = FreshDirectory("dicom-several");
+  // In a directory of its own: the check for staging left behind looks at dir's parent, where
+  // no other test (ctest runs them in parallel) writes.
+  const std::string parent = FreshDirectory("several-series");
+  fs::create_directories(parent);
+  const std::string      dir = parent + "/dicom";
   itk::DicomWriteOptions a;
   a.seriesInstanceUID = "1.2.826.0.1.3680043.2.1125.1.1";
   a.seriesDescription = "first CT";
@@ -191,15 +195,18 @@ TEST(CurveFiducialImageFile, OneFileSeriesKeepsItsPlaneAndThickness)
 TEST(CurveFiducialImageFile, VolumeFilesKeepTheirGeometry)
 {
   ImageType::Pointer image = SmallPhantom(Oblique(), 3, itk::CurveFiducialPhantomGenerator::Modality::CT);
+  // A directory of its own, so that the check for temporaries sees only this test's writes.
+  const std::string dir = FreshDirectory("volume-files");
+  fs::create_directories(dir);
   for (const std::string name : { "volume.nrrd", "volume.nii.gz", "volume.mha" })
   {
-    const std::string path = itk::testing::TempPath(name);
+    const std::string path = dir + "/" + name;
     itk::WriteCurveFiducialImage(image, path);
     ImageType::Pointer back = itk::ReadCurveFiducialImage(path);
     ExpectSameGeometry(image, back, name == std::string("volume.nii.gz") ? 1e-4 : 1e-9);
     EXPECT_EQ(MaxDifference(image, back), 0.0) << name;
   }
-  for (const auto & entry : fs::directory_iterator(fs::path(itk::testing::TempPath("x")).parent_path()))
+  for (const auto & entry : fs::directory_iterator(dir))
   {
     EXPECT_NE(entry.path().filename().string().rfind(".cfr-tmp-", 0), 0u) << "temporary left behind: " << entry.path();
   }
