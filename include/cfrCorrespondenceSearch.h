@@ -32,6 +32,8 @@ struct PoseHypothesis
 struct SearchStop
 {
   double sigma = 0.0;  ///< the noise if known (mm): a complete fit within it ends the search
+  double expected = 0.0; ///< else the noise the image allows, if known (mm): the same, for the fit that ends it
+  int    firstRound = 0; ///< the first round of triangles among this many leading points (the likeliest), 0: 12
   bool   quick = false; ///< end at a complete fit found from two triangles (others will check it)
 };
 
@@ -45,8 +47,8 @@ struct SearchStop
  * points likeliest first), each against every ordered triple of distinct fiducials that can hold
  * it (given labels restrict them). A hypothesis is complete when it explains every crossing it
  * predicts inside the slices' fields, or every point, and ≥ min(points, fiducials) points; the search stops at a complete one that two
- * triangles produced and that fits within the noise (σ given: a generous χ² bound; unknown: 5% of
- * a tube per point) or, if `stop.quick`, at any such one; or when `budget` is spent (one
+ * triangles produced and that fits within the noise (σ given, or else the σ the image allows:
+ * a generous χ² bound; unknown: a tenth of a tube per point) or, if `stop.quick`, at any such one; or when `budget` is spent (one
  * hypothesis per triangle solved against a triple); else after every triangle. If no triangle
  * gives a complete hypothesis with an rms residual within a quarter of `gate` (or 2σ), a second
  * pass verifies within twice `searchGate` (a triangle's exact fit can mispredict the other points
@@ -67,7 +69,9 @@ SearchSlice(const FiducialPattern &  pattern,
  * (-1: none). Two corners on one track are placed on one fiducial, corners on two tracks or in
  * one slice on two; an untracked corner in another slice may share a fiducial (two slices
  * crossing one rod). Every hypothesis is verified on all `slices`, the empty ones too (crossings
- * predicted where nothing was seen count against it). */
+ * predicted where nothing was seen count against it). With `pairsOfTracks`, only triangles
+ * with two corners on one track (a fiducial's direction) and the third on another: quadratic,
+ * not cubic, in the tracks. */
 std::vector<PoseHypothesis>
 SearchAcrossSlices(const FiducialPattern &              pattern,
                    const std::vector<SliceObservation> & slices,
@@ -76,7 +80,8 @@ SearchAcrossSlices(const FiducialPattern &              pattern,
                    double                               searchGate,
                    double                               gate,
                    const SearchStop &                   stop,
-                   SearchBudget &                       budget);
+                   SearchBudget &                       budget,
+                   bool                                 pairsOfTracks = false);
 
 /** Assign the points of every slice to the crossings predicted at `deviceFromImage`, one to
  * one, nearest first, within `gate` mm — widened to 3 standard deviations of the predicted

@@ -294,8 +294,9 @@ public:
     });
   }
 
-  // The best, if two triangles produced it and it fits within the noise (σ given: a generous χ²
-  // bound; unknown: 5% of a tube diameter per point) — or, when quick, at any fit: stray points
+  // The best, if two triangles produced it and it fits within the noise (σ given, or the σ the
+  // image allows: a generous χ² bound; unknown: a tenth of a tube per point, so 0.1 mm noise on a
+  // 3 mm tube, 4.7% rms, ends it) — or, when quick, at any fit: stray points
   // can fit a wrong pose to within the gate, so only the caller's other slices may judge that.
   bool
   EndsSearch(const FiducialPattern & pattern, const SearchStop & stop) const
@@ -307,8 +308,9 @@ public:
       return false;
     }
     const int    m = 2 * static_cast<int>(best->signature.size());
-    const double chi2 = stop.sigma > 0 ? stop.sigma * stop.sigma * (m - 6 + 6 * std::sqrt(2.0 * std::max(1, m - 6)))
-                                       : std::pow(0.05 * pattern.GetTubeDiameter(), 2) * m / 2;
+    const double sigma = stop.sigma > 0 ? stop.sigma : stop.expected;
+    const double chi2 = sigma > 0 ? sigma * sigma * (m - 6 + 6 * std::sqrt(2.0 * std::max(1, m - 6)))
+                                  : std::pow(0.1 * pattern.GetTubeDiameter(), 2) * m / 2;
     return best->sumSquares <= chi2 || stop.quick;
   }
 
@@ -353,6 +355,7 @@ struct TriangleSearch
   DistanceTriangleSolver                solver;
   int                                   points = 0; // in all slices
   bool                                  staged = false; // verify on the slices of the corners first
+  bool                                  pairsOfTracks = false; // two corners on one track, one on another
   std::vector<int>                      local;          // those slices, for the current round
   int                                   localPoints = 0; // the points in them
   std::vector<PoseHypothesis>           hypotheses;
@@ -444,6 +447,19 @@ struct TriangleSearch
     }
   }
 
+  // The corner of a triangle off the track that holds its other two, if its corners lie on
+  // exactly two tracks that way; else -1.
+  int
+  PairOfTracks(const Triangle & t) const
+  {
+    const int a = corners.track[t.a], b = corners.track[t.b], c = corners.track[t.c];
+    if (a < 0 || b < 0 || c < 0)
+    {
+      return -1;
+    }
+    return a == b && c != a ? t.c : a == c && b != a ? t.b : b == c && a != b ? t.a : -1;
+  }
+
   // Every triangle, largest first, in rounds of corners, until the stopping rule or the budget.
   std::vector<PoseHypothesis>
   Run(double searchGate)
@@ -457,7 +473,8 @@ struct TriangleSearch
       }
       int  index = 0;
       bool ended = false;
-      for (int begin = 0, end = std::min(n, FirstRound); begin < end && !ended; begin = end, end = std::min(n, 2 * end))
+      for (int begin = 0, end = std::min(n, stop.firstRound >= 3 ? stop.firstRound : FirstRound); begin < end && !ended;
+           begin = end, end = std::min(n, 2 * end))
       {
         std::set<int> round;
         for (int c = 0; c < end; ++c)
@@ -472,6 +489,10 @@ struct TriangleSearch
         }
         for (const Triangle & t : TriangleRound(corners, begin, end))
         {
+          if (pairsOfTracks && PairOfTracks(t) < 0)
+          {
+            continue;
+          }
           Try(t, index++, passGate);
           if (budget.Spent())
           {
@@ -566,7 +587,8 @@ SearchAcrossSlices(const FiducialPattern &              pattern,
                    double                               searchGate,
                    double                               gate,
                    const SearchStop &                   stop,
-                   SearchBudget &                       budget)
+                   SearchBudget &                       budget,
+                   bool                                 pairsOfTracks)
 {
   Corners corners;
   for (std::size_t q = 0; q < pool.size(); ++q)
@@ -584,6 +606,7 @@ SearchAcrossSlices(const FiducialPattern &              pattern,
   TriangleSearch search{ pattern, slices, corners, gate, stop, budget, DistanceTriangleSolver(pattern) };
   search.points = CountPoints(slices);
   search.staged = true;
+  search.pairsOfTracks = pairsOfTracks;
   return search.Run(searchGate);
 }
 
