@@ -743,8 +743,12 @@ ExplainTwins(Search & s)
     PoseHypothesis twin;
     twin.deviceFromImage = m * winner;
     Explanation e = Explain(s.pattern, s.slices, twin, s.options, s.gate);
-    Matrix6     unit; // a twin whose points do not fix the pose is no rival
-    if (!e.refinement.valid || e.points.size() < 4 || !CovarianceFromInformation(e.refinement.information, 1.0, unit) ||
+    // No rival: a twin whose points do not fix the pose, or that explains fewer points than the
+    // winner (the twins look for a truth the search missed, which explains at least as much; a
+    // partial twin's tighter fit would otherwise outrank the whole frame, as on a Leksell box).
+    Matrix6 unit;
+    if (!e.refinement.valid || e.points.size() < std::max<std::size_t>(4, s.explanations.front().points.size()) ||
+        !CovarianceFromInformation(e.refinement.information, 1.0, unit) ||
         std::any_of(s.explanations.begin(), s.explanations.end(), [&](const Explanation & x) {
           return SamePose(x.deviceFromImage, e.deviceFromImage) || WithinUncertainty(x, e.deviceFromImage);
         }))

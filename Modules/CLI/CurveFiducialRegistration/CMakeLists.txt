@@ -46,10 +46,9 @@ if(CFR_BUILD_TESTING)
   # several times that under the sanitizers.
   cfr_cli_test(leksell leksell 900 LEKSELL_PART=rods)
   cfr_cli_test(leksell_norods leksell 300 LEKSELL_PART=norods)
-  # Disabled while h10's search ends 4 of these 8 poses "ambiguous" with poses 212 mm off that pass
-  # the verdict (main's search registers all 8 right): /work/notes/requests.md, H14 -> H10, 15:00.
+  # Eight more poses and streak counts of the Leksell phantom (seeds 2, 6, 8, 9 once ended
+  # "ambiguous" among partial poses 212 mm off: seeds must not be chosen by track length alone).
   cfr_cli_test(leksell_poses leksell 900 LEKSELL_PART=poses)
-  set_tests_properties(CLI.leksell_poses PROPERTIES DISABLED TRUE)
   cfr_cli_test(frameless frameless 300 FRAMELESS_BLOBS=8)
   cfr_cli_test(frameless_many frameless 900 "FRAMELESS_BLOBS=15 25 40")
 endif()
