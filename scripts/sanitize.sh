@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # CI stage: the library, tools and tests built with clang, AddressSanitizer and
 # UndefinedBehaviorSanitizer (every report fatal: -fno-sanitize-recover=undefined) into
-# build-sanitize/ (or $CFR_SANITIZE_BUILD_DIR), and the whole ctest run under them. The same build
+# build-sanitize/ (or $CFR_SANITIZE_BUILD_DIR), and the ctest run under them (but the heavy label). The same build
 # holds the libFuzzer targets of test/fuzz/ (scripts/fuzz.sh runs them), so one build serves both
 # stages. -O2 -g without NDEBUG: assertions stay on.
 set -euo pipefail
@@ -37,5 +37,7 @@ export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:strict_string_checks=1:detect
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$here/test/fuzz/lsan-suppressions.txt}
 # A test that hangs fails after 20 minutes instead of the run.
-echo "sanitize: the whole ctest under AddressSanitizer and UndefinedBehaviorSanitizer"
-ctest --output-on-failure -j"$(nproc)" --timeout 1200
+# Tests labelled "heavy" (the 400-slice Leksell phantoms: minutes of CPU each, 10-17x that here)
+# run in test.sh's build only; the code they drive runs here through lighter tests.
+echo "sanitize: the whole ctest but the tests labelled heavy ($(ctest -N -L heavy | grep -c 'Test *#') of them) under AddressSanitizer and UndefinedBehaviorSanitizer"
+ctest --output-on-failure -j"$(nproc)" --timeout 1200 -LE heavy
