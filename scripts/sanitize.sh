@@ -37,7 +37,9 @@ export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:strict_string_checks=1:detect
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$here/test/fuzz/lsan-suppressions.txt}
 # A test that hangs fails after 20 minutes instead of the run.
-# Tests labelled "heavy" (the 400-slice Leksell phantoms: minutes of CPU each, 10-17x that here)
-# run in test.sh's build only; the code they drive runs here through lighter tests.
-echo "sanitize: the whole ctest but the tests labelled heavy ($(ctest -N -L heavy | grep -c 'Test *#') of them) under AddressSanitizer and UndefinedBehaviorSanitizer"
-ctest --output-on-failure -j"$(nproc)" --timeout 1200 -LE heavy
+# The CLI tests labelled "heavy" (400-slice Leksell phantoms, many-blob frameless volumes: minutes
+# of CPU each, 10-20x that here) and their core counterpart for frameless stacks (31 s with gcc,
+# 600 s here) run in test.sh's build only; the code they drive runs here through lighter tests.
+heavy_core='^Search\.FramelessStacksOfManyBlobsAreNoFrameWithinTheBudget$'
+echo "sanitize: the ctest but the tests labelled heavy ($(ctest -N -L heavy | grep -c 'Test *#') of them) and $heavy_core, under AddressSanitizer and UndefinedBehaviorSanitizer"
+ctest --output-on-failure -j"$(nproc)" --timeout 1200 -LE heavy -E "$heavy_core"

@@ -49,10 +49,12 @@ if(CFR_BUILD_TESTING)
   # Eight more poses and streak counts of the Leksell phantom (seeds 2, 6, 8, 9 once ended
   # "ambiguous" among partial poses 212 mm off: seeds must not be chosen by track length alone).
   cfr_cli_test(leksell_poses leksell 900 LEKSELL_PART=poses)
-  # The 400-slice Leksell runs take minutes of CPU; under the sanitizers (10-17x slower) they
-  # would take most of CI's hour, so scripts/sanitize.sh leaves the "heavy" label out: the same
-  # search runs there in Search.ALeksellVolumeWithStreaksRegistersWithoutARegion (points level).
+  # The 400-slice Leksell runs and the nine frameless volumes take minutes of CPU; under the
+  # sanitizers (10-20x slower) they would take most of CI's hour, so scripts/sanitize.sh leaves
+  # the "heavy" label out: the same search runs there in lighter tests (the Leksell volume at the
+  # points level, CLI.frameless's 8 blobs).
   set_tests_properties(CLI.leksell CLI.leksell_norods CLI.leksell_poses PROPERTIES LABELS heavy)
   cfr_cli_test(frameless frameless 300 FRAMELESS_BLOBS=8)
   cfr_cli_test(frameless_many frameless 900 "FRAMELESS_BLOBS=15 25 40")
+  set_tests_properties(CLI.frameless_many PROPERTIES LABELS heavy)
 endif()
