@@ -17,7 +17,9 @@
 #include <cmath>
 #include <iomanip>
 #include <limits>
+#include <map>
 #include <numeric>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <tuple>
@@ -676,87 +678,163 @@ ExplainAcrossSlices(Search & s)
   }
 }
 
-// The pattern's near-symmetries: for each ordered pair of fiducials of one kind, the rigid motion
-// (device frame) that best carries one onto the other, sampled at equal fractions of their
-// parameter ranges, either way along; where the samples lie on a line, the pattern's centre kept
-// in place fixes the turn about it. The paper frame's half-turn about its axis so carries helix
-// 2 onto 4 and 3 onto 5 (their pitches differ by 5%).
-std::vector<RigidTransform>
-NearSymmetries(const FiducialPattern & pattern)
+// The motion (device frame) that best carries fiducial i onto fiducial j of the same kind,
+// sampled at equal fractions of their parameter ranges, either way along; where the samples lie
+// on a line, the pattern's centre kept in place fixes the turn about it. The paper frame's
+// half-turn about its axis so carries helix 2 onto 4 and 3 onto 5 (their pitches differ by 5%).
+std::optional<RigidTransform>
+FiducialMotion(const FiducialPattern & pattern, std::size_t i, std::size_t j, bool reversed, const Vector3 & centre)
 {
-  constexpr int        samples = 32;
-  std::vector<Vector3> centre(1, Vector3::Zero());
-  for (std::size_t i = 0; i < pattern.size(); ++i)
-  {
-    centre[0] += pattern.Curve(i).Position(pattern.Curve(i).MidParameter()) / static_cast<double>(pattern.size());
-  }
-  const auto sample = [&](std::size_t i, bool reversed) {
-    const FiducialCurve & c = pattern.Curve(i);
+  constexpr int samples = 32;
+  const auto    sample = [&](std::size_t f, bool back) {
+    const FiducialCurve & c = pattern.Curve(f);
     std::vector<Vector3>  x;
     for (int n = 0; n < samples; ++n)
     {
-      const double t = (reversed ? samples - 1 - n : n) / double(samples - 1);
+      const double t = (back ? samples - 1 - n : n) / double(samples - 1);
       x.push_back(c.Position(c.GetS0() + t * (c.GetS1() - c.GetS0())));
     }
     return x;
   };
-  std::vector<RigidTransform> motions;
-  for (std::size_t i = 0; i < pattern.size(); ++i)
+  std::vector<Vector3>          from = sample(i, false), to = sample(j, reversed);
+  std::optional<RigidTransform> m = AbsoluteOrientation(from, to);
+  if (!m)
   {
-    for (std::size_t j = 0; j < pattern.size(); ++j)
+    from.push_back(centre);
+    to.push_back(centre);
+    m = AbsoluteOrientation(from, to);
+  }
+  return m;
+}
+
+// The pattern's fiducials as points a fraction of a gate apart, binned in cells a gate wide:
+// whether a device point lies within a gate of some fiducial, in constant time.
+class PatternProximity
+{
+public:
+  PatternProximity(const FiducialPattern & pattern, double gate)
+    : m_Cell(gate)
+  {
+    for (std::size_t i = 0; i < pattern.size(); ++i)
     {
-      if (i == j || pattern.Curve(i).GetKind() != pattern.Curve(j).GetKind())
+      const FiducialCurve & c = pattern.Curve(i);
+      double                length = 0.0;
+      for (int n = 1; n <= 64; ++n)
       {
-        continue;
+        length += (c.Position(c.GetS0() + n / 64.0 * (c.GetS1() - c.GetS0())) -
+                   c.Position(c.GetS0() + (n - 1) / 64.0 * (c.GetS1() - c.GetS0())))
+                    .norm();
       }
-      for (const bool reversed : { false, true })
+      const int steps = std::max(1, static_cast<int>(std::ceil(4 * length / gate)));
+      for (int n = 0; n <= steps; ++n)
       {
-        std::vector<Vector3>          from = sample(i, false), to = sample(j, reversed);
-        std::optional<RigidTransform> m = AbsoluteOrientation(from, to);
-        if (!m)
-        {
-          from.push_back(centre[0]);
-          to.push_back(centre[0]);
-          m = AbsoluteOrientation(from, to);
-        }
-        if (m && std::none_of(motions.begin(), motions.end(), [&](const RigidTransform & x) { return SamePose(x, *m); }))
-        {
-          motions.push_back(*m);
-        }
+        const Vector3 x = c.Position(c.GetS0() + n / double(steps) * (c.GetS1() - c.GetS0()));
+        m_Cells[Key(x, 0, 0, 0)].push_back(x);
       }
     }
   }
-  return motions;
+
+  bool
+  Near(const Vector3 & x) const
+  {
+    for (int a = -1; a <= 1; ++a)
+      for (int b = -1; b <= 1; ++b)
+        for (int c = -1; c <= 1; ++c)
+        {
+          const auto it = m_Cells.find(Key(x, a, b, c));
+          if (it != m_Cells.end() &&
+              std::any_of(it->second.begin(), it->second.end(), [&](const Vector3 & y) { return (x - y).norm() <= m_Cell; }))
+          {
+            return true;
+          }
+        }
+    return false;
+  }
+
+private:
+  std::tuple<long long, long long, long long>
+  Key(const Vector3 & x, int a, int b, int c) const
+  {
+    return { static_cast<long long>(std::floor(x.x() / m_Cell)) + a, static_cast<long long>(std::floor(x.y() / m_Cell)) + b,
+             static_cast<long long>(std::floor(x.z() / m_Cell)) + c };
+  }
+
+  double                                                             m_Cell;
+  std::map<std::tuple<long long, long long, long long>, std::vector<Vector3>> m_Cells;
+};
+
+// One twin of the winner `front`, explained from scratch; kept as a rival unless its points do
+// not fix the pose, or it explains fewer points than the winner (the twins look for a truth the
+// search missed, which explains at least as much; a partial twin's tighter fit would otherwise
+// outrank the whole frame, as on a Leksell box), or it is a pose already ranked.
+void
+ExplainTwin(Search & s, const Explanation & front, const RigidTransform & pose)
+{
+  PoseHypothesis twin;
+  twin.deviceFromImage = pose;
+  Explanation e = Explain(s.pattern, s.slices, twin, s.options, s.gate);
+  Matrix6     unit;
+  if (!e.refinement.valid || e.points.size() < std::max<std::size_t>(4, front.points.size()) ||
+      !CovarianceFromInformation(e.refinement.information, 1.0, unit) ||
+      std::any_of(s.explanations.begin(), s.explanations.end(), [&](const Explanation & x) {
+        return SamePose(x.deviceFromImage, e.deviceFromImage) || WithinUncertainty(x, e.deviceFromImage);
+      }))
+  {
+    return;
+  }
+  e.sources = front.sources;
+  s.explanations.push_back(std::move(e));
 }
 
 // Step 2: the winner's twins. A pose carried by one of the pattern's near-symmetries labels the
 // same points with swapped fiducials, and its triangles may never be tried (a sparse set through
 // the paper frame's end, noise-free, was Converged 120 mm off at rms 0.11 mm: the half-turn of
-// the truth, which fits exactly). Each twin is explained from scratch and competes in the
+// the truth, which fits exactly). Each twin is one hypothesis of the budget (a 200-fiducial
+// pattern has 80,000); one that leaves more than half of the winner's points farther than two
+// gates from every fiducial cannot gain them back in a refinement that starts from the points it
+// assigns, and is dropped there. The others are explained from scratch and compete in the
 // ranking: the better one wins, equally good ones make the result Ambiguous.
 void
 ExplainTwins(Search & s)
 {
-  const RigidTransform winner = s.explanations.front().deviceFromImage;
-  for (const RigidTransform & m : NearSymmetries(s.pattern))
+  const Explanation      front = s.explanations.front();
+  const PatternProximity near(s.pattern, 2 * s.gate);
+  std::vector<Vector3>   device; // the winner's points in the device frame
+  for (const LabelledPoint & p : front.points)
   {
-    PoseHypothesis twin;
-    twin.deviceFromImage = m * winner;
-    Explanation e = Explain(s.pattern, s.slices, twin, s.options, s.gate);
-    // No rival: a twin whose points do not fix the pose, or that explains fewer points than the
-    // winner (the twins look for a truth the search missed, which explains at least as much; a
-    // partial twin's tighter fit would otherwise outrank the whole frame, as on a Leksell box).
-    Matrix6 unit;
-    if (!e.refinement.valid || e.points.size() < std::max<std::size_t>(4, s.explanations.front().points.size()) ||
-        !CovarianceFromInformation(e.refinement.information, 1.0, unit) ||
-        std::any_of(s.explanations.begin(), s.explanations.end(), [&](const Explanation & x) {
-          return SamePose(x.deviceFromImage, e.deviceFromImage) || WithinUncertainty(x, e.deviceFromImage);
-        }))
+    device.push_back(front.deviceFromImage(s.slices[p.slice].points[p.point].position));
+  }
+  Vector3 centre = Vector3::Zero();
+  for (std::size_t i = 0; i < s.pattern.size(); ++i)
+  {
+    centre += s.pattern.Curve(i).Position(s.pattern.Curve(i).MidParameter()) / static_cast<double>(s.pattern.size());
+  }
+  std::vector<RigidTransform> tried;
+  for (std::size_t i = 0; i < s.pattern.size(); ++i)
+  {
+    for (std::size_t j = 0; j < s.pattern.size(); ++j)
     {
-      continue;
+      for (const bool reversed : { false, true })
+      {
+        if (i == j || s.pattern.Curve(i).GetKind() != s.pattern.Curve(j).GetKind())
+        {
+          continue;
+        }
+        if (!s.budget.Spend())
+        {
+          return;
+        }
+        const std::optional<RigidTransform> m = FiducialMotion(s.pattern, i, j, reversed, centre);
+        if (!m || std::any_of(tried.begin(), tried.end(), [&](const RigidTransform & x) { return SamePose(x, *m); }) ||
+            2 * std::count_if(device.begin(), device.end(), [&](const Vector3 & x) { return near.Near((*m)(x)); }) <
+              static_cast<long>(device.size()))
+        {
+          continue;
+        }
+        tried.push_back(*m);
+        ExplainTwin(s, front, *m * front.deviceFromImage);
+      }
     }
-    e.sources = s.explanations.front().sources;
-    s.explanations.push_back(std::move(e));
   }
 }
 

@@ -355,5 +355,48 @@ TEST(Search, SingleSlicePredictedTREIsRarelyFarBelowTheError)
   EXPECT_LE(below, converged * 6 / 100) << below << " of " << converged << " slices";
 }
 
+
+// Fifty rods and helices at random in a 180 mm square, none like another: the winner's twins
+// (a motion for each ordered pair of fiducials of one kind, 2,400 here) are hypotheses of the
+// budget, and each is first checked against the pattern's proximity. Explaining every twin from
+// scratch cost 94% of the solve for 20 fiducials and over 100 s for 50; 200 never ended.
+FiducialPattern
+ManyFiducials(int n, std::mt19937_64 & rng)
+{
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::vector<Fiducial>                  f;
+  for (int i = 0; i < n; ++i)
+  {
+    const std::array<double, 6> d = testing::Draws<6>(u, rng);
+    const Vector3               p(90 * d[0], 90 * d[1], 0);
+    f.push_back(i % 2 == 0 ? Fiducial{ "rod" + std::to_string(i), FiducialCurve::Segment(p, p + Vector3(20 * d[2], 20 * d[3], 75)) }
+                           : Fiducial{ "helix" + std::to_string(i),
+                                       FiducialCurve::Helix(p, Vector3::UnitZ(), Vector3::UnitX(), 5 + 3 * std::abs(d[2]), 1,
+                                                            2 * Pi / 75 * (1 + 0.3 * d[3]), 3 * d[4], FiducialCurve::Handedness::Right, 0, 75) });
+  }
+  return FiducialPattern("many", 3.0, f);
+}
+
+TEST(Search, APatternOfFiftyFiducialsChargesItsTwinsToTheBudget)
+{
+  std::mt19937_64               rng(5);
+  const FiducialPattern         pattern = ManyFiducials(50, rng);
+  const testing::SlicePose      pose = testing::MakeSlicePose(37.5, 0.2, 1.0, 0.5, Vector2(1, 2), testing::RandomImageFrame(rng));
+  const std::vector<SliceObservation> slices = testing::Observe(pattern, pose.deviceFromImage, testing::SliceStack(pose.plane, 10, 3), 0.05, rng);
+  const PoseResult              r = SolvePose(pattern, slices);
+  ASSERT_EQ(r.status, PoseStatus::Converged) << r.message;
+  EXPECT_TRUE(Near(r.deviceFromImage, pose.deviceFromImage, 0.05));
+  for (std::size_t k = 0; k < slices.size(); ++k)
+  {
+    EXPECT_EQ(r.slices[k].pointsUsed, static_cast<int>(slices[k].points.size())) << "slice " << k;
+  }
+  const long long twins = 2 * 2 * 25 * 24; // ordered pairs of rods and of helices, either way along
+  SolverOptions options;
+  options.limits.maxHypotheses = r.search.hypotheses - twins / 2; // the search's own and half the twins: spent
+  const PoseResult spent = SolvePose(pattern, slices, options);
+  EXPECT_EQ(spent.status, PoseStatus::BudgetSpent) << spent.message;
+  EXPECT_EQ(spent.search.hypotheses, options.limits.maxHypotheses);
+}
+
 } // namespace
 } // namespace cfr
