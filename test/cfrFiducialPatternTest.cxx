@@ -1,6 +1,7 @@
 /*=========================================================================
  *  Tests of the built-in patterns and of the forward model.
  *=========================================================================*/
+#include "cfrCrossingModel.h"
 #include "cfrFiducialPattern.h"
 #include "cfrTestUtilities.h"
 
@@ -130,6 +131,52 @@ TEST(ForwardModel, ObliqueSlicesGiveCrossingsOnPlaneAndCurve)
       EXPECT_LT((deviceFromImage(c.imagePoint) - p.Curve(c.fiducial).Position(c.parameter)).norm(), 1e-9);
     }
   }
+}
+
+// PredictCrossings skips the Newton search past an end when the plane lies farther from that
+// end than the margin: its crossings must be those of the full search, planes near and far.
+TEST(ForwardModel, CrossingsPastTheEndsAreThoseOfTheFullSearchNearAndFar)
+{
+  std::mt19937_64                        rng(12);
+  std::uniform_real_distribution<double> height(-150, 150), margin(0, 6);
+  int                                    pastEnds = 0;
+  for (const char * name : { "paper", "leksell-g", "zframe-z003" })
+  {
+    const FiducialPattern p = FiducialPattern::BuiltIn(name);
+    for (int trial = 0; trial < 300; ++trial)
+    {
+      RigidTransform deviceFromImage;
+      deviceFromImage.R = testing::RandomRotation(rng);
+      deviceFromImage.b = Vector3(5, -3, 20);
+      const ImagePlane plane = ImagePlane::FromNormal(Vector3(1, 2, height(rng)), Vector3(0.1, -0.2, 1));
+      const double     m = margin(rng);
+      // The full search, as before the skip: Newton from each end, kept within the margin.
+      std::vector<Crossing> expected = ComputeCrossings(p, deviceFromImage, plane);
+      const std::size_t     inside = expected.size();
+      const Vector3         q = deviceFromImage(plane.origin), n = deviceFromImage.R * plane.Normal();
+      for (std::size_t i = 0; i < p.size(); ++i)
+      {
+        const FiducialCurve & c = p.Curve(i);
+        for (double end : { c.GetS0(), c.GetS1() })
+        {
+          double s = end;
+          if (SolveCrossing(c, q, n, s) && !c.Contains(s, 0.0) && (c.Position(s) - c.Position(end)).norm() <= m)
+          {
+            expected.push_back({ static_cast<int>(i), s, Vector3::Zero() });
+          }
+        }
+      }
+      pastEnds += static_cast<int>(expected.size() - inside);
+      const std::vector<Crossing> got = PredictCrossings(p, deviceFromImage, plane, m);
+      ASSERT_EQ(got.size(), expected.size()) << name << ", trial " << trial;
+      for (std::size_t k = 0; k < got.size(); ++k)
+      {
+        EXPECT_EQ(got[k].fiducial, expected[k].fiducial) << name << ", trial " << trial;
+        EXPECT_NEAR(got[k].parameter, expected[k].parameter, 1e-9) << name << ", trial " << trial;
+      }
+    }
+  }
+  EXPECT_GT(pastEnds, 5); // the planes do reach past the ends, within the margin
 }
 
 TEST(ForwardModel, APlaneAlongTheAxisCrossesAHelixSeveralTimesOrNever)
