@@ -72,7 +72,7 @@ struct Verdict
   int  pointsExplained = 0;
   int  pointsTotal = 0;
   int  tracksSplit = 0;        ///< tracks the pose explains in part, leaving true points out
-  int  tracksUnexplained = 0;  ///< tracks of ≥ 4 points, longer than four tubes, the pose leaves out entirely (a frame it does not fit, or other objects)
+  int  tracksUnexplained = 0;  ///< tracks of ≥ 4 points, rising more than four tubes through the stack, the pose leaves out entirely (a frame it does not fit, or other objects)
   bool explainsFrame = false;
 
   // (c) significance against chance

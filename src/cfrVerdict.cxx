@@ -195,11 +195,14 @@ JudgePose(const FiducialPattern &              pattern,
     const int size = static_cast<int>(t.points.size());
     const int explained = static_cast<int>(
       std::count_if(t.points.begin(), t.points.end(), [&](const PointRef & p) { return label[p.slice][p.point] >= 0; }));
-    // A frame-like track: 4 points or more, longer than four tube diameters (a round blob seen
-    // in the 3–4 slices it spans is no tube, nor two such blobs one above the other).
-    const Vector3 first = slices[t.points.front().slice].points[t.points.front().point].position;
-    const Vector3 last = slices[t.points.back().slice].points[t.points.back().point].position;
-    v.tracksUnexplained += explained == 0 && size >= 4 && (last - first).norm() > 4 * pattern.GetTubeDiameter();
+    // A frame-like track: 4 points or more, rising more than four tube diameters through the
+    // stack (a round blob seen in the 3–4 slices it spans is no tube, nor two such blobs one
+    // above the other, nor a metal streak's band sweeping 10 mm across 5 slices 0.5 mm apart:
+    // four such left a Leksell volume without rods "does not fit", not "no frame found").
+    const SliceObservation & bottom = slices[t.points.front().slice];
+    const SliceObservation & top = slices[t.points.back().slice];
+    const double             rise = std::abs((top.plane.origin - bottom.plane.origin).dot(bottom.plane.Normal()));
+    v.tracksUnexplained += explained == 0 && size >= 4 && rise > 4 * pattern.GetTubeDiameter();
     v.tracksSplit += explained > 0 && size - explained >= std::max(3, (size + 1) / 2);
   }
   v.explainsFrame = v.crossingsFound >= options.minCrossingsFound * v.crossingsPredicted && v.tracksSplit == 0;

@@ -5,6 +5,8 @@
  *=========================================================================*/
 #include "cfrRobustSolver.h"
 #include "cfrTestUtilities.h"
+#include "cfrTracks.h"
+#include "cfrVerdict.h"
 
 #include <gtest/gtest.h>
 
@@ -188,6 +190,92 @@ TEST(Search, FramelessStacksOfManyBlobsAreNoFrameWithinTheBudget)
       EXPECT_LE(r.search.hypotheses, 100000) << name << ", " << blobs << " blobs";
     }
   }
+}
+
+// As CLI.leksell_norods140's volume at the points level: 140 axial slices 0.5 mm apart, a few
+// blobs of tissue in each (3–4 slices tall), and in slices 26–43 metal streaks: bands that
+// sweep about 2 mm across the slice per slice for 5–6 slices (tracks 10 mm long rising 3 mm).
+std::vector<SliceObservation>
+StreakedStack(unsigned seed)
+{
+  std::mt19937_64                        rng(seed);
+  std::uniform_real_distribution<double> u(-110, 110), angle(0, 2 * Pi), sweep(1.6, 2.4), radius(0.8, 1.6);
+  std::uniform_int_distribution<int>     start(26, 38), length(5, 6);
+  std::vector<std::vector<Vector2>>      points(140);
+  for (int b = 0; b < 60; ++b) // tissue: round blobs
+  {
+    const Vector2 c(u(rng), u(rng));
+    const double  z = 70 * std::uniform_real_distribution<double>(0, 1)(rng), r = radius(rng);
+    for (int k = 0; k < 140; ++k)
+    {
+      if (std::abs(0.5 * k - z) < r)
+      {
+        points[k].push_back(c);
+      }
+    }
+  }
+  for (int band = 0; band < 24; ++band) // streaks: bands sweeping across a few slices
+  {
+    const Vector2 c(u(rng), u(rng));
+    const double  a = angle(rng), step = sweep(rng);
+    const int     k0 = start(rng), n = length(rng);
+    for (int k = k0; k < k0 + n; ++k)
+    {
+      points[k].push_back(c + (k - k0) * step * Vector2(std::cos(a), std::sin(a)));
+    }
+  }
+  std::vector<SliceObservation> slices;
+  for (int k = 0; k < 140; ++k)
+  {
+    SliceObservation s;
+    s.plane.origin = Vector3(0, 0, 0.5 * k);
+    s.fieldMin = Vector2(-128, -128);
+    s.fieldMax = Vector2(128, 128);
+    for (const Vector2 & x : points[k])
+    {
+      ObservedPoint p;
+      p.position = Vector3(x.x(), x.y(), 0.5 * k);
+      s.points.push_back(p);
+    }
+    slices.push_back(s);
+  }
+  return slices;
+}
+
+// A streak's track is long in the plane but rises only a few slices: it is no tube, and a
+// volume of such tracks without rods is "no frame found" (exit 4), not "the pattern does not
+// fit" (four such tracks left unexplained made it so). A rod's track through the same slices
+// still counts: a wrong pose that leaves it out is told so.
+TEST(Search, StreakTracksWithoutRodsAreNoFrameAndARodTrackStillCounts)
+{
+  const FiducialPattern pattern = FiducialPattern::LeksellG();
+  {
+    const unsigned seed = 4; // one volume: 1.2 s of CPU, 10-20x that under the sanitizers
+    SolverOptions  options;
+    options.expectedNoiseSigma = 0.5;
+    const std::vector<SliceObservation> slices = StreakedStack(seed);
+    const PoseResult                    r = SolvePose(pattern, slices, options);
+    EXPECT_EQ(r.status, PoseStatus::NoFrame) << "seed " << seed << ": " << ToString(r.status) << ", " << r.message;
+    EXPECT_GE(r.search.tracks, 10) << "seed " << seed; // the streaks and the tissue do make tracks
+    EXPECT_FALSE(r.search.budgetSpent) << "seed " << seed;
+  }
+  // The verdict at an arbitrary pose: the streaks' tracks are not frame-like, a straight track
+  // rising 20 mm is.
+  std::vector<SliceObservation> slices = StreakedStack(3);
+  const std::vector<Track>      streaks = LinkTracks(slices, TrackOptions{ 1.0 + 3 * std::sqrt(6.0) * 0.5 });
+  RigidTransform                far;
+  far.b = Vector3(0, 0, 1000);
+  const Verdict none = JudgePose(pattern, slices, far, {}, {}, streaks, 2.0, 0.5, "given", VerdictOptions());
+  EXPECT_LT(none.tracksUnexplained, 3);
+  for (int k = 40; k < 80; ++k)
+  {
+    ObservedPoint p;
+    p.position = Vector3(-100 + 0.2 * (k - 40), 90, 0.5 * k);
+    slices[k].points.push_back(p);
+  }
+  const std::vector<Track> tracks = LinkTracks(slices, TrackOptions{ 1.0 + 3 * std::sqrt(6.0) * 0.5 });
+  const Verdict            rod = JudgePose(pattern, slices, far, {}, {}, tracks, 2.0, 0.5, "given", VerdictOptions());
+  EXPECT_EQ(rod.tracksUnexplained, none.tracksUnexplained + 1);
 }
 
 TEST(Search, RandomCoplanarPointsAreRefusedWithinTheBudget)

@@ -46,6 +46,8 @@ if(CFR_BUILD_TESTING)
   # several times that under the sanitizers.
   cfr_cli_test(leksell leksell 900 LEKSELL_PART=rods)
   cfr_cli_test(leksell_norods leksell 300 LEKSELL_PART=norods)
+  # 140 slices without rods: no frame found (about 11 s of CPU, phantom included; 30 s on a busy machine).
+  cfr_cli_test(leksell_norods140 leksell 300 LEKSELL_PART=norods140)
   # Eight more poses and streak counts of the Leksell phantom (seeds 2, 6, 8, 9 once ended
   # "ambiguous" among partial poses 212 mm off: seeds must not be chosen by track length alone).
   cfr_cli_test(leksell_poses leksell 900 LEKSELL_PART=poses)
@@ -53,7 +55,7 @@ if(CFR_BUILD_TESTING)
   # sanitizers (10-20x slower) they would take most of CI's hour, so scripts/sanitize.sh leaves
   # the "heavy" label out: the same search runs there in lighter tests (the Leksell volume at the
   # points level, CLI.frameless's 8 blobs).
-  set_tests_properties(CLI.leksell CLI.leksell_norods CLI.leksell_poses PROPERTIES LABELS heavy)
+  set_tests_properties(CLI.leksell CLI.leksell_norods CLI.leksell_norods140 CLI.leksell_poses PROPERTIES LABELS heavy)
   cfr_cli_test(frameless frameless 300 FRAMELESS_BLOBS=8)
   cfr_cli_test(frameless_many frameless 900 "FRAMELESS_BLOBS=15 25 40")
   set_tests_properties(CLI.frameless_many PROPERTIES LABELS heavy)

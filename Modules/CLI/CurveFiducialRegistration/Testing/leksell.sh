@@ -2,8 +2,8 @@
 # Issue 10 through the image: a 400-slice head-CT-like volume of the Leksell G N-localizer box
 # with metal streaks in its lower slices registers with no --roi; the wrong pattern and the
 # same volume without its rods are never converged. LEKSELL_PART: rods (the volume with its rods),
-# norods (without), both (default), or poses (8 more seeds and poses, each registered right);
-# CMakeLists.txt runs them apart.
+# norods (without), both (default), poses (8 more seeds and poses, each registered right), or
+# norods140 (140 slices without rods, streaks in a third of them); CMakeLists.txt runs them apart.
 . "$(dirname "$0")/common.sh"
 part=${LEKSELL_PART:-both}
 
@@ -26,6 +26,14 @@ if [ "$part" = poses ]; then
       >"$WORK/out" 2>"$WORK/err" || { fail "pose $pose: exited $?"; head -c 400 "$WORK/err"; echo; continue; }
     "$COMPARE" "$WORK/pose_truth.tfm" "$WORK/pose.tfm" 0.05 0.2 || fail "pose $pose: off the truth"
   done
+elif [ "$part" = norods140 ]; then
+  # 140 slices of the same scene without rods: its streaks sweep across a few slices as tracks
+  # that rise about 3 mm; four of them once made it exit 5 ("does not fit") instead of 4.
+  "$PHANTOM" "${scene[@]/#256,256,400/256,256,140}" --noFiducials --outputVolume "$WORK/norods140.nrrd" >/dev/null \
+    || fail "the 140-slice Leksell phantom without rods"
+  expect_exit 4 "no frame found" "$REG" --input "$WORK/norods140.nrrd" --pattern leksell-g --outputTransform "$WORK/norods140.tfm" \
+    --timeLimit 0 --progress none
+  [ ! -e "$WORK/norods140.tfm" ] || fail "the 140-slice Leksell volume without rods wrote a transform"
 elif [ "$part" != norods ]; then
 "$PHANTOM" "${scene[@]}" --outputVolume "$WORK/leksell.nrrd" --truthTransform "$WORK/truth.tfm" \
   --truthJson "$WORK/truth.json" --truthPoints "$WORK/truth.csv" >/dev/null || fail "the Leksell phantom"
@@ -86,7 +94,7 @@ done
 fi
 
 # The same volume with the rods removed (tissue, box, metal, streaks and noise as they were): 4.
-if [ "$part" != rods ]; then
+if [ "$part" != rods ] && [ "$part" != norods140 ]; then
 "$PHANTOM" "${scene[@]}" --noFiducials --outputVolume "$WORK/norods.nrrd" >/dev/null || fail "the Leksell phantom without rods"
 expect_exit 4 "no frame found" "$REG" --input "$WORK/norods.nrrd" --pattern leksell-g --outputTransform "$WORK/norods.tfm" \
   --timeLimit 0 --progress none
