@@ -42,8 +42,8 @@ if(CFR_BUILD_TESTING)
   endforeach()
   # Run apart: the 400-slice Leksell phantom with its rods and without; the frameless volumes
   # with 8 blobs and with 15, 25, 40 (where each of the nine runs may take a minute when the
-  # search cannot end). CLI.leksell: about 95 s of CPU with zframe-z003's refusal (60 s of it),
-  # several times that under the sanitizers.
+  # search cannot end). CLI.leksell: about 20 s of CPU with zframe-z003's refusal (11 s of it;
+  # 95 and 60 s before PredictCrossings skipped far planes), several times that under the sanitizers.
   cfr_cli_test(leksell leksell 900 LEKSELL_PART=rods)
   cfr_cli_test(leksell_norods leksell 300 LEKSELL_PART=norods)
   # 140 slices without rods: no frame found (about 11 s of CPU, phantom included; 30 s on a busy machine).
