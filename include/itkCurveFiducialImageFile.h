@@ -6,6 +6,7 @@
 #define itkCurveFiducialImageFile_h
 
 #include "itkCommand.h"
+#include "itkDicomSeriesPixels.h"
 #include "itkDicomSeriesScan.h"
 #include "itkImage.h"
 
@@ -70,6 +71,18 @@ ReadCurveFiducialImage(const std::string & path, const std::string & seriesUID =
  * \ingroup CurveFiducialRegistration */
 ImageBase<3>::Pointer
 ReadCurveFiducialImageInStoredType(const std::string & path, const std::string & seriesUID = "", Command * progress = nullptr);
+
+/** ReadCurveFiducialImageInStoredType without the volume, for a DICOM directory or file: the
+ * same checks, then each slice handed to `consumer` as it is decoded (StreamDicomSeriesPixels,
+ * itkDicomSeriesPixels.h: the values ReadCurveFiducialImageInStoredType puts in that slice).
+ * Returns the grid, with the same notes attached (ReadWarnings, SliceFiles,
+ * AttachedSlicePlanes) and no pixels. Returns null for a volume file (nothing consumed), or
+ * when the series needs float after its first slice (some slices consumed): read the volume
+ * then. Throws as ReadCurveFiducialImageInStoredType.
+ * \ingroup CurveFiducialRegistration */
+ImageBase<3>::Pointer
+StreamCurveFiducialImageSlices(const std::string & path, const std::string & seriesUID, DicomSeriesSliceConsumer & consumer,
+                               Command * progress = nullptr);
 
 /** The warnings of the read of `image` (files left out, gaps, uneven steps, tilt, …; each names
  * the file and the field), none for an image not read by ReadCurveFiducialImage. */

@@ -183,11 +183,25 @@ public:
   {
     return m_Registration->GetInverseTransform();
   }
+  /** Detection slice by slice, for an input whose pixels are not in memory (a DICOM series
+   * decoded one slice at a time: StreamDicomSeriesPixels): the input gives the grid and the
+   * meta-data; its buffer need not be allocated. After SetInput and the detection settings,
+   * BeginSlices(); AddSlice(k, pixels) once for each slice, from any thread
+   * (FiducialCandidateDetector::AddSlice); then the next Update() solves from those slices'
+   * candidates instead of detecting in the input — the same candidates, so the same pose. */
+  void
+  BeginSlices();
+  void
+  AddSlice(IndexValueType k, const typename InputImageType::PixelType * pixels)
+  {
+    m_Detector->AddSlice(k, pixels);
+  }
+
   /** The detected candidates of the last update. */
   const FiducialCandidateSet *
   GetCandidates() const
   {
-    return m_Detector->GetOutput();
+    return m_StreamedCandidates ? m_StreamedCandidates.GetPointer() : m_Detector->GetOutput();
   }
   const cfr::PoseResult &
   GetResult() const
@@ -235,6 +249,8 @@ private:
   RegistrationType::Pointer      m_Registration;
   bool                           m_UseRegionOfInterest = false;
   cfr::OrientedBox               m_Region;
+  bool                           m_Streaming = false; // BeginSlices called, the next update solves from its slices
+  FiducialCandidateSet::Pointer  m_StreamedCandidates;
 };
 
 } // namespace itk

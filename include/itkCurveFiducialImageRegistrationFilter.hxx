@@ -192,6 +192,22 @@ CurveFiducialImageRegistrationFilter<TInputImage>::GenerateOutputInformation()
 
 template <typename TInputImage>
 void
+CurveFiducialImageRegistrationFilter<TInputImage>::BeginSlices()
+{
+  if (!this->GetInput())
+  {
+    itkExceptionMacro("no input image: SetInput (the grid, at least) before BeginSlices");
+  }
+  m_Detector->SetInput(this->GetInput());
+  m_Detector->SetMaskImage(this->GetMaskImage());
+  m_Detector->BeginSlices();
+  m_StreamedCandidates = nullptr;
+  m_Streaming = true;
+  this->Modified();
+}
+
+template <typename TInputImage>
+void
 CurveFiducialImageRegistrationFilter<TInputImage>::GenerateData()
 {
   m_Detector->SetInput(this->GetInput());
@@ -199,14 +215,27 @@ CurveFiducialImageRegistrationFilter<TInputImage>::GenerateData()
 
   auto progress = ProgressAccumulator::New();
   progress->SetMiniPipelineFilter(this);
-  progress->RegisterInternalFilter(m_Detector, 0.9f);
-  progress->RegisterInternalFilter(m_Registration, 0.1f);
-
   m_Registration->SetExpectedNoiseSigma(ExpectedCentroidNoise(this->GetInput(), m_Detector->GetSliceThickness()));
-  m_Detector->Update();
+  if (m_Streaming)
+  {
+    // The slices were detected as they arrived (BeginSlices … AddSlice): solve from them.
+    m_Streaming = false;
+    m_StreamedCandidates = m_Detector->EndSlices();
+    m_Registration->SetCandidates(m_StreamedCandidates);
+    progress->RegisterInternalFilter(m_Registration, 1.0f);
+  }
+  else
+  {
+    m_StreamedCandidates = nullptr;
+    m_Registration->SetCandidates(m_Detector->GetOutput());
+    progress->RegisterInternalFilter(m_Detector, 0.9f);
+    progress->RegisterInternalFilter(m_Registration, 0.1f);
+    m_Detector->Update();
+  }
   // Each slice's candidates on the slice's own plane, when the image carries them (a DICOM series
   // with a gap, uneven steps or a tilted gantry: itkSliceGeometry.h). Idempotent.
-  PlaceCandidatesOnSlicePlanes(*m_Detector->GetOutput(), AttachedSlicePlanes(this->GetInput()));
+  FiducialCandidateSet & candidates = m_StreamedCandidates ? *m_StreamedCandidates : *m_Detector->GetOutput();
+  PlaceCandidatesOnSlicePlanes(candidates, AttachedSlicePlanes(this->GetInput()));
   m_Registration->Update();
   this->GetTransformOutput()->Set(m_Registration->GetTransformOutput()->Get());
 }

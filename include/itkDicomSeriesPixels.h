@@ -30,6 +30,39 @@ namespace itk
 ImageBase<3>::Pointer
 ReadDicomSeriesPixels(const DicomSeriesSlices & series, Command * progress = nullptr);
 
+/** \class DicomSeriesSliceConsumer
+ * \brief What StreamDicomSeriesPixels hands the grid and each decoded slice to.
+ * \ingroup CurveFiducialRegistration */
+class DicomSeriesSliceConsumer
+{
+public:
+  virtual ~DicomSeriesSliceConsumer() = default;
+  /** Once, before any slice: the grid ReadDicomSeriesPixels would give (regions, origin,
+   * spacing, direction, meta-data dictionary), an Image<short | unsigned short | float, 3>
+   * of the pixel type chosen, with no buffer. */
+  virtual void
+  Begin(ImageBase<3> * grid) = 0;
+  /** Slice k, whole, in the grid's pixel type; called from any thread, once per slice, in no
+   * particular order; the pixels live for the call only. */
+  virtual void
+  Slice(IndexValueType k, const short * pixels) = 0;
+  virtual void
+  Slice(IndexValueType k, const unsigned short * pixels) = 0;
+  virtual void
+  Slice(IndexValueType k, const float * pixels) = 0;
+};
+
+/** ReadDicomSeriesPixels without the volume: each file decoded, in parallel, into buffers each
+ * thread reuses from slice to slice (no fresh pages, no zero fill) and handed to `consumer`
+ * while it is in cache, the same values ReadDicomSeriesPixels puts in slice k. The first and
+ * last files are decoded first (the type, the dictionary, the slice spacing). Returns the
+ * grid given to consumer.Begin, or null when a slice's values leave the type the first slice
+ * chose (ReadDicomSeriesPixels would then widen the volume to float): the slices consumed so
+ * far are then of no use, read the volume instead. Throws as ReadDicomSeriesPixels.
+ * \ingroup CurveFiducialRegistration */
+ImageBase<3>::Pointer
+StreamDicomSeriesPixels(const DicomSeriesSlices & series, DicomSeriesSliceConsumer & consumer, Command * progress = nullptr);
+
 } // namespace itk
 
 #endif

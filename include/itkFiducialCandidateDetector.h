@@ -12,6 +12,7 @@
 #include "itkImage.h"
 #include "itkProcessObject.h"
 
+#include <memory>
 #include <type_traits>
 
 namespace itk
@@ -21,6 +22,8 @@ namespace CurveFiducialDetail
 struct DetectionLimits;
 template <typename TPixel>
 struct SliceWorkspace;
+template <typename TPixel>
+struct SliceSession;
 } // namespace CurveFiducialDetail
 
 /** \class FiducialCandidateDetector
@@ -162,6 +165,21 @@ public:
   const OutputType *
   GetOutput() const;
 
+  /** Detection slice by slice, for pixels that never form a volume (a DICOM series decoded one
+   * slice at a time: StreamDicomSeriesPixels). The input gives the grid only (regions, origin,
+   * spacing, direction, meta-data dictionary); its buffer need not be allocated. BeginSlices()
+   * after the settings; then AddSlice(k, pixels) once for each slice index k of the input's
+   * region, from any thread (each call uses buffers no other call holds meanwhile), with the
+   * slice's whole rows in the input's pixel type; EndSlices() returns the candidates Update()
+   * finds in the volume of those slices, the same values (Update runs this same code). The
+   * pipeline output is not touched. */
+  void
+  BeginSlices();
+  void
+  AddSlice(IndexValueType k, const typename InputImageType::PixelType * pixels);
+  FiducialCandidateSet::Pointer
+  EndSlices();
+
   using DataObjectPointerArraySizeType = ProcessObject::DataObjectPointerArraySizeType;
   using Superclass::MakeOutput;
   DataObject::Pointer
@@ -178,14 +196,17 @@ protected:
 private:
   using Limits = CurveFiducialDetail::DetectionLimits;
   using Workspace = CurveFiducialDetail::SliceWorkspace<WorkPixelType>;
+  using Session = CurveFiducialDetail::SliceSession<WorkPixelType>;
 
-  /** Detect in slice k with a workspace no other thread uses meanwhile; thread-safe. */
+  /** Detect in slice k (`pixels`: its whole rows) with a workspace no other thread uses
+   * meanwhile; thread-safe. */
   FiducialCandidateSlice
-  DetectSlice(IndexValueType k, const Limits & limits, Workspace & workspace) const;
-  /** The searched rectangle of slice k in the work type: the image's own buffer when the
+  DetectSlice(IndexValueType k, const typename InputImageType::PixelType * pixels, const Limits & limits,
+              Workspace & workspace) const;
+  /** The searched rectangle of a slice in the work type: the slice's own pixels when the
    * types agree and whole rows are searched, else copied (and converted) into the workspace. */
   const WorkPixelType *
-  LoadSlice(IndexValueType k, const Limits & limits, Workspace & workspace) const;
+  LoadSlice(const typename InputImageType::PixelType * pixels, const Limits & limits, Workspace & workspace) const;
   /** The part of a loaded slice where a crossing could show (out.fieldMin/Max): its signal, a
    * tube's radius in from the border, within the region of interest's shadow on the slice. */
   void
@@ -210,6 +231,7 @@ private:
   double       m_MaximumTilt = 60.0;
   bool             m_UseRegionOfInterest = false;
   cfr::OrientedBox m_Region;
+  std::unique_ptr<Session> m_Session; // between BeginSlices and EndSlices
 };
 
 } // namespace itk

@@ -176,6 +176,16 @@ private:
   std::vector<std::unique_ptr<T>> m_Free;
 };
 
+/** What slice-by-slice detection keeps between BeginSlices and EndSlices. */
+template <typename TPixel>
+struct SliceSession
+{
+  DetectionLimits                          limits;
+  WorkspacePool<SliceWorkspace<TPixel>>    pool;
+  IndexValueType                           kStart = 0;
+  std::vector<FiducialCandidateSlice>      slices;
+};
+
 /** The top-hat's noise: median and 1.4826·MAD over the pixels not exactly zero (a masked-out
  * region does not count), exactly. The top-hat of whole numbers is whole numbers (differences
  * of pixel values): then counted, in one pass; else by radix selection. */
@@ -443,21 +453,16 @@ FiducialCandidateDetector<TInputImage>::Keep(const cfr::Vector3 & position) cons
 
 template <typename TInputImage>
 auto
-FiducialCandidateDetector<TInputImage>::LoadSlice(IndexValueType k, const Limits & limits, Workspace & ws) const -> const WorkPixelType *
+FiducialCandidateDetector<TInputImage>::LoadSlice(const typename InputImageType::PixelType * pixels, const Limits & limits,
+                                                  Workspace & ws) const -> const WorkPixelType *
 {
-  const InputImageType * image = this->GetInput();
-  const auto             region = image->GetBufferedRegion();
-  const std::size_t      width = region.GetSize()[0];
-  typename InputImageType::IndexType index = region.GetIndex();
-  index[0] += IndexValueType(limits.x0);
-  index[1] += IndexValueType(limits.y0);
-  index[2] = k;
-  const auto * base = image->GetBufferPointer() + image->ComputeOffset(index);
+  const std::size_t width = this->GetInput()->GetBufferedRegion().GetSize()[0];
+  const auto *      base = pixels + limits.y0 * width + limits.x0;
   if constexpr (std::is_same<typename InputImageType::PixelType, WorkPixelType>::value)
   {
     if (limits.nx == width)
     {
-      return base; // whole rows: the image's own buffer
+      return base; // whole rows: the slice's own pixels
     }
   }
   ws.slice.resize(limits.nx * limits.ny);
@@ -471,7 +476,10 @@ FiducialCandidateDetector<TInputImage>::LoadSlice(IndexValueType k, const Limits
 
 template <typename TInputImage>
 FiducialCandidateSlice
-FiducialCandidateDetector<TInputImage>::DetectSlice(IndexValueType k, const Limits & limits, Workspace & ws) const
+FiducialCandidateDetector<TInputImage>::DetectSlice(IndexValueType                            k,
+                                                    const typename InputImageType::PixelType * pixels,
+                                                    const Limits &                            limits,
+                                                    Workspace &                               ws) const
 {
   using namespace CurveFiducialDetail;
   const InputImageType * image = this->GetInput();
@@ -485,7 +493,7 @@ FiducialCandidateDetector<TInputImage>::DetectSlice(IndexValueType k, const Limi
     out.fieldMax = cfr::Vector2(0, 0); // the region of interest does not reach this slice: nothing could show
     return out;
   }
-  const WorkPixelType * slice = this->LoadSlice(k, limits, ws);
+  const WorkPixelType * slice = this->LoadSlice(pixels, limits, ws);
   this->RecordField(slice, limits, out);
 
   // 1. White top-hat by a square a tube's section cannot hold.
@@ -731,29 +739,68 @@ FiducialCandidateDetector<TInputImage>::ChooseSearchedPart(double thickness, Lim
 
 template <typename TInputImage>
 void
-FiducialCandidateDetector<TInputImage>::GenerateData()
+FiducialCandidateDetector<TInputImage>::BeginSlices()
 {
   const InputImageType * image = this->GetInput();
+  if (!image)
+  {
+    itkExceptionMacro("no input image: SetInput (the grid, at least) before BeginSlices");
+  }
   if (!(m_TubeDiameter > 0))
   {
     itkExceptionMacro("the tube diameter is not set: call SetTubeDiameter (mm) or SetPattern");
   }
-  const auto    region = image->GetBufferedRegion();
-  const auto    spacing = image->GetSpacing();
-  const double  thickness = this->EffectiveSliceThickness();
-  Limits        limits = CurveFiducialDetail::MakeDetectionLimits(spacing[0], spacing[1], m_TubeDiameter, thickness, m_MaximumTilt);
-  this->ChooseSearchedPart(thickness, limits);
-  const SizeValueType                 nz = region.GetSize()[2];
-  std::vector<FiducialCandidateSlice> slices(nz);
-  CurveFiducialDetail::WorkspacePool<Workspace> pool;
+  const auto   region = image->GetBufferedRegion();
+  const auto   spacing = image->GetSpacing();
+  const double thickness = this->EffectiveSliceThickness();
+  m_Session = std::make_unique<Session>();
+  m_Session->limits = CurveFiducialDetail::MakeDetectionLimits(spacing[0], spacing[1], m_TubeDiameter, thickness, m_MaximumTilt);
+  this->ChooseSearchedPart(thickness, m_Session->limits);
+  m_Session->kStart = region.GetIndex()[2];
+  m_Session->slices.resize(region.GetSize()[2]);
+}
+
+template <typename TInputImage>
+void
+FiducialCandidateDetector<TInputImage>::AddSlice(IndexValueType k, const typename InputImageType::PixelType * pixels)
+{
+  Session * session = m_Session.get();
+  if (!session || k < session->kStart || k >= session->kStart + IndexValueType(session->slices.size()))
+  {
+    itkExceptionMacro("AddSlice(" << k << "): call BeginSlices first, with k a slice index of the input's region");
+  }
+  session->pool.With([&](Workspace & ws) { session->slices[k - session->kStart] = this->DetectSlice(k, pixels, session->limits, ws); });
+}
+
+template <typename TInputImage>
+FiducialCandidateSet::Pointer
+FiducialCandidateDetector<TInputImage>::EndSlices()
+{
+  if (!m_Session)
+  {
+    itkExceptionMacro("EndSlices without BeginSlices");
+  }
+  auto set = FiducialCandidateSet::New();
+  set->SetSlices(std::move(m_Session->slices));
+  m_Session.reset();
+  return set;
+}
+
+template <typename TInputImage>
+void
+FiducialCandidateDetector<TInputImage>::GenerateData()
+{
+  // The volume's slices through the slice-by-slice entry points: one code path for both uses.
+  const InputImageType * image = this->GetInput();
+  this->BeginSlices();
+  const auto        region = image->GetBufferedRegion();
+  const std::size_t slicePixels = region.GetSize()[0] * region.GetSize()[1];
   this->GetMultiThreader()->ParallelizeArray(
     0,
-    nz,
-    [&](SizeValueType k) {
-      pool.With([&](Workspace & ws) { slices[k] = this->DetectSlice(region.GetIndex()[2] + IndexValueType(k), limits, ws); });
-    },
+    region.GetSize()[2],
+    [&](SizeValueType k) { this->AddSlice(region.GetIndex()[2] + IndexValueType(k), image->GetBufferPointer() + k * slicePixels); },
     this);
-  this->GetOutput()->SetSlices(std::move(slices));
+  this->GetOutput()->SetSlices(std::move(this->EndSlices()->GetSlices()));
 }
 
 template <typename TInputImage>

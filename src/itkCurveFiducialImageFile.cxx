@@ -160,6 +160,38 @@ ReadDicomSlices(const DicomSeriesSlices & series, const std::string & what, Comm
   return image;
 }
 
+// The kept slices handed to `consumer` as they are decoded; null if the series needs float later.
+ImageBase<3>::Pointer
+StreamDicomSlices(const DicomSeriesSlices & series, const std::string & what, DicomSeriesSliceConsumer & consumer, Command * progress)
+{
+  ImageBase<3>::Pointer grid;
+  try
+  {
+    grid = StreamDicomSeriesPixels(series, consumer, progress);
+  }
+  catch (const ExceptionObject & e)
+  {
+    Fail("cannot read " + what + ": " + e.GetDescription());
+  }
+  if (grid)
+  {
+    AttachReadNotes(grid, series);
+  }
+  return grid;
+}
+
+// A DICOM file's header checked: a series of one.
+DicomSeriesSlices
+CheckDicomFile(const std::string & path)
+{
+  const DicomSliceHeader header = ReadDicomSliceHeader(path);
+  if (!header.Usable())
+  {
+    throw DicomInputRefused(header.FirstFault());
+  }
+  return CheckDicomSeries({ header }, header.seriesInstanceUID);
+}
+
 // One file through the image IO chosen for it (no other reader is offered the file).
 template <typename TPixel>
 ImageBase<3>::Pointer
@@ -185,13 +217,8 @@ ReadWithImageIO(const std::string & path, ImageIOBase * io, const char * what, C
 ImageBase<3>::Pointer
 ReadDicomFile(const std::string & path, Command * progress)
 {
-  const DicomSliceHeader header = ReadDicomSliceHeader(path);
-  if (!header.Usable())
-  {
-    throw DicomInputRefused(header.FirstFault());
-  }
   // A series of one: its plane from Image Position/Orientation Patient, its third spacing GDCM's.
-  return ReadDicomSlices(CheckDicomSeries({ header }, header.seriesInstanceUID), "the DICOM file \"" + path + "\"", progress);
+  return ReadDicomSlices(CheckDicomFile(path), "the DICOM file \"" + path + "\"", progress);
 }
 
 // The image IO a volume file's extension names; no other reader sees the file.
@@ -292,6 +319,23 @@ ReadCurveFiducialImageInStoredType(const std::string & path, const std::string &
     return ReadDicomSlices(SelectDicomSeries(scan, uid), "the DICOM series " + uid + " in \"" + path + "\"", progress);
   }
   return HasDicomMagic(path) ? ReadDicomFile(path, progress) : ReadVolumeFile(path, progress);
+}
+
+ImageBase<3>::Pointer
+StreamCurveFiducialImageSlices(const std::string & path, const std::string & seriesUID, DicomSeriesSliceConsumer & consumer,
+                               Command * progress)
+{
+  if (!fs::exists(path))
+  {
+    Fail("image \"" + path + "\" does not exist");
+  }
+  if (fs::is_directory(path))
+  {
+    const DicomDirectoryScan scan = ScanDicomDirectory(path); // the one pass over the directory
+    const std::string        uid = ChooseSeries(scan, seriesUID);
+    return StreamDicomSlices(SelectDicomSeries(scan, uid), "the DICOM series " + uid + " in \"" + path + "\"", consumer, progress);
+  }
+  return HasDicomMagic(path) ? StreamDicomSlices(CheckDicomFile(path), "the DICOM file \"" + path + "\"", consumer, progress) : nullptr;
 }
 
 CurveFiducialImageType::Pointer

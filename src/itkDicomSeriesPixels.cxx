@@ -5,6 +5,7 @@
 #include "itkDicomSeriesPixels.h"
 
 #include "itkMetaDataObject.h"
+#include "itkMultiThreaderBase.h"
 #include "itkProcessObject.h"
 #include "itkVector.h"
 
@@ -18,7 +19,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <atomic>
 #include <limits>
+#include <memory>
+#include <mutex>
 #include <type_traits>
 
 namespace itk
@@ -333,7 +337,189 @@ FileDirection(const double * cosines)
   }
   return direction;
 }
+/** ImageSeriesReader's slice spacing: the first-to-last distance over n − 1. */
+double
+SeriesSliceSpacing(const ImageBase<3>::PointType & origin, const ImageBase<3>::PointType & lastOrigin, std::size_t n,
+                   double single)
+{
+  if (n < 2)
+  {
+    return single;
+  }
+  const Vector<double, 3> span = lastOrigin - origin;
+  const double            length = span.GetNorm();
+  return Math::AlmostEquals(length, 0.0) ? 1.0 : length / static_cast<double>(n - 1);
+}
+
+ImageBase<3>::PointType
+OriginOf(const DecodedSlice & slice)
+{
+  ImageBase<3>::PointType p;
+  for (unsigned d = 0; d < 3; ++d)
+  {
+    p[d] = slice.origin[d];
+  }
+  return p;
+}
+
+/** What one thread of StreamDicomSeriesPixels reuses from slice to slice. */
+struct StreamBuffers
+{
+  DecodedSlice                slice;
+  std::vector<short>          shorts;
+  std::vector<unsigned short> unsignedShorts;
+  std::vector<float>          floats;
+};
+
+template <typename TPixel>
+bool
+ConsumeAs(const DecodedSlice & slice, std::size_t n, std::vector<TPixel> & buffer, IndexValueType k, DicomSeriesSliceConsumer & consumer)
+{
+  buffer.resize(n); // once per thread: later slices reuse it
+  if (!RescaleSlice(slice, n, buffer.data()))
+  {
+    return false;
+  }
+  consumer.Slice(k, buffer.data());
+  return true;
+}
+
+template <typename TPixel>
+ImageBase<3>::Pointer
+MakeGrid(const ImageRegion<3> & region)
+{
+  auto grid = Image<TPixel, 3>::New();
+  grid->SetRegions(region); // no buffer: the pixels go to the consumer slice by slice
+  return grid.GetPointer();
+}
 } // namespace
+
+ImageBase<3>::Pointer
+StreamDicomSeriesPixels(const DicomSeriesSlices & series, DicomSeriesSliceConsumer & consumer, Command * progress)
+{
+  const std::size_t n = series.slices.size();
+  if (n == 0)
+  {
+    Fail("the DICOM series " + series.uid + " has no slice to read");
+  }
+  const DicomSliceHeader & firstHeader = series.slices.front();
+  ImageRegion<3>           region;
+  region.SetSize({ { firstHeader.columns, firstHeader.rows, n } });
+  const std::size_t pixels = region.GetSize(0) * region.GetSize(1);
+
+  auto meter = ReadProgress::New();
+  if (progress)
+  {
+    meter->AddObserver(ProgressEvent(), progress);
+  }
+  gdcm::ImageHelper::SetForceRescaleInterceptSlope(true); // as GDCMImageIO sets it: MR and PET rescaled too
+  // The first and last files give the type, the dictionary and the grid, as ReadDicomSeriesPixels.
+  StreamBuffers             first, last;
+  MetaDataDictionary        dictionary;
+  ImageBase<3>::PointType   origin, lastOrigin;
+  ImageBase<3>::SpacingType spacing;
+  ImageBase<3>::DirectionType direction;
+  {
+    gdcm::ImageReader reader;
+    Decode(firstHeader, pixels, reader, first.slice);
+    CopyTextFields(reader.GetFile(), dictionary);
+    origin = lastOrigin = OriginOf(first.slice);
+    for (unsigned d = 0; d < 3; ++d)
+    {
+      spacing[d] = first.slice.spacing[d];
+    }
+    direction = FileDirection(first.slice.cosines);
+  }
+  if (n > 1)
+  {
+    gdcm::ImageReader reader;
+    Decode(series.slices.back(), pixels, reader, last.slice);
+    lastOrigin = OriginOf(last.slice);
+  }
+  spacing[2] = SeriesSliceSpacing(origin, lastOrigin, n, spacing[2]);
+  const Kind            kind = ChooseKind(first.slice);
+  ImageBase<3>::Pointer grid = kind == Kind::Short           ? MakeGrid<short>(region)
+                               : kind == Kind::UnsignedShort ? MakeGrid<unsigned short>(region)
+                                                             : MakeGrid<float>(region);
+  grid->SetOrigin(origin);
+  grid->SetSpacing(spacing);
+  grid->SetDirection(direction);
+  grid->SetMetaDataDictionary(dictionary);
+  consumer.Begin(grid);
+
+  // Slice k rescaled into the thread's buffer and consumed; false if it leaves the grid's type.
+  const auto consume = [&](IndexValueType k, StreamBuffers & b) {
+    return kind == Kind::Short           ? ConsumeAs(b.slice, pixels, b.shorts, k, consumer)
+           : kind == Kind::UnsignedShort ? ConsumeAs(b.slice, pixels, b.unsignedShorts, k, consumer)
+                                         : ConsumeAs(b.slice, pixels, b.floats, k, consumer);
+  };
+  if (!consume(0, first) || (n > 1 && !consume(IndexValueType(n - 1), last)))
+  {
+    return nullptr;
+  }
+  first = StreamBuffers(); // its buffers released: the threads keep their own
+  last = StreamBuffers();
+
+  // The files between, in parallel; each thread decodes into buffers it keeps.
+  std::mutex                                  mutex;
+  std::vector<std::unique_ptr<StreamBuffers>> free;
+  std::atomic<bool>                           widened{ false };
+  std::string                                 failure;
+  if (n > 2)
+  {
+    MultiThreaderBase::New()->ParallelizeArray(
+      1,
+      n - 1,
+      [&](SizeValueType k) {
+        std::unique_ptr<StreamBuffers> b;
+        {
+          std::lock_guard<std::mutex> lock(mutex);
+          if (widened || !failure.empty())
+          {
+            return;
+          }
+          if (!free.empty())
+          {
+            b = std::move(free.back());
+            free.pop_back();
+          }
+        }
+        if (!b)
+        {
+          b = std::make_unique<StreamBuffers>();
+        }
+        try
+        {
+          gdcm::ImageReader reader; // one parse of the file: header and pixel data
+          Decode(series.slices[k], pixels, reader, b->slice);
+          b->slice.origin = b->slice.spacing = b->slice.cosines = nullptr; // the reader's
+          if (!consume(IndexValueType(k), *b))
+          {
+            widened = true;
+          }
+        }
+        catch (const ExceptionObject & e)
+        {
+          std::lock_guard<std::mutex> lock(mutex);
+          failure = e.GetDescription();
+        }
+        catch (const std::exception & e)
+        {
+          std::lock_guard<std::mutex> lock(mutex);
+          failure = e.what();
+        }
+        std::lock_guard<std::mutex> lock(mutex);
+        free.push_back(std::move(b));
+      },
+      meter);
+  }
+  if (!failure.empty())
+  {
+    Fail(failure);
+  }
+  meter->UpdateProgress(1.0f);
+  return widened ? nullptr : grid;
+}
 
 ImageBase<3>::Pointer
 ReadDicomSeriesPixels(const DicomSeriesSlices & series, Command * progress)
@@ -382,13 +568,7 @@ ReadDicomSeriesPixels(const DicomSeriesSlices & series, Command * progress)
     volume->Put(k, slice);
     meter->UpdateProgress(static_cast<float>(k + 1) / static_cast<float>(n));
   }
-  if (n > 1)
-  {
-    // ImageSeriesReader's slice spacing: the first-to-last distance over n − 1.
-    const Vector<double, 3> span = lastOrigin - origin;
-    const double            length = span.GetNorm();
-    spacing[2] = Math::AlmostEquals(length, 0.0) ? 1.0 : length / static_cast<double>(n - 1);
-  }
+  spacing[2] = SeriesSliceSpacing(origin, lastOrigin, n, spacing[2]);
   ImageBase<3>::Pointer image = volume->Result();
   image->SetOrigin(origin);
   image->SetSpacing(spacing);

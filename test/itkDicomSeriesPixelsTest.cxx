@@ -14,7 +14,10 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <algorithm>
 #include <limits>
+#include <mutex>
+#include <typeinfo>
 
 namespace fs = std::filesystem;
 using namespace itk::testing;
@@ -40,6 +43,102 @@ Checked(const std::string & dir)
   return itk::SelectDicomSeries(scan, scan.Series().front().uid);
 }
 
+template <typename TPixel>
+bool
+Is(const itk::ImageBase<3> * image)
+{
+  return dynamic_cast<const itk::Image<TPixel, 3> *>(image) != nullptr;
+}
+
+/** What StreamDicomSeriesPixels hands over, kept: the grid and each slice's pixels as float. */
+class SliceCollector : public itk::DicomSeriesSliceConsumer
+{
+public:
+  void
+  Begin(itk::ImageBase<3> * grid) override
+  {
+    this->grid = grid;
+    slicePixels = grid->GetLargestPossibleRegion().GetSize(0) * grid->GetLargestPossibleRegion().GetSize(1);
+    values.assign(grid->GetLargestPossibleRegion().GetNumberOfPixels(), std::numeric_limits<float>::quiet_NaN());
+    times.assign(grid->GetLargestPossibleRegion().GetSize(2), 0);
+  }
+  void
+  Slice(itk::IndexValueType k, const short * pixels) override
+  {
+    this->Keep(k, pixels);
+  }
+  void
+  Slice(itk::IndexValueType k, const unsigned short * pixels) override
+  {
+    this->Keep(k, pixels);
+  }
+  void
+  Slice(itk::IndexValueType k, const float * pixels) override
+  {
+    this->Keep(k, pixels);
+  }
+
+  itk::ImageBase<3>::Pointer grid;
+  std::size_t          slicePixels = 0;
+  std::vector<float>   values;
+  std::vector<int>     times; // how often each slice came
+
+private:
+  template <typename TPixel>
+  void
+  Keep(itk::IndexValueType k, const TPixel * pixels)
+  {
+    std::lock_guard<std::mutex> lock(m_Mutex);
+    ++times.at(std::size_t(k));
+    std::transform(pixels, pixels + slicePixels, values.begin() + std::ptrdiff_t(std::size_t(k) * slicePixels),
+                   [](TPixel v) { return static_cast<float>(v); });
+  }
+  std::mutex m_Mutex;
+};
+
+/** The streamed read of `series` against the stored read: the same grid, dictionary and pixel
+ * type, each slice once with the same values bit for bit; or null when the stored read widened
+ * to float after its first slice. */
+void
+ExpectStreamedSameAsStored(const itk::DicomSeriesSlices & series, const itk::ImageBase<3> * stored)
+{
+  SliceCollector             collected;
+  itk::ImageBase<3>::Pointer grid = itk::StreamDicomSeriesPixels(series, collected);
+  if (!grid)
+  {
+    ASSERT_TRUE(Is<float>(stored)) << "the stream gave up but the stored read did not widen";
+    ASSERT_NE(collected.grid, nullptr);
+    EXPECT_FALSE(Is<float>(collected.grid)) << "the first slice chose float: nothing to widen";
+    return;
+  }
+  EXPECT_EQ(grid, collected.grid);
+  EXPECT_EQ(typeid(*grid), typeid(*stored));
+  EXPECT_EQ(grid->GetLargestPossibleRegion(), stored->GetLargestPossibleRegion());
+  EXPECT_EQ(grid->GetOrigin(), stored->GetOrigin());
+  EXPECT_EQ(grid->GetSpacing(), stored->GetSpacing());
+  EXPECT_EQ(grid->GetDirection(), stored->GetDirection());
+  EXPECT_EQ(grid->GetMetaDataDictionary().GetKeys(), stored->GetMetaDataDictionary().GetKeys());
+  for (const std::string & key : stored->GetMetaDataDictionary().GetKeys())
+  {
+    std::string a, b;
+    if (itk::ExposeMetaData<std::string>(stored->GetMetaDataDictionary(), key, a))
+    {
+      EXPECT_TRUE(itk::ExposeMetaData<std::string>(grid->GetMetaDataDictionary(), key, b));
+      EXPECT_EQ(a, b) << key;
+    }
+  }
+  EXPECT_EQ(collected.times, std::vector<int>(series.slices.size(), 1));
+  itk::VisitCurveFiducialImage(stored, [&](const auto * image) {
+    std::size_t differ = 0;
+    for (std::size_t i = 0; i < collected.values.size(); ++i)
+    {
+      const float a = static_cast<float>(image->GetBufferPointer()[i]), b = collected.values[i];
+      differ += std::memcmp(&a, &b, sizeof a) != 0;
+    }
+    EXPECT_EQ(differ, 0u) << "of " << collected.values.size() << " voxels";
+  });
+}
+
 /** The stored read of `dir`, checked against the float series read: same grid, the same
  * voxels bit for bit. Returns the stored image. */
 itk::ImageBase<3>::Pointer
@@ -62,14 +161,8 @@ ExpectSameAsFloatSeriesRead(const std::string & dir)
     }
     EXPECT_EQ(differ, 0u) << "of " << n << " voxels";
   });
+  ExpectStreamedSameAsStored(series, stored);
   return stored;
-}
-
-template <typename TPixel>
-bool
-Is(const itk::ImageBase<3> * image)
-{
-  return dynamic_cast<const itk::Image<TPixel, 3> *>(image) != nullptr;
 }
 
 void

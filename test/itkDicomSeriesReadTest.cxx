@@ -5,6 +5,7 @@
  *=========================================================================*/
 #include "itkCurveFiducialImageFile.h"
 #include "itkCurveFiducialImageRegistrationFilter.h"
+#include "itkCurveFiducialPixelTypes.h"
 #include "itkDicomTestUtilities.h"
 #include "itkSliceGeometry.h"
 
@@ -65,8 +66,9 @@ ShearedSeries(const std::string & name, double shear)
 }
 
 // The largest displacement between the true and the found pose over the frame's extent.
+template <typename TRegistration>
 double
-LargestError(const itk::CurveFiducialImageRegistrationFilter<ImageType> * registration)
+LargestError(const TRegistration * registration)
 {
   const cfr::RigidTransform truth = TruePose(), found = registration->GetImageFromDevice();
   double                    worst = 0;
@@ -100,7 +102,7 @@ RegistrationError(const ImageType * image)
     return 1e9;
   }
   std::cout << cfr::ToString(registration->GetResult().status) << ": " << registration->GetResult().message << "\n";
-  return registration->GetResult().Succeeded() ? LargestError(registration) : 1e9;
+  return registration->GetResult().Succeeded() ? LargestError(registration.GetPointer()) : 1e9;
 }
 
 std::string
@@ -117,12 +119,129 @@ RefusalOf(const std::string & path)
   return "read";
 }
 
+/** Each slice of a series fed, as it is decoded, to a composite filter of the grid's type. */
+class StreamedRegistration : public itk::DicomSeriesSliceConsumer
+{
+public:
+  template <typename TPixel>
+  using Filter = itk::CurveFiducialImageRegistrationFilter<itk::Image<TPixel, 3>>;
+
+  void
+  Begin(itk::ImageBase<3> * grid) override
+  {
+    itk::VisitCurveFiducialImage(grid, [this](const auto * image) {
+      using PixelType = typename std::remove_pointer_t<decltype(image)>::PixelType;
+      auto registration = Filter<PixelType>::New();
+      registration->SetInput(image);
+      registration->SetPattern(cfr::FiducialPattern::Paper());
+      registration->BeginSlices();
+      this->Set(registration.GetPointer());
+    });
+  }
+  void
+  Slice(itk::IndexValueType k, const short * pixels) override
+  {
+    m_Short->AddSlice(k, pixels);
+  }
+  void
+  Slice(itk::IndexValueType k, const unsigned short * pixels) override
+  {
+    ADD_FAILURE() << "the phantom is read as short";
+    (void)k, (void)pixels;
+  }
+  void
+  Slice(itk::IndexValueType k, const float * pixels) override
+  {
+    ADD_FAILURE() << "the phantom is read as short";
+    (void)k, (void)pixels;
+  }
+  template <typename TFilter>
+  void
+  Set(TFilter * f)
+  {
+    if constexpr (std::is_same<TFilter, Filter<short>>::value)
+    {
+      m_Short = f;
+    }
+  }
+
+  typename Filter<short>::Pointer m_Short;
+};
+
+/** Two detections that must be the same: every slice's plane, field and candidates, bit for bit. */
+void
+ExpectSameCandidates(const itk::FiducialCandidateSet & a, const itk::FiducialCandidateSet & b)
+{
+  ASSERT_EQ(a.GetSlices().size(), b.GetSlices().size());
+  std::size_t total = 0;
+  for (std::size_t k = 0; k < a.GetSlices().size(); ++k)
+  {
+    const itk::FiducialCandidateSlice &sa = a.GetSlices()[k], &sb = b.GetSlices()[k];
+    EXPECT_EQ(sa.sliceIndex, sb.sliceIndex);
+    EXPECT_EQ(sa.plane.origin, sb.plane.origin) << k;
+    EXPECT_EQ(sa.plane.u, sb.plane.u) << k;
+    EXPECT_EQ(sa.plane.v, sb.plane.v) << k;
+    EXPECT_EQ(sa.fieldMin, sb.fieldMin) << k;
+    EXPECT_EQ(sa.fieldMax, sb.fieldMax) << k;
+    ASSERT_EQ(sa.candidates.size(), sb.candidates.size()) << k;
+    for (std::size_t i = 0; i < sa.candidates.size(); ++i)
+    {
+      const itk::FiducialCandidate &ca = sa.candidates[i], &cb = sb.candidates[i];
+      EXPECT_EQ(ca.position, cb.position) << k << " " << i;
+      EXPECT_EQ(ca.area, cb.area);
+      EXPECT_EQ(ca.meanIntensity, cb.meanIntensity);
+      EXPECT_EQ(ca.roundness, cb.roundness);
+    }
+    total += sa.candidates.size();
+  }
+  EXPECT_GT(total, 0u) << "the phantom shows its fiducials";
+}
+
 bool
 AnyContains(const std::vector<std::string> & lines, const std::string & words)
 {
   return std::any_of(lines.begin(), lines.end(), [&](const std::string & l) { return l.find(words) != std::string::npos; });
 }
 } // namespace
+
+TEST(DicomSeriesRead, DetectionAsTheSlicesAreDecodedGivesTheVolumesCandidatesAndPose)
+{
+  // A tilted gantry: each slice's own plane comes with the grid too.
+  const std::string dir = ShearedSeries("series-streamed", 0.3);
+  using ShortImage = itk::Image<short, 3>;
+  const itk::ImageBase<3>::Pointer stored = itk::ReadCurveFiducialImageInStoredType(dir);
+  const auto *                     volume = dynamic_cast<const ShortImage *>(stored.GetPointer());
+  ASSERT_NE(volume, nullptr) << "the CT phantom is read as short";
+  auto whole = itk::CurveFiducialImageRegistrationFilter<ShortImage>::New();
+  whole->SetInput(volume);
+  whole->SetPattern(cfr::FiducialPattern::Paper());
+  whole->Update();
+  ASSERT_TRUE(whole->GetResult().Succeeded()) << whole->GetResult().message;
+
+  StreamedRegistration             streamed;
+  const itk::ImageBase<3>::Pointer grid = itk::StreamCurveFiducialImageSlices(dir, "", streamed);
+  ASSERT_NE(grid, nullptr);
+  ASSERT_NE(streamed.m_Short, nullptr);
+  EXPECT_EQ(grid->GetBufferedRegion(), stored->GetBufferedRegion());
+  EXPECT_EQ(itk::AttachedSlicePlanes(grid).size(), Slices);
+  EXPECT_EQ(itk::SliceFiles(grid), itk::SliceFiles(stored));
+  EXPECT_EQ(itk::ReadWarnings(grid), itk::ReadWarnings(stored));
+  streamed.m_Short->Update();
+  ExpectSameCandidates(*whole->GetCandidates(), *streamed.m_Short->GetCandidates());
+  const cfr::PoseResult &a = whole->GetResult(), &b = streamed.m_Short->GetResult();
+  EXPECT_EQ(a.status, b.status);
+  EXPECT_EQ(whole->GetImageFromRobot().R, streamed.m_Short->GetImageFromRobot().R);
+  EXPECT_EQ(whole->GetImageFromRobot().b, streamed.m_Short->GetImageFromRobot().b);
+  EXPECT_EQ(a.rmsResidual, b.rmsResidual);
+  EXPECT_LT(LargestError(streamed.m_Short.GetPointer()), 0.1);
+
+  // A volume file is not streamed: nothing consumed, read it whole.
+  StreamedRegistration unused;
+  const std::string    nrrd = TempPath("series-streamed.nrrd");
+  itk::WriteCurveFiducialImage(itk::ReadCurveFiducialImage(dir), nrrd);
+  EXPECT_EQ(itk::StreamCurveFiducialImageSlices(nrrd, "", unused), nullptr);
+  EXPECT_EQ(unused.m_Short, nullptr);
+}
 
 TEST(DicomSeriesRead, ATiltedGantryIsExactWithEachSlicesOwnPosition)
 {

@@ -13,6 +13,9 @@
  *      --pipeline DIR OUT    the registration stage by stage, as the tool runs it: read (in
  *                            the stored type), detect, solve, write transform + report,
  *                            resample + write volume (in the type read);
+ *      --streamed DIR OUT    the registration as the tool runs it without --outputVolume:
+ *                            each slice detected as it is decoded, no volume
+ *                            (StreamCurveFiducialImageSlices), then solve, write;
  *      the tool itself       CurveFiducialRegistration on the series, without and with
  *                            --outputVolume (whole processes: CPU and peak RSS as the kernel
  *                            counts them, start-up included).
@@ -30,6 +33,13 @@
  *    CALLGRIND_ZERO_STATS and CALLGRIND_DUMP_STATS: under
  *    `valgrind --tool=callgrind` the dump callgrind.out.<pid>.1 counts detection only.
  *    --dump prints every candidate to full precision (to compare two builds' detections).
+ *
+ *  CurveFiducialPipelineBenchmark --to-dicom FILE DIR
+ *    A volume file written as an MR DICOM series (to run --stream-detect on a real MR).
+ *
+ *  CurveFiducialPipelineBenchmark --stream-detect DIR
+ *    Each slice of a DICOM series detected as it is decoded; every candidate printed as
+ *    --dump prints it (to compare with `--detect DIR --dump`, the volume's detection).
  *
  *  CurveFiducialPipelineBenchmark --coverage FILE
  *    How much of each slice a coarse pass with a provable bound on the top-hat would still
@@ -66,6 +76,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -249,6 +260,32 @@ ItkShortRead(const std::string & directory)
   return EXIT_SUCCESS;
 }
 
+/** The stages after detection: solve, then write the transform and the report into `out`;
+ * the stage names get `suffix`. */
+itk::CurveFiducialRegistrationFilter::Pointer
+SolveAndWrite(const itk::FiducialCandidateSet * candidates, const std::string & directory, const std::string & out,
+              StageMeter & meter, const std::string & suffix)
+{
+  const cfr::FiducialPattern pattern = cfr::FiducialPattern::Paper();
+  meter.Start();
+  auto registration = itk::CurveFiducialRegistrationFilter::New();
+  registration->SetCandidates(candidates);
+  registration->SetPattern(pattern);
+  registration->Update();
+  meter.Stop("solve" + suffix);
+  std::cout << "info status" << suffix << " " << cfr::ToString(registration->GetResult().status) << std::endl;
+
+  meter.Start();
+  itk::WriteRigidTransformFile(registration->GetImageFromRobot(), out + "/image_from_robot" + suffix + ".tfm");
+  cfr::RegistrationContext context;
+  context.input = directory;
+  context.inputKind = "dicom-directory";
+  cfr::WriteRegistrationReport(pattern, candidates->ToObservations(), registration->GetResult(), context,
+                               out + "/report" + suffix + ".json");
+  meter.Stop("write" + suffix);
+  return registration;
+}
+
 /** The stages after the read, on the image in the type it was read in. */
 template <typename ImageType>
 void
@@ -263,23 +300,7 @@ PipelineStages(const ImageType * image, const std::string & directory, const std
   meter.Stop("detect");
   std::cout << "info candidates " << detector->GetOutput()->GetNumberOfCandidates() << std::endl;
 
-  meter.Start();
-  auto registration = itk::CurveFiducialRegistrationFilter::New();
-  registration->SetCandidates(detector->GetOutput());
-  registration->SetPattern(pattern);
-  registration->Update();
-  meter.Stop("solve");
-  std::cout << "info status " << cfr::ToString(registration->GetResult().status) << std::endl;
-
-  meter.Start();
-  itk::WriteRigidTransformFile(registration->GetImageFromRobot(), out + "/image_from_robot.tfm");
-  cfr::RegistrationContext context;
-  context.input = directory;
-  context.inputKind = "dicom-directory";
-  cfr::WriteRegistrationReport(pattern, detector->GetOutput()->ToObservations(), registration->GetResult(), context,
-                               out + "/report.json");
-  meter.Stop("write");
-
+  const auto registration = SolveAndWrite(detector->GetOutput(), directory, out, meter, "");
   // For comparison: detection inside the region a user would draw around the frame (the
   // frame's box, as registered, 10 mm around its fiducials).
   {
@@ -329,6 +350,110 @@ Pipeline(const std::string & directory, const std::string & out)
   return EXIT_SUCCESS;
 }
 
+/** Every candidate to full precision, a line each (to compare two detections byte for byte). */
+void
+DumpCandidates(const itk::FiducialCandidateSet * candidates)
+{
+  for (const itk::FiducialCandidateSlice & s : candidates->GetSlices())
+  {
+    for (const itk::FiducialCandidate & c : s.candidates)
+    {
+      std::printf("%d %.17g %.17g %.17g %.17g %.17g %.17g\n", s.sliceIndex, c.position[0], c.position[1], c.position[2], c.area,
+                  c.roundness, c.meanIntensity);
+    }
+  }
+}
+
+/** Each slice handed to a detector of the grid's pixel type as it is decoded. */
+class StreamedDetection : public itk::DicomSeriesSliceConsumer
+{
+public:
+  void
+  Begin(itk::ImageBase<3> * grid) override
+  {
+    itk::VisitCurveFiducialImage(grid, [this](const auto * image) {
+      using ImageType = std::remove_cv_t<std::remove_pointer_t<decltype(image)>>;
+      auto detector = itk::FiducialCandidateDetector<ImageType>::New();
+      detector->SetInput(image);
+      detector->SetPattern(cfr::FiducialPattern::Paper());
+      detector->BeginSlices();
+      this->Detector(image) = detector;
+      m_End = [detector] { return detector->EndSlices(); };
+    });
+  }
+  void
+  Slice(itk::IndexValueType k, const short * pixels) override
+  {
+    m_Short->AddSlice(k, pixels);
+  }
+  void
+  Slice(itk::IndexValueType k, const unsigned short * pixels) override
+  {
+    m_UnsignedShort->AddSlice(k, pixels);
+  }
+  void
+  Slice(itk::IndexValueType k, const float * pixels) override
+  {
+    m_Float->AddSlice(k, pixels);
+  }
+  itk::FiducialCandidateSet::Pointer
+  End()
+  {
+    return m_End();
+  }
+
+private:
+  template <typename TPixel>
+  using DetectorPointer = typename itk::FiducialCandidateDetector<itk::Image<TPixel, 3>>::Pointer;
+  DetectorPointer<short> &
+  Detector(const itk::Image<short, 3> *)
+  {
+    return m_Short;
+  }
+  DetectorPointer<unsigned short> &
+  Detector(const itk::Image<unsigned short, 3> *)
+  {
+    return m_UnsignedShort;
+  }
+  DetectorPointer<float> &
+  Detector(const itk::Image<float, 3> *)
+  {
+    return m_Float;
+  }
+  DetectorPointer<short>                              m_Short;
+  DetectorPointer<unsigned short>                     m_UnsignedShort;
+  DetectorPointer<float>                              m_Float;
+  std::function<itk::FiducialCandidateSet::Pointer()> m_End;
+};
+
+/** The registration as the tool runs it without --outputVolume: each slice detected as it is
+ * decoded (StreamCurveFiducialImageSlices), no volume; then solve and write. `out` empty: only
+ * the candidates, dumped. */
+int
+Streamed(const std::string & directory, const std::string & out, bool dump)
+{
+  StageMeter meter;
+  meter.Start();
+  StreamedDetection                consumer;
+  const itk::ImageBase<3>::Pointer grid = itk::StreamCurveFiducialImageSlices(directory, "", consumer);
+  if (!grid)
+  {
+    std::cerr << directory << ": not a DICOM series that can be streamed (a volume file, or it widens to float)\n";
+    return EXIT_FAILURE;
+  }
+  const itk::FiducialCandidateSet::Pointer candidates = consumer.End();
+  meter.Stop("stream");
+  std::cout << "info read-children-cpu-stream " << LiveChildrenCpuSeconds() << std::endl;
+  if (dump)
+  {
+    DumpCandidates(candidates);
+    std::cout << candidates->GetNumberOfCandidates() << " candidates\n";
+    return EXIT_SUCCESS;
+  }
+  SolveAndWrite(candidates, directory, out, meter, "-stream");
+  return EXIT_SUCCESS;
+}
+
 /** Detection alone, counted by callgrind between ZERO_STATS and DUMP_STATS. */
 int
 DetectOnly(const std::string & file, bool asShort, bool dump)
@@ -347,16 +472,9 @@ DetectOnly(const std::string & file, bool asShort, bool dump)
     detector->Update();
     CALLGRIND_DUMP_STATS_AT("detect");
     candidates = detector->GetOutput()->GetNumberOfCandidates();
-    for (const itk::FiducialCandidateSlice & s : detector->GetOutput()->GetSlices())
+    if (dump)
     {
-      for (const itk::FiducialCandidate & c : s.candidates)
-      {
-        if (dump)
-        {
-          std::printf("%d %.17g %.17g %.17g %.17g %.17g %.17g\n", s.sliceIndex, c.position[0], c.position[1], c.position[2],
-                      c.area, c.roundness, c.meanIntensity);
-        }
-      }
+      DumpCandidates(detector->GetOutput());
     }
   };
   if (asShort)
@@ -642,6 +760,8 @@ Benchmark(const std::string & self, const Options & o)
     { "write", "write transform + report" },
     { "resample", "resample + write volume" },
     { "registration", "registration (read … write)" },
+    { "stream", "read + detect slice by slice (no volume)" },
+    { "registration-stream", "registration, slice by slice (stream … write)" },
     { "with-volume", "with --outputVolume (all stages)" },
     { "tool", "the tool, whole process: registration" },
     { "tool-volume", "the tool, whole process: with --outputVolume" },
@@ -654,6 +774,7 @@ Benchmark(const std::string & self, const Options & o)
     bare = RunChild({ self, "--bare", o.work + "/dicom" });
     const ChildReport itkShort = RunChild({ self, "--itk-short", o.work + "/dicom" });
     last = RunChild({ self, "--pipeline", o.work + "/dicom", o.work + "/out" });
+    const ChildReport streamed = RunChild({ self, "--streamed", o.work + "/dicom", o.work + "/out" });
     const std::vector<std::string> tool = { CFR_TOOL_PATH, "--input", o.work + "/dicom", "--outputTransform",
                                             o.work + "/out/tool.tfm", "--report", o.work + "/out/tool.json",
                                             "--progress", "none" };
@@ -665,8 +786,13 @@ Benchmark(const std::string & self, const Options & o)
     s["tool-volume"] = { withVolume.cpu, withVolume.wall, double(withVolume.maxRssKiB) };
     s["bare"] = bare.stages.at("bare");
     s["itk-short"] = itkShort.stages.at("itk-short");
+    for (const auto & [name, figures] : streamed.stages)
+    {
+      s[name] = figures;
+    }
     for (const auto & [total, parts] : std::map<std::string, std::vector<std::string>>{
            { "registration", { "read", "detect", "solve", "write" } },
+           { "registration-stream", { "stream", "solve-stream", "write-stream" } },
            { "with-volume", { "read", "detect", "solve", "write", "resample" } } })
     {
       std::vector<double> sum = { 0, 0, 0 };
@@ -716,6 +842,9 @@ Benchmark(const std::string & self, const Options & o)
               last.info["read-children-cpu"].c_str());
   const cfr::RigidTransform imageFromRobot = itk::ReadRigidTransformFile(o.work + "/out/image_from_robot.tfm");
   std::printf("RMS TRE %.4f mm (targets within 60 mm of the axis, z 0..75 mm)\n", RmsTre(imageFromRobot, imageFromDevice));
+  const cfr::RigidTransform streamedFromRobot = itk::ReadRigidTransformFile(o.work + "/out/image_from_robot-stream.tfm");
+  std::printf("slice by slice: the same pose bit for bit: %s\n",
+              streamedFromRobot.R == imageFromRobot.R && streamedFromRobot.b == imageFromRobot.b ? "yes" : "NO");
   if (!o.keep)
   {
     fs::remove_all(o.work);
@@ -742,6 +871,22 @@ main(int argc, char * argv[])
     if (a.size() >= 4 && a[1] == "--pipeline")
     {
       return Pipeline(a[2], a[3]);
+    }
+    if (a.size() >= 4 && a[1] == "--streamed")
+    {
+      return Streamed(a[2], a[3], false);
+    }
+    if (a.size() >= 4 && a[1] == "--to-dicom")
+    {
+      // A volume file as an MR DICOM series (e.g. the Z-frame MR, to check the streamed read on it).
+      itk::DicomWriteOptions options;
+      options.modality = "MR";
+      itk::WriteDicomSeries(itk::ReadCurveFiducialImage(a[2]), a[3], options);
+      return EXIT_SUCCESS;
+    }
+    if (a.size() >= 3 && a[1] == "--stream-detect")
+    {
+      return Streamed(a[2], "", true);
     }
     if (a.size() >= 3 && a[1] == "--detect")
     {
@@ -796,6 +941,7 @@ main(int argc, char * argv[])
                   << " [--size nx ny nz] [--spacing sx sy sz] [--runs n] [--threads t] [--work dir] [--keep | --reuse]\n"
                      "       "
                   << a[0] << " --detect FILE [--short] [--dump]   (detection alone, for callgrind)\n"
+                  << "       " << a[0] << " --stream-detect DIR   (each slice detected as decoded; its candidates dumped)\n"
                   << "       " << a[0] << " --coverage FILE   (what a provable coarse pass would leave to the exact search)\n";
         return 2;
       }

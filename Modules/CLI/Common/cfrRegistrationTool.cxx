@@ -400,19 +400,23 @@ ContextFromRequest(const Request & request)
   return context;
 }
 
+// The input read whole, or, given a consumer, slice by slice into it (null when it must be read
+// whole after all: a volume file, or a series that needs float after its first slice).
 ImagePointer
-ReadInputImage(const Request & request, ProgressReporter & progress, RegistrationContext & context)
+ReadInputImage(const Request & request, ProgressReporter & progress, RegistrationContext & context,
+               itk::DicomSeriesSliceConsumer * consumer = nullptr)
 {
   if (!Exists(request.input))
   {
     throw ToolError(ExitUnreadableInput, "--input " + request.input + " does not exist; give a DICOM directory, a DICOM file or a volume file (NRRD, NIfTI, MetaImage)");
   }
-  progress.StartStage("Reading", "Reading " + request.input);
+  progress.StartStage("Reading", "Reading " + request.input + (consumer ? " and detecting the fiducial cross-sections slice by slice" : ""));
   ImagePointer image;
   try
   {
     itk::Command::Pointer command = progress.MakeCommand();
-    image = itk::ReadCurveFiducialImageInStoredType(request.input, request.seriesUID, command);
+    image = consumer ? itk::StreamCurveFiducialImageSlices(request.input, request.seriesUID, *consumer, command)
+                     : itk::ReadCurveFiducialImageInStoredType(request.input, request.seriesUID, command);
   }
   catch (const itk::ExceptionObject & e)
   {
@@ -425,6 +429,10 @@ ReadInputImage(const Request & request, ProgressReporter & progress, Registratio
     throw ToolError(ExitUnreadableInput, "--input " + request.input + ": " + e.what());
   }
   progress.EndStage();
+  if (!image)
+  {
+    return image;
+  }
   // What the read warned about goes to the user now and into the report.
   context.inputWarnings = itk::ReadWarnings(image);
   for (const std::string & w : context.inputWarnings)
@@ -601,20 +609,31 @@ KeepResults(const TRegistration * registration, Outcome & outcome)
   outcome.transformOutput = const_cast<TRegistration *>(registration)->GetTransformOutput();
 }
 
-// The image, in its type, through the composite filter: detection and registration.
 template <typename TImage>
-void
-RegisterTypedImage(const TImage * image, const Request & request, ProgressReporter & progress, Outcome & outcome)
+using ImageRegistration = itk::CurveFiducialImageRegistrationFilter<TImage>;
+
+// The composite filter (detection and registration) on the image, in its type, configured.
+template <typename TImage>
+typename ImageRegistration<TImage>::Pointer
+MakeImageRegistration(const TImage * image, const Request & request, const Outcome & outcome)
 {
-  auto registration = itk::CurveFiducialImageRegistrationFilter<TImage>::New();
+  auto registration = ImageRegistration<TImage>::New();
   registration->SetInput(image);
   Configure(registration.GetPointer(), request, outcome.pattern, outcome.context);
   if (request.hasRegion)
   {
     registration->SetRegionOfInterest(request.region);
   }
-  RunRegistration(registration.GetPointer(), request, outcome.pattern, outcome.context, progress,
-                  "Detecting the fiducial cross-sections and solving for the pose (" + request.algorithm + ")");
+  return registration;
+}
+
+// The composite filter's update (detection, unless done slice by slice, and the pose), kept.
+template <typename TImage>
+void
+SolveImageRegistration(ImageRegistration<TImage> * registration, const Request & request, ProgressReporter & progress,
+                       Outcome & outcome, const std::string & comment)
+{
+  RunRegistration(registration, request, outcome.pattern, outcome.context, progress, comment);
   // A DICOM slice is named by its file.
   const std::vector<std::string> files = itk::SliceFiles(outcome.image);
   for (const itk::FiducialCandidateSlice & s : registration->GetCandidates()->GetSlices())
@@ -625,15 +644,104 @@ RegisterTypedImage(const TImage * image, const Request & request, ProgressReport
       outcome.context.sliceIds.push_back(std::filesystem::path(files[s.sliceIndex]).filename().string());
     }
   }
-  KeepResults(registration.GetPointer(), outcome);
+  KeepResults(registration, outcome);
 }
+
+/** Detection while the series is decoded: the composite filter of the grid's pixel type fed
+ * each slice as it arrives (BeginSlices, AddSlice), so the volume is never held. */
+class StreamedRegistration : public itk::DicomSeriesSliceConsumer
+{
+public:
+  StreamedRegistration(const Request & request, const Outcome & outcome)
+    : m_Request(request)
+    , m_Outcome(outcome)
+  {}
+
+  void
+  Begin(itk::ImageBase<3> * grid) override
+  {
+    itk::VisitCurveFiducialImage(grid, [this](const auto * image) {
+      auto registration = MakeImageRegistration(image, m_Request, m_Outcome);
+      registration->BeginSlices();
+      this->Filter(image) = registration;
+    });
+  }
+  void
+  Slice(itk::IndexValueType k, const short * pixels) override
+  {
+    m_Short->AddSlice(k, pixels);
+  }
+  void
+  Slice(itk::IndexValueType k, const unsigned short * pixels) override
+  {
+    m_UnsignedShort->AddSlice(k, pixels);
+  }
+  void
+  Slice(itk::IndexValueType k, const float * pixels) override
+  {
+    m_Float->AddSlice(k, pixels);
+  }
+
+  /** The pose from the slices' candidates (outcome.image: the grid given to Begin). */
+  void
+  Solve(ProgressReporter & progress, Outcome & outcome)
+  {
+    itk::VisitCurveFiducialImage(outcome.image, [&](const auto * image) {
+      SolveImageRegistration(this->Filter(image).GetPointer(), m_Request, progress, outcome,
+                             "Solving for the pose (" + m_Request.algorithm + ")");
+    });
+  }
+
+private:
+  template <typename TPixel>
+  using Filter3 = ImageRegistration<itk::Image<TPixel, 3>>;
+
+  typename Filter3<short>::Pointer &
+  Filter(const itk::Image<short, 3> *)
+  {
+    return m_Short;
+  }
+  typename Filter3<unsigned short>::Pointer &
+  Filter(const itk::Image<unsigned short, 3> *)
+  {
+    return m_UnsignedShort;
+  }
+  typename Filter3<float>::Pointer &
+  Filter(const itk::Image<float, 3> *)
+  {
+    return m_Float;
+  }
+
+  const Request &                   m_Request;
+  const Outcome &                   m_Outcome;
+  Filter3<short>::Pointer           m_Short;
+  Filter3<unsigned short>::Pointer  m_UnsignedShort;
+  Filter3<float>::Pointer           m_Float;
+};
 
 void
 RegisterImage(const Request & request, ProgressReporter & progress, Outcome & outcome)
 {
+  // Nothing but detection needs the pixels without a resampled volume or a QC picture: a DICOM
+  // input is then detected slice by slice as it is decoded (the same candidates, less than half
+  // the CPU of reading the volume first; docs/performance.md, session 6).
+  if (request.outputVolume.empty() && request.qcPicture.empty() && (IsDirectory(request.input) || IsDicomFile(request.input)))
+  {
+    StreamedRegistration streamed(request, outcome);
+    outcome.image = ReadInputImage(request, progress, outcome.context, &streamed);
+    if (outcome.image)
+    {
+      streamed.Solve(progress, outcome);
+      return;
+    }
+  }
   outcome.image = ReadInputImage(request, progress, outcome.context);
   CheckResampledGrid(request, outcome);
-  itk::VisitCurveFiducialImage(outcome.image, [&](const auto * image) { RegisterTypedImage(image, request, progress, outcome); });
+  itk::VisitCurveFiducialImage(outcome.image, [&](const auto * image) {
+    auto registration = MakeImageRegistration(image, request, outcome);
+    SolveImageRegistration(registration.GetPointer(), request, progress, outcome,
+                           "Detecting the fiducial cross-sections and solving for the pose (" + request.algorithm + ")");
+  });
 }
 
 // The points file's candidates through the registration filter.
