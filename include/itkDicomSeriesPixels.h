@@ -6,6 +6,7 @@
 #define itkDicomSeriesPixels_h
 
 #include "itkCommand.h"
+#include "itkDicomSeriesSliceConsumer.h"
 #include "itkDicomSeriesScan.h"
 #include "itkImage.h"
 
@@ -29,28 +30,6 @@ namespace itk
  * \ingroup CurveFiducialRegistration */
 ImageBase<3>::Pointer
 ReadDicomSeriesPixels(const DicomSeriesSlices & series, Command * progress = nullptr);
-
-/** \class DicomSeriesSliceConsumer
- * \brief What StreamDicomSeriesPixels hands the grid and each decoded slice to.
- * \ingroup CurveFiducialRegistration */
-class DicomSeriesSliceConsumer
-{
-public:
-  virtual ~DicomSeriesSliceConsumer() = default;
-  /** Once, before any slice: the grid ReadDicomSeriesPixels would give (regions, origin,
-   * spacing, direction, meta-data dictionary), an Image<short | unsigned short | float, 3>
-   * of the pixel type chosen, with no buffer. */
-  virtual void
-  Begin(ImageBase<3> * grid) = 0;
-  /** Slice k, whole, in the grid's pixel type; called from any thread, once per slice, in no
-   * particular order; the pixels live for the call only. */
-  virtual void
-  Slice(IndexValueType k, const short * pixels) = 0;
-  virtual void
-  Slice(IndexValueType k, const unsigned short * pixels) = 0;
-  virtual void
-  Slice(IndexValueType k, const float * pixels) = 0;
-};
 
 /** ReadDicomSeriesPixels without the volume: each file decoded, in parallel, into buffers each
  * thread reuses from slice to slice (no fresh pages, no zero fill) and handed to `consumer`
