@@ -792,6 +792,11 @@ FiducialCandidateDetector<TInputImage>::GenerateData()
 {
   // The volume's slices through the slice-by-slice entry points: one code path for both uses.
   const InputImageType * image = this->GetInput();
+  if (image && !image->GetBufferPointer() && image->GetBufferedRegion().GetNumberOfPixels() > 0)
+  {
+    itkExceptionMacro("the input image holds no pixels (a grid from StreamDicomSeriesPixels?): feed its slices with "
+                      "BeginSlices, AddSlice and EndSlices");
+  }
   this->BeginSlices();
   const auto        region = image->GetBufferedRegion();
   const std::size_t slicePixels = region.GetSize()[0] * region.GetSize()[1];

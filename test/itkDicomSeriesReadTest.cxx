@@ -234,6 +234,9 @@ TEST(DicomSeriesRead, DetectionAsTheSlicesAreDecodedGivesTheVolumesCandidatesAnd
   EXPECT_EQ(whole->GetImageFromRobot().b, streamed.m_Short->GetImageFromRobot().b);
   EXPECT_EQ(a.rmsResidual, b.rmsResidual);
   EXPECT_LT(LargestError(streamed.m_Short.GetPointer()), 0.1);
+  // Changed afterwards, the filter would have to detect in the grid, which holds no pixels.
+  streamed.m_Short->SetMaximumTilt(50);
+  EXPECT_THROW(streamed.m_Short->Update(), itk::ExceptionObject);
 
   // A volume file is not streamed: nothing consumed, read it whole.
   StreamedRegistration unused;
