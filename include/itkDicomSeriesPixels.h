@@ -6,6 +6,7 @@
 #define itkDicomSeriesPixels_h
 
 #include "itkCommand.h"
+#include "itkDicomSeriesSliceConsumer.h"
 #include "itkDicomSeriesScan.h"
 #include "itkImage.h"
 
@@ -29,6 +30,17 @@ namespace itk
  * \ingroup CurveFiducialRegistration */
 ImageBase<3>::Pointer
 ReadDicomSeriesPixels(const DicomSeriesSlices & series, Command * progress = nullptr);
+
+/** ReadDicomSeriesPixels without the volume: each file decoded, in parallel, into buffers each
+ * thread reuses from slice to slice (no fresh pages, no zero fill) and handed to `consumer`
+ * while it is in cache, the same values ReadDicomSeriesPixels puts in slice k. The first and
+ * last files are decoded first (the type, the dictionary, the slice spacing). Returns the
+ * grid given to consumer.Begin, or null when a slice's values leave the type the first slice
+ * chose (ReadDicomSeriesPixels would then widen the volume to float): the slices consumed so
+ * far are then of no use, read the volume instead. Throws as ReadDicomSeriesPixels.
+ * \ingroup CurveFiducialRegistration */
+ImageBase<3>::Pointer
+StreamDicomSeriesPixels(const DicomSeriesSlices & series, DicomSeriesSliceConsumer & consumer, Command * progress = nullptr);
 
 } // namespace itk
 
