@@ -295,8 +295,8 @@ public:
   }
 
   // The best, if two triangles produced it and it fits within the noise (σ given, or the σ the
-  // image allows: a generous χ² bound; unknown: a tenth of a tube per point, so 0.1 mm noise on a
-  // 3 mm tube, 4.7% rms, ends it) — or, when quick, at any fit: stray points
+  // image allows: a generous χ² bound; unknown: 6% of a tube per point, so 0.1 mm noise on a 3 mm
+  // tube, 4.7% rms, ends it, and a noise-free slice's stray taken in, 7–10%, does not) — or, when quick, at any fit: stray points
   // can fit a wrong pose to within the gate, so only the caller's other slices may judge that.
   bool
   EndsSearch(const FiducialPattern & pattern, const SearchStop & stop) const
@@ -310,7 +310,7 @@ public:
     const int    m = 2 * static_cast<int>(best->signature.size());
     const double sigma = stop.sigma > 0 ? stop.sigma : stop.expected;
     const double chi2 = sigma > 0 ? sigma * sigma * (m - 6 + 6 * std::sqrt(2.0 * std::max(1, m - 6)))
-                                  : std::pow(0.1 * pattern.GetTubeDiameter(), 2) * m / 2;
+                                  : std::pow(0.06 * pattern.GetTubeDiameter(), 2) * m / 2;
     return best->sumSquares <= chi2 || stop.quick;
   }
 

@@ -444,6 +444,29 @@ TEST(Search, SingleSlicePredictedTREIsRarelyFarBelowTheError)
 }
 
 
+// Trials 304 and 537 of the Monte Carlo's row 2a (seed 2), replayed: single noise-free slices of
+// the paper frame with 1–3 strays each ended Ambiguous between wrong poses at rms 0.22 and
+// 0.29 mm, the truth (rms 0) never tried: with σ unknown the search ended at the first fit within
+// a tenth of a tube per point, which takes a stray in. Now 6%: 0.1 mm noise (4.7% rms) still ends it.
+TEST(Search, NoiseFreeSingleSlicesWithStraysDoNotEndOnAFitThatTakesAStrayIn)
+{
+  const FiducialPattern              pattern = FiducialPattern::Paper();
+  std::mt19937_64                    rng(2);
+  std::uniform_int_distribution<int> strayCount(1, 3);
+  for (int trial = 0; trial <= 537; ++trial)
+  {
+    const testing::SlicePose            pose = testing::RandomFullCut(pattern, rng, 45 * Pi / 180, 0, 75);
+    const int                           strays = strayCount(rng);
+    const std::vector<SliceObservation> slices = testing::Observe(pattern, pose.deviceFromImage, { pose.plane }, 0.0, rng, strays, 35, 3);
+    if (trial == 304 || trial == 537)
+    {
+      const PoseResult r = SolvePose(pattern, slices);
+      EXPECT_EQ(r.status, PoseStatus::Converged) << "trial " << trial << ": " << r.message;
+      EXPECT_TRUE(Near(r.deviceFromImage, pose.deviceFromImage, 1e-9)) << "trial " << trial << ": " << r.message;
+    }
+  }
+}
+
 // Fifty rods and helices at random in a 180 mm square, none like another: the winner's twins
 // (a motion for each ordered pair of fiducials of one kind, 2,400 here) are hypotheses of the
 // budget, and each is first checked against the pattern's proximity. Explaining every twin from

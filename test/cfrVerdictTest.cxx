@@ -145,7 +145,7 @@ TEST(Verdict, OnlyTheImagedFieldCountsForTheCrossingsThatMustShow)
 // end well within the budget, never Converged away from the truth, and Ambiguous only with the
 // truth among its poses, with σ unknown and with the σ the image allows given. (Seed 76, its true
 // pose complete, spent the whole budget: the search's stopping rule with σ unknown asked a fit
-// within 5% of a tube per point, this noise gives 4.7% rms; now a tenth, or the image's σ.)
+// within 5% of a tube per point, this noise gives 4.7% rms; now 6%, or the image's σ.)
 TEST(Verdict, AFrameHalfOutsideAnUnboundedFieldIsNeverConvergedWrong)
 {
   const FiducialPattern pattern = FiducialPattern::Paper();
