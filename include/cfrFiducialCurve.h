@@ -69,6 +69,12 @@ public:
   /** d²x/ds². */
   Vector3
   SecondDerivative(double s) const;
+  /** Position(s) and Tangent(s) bit for bit, from one sine and cosine (Newton's inner loop). */
+  void
+  PositionAndTangent(double s, Vector3 & position, Vector3 & tangent) const;
+  /** Tangent(s) and SecondDerivative(s) bit for bit, from one sine and cosine. */
+  void
+  TangentAndSecondDerivative(double s, Vector3 & tangent, Vector3 & second) const;
 
   double
   GetS0() const

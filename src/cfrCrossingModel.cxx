@@ -16,8 +16,10 @@ SolveCrossing(const FiducialCurve & curve, const Vector3 & q, const Vector3 & n,
   const double scale = std::max(1.0, std::abs(curve.GetS1() - curve.GetS0()));
   for (int it = 0; it < 40; ++it)
   {
-    const double g = (curve.Position(s) - q).dot(n);
-    const double gp = curve.Tangent(s).dot(n);
+    Vector3 x, h;
+    curve.PositionAndTangent(s, x, h); // one sine and cosine for both
+    const double g = (x - q).dot(n);
+    const double gp = h.dot(n);
     if (!(std::abs(gp) > 1e-12))
     {
       return false;
@@ -73,8 +75,8 @@ EvaluateCrossing(const FiducialCurve &  curve,
   {
     return fit;
   }
-  const Vector3 p = curve.Position(s);
-  const Vector3 h = curve.Tangent(s);
+  Vector3 p, h;
+  curve.PositionAndTangent(s, p, h);
   const double  hn = h.dot(N);
   // Implicit function theorem on g(s; θ, t) = (x(s) − q')·N' = 0: ∂g/∂θ = N × p, ∂g/∂t = −N.
   const Eigen::RowVector3d dsdTheta = -(N.cross(p)).transpose() / hn;

@@ -6,7 +6,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <functional>
 
 namespace cfr
 {
@@ -15,14 +14,18 @@ namespace
 constexpr double Pi = 3.14159265358979323846;
 
 // The root of f in [lo, hi] where f is monotone and changes sign: safeguarded Newton.
+// `fd(s, f, f')` gives the value and the derivative at once (one sine and cosine for both).
+template <typename ValueAndDerivative>
 double
-MonotoneRoot(const std::function<double(double)> & f, const std::function<double(double)> & fp, double lo, double hi)
+MonotoneRoot(const ValueAndDerivative & fd, double lo, double hi)
 {
-  double flo = f(lo);
+  double flo = 0.0, unused = 0.0;
+  fd(lo, flo, unused);
   double s = 0.5 * (lo + hi);
   for (int it = 0; it < 200; ++it)
   {
-    const double fs = f(s);
+    double fs = 0.0, d = 0.0;
+    fd(s, fs, d);
     if (fs == 0.0)
     {
       return s;
@@ -36,7 +39,6 @@ MonotoneRoot(const std::function<double(double)> & f, const std::function<double
     {
       hi = s;
     }
-    const double d = fp(s);
     double       next = d != 0.0 ? s - fs / d : 0.5 * (lo + hi);
     if (!(next > lo && next < hi))
     {
@@ -143,6 +145,42 @@ FiducialCurve::SecondDerivative(double s) const
   return -rww * std::cos(phi) * m_Reference - h * rww * std::sin(phi) * m_Binormal;
 }
 
+void
+FiducialCurve::PositionAndTangent(double s, Vector3 & position, Vector3 & tangent) const
+{
+  if (m_Kind == Kind::Line)
+  {
+    position = m_Point + s * m_Axis;
+    tangent = m_Axis;
+    return;
+  }
+  // The expressions of Position and Tangent, term for term, so the values are the same.
+  const double phi = m_AngularRate * s - m_Phase;
+  const double h = static_cast<double>(m_Handedness);
+  const double c = std::cos(phi), sn = std::sin(phi);
+  const double rw = m_Radius * m_AngularRate;
+  position = m_Point + m_Radius * c * m_Reference + h * m_Radius * sn * m_Binormal + m_AxialPitch * s * m_Axis;
+  tangent = -rw * sn * m_Reference + h * rw * c * m_Binormal + m_AxialPitch * m_Axis;
+}
+
+void
+FiducialCurve::TangentAndSecondDerivative(double s, Vector3 & tangent, Vector3 & second) const
+{
+  if (m_Kind == Kind::Line)
+  {
+    tangent = m_Axis;
+    second = Vector3::Zero();
+    return;
+  }
+  const double phi = m_AngularRate * s - m_Phase;
+  const double h = static_cast<double>(m_Handedness);
+  const double c = std::cos(phi), sn = std::sin(phi);
+  const double rw = m_Radius * m_AngularRate;
+  const double rww = m_Radius * m_AngularRate * m_AngularRate;
+  tangent = -rw * sn * m_Reference + h * rw * c * m_Binormal + m_AxialPitch * m_Axis;
+  second = -rww * c * m_Reference - h * rww * sn * m_Binormal;
+}
+
 bool
 FiducialCurve::Contains(double s, double tolerance) const
 {
@@ -170,11 +208,23 @@ FiducialCurve::PlaneCrossings(const Vector3 & q, const Vector3 & n) const
     return roots;
   }
   const auto f = [&](double s) { return (Position(s) - q).dot(n); };
-  const auto fp = [&](double s) { return Tangent(s).dot(n); };
-  const auto fpp = [&](double s) { return SecondDerivative(s).dot(n); };
+  const auto ffp = [&](double s, double & value, double & slope) {
+    Vector3 p, t;
+    PositionAndTangent(s, p, t);
+    value = (p - q).dot(n);
+    slope = t.dot(n);
+  };
+  const auto fpfpp = [&](double s, double & slope, double & curvature) {
+    Vector3 t, a;
+    TangentAndSecondDerivative(s, t, a);
+    slope = t.dot(n);
+    curvature = a.dot(n);
+  };
 
   // Split [s0, s1] into pieces on which f is monotone: each then holds at most one root.
+  // f at each cut is kept (`values`): each cut ends one piece and starts the next.
   std::vector<double> cuts{ m_S0, m_S1 };
+  std::vector<double> values;
   if (m_Kind == Kind::Helix && m_AngularRate > 0.0)
   {
     // f'' ∝ cos(ω s − β − ψ) vanishes every π/ω: between those points f' is monotone.
@@ -188,33 +238,47 @@ FiducialCurve::PlaneCrossings(const Vector3 & q, const Vector3 & n) const
       cuts.push_back(s);
     }
     std::sort(cuts.begin(), cuts.end());
-    std::vector<double> refined;
+    std::vector<double> slopes(cuts.size());
+    values.resize(cuts.size());
+    for (std::size_t i = 0; i < cuts.size(); ++i)
+    {
+      ffp(cuts[i], values[i], slopes[i]);
+    }
+    std::vector<double> refined, refinedValues;
     for (std::size_t i = 0; i + 1 < cuts.size(); ++i)
     {
       refined.push_back(cuts[i]);
+      refinedValues.push_back(values[i]);
       const double a = cuts[i], b = cuts[i + 1];
-      if (b > a && (fp(a) < 0) != (fp(b) < 0))
+      if (b > a && (slopes[i] < 0) != (slopes[i + 1] < 0))
       {
-        refined.push_back(MonotoneRoot(fp, fpp, a, b)); // an extremum of f
+        refined.push_back(MonotoneRoot(fpfpp, a, b)); // an extremum of f
+        refinedValues.push_back(f(refined.back()));
       }
     }
     refined.push_back(m_S1);
-    cuts = refined;
+    refinedValues.push_back(cuts.back() == m_S1 ? values.back() : f(m_S1));
+    cuts = std::move(refined);
+    values = std::move(refinedValues);
+  }
+  else
+  {
+    values = { f(m_S0), f(m_S1) };
   }
   for (std::size_t i = 0; i + 1 < cuts.size(); ++i)
   {
     const double a = cuts[i], b = cuts[i + 1];
-    const double fa = f(a), fb = f(b);
+    const double fa = values[i], fb = values[i + 1];
     if (fa == 0.0)
     {
       roots.push_back(a);
     }
     else if (b > a && fb != 0.0 && (fa < 0) != (fb < 0))
     {
-      roots.push_back(MonotoneRoot(f, fp, a, b));
+      roots.push_back(MonotoneRoot(ffp, a, b));
     }
   }
-  if (f(m_S1) == 0.0)
+  if (values.back() == 0.0)
   {
     roots.push_back(m_S1);
   }

@@ -7,7 +7,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
+#include <random>
 
 namespace cfr
 {
@@ -196,6 +199,137 @@ TEST(ForwardModel, APlaneAlongTheAxisCrossesAHelixSeveralTimesOrNever)
     total += perFiducial[i];
   }
   EXPECT_GE(total, 1);
+}
+
+// The plane crossings as they were computed before f and f' were taken from one sine and
+// cosine and kept at the cuts: each value from Position, Tangent, SecondDerivative alone.
+double
+ReferenceRoot(const std::function<double(double)> & f, const std::function<double(double)> & fp, double lo, double hi)
+{
+  double flo = f(lo);
+  double s = 0.5 * (lo + hi);
+  for (int it = 0; it < 200; ++it)
+  {
+    const double fs = f(s);
+    if (fs == 0.0)
+    {
+      return s;
+    }
+    if ((fs < 0) == (flo < 0))
+    {
+      lo = s;
+      flo = fs;
+    }
+    else
+    {
+      hi = s;
+    }
+    const double d = fp(s);
+    double       next = d != 0.0 ? s - fs / d : 0.5 * (lo + hi);
+    if (!(next > lo && next < hi))
+    {
+      next = 0.5 * (lo + hi);
+    }
+    if (std::abs(next - s) <= 4e-16 * std::max(1.0, std::abs(s)))
+    {
+      return next;
+    }
+    s = next;
+  }
+  return s;
+}
+
+std::vector<double>
+ReferenceHelixCrossings(const FiducialCurve & c, const Vector3 & q, const Vector3 & n)
+{
+  const auto f = [&](double s) { return (c.Position(s) - q).dot(n); };
+  const auto fp = [&](double s) { return c.Tangent(s).dot(n); };
+  const auto fpp = [&](double s) { return c.SecondDerivative(s).dot(n); };
+  std::vector<double> cuts{ c.GetS0(), c.GetS1() };
+  const double        h = static_cast<double>(c.GetHandedness());
+  const Vector3       binormal = c.GetDirection().cross(c.GetReference());
+  const double        psi = std::atan2(h * binormal.dot(n), c.GetReference().dot(n));
+  const double        step = Pi / c.GetAngularRate();
+  const double        first = (psi + 0.5 * Pi + c.GetPhase()) / c.GetAngularRate();
+  for (double s = first + std::ceil((c.GetS0() - first) / step) * step; s < c.GetS1(); s += step)
+  {
+    cuts.push_back(s);
+  }
+  std::sort(cuts.begin(), cuts.end());
+  std::vector<double> refined;
+  for (std::size_t i = 0; i + 1 < cuts.size(); ++i)
+  {
+    refined.push_back(cuts[i]);
+    if (cuts[i + 1] > cuts[i] && (fp(cuts[i]) < 0) != (fp(cuts[i + 1]) < 0))
+    {
+      refined.push_back(ReferenceRoot(fp, fpp, cuts[i], cuts[i + 1]));
+    }
+  }
+  refined.push_back(c.GetS1());
+  std::vector<double> roots;
+  for (std::size_t i = 0; i + 1 < refined.size(); ++i)
+  {
+    const double a = refined[i], b = refined[i + 1], fa = f(a), fb = f(b);
+    if (fa == 0.0)
+    {
+      roots.push_back(a);
+    }
+    else if (b > a && fb != 0.0 && (fa < 0) != (fb < 0))
+    {
+      roots.push_back(ReferenceRoot(f, fp, a, b));
+    }
+  }
+  if (f(c.GetS1()) == 0.0)
+  {
+    roots.push_back(c.GetS1());
+  }
+  std::sort(roots.begin(), roots.end());
+  roots.erase(std::unique(roots.begin(), roots.end(), [](double x, double y) { return std::abs(x - y) < 1e-12; }), roots.end());
+  return roots;
+}
+
+TEST(ForwardModel, OneSineAndCosineGiveTheSameCrossingsBitForBit)
+{
+  const FiducialPattern            p = FiducialPattern::Paper();
+  std::mt19937                     rng(12);
+  std::uniform_real_distribution<> u(-1.0, 1.0);
+  int                              compared = 0, crossings = 0, several = 0;
+  // The paper's helices, and one of three turns that a plane along its axis cuts many times.
+  std::vector<FiducialCurve> curves{ p.Curve(1), p.Curve(2), p.Curve(3), p.Curve(4) };
+  curves.push_back(FiducialCurve::Helix(Vector3(0, 0, 40), Vector3(0, 0.1, 1), Vector3(1, 0, 0), 25.0, 4.0, 1.0, 0.3,
+                                        FiducialCurve::Handedness::Left, -10.0, 10.0));
+  for (int trial = 0; trial < 4000; ++trial)
+  {
+    const FiducialCurve & c = curves[trial % curves.size()];
+    // Planes of every tilt through the frame's cylinder (and a few beside it).
+    const Vector3 n = Vector3(u(rng), u(rng), 4 * u(rng) * (trial % 3 == 0 ? 0.05 : 1.0)).normalized();
+    const Vector3 q(40 * u(rng), 40 * u(rng), 40 + 60 * u(rng));
+    const std::vector<double> expected = ReferenceHelixCrossings(c, q, n), actual = c.PlaneCrossings(q, n);
+    ASSERT_EQ(actual.size(), expected.size()) << "trial " << trial;
+    for (std::size_t r = 0; r < expected.size(); ++r)
+    {
+      EXPECT_EQ(actual[r], expected[r]) << "trial " << trial; // bit for bit, not nearly
+    }
+    crossings += static_cast<int>(expected.size());
+    several += expected.size() > 1 ? 1 : 0;
+    const double s = c.GetS0() + (c.GetS1() - c.GetS0()) * (0.5 + 0.7 * u(rng)); // past the ends too
+    Vector3      x, t, t2, a;
+    c.PositionAndTangent(s, x, t);
+    c.TangentAndSecondDerivative(s, t2, a);
+    EXPECT_EQ(x, c.Position(s));
+    EXPECT_EQ(t, c.Tangent(s));
+    EXPECT_EQ(t2, c.Tangent(s));
+    EXPECT_EQ(a, c.SecondDerivative(s));
+    ++compared;
+  }
+  EXPECT_EQ(compared, 4000);
+  EXPECT_GT(crossings, 1000) << "many planes cut the helix";
+  EXPECT_GT(several, 100) << "and some of them more than once (the pieces between f's extrema)";
+  // A line: its position and tangent as they are.
+  Vector3 x, t;
+  p.Curve(0).PositionAndTangent(7.5, x, t);
+  EXPECT_EQ(x, p.Curve(0).Position(7.5));
+  EXPECT_EQ(t, p.Curve(0).Tangent(7.5));
 }
 
 } // namespace
