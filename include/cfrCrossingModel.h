@@ -54,6 +54,16 @@ EvaluateCrossing(const FiducialCurve &  curve,
 std::vector<Crossing>
 PredictCrossings(const FiducialPattern & pattern, const RigidTransform & deviceFromImage, const ImagePlane & plane, double margin);
 
+/** The second half of PredictCrossings: to `crossings`, ComputeCrossings' answer for the same
+ * pose and plane, add those up to `margin` mm beyond the fiducials' ends (a caller that has
+ * the in-range crossings already need not compute them again). */
+void
+AddCrossingsPastEnds(const FiducialPattern & pattern,
+                     const RigidTransform &  deviceFromImage,
+                     const ImagePlane &      plane,
+                     double                  margin,
+                     std::vector<Crossing> & crossings);
+
 /** Apply the perturbation δ = (θ, t) to a pose: (exp(matr(θ)) R, exp(matr(θ)) b + t). */
 RigidTransform
 PerturbPose(const RigidTransform & deviceFromImage, const Eigen::Matrix<double, 6, 1> & delta);

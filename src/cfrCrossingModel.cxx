@@ -117,6 +117,17 @@ std::vector<Crossing>
 PredictCrossings(const FiducialPattern & pattern, const RigidTransform & deviceFromImage, const ImagePlane & plane, double margin)
 {
   std::vector<Crossing> out = ComputeCrossings(pattern, deviceFromImage, plane);
+  AddCrossingsPastEnds(pattern, deviceFromImage, plane, margin, out);
+  return out;
+}
+
+void
+AddCrossingsPastEnds(const FiducialPattern & pattern,
+                     const RigidTransform &  deviceFromImage,
+                     const ImagePlane &      plane,
+                     double                  margin,
+                     std::vector<Crossing> & out)
+{
   const Vector3         q = deviceFromImage(plane.origin), n = deviceFromImage.R * plane.Normal();
   const RigidTransform  imageFromDevice = deviceFromImage.Inverse();
   for (std::size_t i = 0; i < pattern.size(); ++i)
@@ -144,7 +155,6 @@ PredictCrossings(const FiducialPattern & pattern, const RigidTransform & deviceF
       }
     }
   }
-  return out;
 }
 
 } // namespace cfr

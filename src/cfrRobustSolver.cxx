@@ -40,7 +40,10 @@ struct Explanation
   Matrix6                    covariance = Matrix6::Zero();
   double                     cost = 0.0; // MSAC, see Better
   std::set<int>              sources;    // the seeds whose hypotheses led to it (-1: triangles across slices)
-  Verdict                    verdict;    // judged when ranked
+  // Judge's answer, a function of the pose, points and residuals above (fixed once explained)
+  // and of the search: kept, so each Rank and Covers judges a new explanation only.
+  mutable Verdict            verdict;
+  mutable bool               judged = false;
 };
 
 // σ² from the residuals with 2N − 6 degrees of freedom; 0 when there are none.
@@ -531,14 +534,14 @@ ExplainStrongest(Search & s, const std::vector<PoseHypothesis> & found, int sour
   }
 }
 
-Verdict
+const Verdict &
 Judge(const Search & s, const Explanation & e);
 
 // True if the explanation finds (nearly) every crossing it predicts where a blob must show.
 bool
 Covers(const Search & s, const Explanation & e)
 {
-  const Verdict v = Judge(s, e);
+  const Verdict & v = Judge(s, e);
   return v.crossingsFound >= 0.95 * v.crossingsPredicted;
 }
 
@@ -853,11 +856,16 @@ ExpectedNoise(const FiducialPattern & pattern, const SolverOptions & options)
   return { 0.25 * pattern.GetTubeDiameter(), "default" };
 }
 
-Verdict
+const Verdict &
 Judge(const Search & s, const Explanation & e)
 {
-  const auto [sigma, source] = ExpectedNoise(s.pattern, s.options);
-  return JudgePose(s.pattern, s.slices, e.deviceFromImage, e.points, e.refinement.residuals, s.tracks, s.gate, sigma, source, s.options.verdict);
+  if (!e.judged)
+  {
+    const auto [sigma, source] = ExpectedNoise(s.pattern, s.options);
+    e.verdict = JudgePose(s.pattern, s.slices, e.deviceFromImage, e.points, e.refinement.residuals, s.tracks, s.gate, sigma, source, s.options.verdict);
+    e.judged = true;
+  }
+  return e.verdict;
 }
 
 // Best first by MSAC cost; with σ unknown the MSAC cap (half a tube) may drop a genuine
@@ -909,9 +917,9 @@ Rank(Search & s)
   }
   // A pose that predicts crossings where the slices show nothing explains less than its cost
   // says: those that explain the frame (Verdict (b)) go first.
-  for (Explanation & x : e)
+  for (const Explanation & x : e)
   {
-    x.verdict = Judge(s, x);
+    Judge(s, x);
   }
   std::stable_partition(e.begin(), e.end(), [](const Explanation & x) { return x.verdict.explainsFrame; });
 }

@@ -170,10 +170,13 @@ JudgePose(const FiducialPattern &              pattern,
   {
     label[p.slice][p.point] = p.fiducial;
   }
+  // Each slice's crossings at the pose, kept for the significance's count in (c).
+  std::vector<std::vector<Crossing>> inRange(slices.size());
   for (std::size_t k = 0; k < slices.size(); ++k)
   {
     const SliceObservation & slice = slices[k];
-    for (const Crossing & c : ComputeCrossings(pattern, deviceFromImage, slice.plane))
+    inRange[k] = ComputeCrossings(pattern, deviceFromImage, slice.plane);
+    for (const Crossing & c : inRange[k])
     {
       if (!WellInside(pattern, c) || !slice.InField(slice.plane.ToPlane(c.imagePoint)))
       {
@@ -218,7 +221,9 @@ JudgePose(const FiducialPattern &              pattern,
     if (crossings[k] < 0)
     {
       area[k] = ChanceArea(slices[k], radius);
-      crossings[k] = std::max<int>(1, static_cast<int>(PredictCrossings(pattern, deviceFromImage, slices[k].plane, pattern.GetTubeDiameter()).size()));
+      std::vector<Crossing> predicted = inRange[k]; // PredictCrossings, its first half kept from (b)
+      AddCrossingsPastEnds(pattern, deviceFromImage, slices[k].plane, pattern.GetTubeDiameter(), predicted);
+      crossings[k] = std::max<int>(1, static_cast<int>(predicted.size()));
     }
     t += crossings[k] * Pi * residuals[i].squaredNorm() / area[k];
   }
