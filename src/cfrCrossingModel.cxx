@@ -16,8 +16,10 @@ SolveCrossing(const FiducialCurve & curve, const Vector3 & q, const Vector3 & n,
   const double scale = std::max(1.0, std::abs(curve.GetS1() - curve.GetS0()));
   for (int it = 0; it < 40; ++it)
   {
-    const double g = (curve.Position(s) - q).dot(n);
-    const double gp = curve.Tangent(s).dot(n);
+    Vector3 x, h;
+    curve.PositionAndTangent(s, x, h); // one sine and cosine for both
+    const double g = (x - q).dot(n);
+    const double gp = h.dot(n);
     if (!(std::abs(gp) > 1e-12))
     {
       return false;
@@ -73,8 +75,8 @@ EvaluateCrossing(const FiducialCurve &  curve,
   {
     return fit;
   }
-  const Vector3 p = curve.Position(s);
-  const Vector3 h = curve.Tangent(s);
+  Vector3 p, h;
+  curve.PositionAndTangent(s, p, h);
   const double  hn = h.dot(N);
   // Implicit function theorem on g(s; θ, t) = (x(s) − q')·N' = 0: ∂g/∂θ = N × p, ∂g/∂t = −N.
   const Eigen::RowVector3d dsdTheta = -(N.cross(p)).transpose() / hn;
@@ -115,6 +117,17 @@ std::vector<Crossing>
 PredictCrossings(const FiducialPattern & pattern, const RigidTransform & deviceFromImage, const ImagePlane & plane, double margin)
 {
   std::vector<Crossing> out = ComputeCrossings(pattern, deviceFromImage, plane);
+  AddCrossingsPastEnds(pattern, deviceFromImage, plane, margin, out);
+  return out;
+}
+
+void
+AddCrossingsPastEnds(const FiducialPattern & pattern,
+                     const RigidTransform &  deviceFromImage,
+                     const ImagePlane &      plane,
+                     double                  margin,
+                     std::vector<Crossing> & out)
+{
   const Vector3         q = deviceFromImage(plane.origin), n = deviceFromImage.R * plane.Normal();
   const RigidTransform  imageFromDevice = deviceFromImage.Inverse();
   for (std::size_t i = 0; i < pattern.size(); ++i)
@@ -142,7 +155,6 @@ PredictCrossings(const FiducialPattern & pattern, const RigidTransform & deviceF
       }
     }
   }
-  return out;
 }
 
 } // namespace cfr
