@@ -44,8 +44,10 @@ struct SearchStop
  * the fiducials' ends by their own covariance as AssignLabels will (a noisy single slice's fit can
  * put a crossing past an end). Triangles are tried largest first among the first 12 points, then
  * among the first 24, 48, … (so the budget, not the number of points, bounds the work: order the
- * points likeliest first), each against every ordered triple of distinct fiducials that can hold
- * it (given labels restrict them). A hypothesis is complete when it explains every crossing it
+ * points likeliest first) — within a round, triangles that more than 512 triples can hold after the
+ * others, fewest first — each against every ordered triple of distinct fiducials that can hold
+ * it (given labels restrict them); such a dear triangle tries first the triples the complete
+ * hypotheses found so far give its corners, and ends at its first complete hypothesis. A hypothesis is complete when it explains every crossing it
  * predicts inside the slices' fields, or every point, and ≥ min(points, fiducials) points; the search stops at a complete one that two
  * triangles produced and that fits within the noise (σ given, or else the σ the image allows:
  * a generous χ² bound; unknown: a tenth of a tube per point) or, if `stop.quick`, at any such one; or when `budget` is spent (one

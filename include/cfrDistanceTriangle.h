@@ -49,6 +49,11 @@ public:
   bool
   CanHold(int i, int j, int k) const;
 
+  /** The same for one side (0: d_ab on fiducials f, g; 1: d_ac; 2: d_bc), so that a search can
+   * reject a pair before it tries its third fiducials. */
+  bool
+  CanHoldSide(int side, int f, int g) const;
+
   /** The solutions (s_i, s_j, s_k), each within the fiducials' ranges (2% slack). */
   std::vector<std::array<double, 3>>
   Solve(int i, int j, int k);

@@ -9,6 +9,7 @@
 #include "cfrDistanceTriangle.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <iterator>
 #include <optional>
@@ -20,6 +21,7 @@ namespace cfr
 namespace
 {
 constexpr int FirstRound = 12; // triangles among the first 12 points, then 24, 48, …
+constexpr long long CheapTriangle = 512; // triples a triangle may be tried against before cost orders it
 
 // One-to-one nearest matching of points to predictions within per-prediction gates.
 struct Match
@@ -284,6 +286,33 @@ public:
     }
   }
 
+  // The fiducials that the complete hypotheses found so far give three points (slice, point),
+  // where one gives all three, each triple once.
+  std::vector<std::array<int, 3>>
+  Labels(const std::array<PointRef, 3> & points) const
+  {
+    std::vector<std::array<int, 3>> out;
+    for (const Entry & x : m_Found)
+    {
+      std::array<int, 3> f{ -1, -1, -1 };
+      for (const auto & [slice, point, fiducial] : x.signature)
+      {
+        for (int n = 0; n < 3; ++n)
+        {
+          if (points[n].slice == slice && points[n].point == point)
+          {
+            f[n] = fiducial;
+          }
+        }
+      }
+      if (f[0] >= 0 && f[1] >= 0 && f[2] >= 0 && std::find(out.begin(), out.end(), f) == out.end())
+      {
+        out.push_back(f);
+      }
+    }
+    return out;
+  }
+
   // One explains the points within a quarter of the gate rms (or 2σ): no wider second pass needed.
   bool
   AnyFitsWell(double gate, double sigma) const
@@ -379,72 +408,172 @@ struct TriangleSearch
     hypotheses = std::move(kept);
   }
 
-  // Solve one triangle against every triple of fiducials its corners allow, verify each pose.
+  // Set the solver to the triangle's sides.
   void
-  Try(const Triangle & t, int index, double passGate)
+  SetTriangle(const Triangle & t)
   {
-    const Corners & C = corners;
-    const int       nf = static_cast<int>(pattern.size());
-    const Vector3 & ya = C.y[t.a];
-    const Vector3 & yb = C.y[t.b];
-    const Vector3 & yc = C.y[t.c];
-    const Pairing   ab = PairingOf(C, t.a, t.b), ac = PairingOf(C, t.a, t.c), bc = PairingOf(C, t.b, t.c);
-    const auto      labelled = [&](int corner, int f) { return C.label[corner] < 0 || C.label[corner] == f; };
     // Noise moves each side of a triangle by ~√2σ, enough that no points of the curves are
     // exactly that far apart: accept triangles the curves miss by 3 such deviations (half a
     // tube when σ is unknown).
     const double nearMiss = stop.sigma > 0 ? 3 * std::sqrt(2.0) * stop.sigma : 0.5 * pattern.GetTubeDiameter();
+    const Vector3 & ya = corners.y[t.a];
+    const Vector3 & yb = corners.y[t.b];
+    const Vector3 & yc = corners.y[t.c];
     solver.SetTriangle((ya - yb).norm(), (ya - yc).norm(), (yb - yc).norm(), nearMiss);
-    long long rejected = 0;
+  }
+
+  // Call `visit(i, j, k)` for every ordered triple of fiducials that the corners allow and that
+  // can hold the solver's triangle (i ascending, then j, then k), until it returns false; each
+  // pair or triple rejected calls `rejected()`, which may stop it too (false). A pair that cannot
+  // hold its side is rejected before its third fiducials are tried: a large pattern's triangle
+  // has millions of triples, few of which hold it.
+  template <typename Visit, typename Reject>
+  bool
+  ForEachTriple(const Triangle & t, Visit && visit, Reject && rejected)
+  {
+    const Corners & C = corners;
+    const int       nf = static_cast<int>(pattern.size());
+    const Pairing   ab = PairingOf(C, t.a, t.b), ac = PairingOf(C, t.a, t.c), bc = PairingOf(C, t.b, t.c);
+    const auto      labelled = [&](int corner, int f) { return C.label[corner] < 0 || C.label[corner] == f; };
+    std::vector<int> third;
     for (int i = 0; i < nf; ++i)
     {
+      if (!labelled(t.a, i))
+      {
+        continue;
+      }
+      third.clear();
+      for (int k = 0; k < nf; ++k)
+      {
+        if (Allowed(ac, i, k) && labelled(t.c, k))
+        {
+          if (solver.CanHoldSide(1, i, k))
+          {
+            third.push_back(k);
+          }
+          else if (!rejected())
+          {
+            return false;
+          }
+        }
+      }
       for (int j = 0; j < nf; ++j)
       {
-        if (!Allowed(ab, i, j) || !labelled(t.a, i) || !labelled(t.b, j))
+        if (!Allowed(ab, i, j) || !labelled(t.b, j))
         {
           continue;
         }
-        for (int k = 0; k < nf; ++k)
+        if (third.empty() || !solver.CanHoldSide(0, i, j))
         {
-          if (!Allowed(ac, i, k) || !Allowed(bc, j, k) || !labelled(t.c, k))
+          if (!rejected())
+          {
+            return false;
+          }
+          continue;
+        }
+        for (const int k : third)
+        {
+          if (!Allowed(bc, j, k))
           {
             continue;
           }
-          if (!solver.CanHold(i, j, k))
+          if (!solver.CanHoldSide(2, j, k))
           {
-            // Cheap, yet a pattern of hundreds of fiducials has millions of triples: charge them too.
-            if (++rejected % 1024 == 0 && !budget.Spend())
+            if (!rejected())
             {
-              return;
+              return false;
             }
             continue;
           }
-          if (!budget.Spend())
+          if (!visit(i, j, k))
           {
-            return;
-          }
-          for (const auto & s : solver.Solve(i, j, k))
-          {
-            const std::vector<Vector3> x{ pattern.Curve(i).Position(s[0]), pattern.Curve(j).Position(s[1]), pattern.Curve(k).Position(s[2]) };
-            const std::optional<RigidTransform> T = AbsoluteOrientation({ ya, yb, yc }, x);
-            if (!T)
-            {
-              continue;
-            }
-            PoseHypothesis h =
-              HypothesisFromTriangle(pattern, slices, *T, passGate, gate, stop.sigma, staged ? &local : nullptr, localPoints, points);
-            if (h.inliers >= 4 && (h.inliers == h.predicted || h.inliers == points) && h.inliers >= std::min(points, nf))
-            {
-              complete.Record(h, index);
-            }
-            if (h.inliers >= 3)
-            {
-              Keep(std::move(h));
-            }
+            return false;
           }
         }
       }
     }
+    return true;
+  }
+
+  // How many triples can hold a triangle: the work it costs.
+  long long
+  Candidates(const Triangle & t)
+  {
+    SetTriangle(t);
+    long long n = 0;
+    ForEachTriple(t, [&](int, int, int) { return ++n, true; }, [] { return true; });
+    return n;
+  }
+
+  // Solve one triangle against every triple of fiducials its corners allow, verify each pose.
+  // A dear triangle (more than CheapTriangle triples) tries first the triples that the complete
+  // hypotheses found so far give its corners, and ends at its first complete hypothesis: once a
+  // triangle explains every point, a second that finds the same is all the stopping rule asks,
+  // and another pose that explains them all is another triangle's to find (a 100-fiducial slice
+  // went on through 7,000 triples per triangle, 20,000 largest first).
+  void
+  Try(const Triangle & t, int index, double passGate)
+  {
+    const Vector3 & ya = corners.y[t.a];
+    const Vector3 & yb = corners.y[t.b];
+    const Vector3 & yc = corners.y[t.c];
+    const bool      dear = Candidates(t) > CheapTriangle; // and sets the solver to the triangle
+    const int       nf = static_cast<int>(pattern.size());
+    long long       rejected = 0;
+    const auto      solve = [&](int i, int j, int k) {
+      if (!budget.Spend())
+      {
+        return false;
+      }
+      for (const auto & s : solver.Solve(i, j, k))
+      {
+        const std::vector<Vector3> x{ pattern.Curve(i).Position(s[0]), pattern.Curve(j).Position(s[1]), pattern.Curve(k).Position(s[2]) };
+        const std::optional<RigidTransform> T = AbsoluteOrientation({ ya, yb, yc }, x);
+        if (!T)
+        {
+          continue;
+        }
+        PoseHypothesis h =
+          HypothesisFromTriangle(pattern, slices, *T, passGate, gate, stop.sigma, staged ? &local : nullptr, localPoints, points);
+        const bool whole = h.inliers >= 4 && (h.inliers == h.predicted || h.inliers == points) && h.inliers >= std::min(points, nf);
+        if (whole)
+        {
+          complete.Record(h, index);
+        }
+        if (h.inliers >= 3)
+        {
+          Keep(std::move(h));
+        }
+        if (whole && dear)
+        {
+          return false;
+        }
+      }
+      return true;
+    };
+    std::vector<std::array<int, 3>> first;
+    if (dear)
+    {
+      for (const std::array<int, 3> & f : complete.Labels({ corners.refs[t.a], corners.refs[t.b], corners.refs[t.c] }))
+      {
+        // Only a triple the full loop would try: the corners' pairings and labels allow it, it can hold the triangle.
+        bool tried = false;
+        ForEachTriple(t, [&](int i, int j, int k) { return !(tried = std::array<int, 3>{ i, j, k } == f); }, [] { return true; });
+        if (tried)
+        {
+          first.push_back(f);
+          if (!solve(f[0], f[1], f[2]))
+          {
+            return;
+          }
+        }
+      }
+    }
+    ForEachTriple(
+      t,
+      [&](int i, int j, int k) { return std::find(first.begin(), first.end(), std::array<int, 3>{ i, j, k }) != first.end() || solve(i, j, k); },
+      // Cheap, yet a pattern of hundreds of fiducials has millions of pairs: charge them too.
+      [&] { return ++rejected % 1024 != 0 || budget.Spend(); });
   }
 
   // The corner of a triangle off the track that holds its other two, if its corners lie on
@@ -458,6 +587,26 @@ struct TriangleSearch
       return -1;
     }
     return a == b && c != a ? t.c : a == c && b != a ? t.b : b == c && a != b ? t.a : -1;
+  }
+
+  // The triangles in the order given (largest first), those that more than CheapTriangle triples
+  // can hold put after, fewest first: the triples a triangle is solved against are its cost (in a
+  // 100-fiducial slice the largest of the first round holds 20,000, the cheapest 7,000). No
+  // triangle of a slice of up to 9 fiducials (8 across slices) has more: their order is the area's.
+  std::vector<Triangle>
+  Cheapest(std::vector<Triangle> triangles)
+  {
+    std::vector<std::pair<long long, Triangle>> costed;
+    for (const Triangle & t : triangles)
+    {
+      costed.emplace_back(std::max(Candidates(t), CheapTriangle), t);
+    }
+    std::stable_sort(costed.begin(), costed.end(), [](const auto & x, const auto & z) { return x.first < z.first; });
+    for (std::size_t n = 0; n < costed.size(); ++n)
+    {
+      triangles[n] = costed[n].second;
+    }
+    return triangles;
   }
 
   // Every triangle, largest first, in rounds of corners, until the stopping rule or the budget.
@@ -487,7 +636,7 @@ struct TriangleSearch
         {
           localPoints += static_cast<int>(slices[k].points.size());
         }
-        for (const Triangle & t : TriangleRound(corners, begin, end))
+        for (const Triangle & t : Cheapest(TriangleRound(corners, begin, end)))
         {
           if (pairsOfTracks && PairOfTracks(t) < 0)
           {

@@ -438,14 +438,17 @@ DistanceTriangleSolver::SetTriangle(double dab, double dac, double dbc, double n
 }
 
 bool
+DistanceTriangleSolver::CanHoldSide(int side, int f, int g) const
+{
+  const std::size_t pair = static_cast<std::size_t>(f) * m_Impl->pattern.size() + static_cast<std::size_t>(g);
+  const double      d = m_Impl->d[side];
+  return d >= m_Impl->nearest[pair] - m_Impl->nearMiss && d <= m_Impl->farthest[pair] + m_Impl->nearMiss;
+}
+
+bool
 DistanceTriangleSolver::CanHold(int i, int j, int k) const
 {
-  const std::size_t m = m_Impl->pattern.size();
-  const auto        within = [&](int a, int b, double d) {
-    const std::size_t pair = static_cast<std::size_t>(a) * m + static_cast<std::size_t>(b);
-    return d >= m_Impl->nearest[pair] - m_Impl->nearMiss && d <= m_Impl->farthest[pair] + m_Impl->nearMiss;
-  };
-  return within(i, j, m_Impl->d[0]) && within(i, k, m_Impl->d[1]) && within(j, k, m_Impl->d[2]);
+  return CanHoldSide(0, i, j) && CanHoldSide(1, i, k) && CanHoldSide(2, j, k);
 }
 
 std::vector<std::array<double, 3>>

@@ -3,6 +3,7 @@
  *  through the frame's ends, stray blobs, random points, the budget, a 400-slice Leksell
  *  volume with streaks, the BRP Z-frame, honest predicted TRE for single slices.
  *=========================================================================*/
+#include "cfrCorrespondenceSearch.h"
 #include "cfrRobustSolver.h"
 #include "cfrTestUtilities.h"
 #include "cfrTracks.h"
@@ -484,6 +485,26 @@ TEST(Search, APatternOfFiftyFiducialsChargesItsTwinsToTheBudget)
   const PoseResult spent = SolvePose(pattern, slices, options);
   EXPECT_EQ(spent.status, PoseStatus::BudgetSpent) << spent.message;
   EXPECT_EQ(spent.search.hypotheses, options.limits.maxHypotheses);
+}
+
+// A slice of 60 fiducials with perfect data: the seed search's first dear triangle ends at its
+// first complete hypothesis and the second confirms it with the triple it gives the corners. It
+// used to try every triple of both triangles (12,809 hypotheses; now 297).
+TEST(Search, ASeedSliceOfSixtyFiducialsEndsAtItsFirstCompleteFit)
+{
+  std::mt19937_64                rng(5);
+  const FiducialPattern          pattern = ManyFiducials(60, rng);
+  const testing::SlicePose       pose = testing::MakeSlicePose(37.5, 0.2, 1.0, 0.5, Vector2(1, 2), testing::RandomImageFrame(rng));
+  const SliceObservation         slice = testing::Observe(pattern, pose.deviceFromImage, { pose.plane }, 0.05, rng).front();
+  SearchStop                     stop;
+  stop.quick = true; // as for a seed of several slices
+  SearchBudget                   budget(0, 0);
+  const std::vector<PoseHypothesis> found = SearchSlice(pattern, slice, 2 * pattern.GetTubeDiameter(), pattern.GetTubeDiameter(), stop, budget);
+  ASSERT_FALSE(found.empty());
+  EXPECT_FALSE(budget.Spent());
+  EXPECT_EQ(found.front().inliers, static_cast<int>(slice.points.size()));
+  EXPECT_TRUE(Near(found.front().deviceFromImage, pose.deviceFromImage, 0.05));
+  EXPECT_LE(budget.Used(), 2000);
 }
 
 } // namespace
