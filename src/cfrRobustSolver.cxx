@@ -17,7 +17,8 @@
 #include <cmath>
 #include <iomanip>
 #include <limits>
-#include <map>
+#include <cstdint>
+#include <unordered_map>
 #include <numeric>
 #include <optional>
 #include <set>
@@ -710,8 +711,9 @@ FiducialMotion(const FiducialPattern & pattern, std::size_t i, std::size_t j, bo
   return m;
 }
 
-// The pattern's fiducials as points a fraction of a gate apart, binned in cells a gate wide:
-// whether a device point lies within a gate of some fiducial, in constant time.
+// The pattern's fiducials as points a quarter of a gate apart, each filed in every cell (a
+// gate wide) within a gate of it: whether a device point lies within a gate of some fiducial
+// takes one lookup of its own cell.
 class PatternProximity
 {
 public:
@@ -721,18 +723,22 @@ public:
     for (std::size_t i = 0; i < pattern.size(); ++i)
     {
       const FiducialCurve & c = pattern.Curve(i);
+      const auto            at = [&](double t) { return c.Position(c.GetS0() + t * (c.GetS1() - c.GetS0())); };
       double                length = 0.0;
       for (int n = 1; n <= 64; ++n)
       {
-        length += (c.Position(c.GetS0() + n / 64.0 * (c.GetS1() - c.GetS0())) -
-                   c.Position(c.GetS0() + (n - 1) / 64.0 * (c.GetS1() - c.GetS0())))
-                    .norm();
+        length += (at(n / 64.0) - at((n - 1) / 64.0)).norm();
       }
       const int steps = std::max(1, static_cast<int>(std::ceil(4 * length / gate)));
       for (int n = 0; n <= steps; ++n)
       {
-        const Vector3 x = c.Position(c.GetS0() + n / double(steps) * (c.GetS1() - c.GetS0()));
-        m_Cells[Key(x, 0, 0, 0)].push_back(x);
+        const Vector3 x = at(n / double(steps));
+        for (int a = -1; a <= 1; ++a)
+          for (int b = -1; b <= 1; ++b)
+            for (int d = -1; d <= 1; ++d)
+            {
+              m_Cells[Key(x, a, b, d)].push_back(x);
+            }
       }
     }
   }
@@ -740,31 +746,40 @@ public:
   bool
   Near(const Vector3 & x) const
   {
-    for (int a = -1; a <= 1; ++a)
-      for (int b = -1; b <= 1; ++b)
-        for (int c = -1; c <= 1; ++c)
-        {
-          const auto it = m_Cells.find(Key(x, a, b, c));
-          if (it != m_Cells.end() &&
-              std::any_of(it->second.begin(), it->second.end(), [&](const Vector3 & y) { return (x - y).norm() <= m_Cell; }))
-          {
-            return true;
-          }
-        }
-    return false;
+    const auto it = m_Cells.find(Key(x, 0, 0, 0));
+    return it != m_Cells.end() &&
+           std::any_of(it->second.begin(), it->second.end(), [&](const Vector3 & y) { return (x - y).squaredNorm() <= m_Cell * m_Cell; });
   }
 
 private:
-  std::tuple<long long, long long, long long>
+  std::uint64_t
   Key(const Vector3 & x, int a, int b, int c) const
   {
-    return { static_cast<long long>(std::floor(x.x() / m_Cell)) + a, static_cast<long long>(std::floor(x.y() / m_Cell)) + b,
-             static_cast<long long>(std::floor(x.z() / m_Cell)) + c };
+    const auto cell = [&](double v, int o) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v / m_Cell)) + o) & 0x1fffff; };
+    return cell(x.x(), a) << 42 | cell(x.y(), b) << 21 | cell(x.z(), c);
   }
 
-  double                                                             m_Cell;
-  std::map<std::tuple<long long, long long, long long>, std::vector<Vector3>> m_Cells;
+  double                                                  m_Cell;
+  std::unordered_map<std::uint64_t, std::vector<Vector3>> m_Cells;
 };
+
+// Whether `m` carries at least half of `device` within a gate of the pattern (PatternProximity);
+// it stops as soon as the answer is known.
+bool
+CarriesHalfNear(const PatternProximity & near, const RigidTransform & m, const std::vector<Vector3> & device)
+{
+  const std::size_t need = (device.size() + 1) / 2;
+  std::size_t       hits = 0, misses = 0;
+  for (const Vector3 & x : device)
+  {
+    (near.Near(m(x)) ? hits : misses) += 1;
+    if (hits >= need || misses > device.size() - need)
+    {
+      break;
+    }
+  }
+  return hits >= need;
+}
 
 // One twin of the winner `front`, explained from scratch; kept as a rival unless its points do
 // not fix the pose, or it explains fewer points than the winner (the twins look for a truth the
@@ -828,9 +843,8 @@ ExplainTwins(Search & s)
           return;
         }
         const std::optional<RigidTransform> m = FiducialMotion(s.pattern, i, j, reversed, centre);
-        if (!m || std::any_of(tried.begin(), tried.end(), [&](const RigidTransform & x) { return SamePose(x, *m); }) ||
-            2 * std::count_if(device.begin(), device.end(), [&](const Vector3 & x) { return near.Near((*m)(x)); }) <
-              static_cast<long>(device.size()))
+        if (!m || !CarriesHalfNear(near, *m, device) ||
+            std::any_of(tried.begin(), tried.end(), [&](const RigidTransform & x) { return SamePose(x, *m); }))
         {
           continue;
         }
