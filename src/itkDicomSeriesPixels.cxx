@@ -392,27 +392,44 @@ MakeGrid(const ImageRegion<3> & region)
   grid->SetRegions(region); // no buffer: the pixels go to the consumer slice by slice
   return grid.GetPointer();
 }
+// What both reads start from: the series' region (one slice per file), a slice's pixel count
+// and the progress meter; GDCM told to rescale as GDCMImageIO has it.
+struct SeriesRead
+{
+  ImageRegion<3>        region;
+  std::size_t           pixels = 0;
+  ReadProgress::Pointer meter;
+};
+
+SeriesRead
+StartSeriesRead(const DicomSeriesSlices & series, Command * progress)
+{
+  if (series.slices.empty())
+  {
+    Fail("the DICOM series " + series.uid + " has no slice to read");
+  }
+  SeriesRead start;
+  start.region.SetSize({ { series.slices.front().columns, series.slices.front().rows, series.slices.size() } });
+  start.pixels = start.region.GetSize(0) * start.region.GetSize(1);
+  start.meter = ReadProgress::New();
+  if (progress)
+  {
+    start.meter->AddObserver(ProgressEvent(), progress);
+  }
+  gdcm::ImageHelper::SetForceRescaleInterceptSlope(true); // as GDCMImageIO sets it: MR and PET rescaled too
+  return start;
+}
+
 } // namespace
 
 ImageBase<3>::Pointer
 StreamDicomSeriesPixels(const DicomSeriesSlices & series, DicomSeriesSliceConsumer & consumer, Command * progress)
 {
-  const std::size_t n = series.slices.size();
-  if (n == 0)
-  {
-    Fail("the DICOM series " + series.uid + " has no slice to read");
-  }
+  const SeriesRead         start = StartSeriesRead(series, progress);
+  const std::size_t        n = series.slices.size(), pixels = start.pixels;
   const DicomSliceHeader & firstHeader = series.slices.front();
-  ImageRegion<3>           region;
-  region.SetSize({ { firstHeader.columns, firstHeader.rows, n } });
-  const std::size_t pixels = region.GetSize(0) * region.GetSize(1);
-
-  auto meter = ReadProgress::New();
-  if (progress)
-  {
-    meter->AddObserver(ProgressEvent(), progress);
-  }
-  gdcm::ImageHelper::SetForceRescaleInterceptSlope(true); // as GDCMImageIO sets it: MR and PET rescaled too
+  const ImageRegion<3> &   region = start.region;
+  ReadProgress * const     meter = start.meter.GetPointer();
   // The first and last files give the type, the dictionary and the grid, as ReadDicomSeriesPixels.
   StreamBuffers             first, last;
   MetaDataDictionary        dictionary;
@@ -524,22 +541,10 @@ StreamDicomSeriesPixels(const DicomSeriesSlices & series, DicomSeriesSliceConsum
 ImageBase<3>::Pointer
 ReadDicomSeriesPixels(const DicomSeriesSlices & series, Command * progress)
 {
-  const std::size_t n = series.slices.size();
-  if (n == 0)
-  {
-    Fail("the DICOM series " + series.uid + " has no slice to read");
-  }
-  const DicomSliceHeader & firstHeader = series.slices.front();
-  ImageRegion<3>           region;
-  region.SetSize({ { firstHeader.columns, firstHeader.rows, n } });
-  const std::size_t pixels = region.GetSize(0) * region.GetSize(1);
-
-  auto meter = ReadProgress::New();
-  if (progress)
-  {
-    meter->AddObserver(ProgressEvent(), progress);
-  }
-  gdcm::ImageHelper::SetForceRescaleInterceptSlope(true); // as GDCMImageIO sets it: MR and PET rescaled too
+  const SeriesRead         start = StartSeriesRead(series, progress);
+  const std::size_t        n = series.slices.size(), pixels = start.pixels;
+  const ImageRegion<3> &   region = start.region;
+  ReadProgress * const     meter = start.meter.GetPointer();
   DecodedSlice                 slice;
   std::unique_ptr<VolumeFill>  volume;
   MetaDataDictionary           dictionary;
