@@ -126,7 +126,7 @@ public:
   }
 
 private:
-  std::vector<int>         m_Label;
+  WorkBuffer<int>          m_Label;
   std::vector<std::size_t> m_Pixels, m_Stack;
 };
 
@@ -135,11 +135,13 @@ private:
 template <typename TPixel>
 struct SliceWorkspace
 {
-  std::vector<TPixel>      slice; // the slice converted, or a rectangle of it copied
+  WorkBuffer<TPixel>       slice; // the slice converted, or a rectangle of it copied
   TopHatBuffers<TPixel>    topHat;
-  std::vector<float>       top, values, peak;
+  WorkBuffer<float>        top, values;
+  std::vector<float>       peak;
   cfr::RankSelector        ranks;
-  std::vector<std::size_t> above, seeds;
+  WorkBuffer<std::size_t>  above;
+  std::vector<std::size_t> seeds;
   SparseLabels             components, blobs;
 };
 
@@ -214,9 +216,9 @@ template <typename TPixel>
 int
 FindBlobs(std::size_t nx, std::size_t ny, double low, double seed, SliceWorkspace<TPixel> & ws)
 {
-  const std::vector<float> & top = ws.top;
-  const std::size_t          n = nx * ny;
-  ws.above.resize(n);
+  const auto &      top = ws.top;
+  const std::size_t n = nx * ny;
+  Reserve(ws.above, n);
   // Most of a slice is below `low`: blocks of pixels none of which is above a float at or
   // below `low` (a vectorised test) are skipped; the others are listed by the exact test.
   float lowFloat = float(low);
@@ -535,8 +537,8 @@ FiducialCandidateDetector<TInputImage>::MeasureBlobs(IndexValueType       k,
   const auto                 region = image->GetBufferedRegion();
   const std::size_t          nx = limits.nx, ny = limits.ny;
   const double               sx = limits.sx, sy = limits.sy;
-  const std::vector<float> & top = ws.top;
-  const auto &               opening = ws.topHat.opening;
+  const auto &               top = ws.top;
+  const WorkPixelType *      opening = ws.topHat.opening;
   const SparseLabels &       blobLabel = ws.blobs;
   std::vector<BlobMoments> m(std::size_t(blobs) + 1);
   for (std::size_t i : blobLabel.Pixels())

@@ -5,6 +5,8 @@
 #ifndef itkFiducialTopHat_h
 #define itkFiducialTopHat_h
 
+#include "itkFirstTouchMemory.h"
+
 #include <algorithm>
 #include <cstddef>
 #include <limits>
@@ -29,11 +31,16 @@ namespace CurveFiducialDetail
  * top-hat hold the same values; 16-bit pixels are half the memory traffic and twice the
  * lanes per vector instruction of float. */
 
-/** Grows v to at least n elements; never shrinks it, so buffers shared by passes of different
- * sizes are not zero-filled again. */
+/** A per-pixel work buffer: large ones on 2 MiB pages, grown without zero fill (every pass
+ * writes what it reads next). */
 template <typename T>
+using WorkBuffer = std::vector<T, FirstTouchAllocator<T>>;
+
+/** Grows v to at least n elements; never shrinks it, so buffers shared by passes of different
+ * sizes are not filled again. */
+template <typename TVector>
 inline void
-Reserve(std::vector<T> & v, std::size_t n)
+Reserve(TVector & v, std::size_t n)
 {
   if (v.size() < n)
   {
@@ -71,9 +78,9 @@ Identity()
  * the largest power of two s ≤ w. ⌊log₂ w⌋ + 1 passes over contiguous memory, each
  * vectorised; van Herk's prefix and suffix scans (three comparisons a pixel) are chains a
  * vector unit cannot run. */
-template <bool TMax, typename T>
+template <bool TMax, typename T, typename TBuffer>
 void
-ExtremeAlongRows(const T * src, T * dst, std::size_t nx, std::size_t ny, int w, std::vector<T> & g, std::vector<T> & h)
+ExtremeAlongRows(const T * src, T * dst, std::size_t nx, std::size_t ny, int w, TBuffer & g, TBuffer & h)
 {
   const std::size_t r = std::size_t(w / 2), length = nx + 2 * r;
   Reserve(g, length);
@@ -113,9 +120,9 @@ ExtremeAlongRows(const T * src, T * dst, std::size_t nx, std::size_t ny, int w, 
  * each pixel down to its block's last row; a window of w rows is one h and one g. The output
  * rows of block b need h of block b and g of blocks b and b + 1 only, so g is kept for two
  * blocks and h for one (a few dozen rows, in cache) instead of for the whole slice. */
-template <bool TMax, typename T>
+template <bool TMax, typename T, typename TBuffer>
 void
-ExtremeAcrossRows(const T * src, T * dst, std::size_t nx, std::size_t ny, int w, int dx, std::vector<T> & g, std::vector<T> & h)
+ExtremeAcrossRows(const T * src, T * dst, std::size_t nx, std::size_t ny, int w, int dx, TBuffer & g, TBuffer & h)
 {
   constexpr T       fill = Identity<TMax, T>();
   const std::size_t r = std::size_t(w / 2), block = std::size_t(w);
@@ -181,11 +188,35 @@ ExtremeAcrossRows(const T * src, T * dst, std::size_t nx, std::size_t ny, int w,
   }
 }
 
-/** What the top-hat keeps from slice to slice: no allocation once the slice size is known. */
+/** What the top-hat keeps from slice to slice: no allocation once the slice size is known.
+ * The opening, the turned square's opening and a scratch slice share one block (Reserve):
+ * three slices of 16-bit pixels fill the 2 MiB pages that one each would leave mostly empty. */
 template <typename T>
 struct TopHatBuffers
 {
-  std::vector<T> opening, turned, scratch, g, h;
+  TopHatBuffers() = default;
+  TopHatBuffers(const TopHatBuffers &) = delete; // opening, turned, scratch point into planes
+  TopHatBuffers &
+  operator=(const TopHatBuffers &) = delete;
+
+  /** Room for slices of n pixels. */
+  void
+  Reserve(std::size_t n)
+  {
+    if (planes.size() < 3 * n)
+    {
+      planes.resize(3 * n);
+    }
+    opening = planes.data();
+    turned = opening + n;
+    scratch = turned + n;
+  }
+
+  WorkBuffer<T> planes;
+  T *           opening = nullptr; // the opening of the last slice (the local background)
+  T *           turned = nullptr;
+  T *           scratch = nullptr;
+  WorkBuffer<T> g, h;
 };
 
 /** top = max(0, slice − opening), the opening being the larger of the openings by a wx × wy
@@ -193,19 +224,16 @@ struct TopHatBuffers
  * a curved edge where the rectangle alone leaves slivers. buffers.opening keeps the opening
  * (the local background). Returns the largest value of top. For integer pixels top is the
  * difference in int, then as float: the same value as float arithmetic gives (exact below 2²⁴). */
-template <typename T>
+template <typename T, typename TTop>
 float
-WhiteTopHat(const T * slice, std::size_t nx, std::size_t ny, int wx, int wy, int wd, TopHatBuffers<T> & buffers,
-            std::vector<float> & top)
+WhiteTopHat(const T * slice, std::size_t nx, std::size_t ny, int wx, int wy, int wd, TopHatBuffers<T> & buffers, TTop & top)
 {
   const std::size_t n = nx * ny;
-  Reserve(buffers.opening, n);
-  Reserve(buffers.turned, n);
-  Reserve(buffers.scratch, n);
+  buffers.Reserve(n);
   Reserve(top, n);
-  T *    opening = buffers.opening.data();
-  T *    turned = buffers.turned.data();
-  T *    scratch = buffers.scratch.data();
+  T *    opening = buffers.opening;
+  T *    turned = buffers.turned;
+  T *    scratch = buffers.scratch;
   auto &  g = buffers.g;
   auto &  h = buffers.h;
   // The rectangle: erosion then dilation, each along rows and across them.

@@ -4,6 +4,7 @@
  *=========================================================================*/
 #include "itkDicomSeriesPixels.h"
 
+#include "itkFirstTouchMemory.h"
 #include "itkMetaDataObject.h"
 #include "itkMultiThreaderBase.h"
 #include "itkProcessObject.h"
@@ -219,7 +220,7 @@ Allocate(const ImageRegion<3> & region)
 {
   auto image = Image<TPixel, 3>::New();
   image->SetRegions(region);
-  image->Allocate(); // every pixel is written by a slice
+  AllocateForFirstTouch(image.GetPointer()); // every pixel is written by a slice: no zero fill, 2 MiB pages
   return image;
 }
 
@@ -431,30 +432,32 @@ StreamDicomSeriesPixels(const DicomSeriesSlices & series, DicomSeriesSliceConsum
   const ImageRegion<3> &   region = start.region;
   ReadProgress * const     meter = start.meter.GetPointer();
   // The first and last files give the type, the dictionary and the grid, as ReadDicomSeriesPixels.
-  StreamBuffers             first, last;
+  auto                      first = std::make_unique<StreamBuffers>(), last = std::make_unique<StreamBuffers>();
   MetaDataDictionary        dictionary;
   ImageBase<3>::PointType   origin, lastOrigin;
   ImageBase<3>::SpacingType spacing;
   ImageBase<3>::DirectionType direction;
   {
     gdcm::ImageReader reader;
-    Decode(firstHeader, pixels, reader, first.slice);
+    Decode(firstHeader, pixels, reader, first->slice);
     CopyTextFields(reader.GetFile(), dictionary);
-    origin = lastOrigin = OriginOf(first.slice);
+    origin = lastOrigin = OriginOf(first->slice);
     for (unsigned d = 0; d < 3; ++d)
     {
-      spacing[d] = first.slice.spacing[d];
+      spacing[d] = first->slice.spacing[d];
     }
-    direction = FileDirection(first.slice.cosines);
+    direction = FileDirection(first->slice.cosines);
+    first->slice.origin = first->slice.spacing = first->slice.cosines = nullptr; // the reader's
   }
   if (n > 1)
   {
     gdcm::ImageReader reader;
-    Decode(series.slices.back(), pixels, reader, last.slice);
-    lastOrigin = OriginOf(last.slice);
+    Decode(series.slices.back(), pixels, reader, last->slice);
+    lastOrigin = OriginOf(last->slice);
+    last->slice.origin = last->slice.spacing = last->slice.cosines = nullptr;
   }
   spacing[2] = SeriesSliceSpacing(origin, lastOrigin, n, spacing[2]);
-  const Kind            kind = ChooseKind(first.slice);
+  const Kind            kind = ChooseKind(first->slice);
   ImageBase<3>::Pointer grid = kind == Kind::Short           ? MakeGrid<short>(region)
                                : kind == Kind::UnsignedShort ? MakeGrid<unsigned short>(region)
                                                              : MakeGrid<float>(region);
@@ -470,16 +473,17 @@ StreamDicomSeriesPixels(const DicomSeriesSlices & series, DicomSeriesSliceConsum
            : kind == Kind::UnsignedShort ? ConsumeAs(b.slice, pixels, b.unsignedShorts, k, consumer)
                                          : ConsumeAs(b.slice, pixels, b.floats, k, consumer);
   };
-  if (!consume(0, first) || (n > 1 && !consume(IndexValueType(n - 1), last)))
+  if (!consume(0, *first) || (n > 1 && !consume(IndexValueType(n - 1), *last)))
   {
     return nullptr;
   }
-  first = StreamBuffers(); // its buffers released: the threads keep their own
-  last = StreamBuffers();
 
-  // The files between, in parallel; each thread decodes into buffers it keeps.
+  // The files between, in parallel; each thread decodes into buffers it keeps, the first ones
+  // those of the first and last files (already touched: fresh pages cost a fault each).
   std::mutex                                  mutex;
   std::vector<std::unique_ptr<StreamBuffers>> free;
+  free.push_back(std::move(first));
+  free.push_back(std::move(last));
   std::atomic<bool>                           widened{ false };
   std::string                                 failure;
   if (n > 2)

@@ -63,6 +63,7 @@ add_executable(CurveFiducialITKTests
   itkSliceGeometryTest.cxx
   itkDicomSeriesReadTest.cxx
   itkDicomSeriesPixelsTest.cxx
+  itkFirstTouchMemoryTest.cxx
   itkFiducialCandidateDetectorTest.cxx
   itkCurveFiducialQCPictureTest.cxx
   itkCurveFiducialRegistrationTest.cxx
