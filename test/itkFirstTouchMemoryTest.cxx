@@ -21,14 +21,14 @@ namespace
 std::string
 VmFlagsOf(const void * p)
 {
-  std::ifstream     smaps("/proc/self/smaps");
-  const auto        address = reinterpret_cast<std::uintptr_t>(p);
-  bool              inside = false;
+  std::ifstream smaps("/proc/self/smaps");
+  const auto    address = reinterpret_cast<std::uintptr_t>(p);
+  bool          inside = false;
   for (std::string line; std::getline(smaps, line);)
   {
-    std::uintptr_t begin = 0, end = 0;
-    char           dash = 0;
-    std::istringstream header(line);
+    std::uintptr_t     begin = 0, end = 0;
+    char               dash = 0;
+    std::istringstream header(line); // a mapping's first line: "begin-end perms offset ..."
     if (line.find("VmFlags:") == 0)
     {
       if (inside)
