@@ -10,24 +10,63 @@
 #include "itkResampleImageFilter.h"
 
 #include <array>
+#include <cstdint>
+#include <ostream>
 #include <utility>
 
 namespace itk
 {
+/** \class ResampleIntoRobotFrameImageFilterEnums
+ * \brief The grids ResampleIntoRobotFrameImageFilter builds.
+ * \ingroup CurveFiducialRegistration */
+class ResampleIntoRobotFrameImageFilterEnums
+{
+public:
+  /** Input: the grid lies along the input's own axes, placed in robot coordinates (oblique to
+   * the robot's axes when the frame is turned); at the input's spacing it is the input's voxels,
+   * copied. Robot: the grid lies along the robot's axes, each voxel interpolated. */
+  enum class GridAxes : std::uint8_t
+  {
+    Input,
+    Robot
+  };
+};
+
+inline std::ostream &
+operator<<(std::ostream & os, ResampleIntoRobotFrameImageFilterEnums::GridAxes axes)
+{
+  return os << (axes == ResampleIntoRobotFrameImageFilterEnums::GridAxes::Input ? "Input" : "Robot");
+}
+
 /** \class ResampleIntoRobotFrameImageFilter
- * \brief A ResampleImageFilter whose output grid lies along the robot's axes and covers the
- * whole input: the image as the robot sees it.
+ * \brief A ResampleImageFilter that puts the whole input into robot coordinates: by default
+ * the input's own voxels, copied bit for bit, on a grid along the input's axes placed in robot
+ * coordinates (GridAxes Input); or a grid along the robot's axes, interpolated (GridAxes Robot).
  *
  * Give it the registration's image_from_robot transform as ResampleImageFilter takes it
- * (SetTransformInput(registration->GetTransformOutput()), or SetTransform). The output grid:
- * identity direction (the robot's x, y, z); by default the input's own spacing, each robot
- * axis taking the spacing of the image axis nearest it (so about as many voxels per mm³ as
- * the input), or an isotropic SetIsotropicSpacing; origin and size chosen so that the grid
- * covers the robot-frame bounding box of the input's voxel corners (index ± 0.5), voxel
- * centres inside it — the input's footprint —, or only the part of it inside SetClipBox (a
- * box in robot coordinates: the frame's, FrameBoxInRobot, or a region of interest's,
- * BoxInRobot). The output pixel type is the input's unless TOutputImage says otherwise.
- * Linear interpolation; points outside the input get the DefaultPixelValue.
+ * (SetTransformInput(registration->GetTransformOutput()), or SetTransform).
+ *
+ * GridAxes Input (the default): the input's footprint in robot coordinates. At the input's
+ * spacing (IsotropicSpacing 0) the output has the input's size, spacing and pixel type, origin
+ * robot_from_image(the input's first voxel) and direction R · (the input's direction), R the
+ * rotation of robot_from_image: its voxel i is the input's voxel i, copied, no interpolation —
+ * what 3D Slicer does when it hardens a linear transform on a volume. With an isotropic
+ * SetIsotropicSpacing the grid keeps those axes at that spacing, interpolated. The transform
+ * must be linear and rigid (the registration's always is); another is refused at update.
+ *
+ * GridAxes Robot: identity direction (the robot's x, y, z); by default the input's own
+ * spacing, each robot axis taking the spacing of the image axis nearest it (so about as many
+ * voxels per mm³ as the input), or an isotropic SetIsotropicSpacing; origin and size chosen so
+ * that the grid covers the robot-frame bounding box of the input's voxel corners (index ±
+ * 0.5), voxel centres inside it. It is about 3 times the input's voxels for a frame turned
+ * 30° about two axes.
+ *
+ * Either grid can be limited to SetClipBox (a box in robot coordinates: the frame's,
+ * FrameBoxInRobot, or a region of interest's, BoxInRobot): the Robot grid then covers the part
+ * of the footprint inside the box; the Input grid, the sub-block of its voxels covering the
+ * box's corners taken into its index frame. The output pixel type is the input's unless
+ * TOutputImage says otherwise. Interpolated grids are linear; points outside the input get
+ * the DefaultPixelValue.
  *
  * The output can be computed and written slab by slab (WriteImageStreamed): memory then
  * holds the input and one slab, not the whole grid.
@@ -62,12 +101,17 @@ public:
   using typename Superclass::DecoratedTransformType;
 
   using PointType = typename OutputImageType::PointType;
+  using GridAxesEnum = ResampleIntoRobotFrameImageFilterEnums::GridAxes;
 
   /** The largest grid the filter builds (voxels): a finer one is refused at update. */
   static constexpr double MaximumNumberOfVoxels = 2.0e9;
 
-  /** The output's isotropic spacing (mm); 0 (default): the input's spacing, per robot axis
-   * that of the nearest image axis. */
+  /** The grid's axes: the input's (default; at its spacing, its voxels copied) or the robot's. */
+  itkSetEnumMacro(GridAxes, GridAxesEnum);
+  itkGetEnumMacro(GridAxes, GridAxesEnum);
+
+  /** The output's isotropic spacing (mm); 0 (default): the input's spacing (Input grid: the
+   * input's voxels; Robot grid: per robot axis that of the nearest image axis). */
   itkSetClampMacro(IsotropicSpacing, double, 0.0, NumericTraits<double>::max());
   itkGetConstMacro(IsotropicSpacing, double);
 
@@ -91,6 +135,9 @@ protected:
    * the input filled at once and the interpolation inlined. Otherwise the superclass's. */
   void
   LinearThreadedGenerateData(const typename Superclass::OutputImageRegionType & outputRegionForThread) override;
+  /** The Input grid at the input's spacing: each row of the region copied from the input. */
+  void
+  DynamicThreadedGenerateData(const typename Superclass::OutputImageRegionType & outputRegionForThread) override;
   void
   PrintSelf(std::ostream & os, Indent indent) const override;
 
@@ -101,9 +148,28 @@ private:
   std::array<double, 3>
   GridSpacing(const TRobotFromImage & robotFromImage) const;
 
-  double    m_IsotropicSpacing = 0.0;
-  bool      m_UseClipBox = false;
-  PointType m_ClipLower{}, m_ClipUpper{};
+  /** The Robot grid: size, origin, spacing and direction into the arguments. */
+  void
+  RobotAxesGrid(const TransformType &                     robotFromImage,
+                typename OutputImageType::SizeType &      size,
+                PointType &                               origin,
+                typename OutputImageType::SpacingType &   spacing,
+                typename OutputImageType::DirectionType & axes);
+  /** The Input grid: size, origin, spacing and direction into the arguments; m_Copy set. */
+  void
+  InputAxesGrid(const TransformType &                   robotFromImage,
+                typename OutputImageType::SizeType &    size,
+                PointType &                             origin,
+                typename OutputImageType::SpacingType & spacing,
+                typename OutputImageType::DirectionType & axes);
+
+  GridAxesEnum m_GridAxes = GridAxesEnum::Input;
+  double       m_IsotropicSpacing = 0.0;
+  bool         m_UseClipBox = false;
+  PointType    m_ClipLower{}, m_ClipUpper{};
+  // Set by GenerateOutputInformation: the output is the input's voxels from m_CopyStart on.
+  bool                                   m_Copy = false;
+  typename InputImageType::IndexType     m_CopyStart{};
 };
 
 /** The axis-aligned bounds (lower and upper corners) of `box` moved by `transform`: e.g. a
@@ -120,29 +186,36 @@ std::pair<cfr::Vector3, cfr::Vector3>
 FrameBoxInRobot(const cfr::FiducialPattern & pattern, const cfr::RigidTransform & robotFromDevice, double margin = 10.0);
 
 /** The most voxels ResampleIntoRobotFrameImageFilter's grid can have for `image`, whatever the
- * pose (so before the registration): along each robot axis the input's footprint spans at most
- * its diagonal, and at most `clipExtent`'s entry (mm) when the grid is clipped to a box of
- * that size; at `isotropicSpacing`, or (0) the input's spacings assigned to the robot axes in
- * the way that gives the most voxels.
+ * pose (so before the registration), at `isotropicSpacing` (0: the input's own) and clipped to
+ * a box of `clipExtent` (mm along the robot's axes; infinite: not clipped). Input grid: along
+ * each image axis its extent, or at most the box's diagonal and one voxel. Robot grid: along
+ * each robot axis the input's footprint spans at most its diagonal, and at most the box's
+ * extent; the input's spacings assigned to the robot axes in the way that gives the most voxels.
  * \ingroup CurveFiducialRegistration */
 template <typename TImage>
 double
-MostRobotFrameGridVoxels(const TImage * image, double isotropicSpacing, const std::array<double, 3> & clipExtent);
+MostRobotFrameGridVoxels(const TImage *                                    image,
+                         ResampleIntoRobotFrameImageFilterEnums::GridAxes grid,
+                         double                                            isotropicSpacing,
+                         const std::array<double, 3> &                     clipExtent);
 
-/** The filter run once, outside a pipeline: `image` resampled into robot coordinates through
- * `imageFromRobot` (e.g. CurveFiducialRegistrationFilter::GetTransform()), isotropic
- * `spacing` (0: the input's own spacing, see above), `defaultValue` outside the input.
+/** The filter run once, outside a pipeline: `image` put into robot coordinates through
+ * `imageFromRobot` (e.g. CurveFiducialRegistrationFilter::GetTransform()) on the `grid` (by
+ * default the input's own voxels), isotropic `spacing` (0: the input's own spacing, see
+ * above), `defaultValue` outside the input.
  * \ingroup CurveFiducialRegistration */
 template <typename TImage>
 typename TImage::Pointer
-ResampleIntoRobotFrame(const TImage *                     image,
-                       const Transform<double, 3, 3> *    imageFromRobot,
-                       double                             spacing = 0,
-                       typename TImage::PixelType         defaultValue = 0)
+ResampleIntoRobotFrame(const TImage *                                   image,
+                       const Transform<double, 3, 3> *                  imageFromRobot,
+                       double                                           spacing = 0,
+                       typename TImage::PixelType                       defaultValue = 0,
+                       ResampleIntoRobotFrameImageFilterEnums::GridAxes grid = ResampleIntoRobotFrameImageFilterEnums::GridAxes::Input)
 {
   auto resampler = ResampleIntoRobotFrameImageFilter<TImage>::New();
   resampler->SetInput(image);
   resampler->SetTransform(imageFromRobot);
+  resampler->SetGridAxes(grid);
   resampler->SetIsotropicSpacing(spacing);
   resampler->SetDefaultPixelValue(defaultValue);
   resampler->Update();

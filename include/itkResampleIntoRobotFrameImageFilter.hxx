@@ -14,6 +14,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <type_traits>
 #include <typeinfo>
 #include <vector>
 
@@ -34,12 +35,57 @@ ResampleIntoRobotFrameImageFilter<TInputImage, TOutputImage>::GenerateOutputInfo
   {
     itkExceptionMacro("ResampleIntoRobotFrameImageFilter needs an input image and the image_from_robot transform");
   }
+  // Copied voxels keep their geometry only through a rigid map: R · direction, origin moved.
+  if (m_GridAxes == GridAxesEnum::Input && !imageFromRobot->IsLinear())
+  {
+    itkExceptionMacro("the Input grid (the input's voxels placed in robot coordinates) needs a linear, rigid "
+                      "image_from_robot transform; "
+                      << imageFromRobot->GetNameOfClass() << " is not linear: use GridAxes Robot (interpolated)");
+  }
   const auto robotFromImage = imageFromRobot->GetInverseTransform();
   if (!robotFromImage)
   {
     itkExceptionMacro("ResampleIntoRobotFrameImageFilter: the transform " << imageFromRobot->GetNameOfClass()
                                                                           << " has no inverse");
   }
+  typename OutputImageType::SizeType      size;
+  typename OutputImageType::PointType     origin;
+  typename OutputImageType::SpacingType   outSpacing;
+  typename OutputImageType::DirectionType axes;
+  m_Copy = false;
+  if (m_GridAxes == GridAxesEnum::Input)
+  {
+    this->InputAxesGrid(*robotFromImage, size, origin, outSpacing, axes);
+  }
+  else
+  {
+    this->RobotAxesGrid(*robotFromImage, size, origin, outSpacing, axes);
+  }
+  if (double(size[0]) * double(size[1]) * double(size[2]) > MaximumNumberOfVoxels)
+  {
+    itkExceptionMacro("a grid of " << size[0] << " x " << size[1] << " x " << size[2] << " voxels of " << outSpacing[0]
+                                   << " x " << outSpacing[1] << " x " << outSpacing[2]
+                                   << " mm would cover the input; give a larger spacing");
+  }
+  // The setters change nothing (and do not mark the filter modified) when the grid is the same.
+  this->SetSize(size);
+  this->SetOutputOrigin(origin);
+  this->SetOutputSpacing(outSpacing);
+  this->SetOutputDirection(axes);
+  this->SetOutputStartIndex(typename OutputImageType::IndexType());
+  this->SetUseReferenceImage(false);
+  Superclass::GenerateOutputInformation();
+}
+
+template <typename TInputImage, typename TOutputImage>
+void
+ResampleIntoRobotFrameImageFilter<TInputImage, TOutputImage>::RobotAxesGrid(const TransformType &                     robotFromImage,
+                                                                            typename OutputImageType::SizeType &      size,
+                                                                            PointType &                               origin,
+                                                                            typename OutputImageType::SpacingType &   outSpacing,
+                                                                            typename OutputImageType::DirectionType & axes)
+{
+  const InputImageType * image = this->GetInput();
   // The robot-frame bounding box of the input's voxel corners (index ± 0.5): its footprint.
   const auto region = image->GetLargestPossibleRegion();
   double     lo[3], hi[3];
@@ -54,7 +100,7 @@ ResampleIntoRobotFrameImageFilter<TInputImage, TOutputImage>::GenerateOutputInfo
     }
     typename InputImageType::PointType p;
     image->TransformContinuousIndexToPhysicalPoint(ci, p);
-    const auto q = robotFromImage->TransformPoint(p);
+    const auto q = robotFromImage.TransformPoint(p);
     for (unsigned d = 0; d < 3; ++d)
     {
       lo[d] = std::min(lo[d], q[d]);
@@ -74,10 +120,7 @@ ResampleIntoRobotFrameImageFilter<TInputImage, TOutputImage>::GenerateOutputInfo
                                          << "] (robot coordinates, mm) does not overlap the image");
     }
   }
-  const std::array<double, 3> spacing = this->GridSpacing(*robotFromImage);
-  typename OutputImageType::SizeType    size;
-  typename OutputImageType::PointType   origin;
-  typename OutputImageType::SpacingType outSpacing;
+  const std::array<double, 3> spacing = this->GridSpacing(robotFromImage);
   for (unsigned d = 0; d < 3; ++d)
   {
     // (less a rounding error: a box of exactly n voxels is n voxels, not n + 1)
@@ -85,22 +128,109 @@ ResampleIntoRobotFrameImageFilter<TInputImage, TOutputImage>::GenerateOutputInfo
     origin[d] = lo[d] + 0.5 * spacing[d]; // voxel centres inside the box
     outSpacing[d] = spacing[d];
   }
-  if (double(size[0]) * double(size[1]) * double(size[2]) > MaximumNumberOfVoxels)
-  {
-    itkExceptionMacro("a grid of " << size[0] << " x " << size[1] << " x " << size[2] << " voxels of " << spacing[0] << " x "
-                                   << spacing[1] << " x " << spacing[2]
-                                   << " mm would cover the input; give a larger spacing");
-  }
-  typename OutputImageType::DirectionType axes;
   axes.SetIdentity(); // the robot's axes
-  // The setters change nothing (and do not mark the filter modified) when the grid is the same.
-  this->SetSize(size);
-  this->SetOutputOrigin(origin);
-  this->SetOutputSpacing(outSpacing);
-  this->SetOutputDirection(axes);
-  this->SetOutputStartIndex(typename OutputImageType::IndexType());
-  this->SetUseReferenceImage(false);
-  Superclass::GenerateOutputInformation();
+}
+
+template <typename TInputImage, typename TOutputImage>
+void
+ResampleIntoRobotFrameImageFilter<TInputImage, TOutputImage>::InputAxesGrid(const TransformType &                     robotFromImage,
+                                                                            typename OutputImageType::SizeType &      size,
+                                                                            PointType &                               origin,
+                                                                            typename OutputImageType::SpacingType &   outSpacing,
+                                                                            typename OutputImageType::DirectionType & axes)
+{
+  const InputImageType * image = this->GetInput();
+  const TransformType *  imageFromRobot = this->GetTransform();
+  // R, the linear part of robot_from_image (the transform is linear: checked before).
+  const auto                   base = image->GetOrigin();
+  const auto                   moved = robotFromImage.TransformPoint(base);
+  vnl_matrix_fixed<double, 3, 3> R;
+  for (unsigned j = 0; j < 3; ++j)
+  {
+    auto p = base;
+    p[j] += 1;
+    const auto q = robotFromImage.TransformPoint(p);
+    for (unsigned i = 0; i < 3; ++i)
+    {
+      R(i, j) = q[i] - moved[i];
+    }
+  }
+  const double notRigid = (R.transpose() * R - vnl_matrix_fixed<double, 3, 3>().set_identity()).absolute_value_max();
+  if (!(notRigid < 1e-6))
+  {
+    itkExceptionMacro("the Input grid (the input's voxels placed in robot coordinates) needs a rigid image_from_robot "
+                      "transform; this "
+                      << imageFromRobot->GetNameOfClass() << " scales or shears (|RᵀR − I| = " << notRigid
+                      << "): use GridAxes Robot (interpolated)");
+  }
+  axes = typename OutputImageType::DirectionType(R * image->GetDirection().GetVnlMatrix());
+  // The grid's cells along each image axis, from the footprint's corner (index start − 0.5):
+  // at the input's spacing exactly its voxels.
+  const auto   region = image->GetLargestPossibleRegion();
+  const auto & inSpacing = image->GetSpacing();
+  IndexValueType first[3], last[3];
+  double         step[3]; // the grid's spacing, in input voxels
+  for (unsigned d = 0; d < 3; ++d)
+  {
+    outSpacing[d] = m_IsotropicSpacing > 0 ? m_IsotropicSpacing : inSpacing[d];
+    step[d] = outSpacing[d] / inSpacing[d];
+    const double cells = m_IsotropicSpacing > 0 ? std::ceil(double(region.GetSize()[d]) / step[d] - 1e-9) : double(region.GetSize()[d]);
+    first[d] = 0;
+    last[d] = static_cast<IndexValueType>(std::min(std::max(1.0, cells), 4.0e9)) - 1; // (the voxel limit refuses more)
+  }
+  if (m_UseClipBox)
+  {
+    // The box's corners in the grid's cells (a cell k spans [k, k + 1)), bounded, intersected.
+    double lo[3], hi[3];
+    std::fill(lo, lo + 3, std::numeric_limits<double>::infinity());
+    std::fill(hi, hi + 3, -std::numeric_limits<double>::infinity());
+    for (int corner = 0; corner < 8; ++corner)
+    {
+      PointType q;
+      for (unsigned d = 0; d < 3; ++d)
+      {
+        q[d] = (corner >> d) & 1 ? m_ClipUpper[d] : m_ClipLower[d];
+      }
+      ContinuousIndex<double, 3> ci;
+      image->TransformPhysicalPointToContinuousIndex(imageFromRobot->TransformPoint(q), ci);
+      for (unsigned d = 0; d < 3; ++d)
+      {
+        const double cell = (ci[d] - (double(region.GetIndex()[d]) - 0.5)) / step[d];
+        lo[d] = std::min(lo[d], cell);
+        hi[d] = std::max(hi[d], cell);
+      }
+    }
+    bool overlap = true;
+    for (unsigned d = 0; d < 3; ++d)
+    {
+      // (less a rounding error: a box edge on a cell boundary does not take the next cell)
+      const double from = std::max(double(first[d]), std::floor(lo[d] + 1e-9));
+      const double to = std::min(double(last[d]), std::ceil(hi[d] - 1e-9) - 1);
+      overlap = overlap && from <= to;
+      if (overlap)
+      {
+        first[d] = static_cast<IndexValueType>(from);
+        last[d] = static_cast<IndexValueType>(to);
+      }
+    }
+    if (!overlap)
+    {
+      itkExceptionMacro("the clip box [" << m_ClipLower << ", " << m_ClipUpper
+                                         << "] (robot coordinates, mm) does not overlap the image");
+    }
+  }
+  ContinuousIndex<double, 3> corner; // the first cell's centre, in input indices
+  for (unsigned d = 0; d < 3; ++d)
+  {
+    size[d] = static_cast<SizeValueType>(last[d] - first[d] + 1);
+    m_CopyStart[d] = region.GetIndex()[d] + first[d];
+    corner[d] = m_IsotropicSpacing > 0 ? double(region.GetIndex()[d]) - 0.5 + (double(first[d]) + 0.5) * step[d]
+                                       : double(m_CopyStart[d]);
+  }
+  typename InputImageType::PointType p;
+  image->TransformContinuousIndexToPhysicalPoint(corner, p);
+  origin = robotFromImage.TransformPoint(p);
+  m_Copy = !(m_IsotropicSpacing > 0);
 }
 
 namespace CurveFiducialDetail
@@ -278,6 +408,50 @@ ResampleIntoRobotFrameImageFilter<TInputImage, TOutputImage>::LinearThreadedGene
 
 template <typename TInputImage, typename TOutputImage>
 void
+ResampleIntoRobotFrameImageFilter<TInputImage, TOutputImage>::DynamicThreadedGenerateData(
+  const typename Superclass::OutputImageRegionType & outputRegionForThread)
+{
+  if (!m_Copy)
+  {
+    Superclass::DynamicThreadedGenerateData(outputRegionForThread);
+    return;
+  }
+  using InputPixel = typename InputImageType::PixelType;
+  using OutputPixel = typename OutputImageType::PixelType;
+  OutputImageType *      output = this->GetOutput();
+  const InputImageType * input = this->GetInput();
+  TotalProgressReporter  progress(this, output->GetRequestedRegion().GetNumberOfPixels());
+  const SizeValueType    n = outputRegionForThread.GetSize(0);
+  const IndexValueType   y0 = outputRegionForThread.GetIndex(1), y1 = y0 + IndexValueType(outputRegionForThread.GetSize(1));
+  const IndexValueType   z0 = outputRegionForThread.GetIndex(2), z1 = z0 + IndexValueType(outputRegionForThread.GetSize(2));
+  for (IndexValueType z = z0; z < z1; ++z)
+  {
+    for (IndexValueType y = y0; y < y1; ++y)
+    {
+      // The output's index i is the input's m_CopyStart + i (the output starts at 0).
+      const typename OutputImageType::IndexType out = { { outputRegionForThread.GetIndex(0), y, z } };
+      typename InputImageType::IndexType        in;
+      for (unsigned d = 0; d < 3; ++d)
+      {
+        in[d] = m_CopyStart[d] + out[d];
+      }
+      const InputPixel * from = input->GetBufferPointer() + input->ComputeOffset(in);
+      OutputPixel *      to = output->GetBufferPointer() + output->ComputeOffset(out);
+      if constexpr (std::is_same<InputPixel, OutputPixel>::value)
+      {
+        std::copy_n(from, n, to);
+      }
+      else
+      {
+        std::transform(from, from + n, to, [](const InputPixel & v) { return static_cast<OutputPixel>(v); });
+      }
+    }
+    progress.Completed(n * outputRegionForThread.GetSize(1));
+  }
+}
+
+template <typename TInputImage, typename TOutputImage>
+void
 ResampleIntoRobotFrameImageFilter<TInputImage, TOutputImage>::SetClipBox(const PointType & lower, const PointType & upper)
 {
   PointType lo, hi;
@@ -354,6 +528,8 @@ void
 ResampleIntoRobotFrameImageFilter<TInputImage, TOutputImage>::PrintSelf(std::ostream & os, Indent indent) const
 {
   Superclass::PrintSelf(os, indent);
+  os << indent << "GridAxes: " << m_GridAxes
+     << (m_GridAxes == GridAxesEnum::Input ? " (the input's axes in robot coordinates)" : " (the robot's axes)") << std::endl;
   os << indent << "IsotropicSpacing: " << m_IsotropicSpacing << (m_IsotropicSpacing > 0 ? " mm" : " (the input's own)")
      << std::endl;
   os << indent << "ClipBox: ";
@@ -404,11 +580,27 @@ FrameBoxInRobot(const cfr::FiducialPattern & pattern, const cfr::RigidTransform 
 
 template <typename TImage>
 double
-MostRobotFrameGridVoxels(const TImage * image, double isotropicSpacing, const std::array<double, 3> & clipExtent)
+MostRobotFrameGridVoxels(const TImage *                                    image,
+                         ResampleIntoRobotFrameImageFilterEnums::GridAxes grid,
+                         double                                            isotropicSpacing,
+                         const std::array<double, 3> &                     clipExtent)
 {
   const auto & spacing = image->GetSpacing();
   const auto   size = image->GetLargestPossibleRegion().GetSize();
-  double       diagonal = 0;
+  if (grid == ResampleIntoRobotFrameImageFilterEnums::GridAxes::Input)
+  {
+    // A box's extent along any axis is at most its diagonal; covering it takes one cell more.
+    const double box = std::hypot(std::hypot(clipExtent[0], clipExtent[1]), clipExtent[2]);
+    double       voxels = 1;
+    for (unsigned d = 0; d < 3; ++d)
+    {
+      const double step = isotropicSpacing > 0 ? isotropicSpacing : spacing[d];
+      const double cells = isotropicSpacing > 0 ? std::max(1.0, std::ceil(double(size[d]) * spacing[d] / step - 1e-9)) : double(size[d]);
+      voxels *= std::min(cells, std::ceil(box / step) + 1);
+    }
+    return voxels;
+  }
+  double diagonal = 0;
   for (unsigned d = 0; d < 3; ++d)
   {
     diagonal = std::hypot(diagonal, double(size[d]) * spacing[d]);

@@ -68,6 +68,7 @@ add_executable(CurveFiducialITKTests
   itkCurveFiducialRegistrationTest.cxx
   itkCurveFiducialImageRegistrationFilterTest.cxx
   itkStreamedImageFileWriterTest.cxx
+  itkResampleIntoRobotFrameInputGridTest.cxx
   itkOpenIGTLinkTransformSenderTest.cxx
   itkSpatialRegistrationObjectWriterTest.cxx
   )

@@ -232,6 +232,7 @@ TEST(CurveFiducialImageRegistrationFilter, ResampleIntoRobotFrameRunsLazilyAndCo
   auto resampler = RobotResampler::New();
   resampler->SetInput(reader->GetOutput());
   resampler->SetTransformInput(registration->GetTransformOutput());
+  resampler->SetGridAxes(RobotResampler::GridAxesEnum::Robot); // index axes = robot axes, as BrightFiducialPoints samples
   resampler->SetIsotropicSpacing(1.0);
   resampler->SetDefaultPixelValue(-1000);
   RunCounter registrations(registration), resamplings(resampler);

@@ -253,7 +253,8 @@ TEST(CurveFiducialRegistration, ResamplingIntoRobotCoordinatesPutsTheFiducialsOn
       EXPECT_NEAR(back[i], x[i], 1e-9);
     }
   }
-  ImageType::Pointer robot = itk::ResampleIntoRobotFrame<ImageType>(image, itk::MakeRigidTransform(imageFromRobot), 0.5, -1000);
+  ImageType::Pointer robot = itk::ResampleIntoRobotFrame<ImageType>(image, itk::MakeRigidTransform(imageFromRobot), 0.5, -1000,
+                                                                    itk::ResampleIntoRobotFrameImageFilterEnums::GridAxes::Robot);
   // The output grid covers the input: its eight corners map inside the robot-frame grid.
   EXPECT_TRUE(itk::testing::CornersOutside<ImageType>(image, robot, imageFromRobot.Inverse()).empty());
   // Each fiducial, at points along its length inside the input, is centred on its pattern

@@ -24,6 +24,7 @@ namespace
 {
 using ShortImage = itk::Image<short, 3>;
 using FloatImage = itk::Image<float, 3>;
+using GridAxes = itk::ResampleIntoRobotFrameImageFilterEnums::GridAxes;
 
 /** A small anisotropic image (0.6 × 0.7 × 2 mm) of distinct values, oblique. */
 template <typename TImage>
@@ -133,7 +134,7 @@ TEST(ResampleIntoRobotFrame, KeepsTheInputsSpacingAlongTheNearestAxes)
   image->SetDirection(identity);
   cfr::RigidTransform imageFromRobot;
   imageFromRobot.R = Eigen::AngleAxisd(M_PI / 2, cfr::Vector3::UnitX()).toRotationMatrix();
-  ShortImage::Pointer robot = itk::ResampleIntoRobotFrame<ShortImage>(image, itk::MakeRigidTransform(imageFromRobot));
+  ShortImage::Pointer robot = itk::ResampleIntoRobotFrame<ShortImage>(image, itk::MakeRigidTransform(imageFromRobot), 0, 0, GridAxes::Robot);
   EXPECT_NEAR(robot->GetSpacing()[0], 0.6, 1e-12);
   EXPECT_NEAR(robot->GetSpacing()[1], 2.0, 1e-12);
   EXPECT_NEAR(robot->GetSpacing()[2], 0.7, 1e-12);
@@ -141,7 +142,7 @@ TEST(ResampleIntoRobotFrame, KeepsTheInputsSpacingAlongTheNearestAxes)
   EXPECT_EQ(robot->GetLargestPossibleRegion().GetNumberOfPixels(), image->GetLargestPossibleRegion().GetNumberOfPixels());
   EXPECT_TRUE(itk::testing::CornersOutside<ShortImage>(image, robot, imageFromRobot.Inverse()).empty());
   // The output keeps the input's pixel type (short here) and the isotropic option still works.
-  ShortImage::Pointer iso = itk::ResampleIntoRobotFrame<ShortImage>(image, itk::MakeRigidTransform(imageFromRobot), 1.5);
+  ShortImage::Pointer iso = itk::ResampleIntoRobotFrame<ShortImage>(image, itk::MakeRigidTransform(imageFromRobot), 1.5, 0, GridAxes::Robot);
   EXPECT_EQ(iso->GetSpacing()[0], 1.5);
   EXPECT_EQ(iso->GetSpacing()[1], 1.5);
 }
@@ -153,6 +154,7 @@ TEST(ResampleIntoRobotFrame, AClipBoxLimitsTheGridAndOneOutsideTheImageIsRefused
   auto resampler = Resampler::New();
   resampler->SetInput(image);
   resampler->SetTransform(itk::MakeRigidTransform(SomeImageFromRobot()));
+  resampler->SetGridAxes(GridAxes::Robot);
   resampler->UpdateOutputInformation();
   const auto whole = resampler->GetOutput()->GetLargestPossibleRegion();
   // A box around the centre of the footprint.
@@ -201,9 +203,11 @@ TEST(ResampleIntoRobotFrame, NoPoseBuildsAGridLargerThanTheBoundJudgedBeforeTheR
   using Resampler = itk::ResampleIntoRobotFrameImageFilter<FloatImage>;
   const double          unbounded = std::numeric_limits<double>::infinity();
   const std::array<double, 3> noClip = { unbounded, unbounded, unbounded }, clip = { 9, 40, 13 };
-  double                closest = 0; // the largest actual / bound seen without a clip box
+  double                closest[2] = { 0, 0 }; // per grid, the largest actual / bound seen without a clip box
   for (int k = 0; k < 60; ++k)
   {
+   for (const GridAxes grid : { GridAxes::Input, GridAxes::Robot })
+   {
     cfr::RigidTransform imageFromRobot;
     imageFromRobot.R = itk::testing::TiltRoll(0.37 * k, 1.1 * k + 0.2, 0.53 * k);
     imageFromRobot.b = cfr::Vector3(k, -2 * k, 3);
@@ -215,6 +219,7 @@ TEST(ResampleIntoRobotFrame, NoPoseBuildsAGridLargerThanTheBoundJudgedBeforeTheR
         resampler->SetInput(image);
         resampler->SetTransform(itk::MakeRigidTransform(imageFromRobot));
         resampler->SetIsotropicSpacing(spacing);
+        resampler->SetGridAxes(grid);
         if (clipped)
         {
           // A box of the clip's extents around the footprint's robot-frame centre.
@@ -236,20 +241,29 @@ TEST(ResampleIntoRobotFrame, NoPoseBuildsAGridLargerThanTheBoundJudgedBeforeTheR
         }
         resampler->UpdateOutputInformation();
         const double actual = double(resampler->GetOutput()->GetLargestPossibleRegion().GetNumberOfPixels());
-        const double bound = itk::MostRobotFrameGridVoxels<FloatImage>(image, spacing, clipped ? clip : noClip);
-        EXPECT_LE(actual, bound) << "pose " << k << ", spacing " << spacing << (clipped ? ", clipped" : "");
+        const double bound = itk::MostRobotFrameGridVoxels<FloatImage>(image, grid, spacing, clipped ? clip : noClip);
+        EXPECT_LE(actual, bound) << "pose " << k << ", spacing " << spacing << (clipped ? ", clipped" : "") << ", grid " << grid;
         if (!clipped)
         {
-          closest = std::max(closest, actual / bound);
+          closest[int(grid)] = std::max(closest[int(grid)], actual / bound);
         }
       }
     }
+   }
   }
-  // Not a bound that refuses everything: some pose comes within a factor 4 of it.
-  EXPECT_GT(closest, 0.25);
+  // Not a bound that refuses everything: some pose comes within a factor 4 of it (the input's
+  // axes unclipped: exactly).
+  EXPECT_EQ(closest[int(GridAxes::Input)], 1.0);
+  EXPECT_GT(closest[int(GridAxes::Robot)], 0.25);
   // A spacing too fine for any pose: more than the filter builds.
-  EXPECT_GT(itk::MostRobotFrameGridVoxels<FloatImage>(image, 1e-3, noClip), Resampler::MaximumNumberOfVoxels);
-  EXPECT_FALSE(std::isfinite(itk::MostRobotFrameGridVoxels<FloatImage>(image, 1e-300, noClip)));
+  for (const GridAxes grid : { GridAxes::Input, GridAxes::Robot })
+  {
+    EXPECT_GT(itk::MostRobotFrameGridVoxels<FloatImage>(image, grid, 1e-3, noClip), Resampler::MaximumNumberOfVoxels) << grid;
+    EXPECT_FALSE(std::isfinite(itk::MostRobotFrameGridVoxels<FloatImage>(image, grid, 1e-300, noClip))) << grid;
+  }
+  // The input's own voxels: exactly its size, whatever the clip box's extent beyond it.
+  EXPECT_EQ(itk::MostRobotFrameGridVoxels<FloatImage>(image, GridAxes::Input, 0, noClip),
+            double(image->GetLargestPossibleRegion().GetNumberOfPixels()));
 }
 
 TEST(ResampleIntoRobotFrame, TheFramesBoxHoldsEveryFiducialAndAnRoiMovesAsABox)
@@ -291,9 +305,13 @@ TEST(ResampleIntoRobotFrame, TheFramesBoxHoldsEveryFiducialAndAnRoiMovesAsABox)
 
 TEST(WriteImageStreamed, WritesTheVoxelsTheResamplerComputesInMemoryInEveryCompression)
 {
+  // Both grids: the input's voxels copied slab by slab, and the robot's interpolated.
+  for (const GridAxes grid : { GridAxes::Input, GridAxes::Robot })
+  {
   auto image = TestVolume<ShortImage>();
   using Resampler = itk::ResampleIntoRobotFrameImageFilter<ShortImage>;
-  ShortImage::Pointer inMemory = itk::ResampleIntoRobotFrame<ShortImage>(image, itk::MakeRigidTransform(SomeImageFromRobot()));
+  ShortImage::Pointer inMemory =
+    itk::ResampleIntoRobotFrame<ShortImage>(image, itk::MakeRigidTransform(SomeImageFromRobot()), 0, 0, grid);
   const std::size_t sliceBytes = inMemory->GetLargestPossibleRegion().GetSize()[0] *
                                  inMemory->GetLargestPossibleRegion().GetSize()[1] * sizeof(short);
   for (const std::string name : { "none.nrrd", "fast.nrrd", "small.nrrd", "none.mha", "fast.nii.gz" })
@@ -303,10 +321,11 @@ TEST(WriteImageStreamed, WritesTheVoxelsTheResamplerComputesInMemoryInEveryCompr
     auto                      resampler = Resampler::New();
     resampler->SetInput(image);
     resampler->SetTransform(itk::MakeRigidTransform(SomeImageFromRobot()));
+    resampler->SetGridAxes(grid);
     PieceCounter pieces(resampler.GetPointer());
     // Three slices a slab: the last slab is a partial one.
     itk::WriteImageStreamed(resampler.GetPointer(), path, compression, 3 * sliceBytes);
-    ExpectSameImage<ShortImage>(inMemory, ReadBack<ShortImage>(path), name);
+    ExpectSameImage<ShortImage>(inMemory, ReadBack<ShortImage>(path), name + (grid == GridAxes::Input ? " (input grid)" : " (robot grid)"));
     const std::size_t nz = inMemory->GetLargestPossibleRegion().GetSize()[2];
     if (name.find(".nrrd") != std::string::npos)
     {
@@ -322,8 +341,8 @@ TEST(WriteImageStreamed, WritesTheVoxelsTheResamplerComputesInMemoryInEveryCompr
       EXPECT_EQ(pieces.total, inMemory->GetLargestPossibleRegion().GetNumberOfPixels()) << name;
     }
     std::ifstream in(path, std::ios::binary);
-    std::string   header(400, '\0');
-    in.read(&header[0], 400);
+    std::string   header(2000, '\0'); // more than the header, oblique directions included
+    in.read(&header[0], 2000);
     if (name == "fast.nrrd" || name == "small.nrrd")
     {
       EXPECT_NE(header.find("encoding: gzip"), std::string::npos) << name;
@@ -337,6 +356,7 @@ TEST(WriteImageStreamed, WritesTheVoxelsTheResamplerComputesInMemoryInEveryCompr
   }
   EXPECT_LT(std::filesystem::file_size(itk::testing::TempPath("streamed-small.nrrd")),
             std::filesystem::file_size(itk::testing::TempPath("streamed-none.nrrd")));
+  }
   EXPECT_THROW(itk::VolumeCompressionFromString("zip"), itk::ExceptionObject);
 }
 
@@ -400,6 +420,7 @@ ExpectTheInlinedLoopIsResampleImageFiltersOwn(const cfr::RigidTransform & imageF
   {
     r->SetInput(image);
     r->SetTransform(itk::MakeRigidTransform(imageFromRobot));
+    r->SetGridAxes(GridAxes::Robot);
     r->SetIsotropicSpacing(0.37); // finer than the input: many pixels between voxels and at the borders
     r->SetDefaultPixelValue(-7);
   }
@@ -416,6 +437,7 @@ ExpectTheInlinedLoopIsResampleImageFiltersOwn(const cfr::RigidTransform & imageF
     auto split = itk::ResampleIntoRobotFrameImageFilter<TImage>::New();
     split->SetInput(image);
     split->SetTransform(itk::MakeRigidTransform(imageFromRobot));
+    split->SetGridAxes(GridAxes::Robot);
     split->SetIsotropicSpacing(0.37);
     split->SetDefaultPixelValue(-7);
     split->GetMultiThreader()->SetNumberOfWorkUnits(units);

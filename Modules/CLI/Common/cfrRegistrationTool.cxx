@@ -136,7 +136,7 @@ struct Request
   std::vector<Vector3> targets;
   std::string          outputTransform, outputReport, outputVolume, qcPicture;
   double               resampleSpacing = 0;
-  std::string          resampleRegion = "input", volumeCompression = "none";
+  std::string          resampleRegion = "input", resampleGrid = "input", volumeCompression = "none";
   RobotOutputs         robot; // OpenIGTLink and the DICOM registration object
 };
 
@@ -268,6 +268,7 @@ CheckResampledGrid(const Request & request, const Outcome & outcome)
     return;
   }
   using Resampler = itk::ResampleIntoRobotFrameImageFilter<itk::CurveFiducialImageType>; // its limit, whatever the type
+  const auto            grid = request.resampleGrid == "robot" ? Resampler::GridAxesEnum::Robot : Resampler::GridAxesEnum::Input;
   constexpr double      unbounded = std::numeric_limits<double>::infinity();
   std::array<double, 3> clip = { unbounded, unbounded, unbounded };
   if (request.resampleRegion == "frame")
@@ -286,7 +287,7 @@ CheckResampledGrid(const Request & request, const Outcome & outcome)
   const auto  voxels = [&](double spacing) {
     double n = 0;
     itk::VisitCurveFiducialImage(outcome.image, [&](const auto * image) {
-      n = itk::MostRobotFrameGridVoxels(image, spacing, clip);
+      n = itk::MostRobotFrameGridVoxels(image, grid, spacing, clip);
       pixelBytes = sizeof(*image->GetBufferPointer());
     });
     return n;
@@ -316,8 +317,8 @@ CheckResampledGrid(const Request & request, const Outcome & outcome)
   {
     what << " (the input's spacing)";
   }
-  what << ": the volume resampled into robot coordinates (--resampleRegion " << request.resampleRegion
-       << ") could need ";
+  what << ": the volume resampled into robot coordinates (--resampleGrid " << request.resampleGrid << ", --resampleRegion "
+       << request.resampleRegion << ") could need ";
   if (std::isfinite(voxels(request.resampleSpacing)))
   {
     what << std::setprecision(3) << voxels(request.resampleSpacing) << " voxels, whatever the pose; ";
@@ -781,8 +782,8 @@ public:
     m_Outcome.context.outputs.emplace_back("transform_direction", "image_from_robot");
   }
 
-  // The input resampled into robot coordinates, the filter's transform as it is, in the
-  // input's pixel type.
+  // The input put into robot coordinates, the filter's transform as it is, in the input's
+  // pixel type: by default its own voxels copied onto its own axes moved (--resampleGrid).
   void
   Volume()
   {
@@ -797,6 +798,7 @@ public:
     auto resampler = Resampler::New();
     resampler->SetInput(image);
     resampler->SetTransformInput(m_Outcome.transformOutput);
+    resampler->SetGridAxes(m_Request.resampleGrid == "robot" ? Resampler::GridAxesEnum::Robot : Resampler::GridAxesEnum::Input);
     resampler->SetIsotropicSpacing(m_Request.resampleSpacing);
     if (m_Request.resampleRegion != "input")
     {
@@ -983,6 +985,7 @@ RequestFromArguments(const Arguments & args)
   r.qcPicture = args.GetString("qcPicture");
   r.resampleSpacing = args.GetDouble("resampleSpacing");
   r.resampleRegion = args.GetString("resampleRegion");
+  r.resampleGrid = args.GetString("resampleGrid");
   r.volumeCompression = args.GetString("volumeCompression");
   if (r.resampleRegion == "roi" && !r.hasRegion)
   {
@@ -1241,8 +1244,8 @@ RegistrationParameters()
   p.reference = "inputVolume";
   t.Add(p);
   p = { "resampleSpacing", "resampleSpacing", 0, ParameterType::Float, "", "Resampled spacing (mm)",
-        "An isotropic spacing for --outputVolume; 0 keeps the input's spacing (each robot axis that of the image "
-        "axis nearest it)." };
+        "An isotropic spacing for --outputVolume (interpolated); 0 keeps the input's spacing (--resampleGrid input: "
+        "the input's own voxels, copied; robot: each robot axis that of the image axis nearest it)." };
   p.defaultValue = "0";
   p.hasMinimum = true;
   p.minimum = 0;
@@ -1255,6 +1258,14 @@ RegistrationParameters()
         "of the frame's fiducials and 10 mm around them; roi, the --roi box." };
   p.defaultValue = "input";
   p.elements = { "input", "frame", "roi" };
+  t.Add(p);
+  p = { "resampleGrid", "resampleGrid", 0, ParameterType::StringEnumeration, "", "Resampled grid",
+        "The grid of --outputVolume: input (the default), the input's own voxels placed in robot coordinates, "
+        "copied without interpolation: the same size, spacing and values, its axes turned with the frame (what "
+        "3D Slicer does when it hardens a transform); robot, a grid along the robot's axes (index axes = robot "
+        "axes), each voxel interpolated: the bounding box of the turned input, up to about 3 times its voxels." };
+  p.defaultValue = "input";
+  p.elements = { "input", "robot" };
   t.Add(p);
   p = { "volumeCompression", "volumeCompression", 0, ParameterType::StringEnumeration, "", "Volume compression",
         "How --outputVolume is compressed: none (fastest, the default), fast (gzip level 1: a fraction of the "

@@ -14,7 +14,7 @@ if(CFR_BUILD_TESTING)
   target_include_directories(cfrIGTLReceiver PRIVATE ${OpenIGTLink_INCLUDE_DIRS})
   target_link_libraries(cfrIGTLReceiver PRIVATE ${CFR_OPENIGTLINK_LIBRARY})
   find_program(CFR_XMLLINT xmllint)
-  set(scenarios demo dicom points errors trust)
+  set(scenarios demo dicom points errors trust resample)
   if(CFR_DCMODIFY)
     list(APPEND scenarios damaged) # damaged DICOM series, outputs that are inputs
   endif()

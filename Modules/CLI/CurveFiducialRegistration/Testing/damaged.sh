@@ -150,16 +150,20 @@ expect_exit 2 "--outputRegistrationObject $WORK/ct/$mid is the input --input $WO
 [ "$before" = "$(md5sum "$WORK/vol.nrrd" "$WORK/points.json")" ] || fail "an input changed"
 [ -L "$WORK/link.nrrd" ] || fail "the link was replaced"
 # The resampled grid is judged before the registration (it was refused after it, exit 7).
+# The default grid (the input's axes) and the robot's.
+expect_exit 2 "--resampleSpacing 0.0001 mm: the volume resampled into robot coordinates (--resampleGrid input, --resampleRegion input) could need" \
+  "$REG" --input "$WORK/vol.nrrd" --outputVolume "$WORK/resampled.nrrd" --resampleSpacing 0.0001 --progress slicer
+grep -q "Registering\|Solving" "$WORK/stdout" && fail "--resampleSpacing 0.0001: refused only after the registration"
 for spacing in 0.0001 1e-300; do
-  expect_exit 2 "--resampleSpacing $spacing mm: the volume resampled into robot coordinates (--resampleRegion input) could need" \
-    "$REG" --input "$WORK/vol.nrrd" --outputVolume "$WORK/resampled.nrrd" --resampleSpacing "$spacing" --progress slicer
+  expect_exit 2 "--resampleSpacing $spacing mm: the volume resampled into robot coordinates (--resampleGrid robot, --resampleRegion input) could need" \
+    "$REG" --input "$WORK/vol.nrrd" --outputVolume "$WORK/resampled.nrrd" --resampleSpacing "$spacing" --resampleGrid robot --progress slicer
   grep -q "Registering\|Solving" "$WORK/stdout" && fail "--resampleSpacing $spacing: refused only after the registration"
 done
 # Clipped to the frame's box, the grid is bounded by that box: a finer spacing fits than for the
 # whole input (the smallest spacing named is smaller), still judged before the registration.
 input_min=$(sed -n 's/.*give --resampleSpacing \([0-9.e+-]*\) or more.*/\1/p' "$WORK/stderr")
-expect_exit 2 "(--resampleRegion frame) could need" \
-  "$REG" --input "$WORK/vol.nrrd" --outputVolume "$WORK/resampled.nrrd" --resampleSpacing 0.0001 --resampleRegion frame --progress slicer
+expect_exit 2 "(--resampleGrid robot, --resampleRegion frame) could need" \
+  "$REG" --input "$WORK/vol.nrrd" --outputVolume "$WORK/resampled.nrrd" --resampleSpacing 0.0001 --resampleGrid robot --resampleRegion frame --progress slicer
 grep -q "Registering\|Solving" "$WORK/stdout" && fail "--resampleRegion frame: refused only after the registration"
 frame_min=$(sed -n 's/.*give --resampleSpacing \([0-9.e+-]*\) or more.*/\1/p' "$WORK/stderr")
 awk -v a="$frame_min" -v b="$input_min" 'BEGIN { exit !(a > 0 && a < b) }' ||

@@ -25,12 +25,13 @@ Parameters: 1 0 0 0 1 0 0 0 1 100 0 0
 FixedParameters: 0 0 0
 TFM
 "$REG" --input "$WORK/ct" --robotFromDevice "$WORK/robot_from_device.tfm" --outputTransform "$WORK/calibrated.h5" \
-  --outputVolume "$WORK/robot.nrrd" --resampleSpacing 1.5 --report "$WORK/calibrated.json" --progress none >"$WORK/out" 2>"$WORK/err" ||
+  --outputVolume "$WORK/robot.nrrd" --resampleSpacing 1.5 --resampleGrid robot --report "$WORK/calibrated.json" --progress none >"$WORK/out" 2>"$WORK/err" ||
   { fail "calibrated registration exited $?"; cat "$WORK/err"; }
 [ -s "$WORK/robot.nrrd" ] || fail "no resampled volume"
-# Clipped to the frame and gzip-compressed: a smaller grid, inside the whole one, same spacing.
+# On the robot's axes, clipped to the frame and gzip-compressed: a smaller grid, inside the
+# whole one, same spacing (resample.sh reads the default grid back).
 "$REG" --input "$WORK/ct" --robotFromDevice "$WORK/robot_from_device.tfm" --outputVolume "$WORK/frame.nrrd" \
-  --resampleSpacing 1.5 --resampleRegion frame --volumeCompression fast --progress none >"$WORK/out" 2>"$WORK/err" ||
+  --resampleSpacing 1.5 --resampleGrid robot --resampleRegion frame --volumeCompression fast --progress none >"$WORK/out" 2>"$WORK/err" ||
   { fail "registration with --resampleRegion frame exited $?"; cat "$WORK/err"; }
 /usr/bin/python3 - "$WORK/robot.nrrd" "$WORK/frame.nrrd" <<'PY' || fail "the frame's volume is not a clipped, compressed grid"
 import sys
