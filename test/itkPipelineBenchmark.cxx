@@ -12,7 +12,8 @@
  *      --itk-short DIR       ITK's ImageSeriesReader<short> + GDCMImageIO (for reference);
  *      --pipeline DIR OUT    the registration stage by stage, as the tool runs it: read (in
  *                            the stored type), detect, solve, write transform + report,
- *                            resample + write volume (in the type read);
+ *                            resample + write volume (in the type read; the default grid,
+ *                            then --resampleGrid robot's);
  *      --streamed DIR OUT    the registration as the tool runs it without --outputVolume:
  *                            each slice detected as it is decoded, no volume
  *                            (StreamCurveFiducialImageSlices), then solve, write;
@@ -328,6 +329,17 @@ PipelineStages(const ImageType * image, const std::string & directory, const std
   meter.Stop("resample");
   const auto size = resampler->GetOutput()->GetLargestPossibleRegion().GetSize();
   std::cout << "info resampled " << size[0] << "x" << size[1] << "x" << size[2] << std::endl;
+  // The former default, --resampleGrid robot: the robot-axis bounding box, interpolated.
+  resampler = nullptr;
+  meter.Start();
+  auto robot = itk::ResampleIntoRobotFrameImageFilter<ImageType>::New();
+  robot->SetInput(image);
+  robot->SetTransform(registration->GetTransform());
+  robot->SetGridAxes(itk::ResampleIntoRobotFrameImageFilterEnums::GridAxes::Robot);
+  itk::WriteImageStreamed(robot.GetPointer(), out + "/resampled-robot.nrrd", itk::VolumeCompression::None);
+  meter.Stop("resample-robot");
+  const auto robotSize = robot->GetOutput()->GetLargestPossibleRegion().GetSize();
+  std::cout << "info resampled-robot " << robotSize[0] << "x" << robotSize[1] << "x" << robotSize[2] << std::endl;
 }
 
 /** The registration as the tool runs it, stage by stage; its outputs go to `out`. */
@@ -758,11 +770,13 @@ Benchmark(const std::string & self, const Options & o)
     { "detect-roi", "(detect with --roi around the frame, for comparison)" },
     { "solve", "solve" },
     { "write", "write transform + report" },
-    { "resample", "resample + write volume" },
+    { "resample", "resample + write volume (default grid: the input's voxels, copied)" },
+    { "resample-robot", "resample + write volume, --resampleGrid robot (interpolated)" },
     { "registration", "registration (read … write)" },
     { "stream", "read + detect slice by slice (no volume)" },
     { "registration-stream", "registration, slice by slice (stream … write)" },
     { "with-volume", "with --outputVolume (all stages)" },
+    { "with-volume-robot", "with --outputVolume --resampleGrid robot (all stages)" },
     { "tool", "the tool, whole process: registration" },
     { "tool-volume", "the tool, whole process: with --outputVolume" },
   };
@@ -793,7 +807,8 @@ Benchmark(const std::string & self, const Options & o)
     for (const auto & [total, parts] : std::map<std::string, std::vector<std::string>>{
            { "registration", { "read", "detect", "solve", "write" } },
            { "registration-stream", { "stream", "solve-stream", "write-stream" } },
-           { "with-volume", { "read", "detect", "solve", "write", "resample" } } })
+           { "with-volume", { "read", "detect", "solve", "write", "resample" } },
+           { "with-volume-robot", { "read", "detect", "solve", "write", "resample-robot" } } })
     {
       std::vector<double> sum = { 0, 0, 0 };
       for (const std::string & p : parts)
@@ -834,10 +849,10 @@ Benchmark(const std::string & self, const Options & o)
                 Median(peak[key]) * 1024.0 / volumeBytes);
   }
   std::printf("\nwhole pipeline process: peak RSS %.0f MiB (%.2f x the volume); read as %s; %s candidates (%s inside "
-              "the frame's region), %s; resampled %s\n",
+              "the frame's region), %s; resampled %s (--resampleGrid robot: %s)\n",
               Median(processPeak) / 1024.0, Median(processPeak) * 1024.0 / volumeBytes, last.info["read-as"].c_str(),
               last.info["candidates"].c_str(), last.info["roi-candidates"].c_str(), last.info["status"].c_str(),
-              last.info["resampled"].c_str());
+              last.info["resampled"].c_str(), last.info["resampled-robot"].c_str());
   std::printf("the read row includes the header check's GDCM worker process: %s s of CPU (clock ticks)\n",
               last.info["read-children-cpu"].c_str());
   const cfr::RigidTransform imageFromRobot = itk::ReadRigidTransformFile(o.work + "/out/image_from_robot.tfm");

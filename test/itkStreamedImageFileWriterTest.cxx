@@ -206,50 +206,51 @@ TEST(ResampleIntoRobotFrame, NoPoseBuildsAGridLargerThanTheBoundJudgedBeforeTheR
   double                closest[2] = { 0, 0 }; // per grid, the largest actual / bound seen without a clip box
   for (int k = 0; k < 60; ++k)
   {
-   for (const GridAxes grid : { GridAxes::Input, GridAxes::Robot })
-   {
-    cfr::RigidTransform imageFromRobot;
-    imageFromRobot.R = itk::testing::TiltRoll(0.37 * k, 1.1 * k + 0.2, 0.53 * k);
-    imageFromRobot.b = cfr::Vector3(k, -2 * k, 3);
-    for (const double spacing : { 0.0, 0.45, 1.3 })
+    for (const GridAxes grid : { GridAxes::Input, GridAxes::Robot })
     {
-      for (const bool clipped : { false, true })
+      cfr::RigidTransform imageFromRobot;
+      imageFromRobot.R = itk::testing::TiltRoll(0.37 * k, 1.1 * k + 0.2, 0.53 * k);
+      imageFromRobot.b = cfr::Vector3(k, -2 * k, 3);
+      for (const double spacing : { 0.0, 0.45, 1.3 })
       {
-        auto resampler = Resampler::New();
-        resampler->SetInput(image);
-        resampler->SetTransform(itk::MakeRigidTransform(imageFromRobot));
-        resampler->SetIsotropicSpacing(spacing);
-        resampler->SetGridAxes(grid);
-        if (clipped)
+        for (const bool clipped : { false, true })
         {
-          // A box of the clip's extents around the footprint's robot-frame centre.
-          itk::ContinuousIndex<double, 3> middle;
-          FloatImage::PointType           p;
-          for (unsigned d = 0; d < 3; ++d)
+          auto resampler = Resampler::New();
+          resampler->SetInput(image);
+          resampler->SetTransform(itk::MakeRigidTransform(imageFromRobot));
+          resampler->SetIsotropicSpacing(spacing);
+          resampler->SetGridAxes(grid);
+          if (clipped)
           {
-            middle[d] = 0.5 * double(image->GetLargestPossibleRegion().GetSize()[d] - 1);
+            // A box of the clip's extents around the footprint's robot-frame centre.
+            itk::ContinuousIndex<double, 3> middle;
+            FloatImage::PointType           p;
+            for (unsigned d = 0; d < 3; ++d)
+            {
+              middle[d] = 0.5 * double(image->GetLargestPossibleRegion().GetSize()[d] - 1);
+            }
+            image->TransformContinuousIndexToPhysicalPoint(middle, p);
+            const cfr::Vector3 centre = imageFromRobot.Inverse()(cfr::Vector3(p[0], p[1], p[2]));
+            Resampler::PointType lower, upper;
+            for (unsigned d = 0; d < 3; ++d)
+            {
+              lower[d] = centre(d) - 0.4 * clip[d];
+              upper[d] = centre(d) + 0.6 * clip[d];
+            }
+            resampler->SetClipBox(lower, upper);
           }
-          image->TransformContinuousIndexToPhysicalPoint(middle, p);
-          const cfr::Vector3 centre = imageFromRobot.Inverse()(cfr::Vector3(p[0], p[1], p[2]));
-          Resampler::PointType lower, upper;
-          for (unsigned d = 0; d < 3; ++d)
+          resampler->UpdateOutputInformation();
+          const double actual = double(resampler->GetOutput()->GetLargestPossibleRegion().GetNumberOfPixels());
+          const double bound = itk::MostRobotFrameGridVoxels<FloatImage>(image, grid, spacing, clipped ? clip : noClip);
+          EXPECT_LE(actual, bound) << "pose " << k << ", spacing " << spacing << (clipped ? ", clipped" : "")
+                                   << ", grid " << grid;
+          if (!clipped)
           {
-            lower[d] = centre(d) - 0.4 * clip[d];
-            upper[d] = centre(d) + 0.6 * clip[d];
+            closest[int(grid)] = std::max(closest[int(grid)], actual / bound);
           }
-          resampler->SetClipBox(lower, upper);
-        }
-        resampler->UpdateOutputInformation();
-        const double actual = double(resampler->GetOutput()->GetLargestPossibleRegion().GetNumberOfPixels());
-        const double bound = itk::MostRobotFrameGridVoxels<FloatImage>(image, grid, spacing, clipped ? clip : noClip);
-        EXPECT_LE(actual, bound) << "pose " << k << ", spacing " << spacing << (clipped ? ", clipped" : "") << ", grid " << grid;
-        if (!clipped)
-        {
-          closest[int(grid)] = std::max(closest[int(grid)], actual / bound);
         }
       }
     }
-   }
   }
   // Not a bound that refuses everything: some pose comes within a factor 4 of it (the input's
   // axes unclipped: exactly).
@@ -308,54 +309,55 @@ TEST(WriteImageStreamed, WritesTheVoxelsTheResamplerComputesInMemoryInEveryCompr
   // Both grids: the input's voxels copied slab by slab, and the robot's interpolated.
   for (const GridAxes grid : { GridAxes::Input, GridAxes::Robot })
   {
-  auto image = TestVolume<ShortImage>();
-  using Resampler = itk::ResampleIntoRobotFrameImageFilter<ShortImage>;
-  ShortImage::Pointer inMemory =
-    itk::ResampleIntoRobotFrame<ShortImage>(image, itk::MakeRigidTransform(SomeImageFromRobot()), 0, 0, grid);
-  const std::size_t sliceBytes = inMemory->GetLargestPossibleRegion().GetSize()[0] *
-                                 inMemory->GetLargestPossibleRegion().GetSize()[1] * sizeof(short);
-  for (const std::string name : { "none.nrrd", "fast.nrrd", "small.nrrd", "none.mha", "fast.nii.gz" })
-  {
-    const std::string         path = itk::testing::TempPath("streamed-" + name);
-    const itk::VolumeCompression compression = itk::VolumeCompressionFromString(name.substr(0, name.find('.')));
-    auto                      resampler = Resampler::New();
-    resampler->SetInput(image);
-    resampler->SetTransform(itk::MakeRigidTransform(SomeImageFromRobot()));
-    resampler->SetGridAxes(grid);
-    PieceCounter pieces(resampler.GetPointer());
-    // Three slices a slab: the last slab is a partial one.
-    itk::WriteImageStreamed(resampler.GetPointer(), path, compression, 3 * sliceBytes);
-    ExpectSameImage<ShortImage>(inMemory, ReadBack<ShortImage>(path), name + (grid == GridAxes::Input ? " (input grid)" : " (robot grid)"));
-    const std::size_t nz = inMemory->GetLargestPossibleRegion().GetSize()[2];
-    if (name.find(".nrrd") != std::string::npos)
+    auto image = TestVolume<ShortImage>();
+    using Resampler = itk::ResampleIntoRobotFrameImageFilter<ShortImage>;
+    ShortImage::Pointer inMemory =
+      itk::ResampleIntoRobotFrame<ShortImage>(image, itk::MakeRigidTransform(SomeImageFromRobot()), 0, 0, grid);
+    const std::size_t sliceBytes = inMemory->GetLargestPossibleRegion().GetSize()[0] *
+                                   inMemory->GetLargestPossibleRegion().GetSize()[1] * sizeof(short);
+    for (const std::string name : { "none.nrrd", "fast.nrrd", "small.nrrd", "none.mha", "fast.nii.gz" })
     {
-      // Streamed: pieces of three slices, each voxel computed once.
-      EXPECT_EQ(pieces.pieces, int((nz + 2) / 3)) << name;
-      EXPECT_LE(pieces.largest, 3 * sliceBytes / sizeof(short)) << name;
-      EXPECT_EQ(pieces.total, inMemory->GetLargestPossibleRegion().GetNumberOfPixels()) << name;
+      const std::string         path = itk::testing::TempPath("streamed-" + name);
+      const itk::VolumeCompression compression = itk::VolumeCompressionFromString(name.substr(0, name.find('.')));
+      auto                      resampler = Resampler::New();
+      resampler->SetInput(image);
+      resampler->SetTransform(itk::MakeRigidTransform(SomeImageFromRobot()));
+      resampler->SetGridAxes(grid);
+      PieceCounter pieces(resampler.GetPointer());
+      // Three slices a slab: the last slab is a partial one.
+      itk::WriteImageStreamed(resampler.GetPointer(), path, compression, 3 * sliceBytes);
+      const std::string what = name + (grid == GridAxes::Input ? " (input grid)" : " (robot grid)");
+      ExpectSameImage<ShortImage>(inMemory, ReadBack<ShortImage>(path), what);
+      const std::size_t nz = inMemory->GetLargestPossibleRegion().GetSize()[2];
+      if (name.find(".nrrd") != std::string::npos)
+      {
+        // Streamed: pieces of three slices, each voxel computed once.
+        EXPECT_EQ(pieces.pieces, int((nz + 2) / 3)) << name;
+        EXPECT_LE(pieces.largest, 3 * sliceBytes / sizeof(short)) << name;
+        EXPECT_EQ(pieces.total, inMemory->GetLargestPossibleRegion().GetNumberOfPixels()) << name;
+      }
+      if (name == "none.mha")
+      {
+        // ITK's MetaImage writer streams too (its own split into about as many pieces).
+        EXPECT_GT(pieces.pieces, int(nz / 4)) << name;
+        EXPECT_EQ(pieces.total, inMemory->GetLargestPossibleRegion().GetNumberOfPixels()) << name;
+      }
+      std::ifstream in(path, std::ios::binary);
+      std::string   header(2000, '\0'); // more than the header, oblique directions included
+      in.read(&header[0], 2000);
+      if (name == "fast.nrrd" || name == "small.nrrd")
+      {
+        EXPECT_NE(header.find("encoding: gzip"), std::string::npos) << name;
+      }
+      if (name == "none.nrrd")
+      {
+        EXPECT_NE(header.find("encoding: raw"), std::string::npos);
+        EXPECT_NE(header.find("type: short"), std::string::npos);
+        EXPECT_EQ(std::filesystem::file_size(path), header.find("\n\n") + 2 + inMemory->GetLargestPossibleRegion().GetNumberOfPixels() * 2);
+      }
     }
-    if (name == "none.mha")
-    {
-      // ITK's MetaImage writer streams too (its own split into about as many pieces).
-      EXPECT_GT(pieces.pieces, int(nz / 4)) << name;
-      EXPECT_EQ(pieces.total, inMemory->GetLargestPossibleRegion().GetNumberOfPixels()) << name;
-    }
-    std::ifstream in(path, std::ios::binary);
-    std::string   header(2000, '\0'); // more than the header, oblique directions included
-    in.read(&header[0], 2000);
-    if (name == "fast.nrrd" || name == "small.nrrd")
-    {
-      EXPECT_NE(header.find("encoding: gzip"), std::string::npos) << name;
-    }
-    if (name == "none.nrrd")
-    {
-      EXPECT_NE(header.find("encoding: raw"), std::string::npos);
-      EXPECT_NE(header.find("type: short"), std::string::npos);
-      EXPECT_EQ(std::filesystem::file_size(path), header.find("\n\n") + 2 + inMemory->GetLargestPossibleRegion().GetNumberOfPixels() * 2);
-    }
-  }
-  EXPECT_LT(std::filesystem::file_size(itk::testing::TempPath("streamed-small.nrrd")),
-            std::filesystem::file_size(itk::testing::TempPath("streamed-none.nrrd")));
+    EXPECT_LT(std::filesystem::file_size(itk::testing::TempPath("streamed-small.nrrd")),
+              std::filesystem::file_size(itk::testing::TempPath("streamed-none.nrrd")));
   }
   EXPECT_THROW(itk::VolumeCompressionFromString("zip"), itk::ExceptionObject);
 }

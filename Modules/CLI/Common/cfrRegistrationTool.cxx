@@ -1263,7 +1263,8 @@ RegistrationParameters()
         "The grid of --outputVolume: input (the default), the input's own voxels placed in robot coordinates, "
         "copied without interpolation: the same size, spacing and values, its axes turned with the frame (what "
         "3D Slicer does when it hardens a transform); robot, a grid along the robot's axes (index axes = robot "
-        "axes), each voxel interpolated: the bounding box of the turned input, up to about 3 times its voxels." };
+        "axes), each voxel interpolated: the bounding box of the turned input, several times its voxels when "
+        "the frame is turned." };
   p.defaultValue = "input";
   p.elements = { "input", "robot" };
   t.Add(p);
