@@ -206,10 +206,10 @@ MostRobotFrameGridVoxels(const TImage *                                    image
  * \ingroup CurveFiducialRegistration */
 template <typename TImage>
 typename TImage::Pointer
-ResampleIntoRobotFrame(const TImage *                                   image,
-                       const Transform<double, 3, 3> *                  imageFromRobot,
-                       double                                           spacing = 0,
-                       typename TImage::PixelType                       defaultValue = 0,
+ResampleIntoRobotFrame(const TImage *                  image,
+                       const Transform<double, 3, 3> * imageFromRobot,
+                       double                          spacing = 0,
+                       typename TImage::PixelType      defaultValue = 0,
                        ResampleIntoRobotFrameImageFilterEnums::GridAxes grid = ResampleIntoRobotFrameImageFilterEnums::GridAxes::Input)
 {
   auto resampler = ResampleIntoRobotFrameImageFilter<TImage>::New();

@@ -142,8 +142,8 @@ ResampleIntoRobotFrameImageFilter<TInputImage, TOutputImage>::InputAxesGrid(cons
   const InputImageType * image = this->GetInput();
   const TransformType *  imageFromRobot = this->GetTransform();
   // R, the linear part of robot_from_image (the transform is linear: checked before).
-  const auto                   base = image->GetOrigin();
-  const auto                   moved = robotFromImage.TransformPoint(base);
+  const auto                     base = image->GetOrigin();
+  const auto                     moved = robotFromImage.TransformPoint(base);
   vnl_matrix_fixed<double, 3, 3> R;
   for (unsigned j = 0; j < 3; ++j)
   {
@@ -174,9 +174,10 @@ ResampleIntoRobotFrameImageFilter<TInputImage, TOutputImage>::InputAxesGrid(cons
   {
     outSpacing[d] = m_IsotropicSpacing > 0 ? m_IsotropicSpacing : inSpacing[d];
     step[d] = outSpacing[d] / inSpacing[d];
-    const double cells = m_IsotropicSpacing > 0 ? std::ceil(double(region.GetSize()[d]) / step[d] - 1e-9) : double(region.GetSize()[d]);
+    const double cells =
+      m_IsotropicSpacing > 0 ? std::ceil(double(region.GetSize()[d]) / step[d] - 1e-9) : double(region.GetSize()[d]);
     first[d] = 0;
-    last[d] = static_cast<IndexValueType>(std::min(std::max(1.0, cells), 4.0e9)) - 1; // (the voxel limit refuses more)
+    last[d] = static_cast<IndexValueType>(std::min(std::max(1.0, cells), 4.0e9)) - 1; // the voxel limit refuses more
   }
   if (m_UseClipBox)
   {
@@ -595,7 +596,8 @@ MostRobotFrameGridVoxels(const TImage *                                    image
     for (unsigned d = 0; d < 3; ++d)
     {
       const double step = isotropicSpacing > 0 ? isotropicSpacing : spacing[d];
-      const double cells = isotropicSpacing > 0 ? std::max(1.0, std::ceil(double(size[d]) * spacing[d] / step - 1e-9)) : double(size[d]);
+      const double cells =
+        isotropicSpacing > 0 ? std::max(1.0, std::ceil(double(size[d]) * spacing[d] / step - 1e-9)) : double(size[d]);
       voxels *= std::min(cells, std::ceil(box / step) + 1);
     }
     return voxels;
