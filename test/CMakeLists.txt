@@ -69,6 +69,7 @@ add_executable(CurveFiducialITKTests
   itkCurveFiducialRegistrationTest.cxx
   itkCurveFiducialImageRegistrationFilterTest.cxx
   itkStreamedImageFileWriterTest.cxx
+  itkResampleIntoRobotFrameInputGridTest.cxx
   itkOpenIGTLinkTransformSenderTest.cxx
   itkSpatialRegistrationObjectWriterTest.cxx
   )
