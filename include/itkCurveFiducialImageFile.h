@@ -76,7 +76,8 @@ ReadCurveFiducialImageInStoredType(const std::string & path, const std::string &
  * same checks, then each slice handed to `consumer` as it is decoded (StreamDicomSeriesPixels,
  * itkDicomSeriesPixels.h: the values ReadCurveFiducialImageInStoredType puts in that slice).
  * Returns the grid, with the same notes attached (ReadWarnings, SliceFiles,
- * AttachedSlicePlanes) and no pixels. Returns null for a volume file (nothing consumed), or
+ * AttachedSlicePlanes) and no pixels (the volume if `consumer` keeps it:
+ * DicomSeriesVolumeKeeper). Returns null for a volume file (nothing consumed), or
  * when the series needs float after its first slice (some slices consumed): read the volume
  * then. Throws as ReadCurveFiducialImageInStoredType.
  * \ingroup CurveFiducialRegistration */

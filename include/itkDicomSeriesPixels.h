@@ -37,7 +37,9 @@ ReadDicomSeriesPixels(const DicomSeriesSlices & series, Command * progress = nul
  * last files are decoded first (the type, the dictionary, the slice spacing). Returns the
  * grid given to consumer.Begin, or null when a slice's values leave the type the first slice
  * chose (ReadDicomSeriesPixels would then widen the volume to float): the slices consumed so
- * far are then of no use, read the volume instead. Throws as ReadDicomSeriesPixels.
+ * far are then of no use, read the volume instead. Throws as ReadDicomSeriesPixels. The
+ * grid has no pixels unless the consumer allocates them: DicomSeriesVolumeKeeper keeps the
+ * volume ReadDicomSeriesPixels gives while another consumer takes the slices.
  * \ingroup CurveFiducialRegistration */
 ImageBase<3>::Pointer
 StreamDicomSeriesPixels(const DicomSeriesSlices & series, DicomSeriesSliceConsumer & consumer, Command * progress = nullptr);

@@ -49,6 +49,7 @@ set(CurveFiducialRegistration_SRCS
   itkDicomHeaderCheck.cxx
   itkDicomSeriesScan.cxx
   itkDicomSeriesPixels.cxx
+  itkDicomSeriesVolumeKeeper.cxx
   itkSliceGeometry.cxx
   itkFiducialCandidateSet.cxx
   itkCurveFiducialRegistrationFilter.cxx

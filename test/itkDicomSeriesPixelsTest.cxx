@@ -6,6 +6,7 @@
 #include "itkCurveFiducialImageFile.h"
 #include "itkCurveFiducialPixelTypes.h"
 #include "itkDicomSeriesPixels.h"
+#include "itkDicomSeriesVolumeKeeper.h"
 #include "itkDicomTestUtilities.h"
 #include "itkGDCMImageIO.h"
 #include "itkImageSeriesReader.h"
@@ -17,6 +18,7 @@
 #include <algorithm>
 #include <limits>
 #include <mutex>
+#include <type_traits>
 #include <typeinfo>
 
 namespace fs = std::filesystem;
@@ -139,6 +141,48 @@ ExpectStreamedSameAsStored(const itk::DicomSeriesSlices & series, const itk::Ima
   });
 }
 
+/** The streamed read with the volume kept (DicomSeriesVolumeKeeper around a collector):
+ * null exactly where the plain stream gives up; else the stored read's image — type, grid,
+ * dictionary, every voxel's bytes — while the collector still gets each slice once. */
+void
+ExpectKeptSameAsStored(const itk::DicomSeriesSlices & series, const itk::ImageBase<3> * stored)
+{
+  SliceCollector               plain, inner;
+  const bool                   plainGaveUp = !itk::StreamDicomSeriesPixels(series, plain);
+  itk::DicomSeriesVolumeKeeper keeper(inner);
+  itk::ImageBase<3>::Pointer   kept = itk::StreamDicomSeriesPixels(series, keeper);
+  ASSERT_EQ(!kept, plainGaveUp) << "the kept stream gives up exactly where the stream does";
+  if (!kept)
+  {
+    return;
+  }
+  EXPECT_EQ(kept, inner.grid);
+  EXPECT_EQ(inner.times, std::vector<int>(series.slices.size(), 1));
+  EXPECT_EQ(typeid(*kept), typeid(*stored));
+  EXPECT_EQ(kept->GetLargestPossibleRegion(), stored->GetLargestPossibleRegion());
+  EXPECT_EQ(kept->GetBufferedRegion(), stored->GetBufferedRegion());
+  EXPECT_EQ(kept->GetOrigin(), stored->GetOrigin());
+  EXPECT_EQ(kept->GetSpacing(), stored->GetSpacing());
+  EXPECT_EQ(kept->GetDirection(), stored->GetDirection());
+  EXPECT_EQ(kept->GetMetaDataDictionary().GetKeys(), stored->GetMetaDataDictionary().GetKeys());
+  for (const std::string & key : stored->GetMetaDataDictionary().GetKeys())
+  {
+    std::string a, b;
+    ASSERT_TRUE(itk::ExposeMetaData<std::string>(stored->GetMetaDataDictionary(), key, a)) << key;
+    EXPECT_TRUE(itk::ExposeMetaData<std::string>(kept->GetMetaDataDictionary(), key, b)) << key;
+    EXPECT_EQ(a, b) << key;
+  }
+  itk::VisitCurveFiducialImage(stored, [&](const auto * image) {
+    using ImageType = std::remove_cv_t<std::remove_pointer_t<decltype(image)>>;
+    const auto * volume = dynamic_cast<const ImageType *>(kept.GetPointer());
+    ASSERT_NE(volume, nullptr);
+    const std::size_t n = image->GetPixelContainer()->Size();
+    ASSERT_EQ(volume->GetPixelContainer()->Size(), n);
+    EXPECT_EQ(std::memcmp(volume->GetBufferPointer(), image->GetBufferPointer(), n * sizeof(*image->GetBufferPointer())), 0)
+      << "the kept volume's voxels differ from the stored read's";
+  });
+}
+
 /** The stored read of `dir`, checked against the float series read: same grid, the same
  * voxels bit for bit. Returns the stored image. */
 itk::ImageBase<3>::Pointer
@@ -162,6 +206,7 @@ ExpectSameAsFloatSeriesRead(const std::string & dir)
     EXPECT_EQ(differ, 0u) << "of " << n << " voxels";
   });
   ExpectStreamedSameAsStored(series, stored);
+  ExpectKeptSameAsStored(series, stored);
   return stored;
 }
 
