@@ -19,6 +19,7 @@
 #include "itkCurveFiducialPixelTypes.h"
 #include "itkCurveFiducialQCPicture.h"
 #include "itkCurveFiducialTransformFile.h"
+#include "itkDicomSeriesVolumeKeeper.h"
 #include "itkResampleIntoRobotFrameImageFilter.h"
 #include "itkStreamedImageFileWriter.h"
 
@@ -260,8 +261,9 @@ CheckOutputsAreNotInputs(const Request & request)
 // The resampled volume's grid, before the registration: it depends on the pose, so it is
 // judged at its largest for any pose (MostRobotFrameGridVoxels), within the filter's limit.
 // Written as NRRD it is computed slab by slab; another format may hold it whole in memory.
+// `input`: the input's grid (its pixels need not be read yet).
 void
-CheckResampledGrid(const Request & request, const Outcome & outcome)
+CheckResampledGrid(const Request & request, const Outcome & outcome, const itk::ImageBase<3> * input)
 {
   if (request.outputVolume.empty())
   {
@@ -286,7 +288,7 @@ CheckResampledGrid(const Request & request, const Outcome & outcome)
   double      pixelBytes = 0;
   const auto  voxels = [&](double spacing) {
     double n = 0;
-    itk::VisitCurveFiducialImage(outcome.image, [&](const auto * image) {
+    itk::VisitCurveFiducialImage(input, [&](const auto * image) {
       n = itk::MostRobotFrameGridVoxels(image, grid, spacing, clip);
       pixelBytes = sizeof(*image->GetBufferPointer());
     });
@@ -418,6 +420,10 @@ ReadInputImage(const Request & request, ProgressReporter & progress, Registratio
     itk::Command::Pointer command = progress.MakeCommand();
     image = consumer ? itk::StreamCurveFiducialImageSlices(request.input, request.seriesUID, *consumer, command)
                      : itk::ReadCurveFiducialImageInStoredType(request.input, request.seriesUID, command);
+  }
+  catch (const ToolError &)
+  {
+    throw; // the consumer's refusal of the grid (CheckResampledGrid), with its own exit code
   }
   catch (const itk::ExceptionObject & e)
   {
@@ -649,7 +655,8 @@ SolveImageRegistration(ImageRegistration<TImage> * registration, const Request &
 }
 
 /** Detection while the series is decoded: the composite filter of the grid's pixel type fed
- * each slice as it arrives (BeginSlices, AddSlice), so the volume is never held. */
+ * each slice as it arrives (BeginSlices, AddSlice); the volume is held only if kept around it
+ * (itk::DicomSeriesVolumeKeeper). The resampled grid is judged first, as the stored read does. */
 class StreamedRegistration : public itk::DicomSeriesSliceConsumer
 {
 public:
@@ -661,6 +668,7 @@ public:
   void
   Begin(itk::ImageBase<3> * grid) override
   {
+    CheckResampledGrid(m_Request, m_Outcome, grid); // before any slice is decoded
     itk::VisitCurveFiducialImage(grid, [this](const auto * image) {
       auto registration = MakeImageRegistration(image, m_Request, m_Outcome);
       registration->BeginSlices();
@@ -723,21 +731,24 @@ private:
 void
 RegisterImage(const Request & request, ProgressReporter & progress, Outcome & outcome)
 {
-  // Nothing but detection needs the pixels without a resampled volume or a QC picture: a DICOM
-  // input is then detected slice by slice as it is decoded (the same candidates, less than half
-  // the CPU of reading the volume first; docs/performance.md, session 6).
-  if (request.outputVolume.empty() && request.qcPicture.empty() && (IsDirectory(request.input) || IsDicomFile(request.input)))
+  // A DICOM input is detected slice by slice as it is decoded (the same candidates, less than
+  // half the CPU of reading the volume first; docs/performance.md, session 6); a resampled
+  // volume or a QC picture needs the pixels after the pose: the slices are then also kept in the
+  // volume as they stream (the stored read's volume, read once; session 7).
+  if (IsDirectory(request.input) || IsDicomFile(request.input))
   {
-    StreamedRegistration streamed(request, outcome);
-    outcome.image = ReadInputImage(request, progress, outcome.context, &streamed);
+    StreamedRegistration          streamed(request, outcome);
+    itk::DicomSeriesVolumeKeeper  keeper(streamed);
+    const bool                    keep = !request.outputVolume.empty() || !request.qcPicture.empty();
+    outcome.image = ReadInputImage(request, progress, outcome.context, keep ? static_cast<itk::DicomSeriesSliceConsumer *>(&keeper) : &streamed);
     if (outcome.image)
     {
       streamed.Solve(progress, outcome);
       return;
     }
-  }
+  } // a series that widens to float after its first slice: its partial slices released, read whole
   outcome.image = ReadInputImage(request, progress, outcome.context);
-  CheckResampledGrid(request, outcome);
+  CheckResampledGrid(request, outcome, outcome.image);
   itk::VisitCurveFiducialImage(outcome.image, [&](const auto * image) {
     auto registration = MakeImageRegistration(image, request, outcome);
     SolveImageRegistration(registration.GetPointer(), request, progress, outcome,

@@ -17,6 +17,7 @@ if(CFR_BUILD_TESTING)
   set(scenarios demo dicom points errors trust resample)
   if(CFR_DCMODIFY)
     list(APPEND scenarios damaged) # damaged DICOM series, outputs that are inputs
+    list(APPEND scenarios kept) # the volume kept as the slices stream, the float fallback
   endif()
   # xml and slicer read the XML as 3D Slicer does, with Testing/slicer_cli.py.
   find_package(Python3 COMPONENTS Interpreter)
