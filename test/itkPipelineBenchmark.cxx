@@ -17,6 +17,9 @@
  *      --streamed DIR OUT    the registration as the tool runs it without --outputVolume:
  *                            each slice detected as it is decoded, no volume
  *                            (StreamCurveFiducialImageSlices), then solve, write;
+ *      --streamed-kept DIR OUT  the registration as the tool runs it with --outputVolume:
+ *                            the same stream, each slice also kept in the volume
+ *                            (DicomSeriesVolumeKeeper), then solve, write, resample + write;
  *      the tool itself       CurveFiducialRegistration on the series, without and with
  *                            --outputVolume (whole processes: CPU and peak RSS as the kernel
  *                            counts them, start-up included).
@@ -52,6 +55,7 @@
 #include "itkCurveFiducialPhantomGenerator.h"
 #include "itkCurveFiducialRegistrationFilter.h"
 #include "itkCurveFiducialTransformFile.h"
+#include "itkDicomSeriesVolumeKeeper.h"
 #include "itkFiducialCandidateDetector.h"
 #include "itkResampleIntoRobotFrameImageFilter.h"
 #include "itkStreamedImageFileWriter.h"
@@ -79,6 +83,7 @@
 #include <filesystem>
 #include <functional>
 #include <fstream>
+#include <iterator>
 #include <iostream>
 #include <map>
 #include <sstream>
@@ -466,6 +471,37 @@ Streamed(const std::string & directory, const std::string & out, bool dump)
   return EXIT_SUCCESS;
 }
 
+/** The registration as the tool runs it with --outputVolume: the stream of Streamed with the
+ * slices kept in the volume (DicomSeriesVolumeKeeper), then solve, write, and the volume
+ * resampled on the default grid (out/resampled-keep.nrrd, to compare with the stored read's). */
+int
+StreamedKept(const std::string & directory, const std::string & out)
+{
+  StageMeter meter;
+  meter.Start();
+  StreamedDetection                consumer;
+  itk::DicomSeriesVolumeKeeper     keeper(consumer);
+  const itk::ImageBase<3>::Pointer volume = itk::StreamCurveFiducialImageSlices(directory, "", keeper);
+  if (!volume)
+  {
+    std::cerr << directory << ": not a DICOM series that can be streamed (a volume file, or it widens to float)\n";
+    return EXIT_FAILURE;
+  }
+  const itk::FiducialCandidateSet::Pointer candidates = consumer.End();
+  meter.Stop("stream-keep");
+  const auto registration = SolveAndWrite(candidates, directory, out, meter, "-keep");
+  itk::VisitCurveFiducialImage(volume, [&](const auto * image) {
+    using ImageType = std::remove_cv_t<std::remove_pointer_t<decltype(image)>>;
+    meter.Start();
+    auto resampler = itk::ResampleIntoRobotFrameImageFilter<ImageType>::New();
+    resampler->SetInput(image);
+    resampler->SetTransform(registration->GetTransform());
+    itk::WriteImageStreamed(resampler.GetPointer(), out + "/resampled-keep.nrrd", itk::VolumeCompression::None);
+    meter.Stop("resample-keep");
+  });
+  return EXIT_SUCCESS;
+}
+
 /** Detection alone, counted by callgrind between ZERO_STATS and DUMP_STATS. */
 int
 DetectOnly(const std::string & file, bool asShort, bool dump)
@@ -775,8 +811,10 @@ Benchmark(const std::string & self, const Options & o)
     { "registration", "registration (read … write)" },
     { "stream", "read + detect slice by slice (no volume)" },
     { "registration-stream", "registration, slice by slice (stream … write)" },
-    { "with-volume", "with --outputVolume (all stages)" },
-    { "with-volume-robot", "with --outputVolume --resampleGrid robot (all stages)" },
+    { "stream-keep", "read + detect slice by slice, the volume kept" },
+    { "with-volume-stored", "with --outputVolume, through the stored read (read … resample; before the keep)" },
+    { "with-volume", "with --outputVolume (all stages: stream + keep, solve, write, resample)" },
+    { "with-volume-robot", "with --outputVolume --resampleGrid robot (all stages, through the stored read)" },
     { "tool", "the tool, whole process: registration" },
     { "tool-volume", "the tool, whole process: with --outputVolume" },
   };
@@ -789,6 +827,7 @@ Benchmark(const std::string & self, const Options & o)
     const ChildReport itkShort = RunChild({ self, "--itk-short", o.work + "/dicom" });
     last = RunChild({ self, "--pipeline", o.work + "/dicom", o.work + "/out" });
     const ChildReport streamed = RunChild({ self, "--streamed", o.work + "/dicom", o.work + "/out" });
+    const ChildReport kept = RunChild({ self, "--streamed-kept", o.work + "/dicom", o.work + "/out" });
     const std::vector<std::string> tool = { CFR_TOOL_PATH, "--input", o.work + "/dicom", "--outputTransform",
                                             o.work + "/out/tool.tfm", "--report", o.work + "/out/tool.json",
                                             "--progress", "none" };
@@ -800,14 +839,18 @@ Benchmark(const std::string & self, const Options & o)
     s["tool-volume"] = { withVolume.cpu, withVolume.wall, double(withVolume.maxRssKiB) };
     s["bare"] = bare.stages.at("bare");
     s["itk-short"] = itkShort.stages.at("itk-short");
-    for (const auto & [name, figures] : streamed.stages)
+    for (const ChildReport * child : { &streamed, &kept })
     {
-      s[name] = figures;
+      for (const auto & [name, figures] : child->stages)
+      {
+        s[name] = figures;
+      }
     }
     for (const auto & [total, parts] : std::map<std::string, std::vector<std::string>>{
            { "registration", { "read", "detect", "solve", "write" } },
            { "registration-stream", { "stream", "solve-stream", "write-stream" } },
-           { "with-volume", { "read", "detect", "solve", "write", "resample" } },
+           { "with-volume-stored", { "read", "detect", "solve", "write", "resample" } },
+           { "with-volume", { "stream-keep", "solve-keep", "write-keep", "resample-keep" } },
            { "with-volume-robot", { "read", "detect", "solve", "write", "resample-robot" } } })
     {
       std::vector<double> sum = { 0, 0, 0 };
@@ -860,6 +903,14 @@ Benchmark(const std::string & self, const Options & o)
   const cfr::RigidTransform streamedFromRobot = itk::ReadRigidTransformFile(o.work + "/out/image_from_robot-stream.tfm");
   std::printf("slice by slice: the same pose bit for bit: %s\n",
               streamedFromRobot.R == imageFromRobot.R && streamedFromRobot.b == imageFromRobot.b ? "yes" : "NO");
+  const cfr::RigidTransform keptFromRobot = itk::ReadRigidTransformFile(o.work + "/out/image_from_robot-keep.tfm");
+  const auto                bytes = [](const std::string & path) {
+    std::ifstream f(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+  };
+  std::printf("the volume kept as it streams: the same pose bit for bit: %s; the same resampled volume, byte for byte: %s\n",
+              keptFromRobot.R == imageFromRobot.R && keptFromRobot.b == imageFromRobot.b ? "yes" : "NO",
+              bytes(o.work + "/out/resampled-keep.nrrd") == bytes(o.work + "/out/resampled.nrrd") ? "yes" : "NO");
   if (!o.keep)
   {
     fs::remove_all(o.work);
@@ -890,6 +941,10 @@ main(int argc, char * argv[])
     if (a.size() >= 4 && a[1] == "--streamed")
     {
       return Streamed(a[2], a[3], false);
+    }
+    if (a.size() >= 4 && a[1] == "--streamed-kept")
+    {
+      return StreamedKept(a[2], a[3]);
     }
     if (a.size() >= 4 && a[1] == "--to-dicom")
     {
