@@ -37,6 +37,45 @@ struct CrossingFit
 bool
 SolveCrossing(const FiducialCurve & curve, const Vector3 & q, const Vector3 & n, double & s);
 
+/** \class PlaneAtPose
+ * \brief A slice's plane at a pose, as EvaluateCrossing uses it: its origin q and normal N in
+ * the device frame, and P, whose rows are its in-plane axes u, v in the device frame. The same
+ * for every point of the slice, so the refinement computes it once per slice and pose.
+ * \ingroup CurveFiducialRegistration
+ */
+struct PlaneAtPose
+{
+  Vector3                     q = Vector3::Zero();
+  Vector3                     N = Vector3::Zero();
+  Eigen::Matrix<double, 2, 3> P = Eigen::Matrix<double, 2, 3>::Zero();
+};
+
+/** `plane` at `deviceFromImage` (PlaneAtPose). */
+PlaneAtPose
+PlaneInDevice(const RigidTransform & deviceFromImage, const ImagePlane & plane);
+
+/** The first half of EvaluateCrossing: the crossing (fit.s, fit.imagePoint, fit.residual; no
+ * Jacobian), and the device-frame point x and tangent h there, from which CrossingJacobian gives
+ * the Jacobian. A refinement step that is rejected needs no Jacobian. With `known`, x and h are
+ * given at `sStart` on entry (the curve's point and tangent do not depend on the pose: the last
+ * evaluation's serve), which saves a sine and cosine. False (fit invalid) if there is no
+ * crossing. */
+bool
+PredictCrossing(const FiducialCurve &  curve,
+                const RigidTransform & deviceFromImage,
+                const ImagePlane &     plane,
+                const PlaneAtPose &    device,
+                const Vector3 &        observed,
+                double                 sStart,
+                CrossingFit &          fit,
+                Vector3 &              x,
+                Vector3 &              h,
+                bool                   known = false);
+
+/** The second half of EvaluateCrossing: d residual / d(θ, t) at the crossing x, tangent h. */
+Matrix26
+CrossingJacobian(const PlaneAtPose & device, const Vector3 & x, const Vector3 & h);
+
 /** The predicted crossing of `curve` with `plane` at `deviceFromImage`, continued from the
  * parameter `sStart` (a previous solution or a guess), its residual against `observed`
  * (image space) and the Jacobian. With `sStart` NaN, the in-range crossing nearest to the

@@ -10,14 +10,30 @@
 
 namespace cfr
 {
-bool
-SolveCrossing(const FiducialCurve & curve, const Vector3 & q, const Vector3 & n, double & s)
+namespace
 {
+// SolveCrossing; `atRoot` tells whether x and h are the point and tangent at the returned s
+// (Newton's last step was exactly zero), which EvaluateCrossing then need not compute again.
+// With `known`, x and h hold them at the starting s already (the curve is the same at every
+// pose: a refinement's last evaluation knows them).
+bool
+SolveCrossing(const FiducialCurve & curve,
+              const Vector3 &       q,
+              const Vector3 &       n,
+              double &              s,
+              Vector3 &             x,
+              Vector3 &             h,
+              bool                  known,
+              bool &                atRoot)
+{
+  atRoot = false;
   const double scale = std::max(1.0, std::abs(curve.GetS1() - curve.GetS0()));
   for (int it = 0; it < 40; ++it)
   {
-    Vector3 x, h;
-    curve.PositionAndTangent(s, x, h); // one sine and cosine for both
+    if (it > 0 || !known)
+    {
+      curve.PositionAndTangent(s, x, h); // one sine and cosine for both
+    }
     const double g = (x - q).dot(n);
     const double gp = h.dot(n);
     if (!(std::abs(gp) > 1e-12))
@@ -34,27 +50,54 @@ SolveCrossing(const FiducialCurve & curve, const Vector3 & q, const Vector3 & n,
     s -= step;
     if (std::abs(step) <= 1e-15 * scale)
     {
+      atRoot = step == 0.0;
       return std::isfinite(s);
     }
   }
   const double g = (curve.Position(s) - q).dot(n);
   return std::isfinite(s) && std::abs(g) < 1e-9;
 }
+} // namespace
 
-CrossingFit
-EvaluateCrossing(const FiducialCurve &  curve,
-                 const RigidTransform & deviceFromImage,
-                 const ImagePlane &     plane,
-                 const Vector3 &        observed,
-                 double                 sStart)
+bool
+SolveCrossing(const FiducialCurve & curve, const Vector3 & q, const Vector3 & n, double & s)
 {
-  CrossingFit    fit;
+  Vector3 x, h;
+  bool    atRoot = false;
+  return SolveCrossing(curve, q, n, s, x, h, false, atRoot);
+}
+
+PlaneAtPose
+PlaneInDevice(const RigidTransform & deviceFromImage, const ImagePlane & plane)
+{
+  PlaneAtPose     out;
   const Matrix3 & R = deviceFromImage.R;
-  const Vector3  q = deviceFromImage(plane.origin);
-  const Vector3  N = R * plane.Normal();
-  double         s = sStart;
+  out.q = deviceFromImage(plane.origin);
+  out.N = R * plane.Normal();
+  out.P.row(0) = (R * plane.u).transpose();
+  out.P.row(1) = (R * plane.v).transpose();
+  return out;
+}
+
+bool
+PredictCrossing(const FiducialCurve &  curve,
+                const RigidTransform & deviceFromImage,
+                const ImagePlane &     plane,
+                const PlaneAtPose &    device,
+                const Vector3 &        observed,
+                double                 sStart,
+                CrossingFit &          fit,
+                Vector3 &              p,
+                Vector3 &              h,
+                bool                   known)
+{
+  fit.valid = false;
+  const Vector3 & q = device.q;
+  const Vector3 & N = device.N;
+  double          s = sStart;
   if (!std::isfinite(s))
   {
+    known = false;
     const Vector3 target = deviceFromImage(observed);
     double        best = std::numeric_limits<double>::infinity();
     for (double c : curve.PlaneCrossings(q, N))
@@ -68,29 +111,58 @@ EvaluateCrossing(const FiducialCurve &  curve,
     }
     if (!std::isfinite(s))
     {
-      return fit;
+      return false;
     }
   }
-  if (!SolveCrossing(curve, q, N, s))
+  bool atRoot = false;
+  if (!SolveCrossing(curve, q, N, s, p, h, known, atRoot))
   {
-    return fit;
+    return false;
   }
-  Vector3 p, h;
-  curve.PositionAndTangent(s, p, h);
-  const double  hn = h.dot(N);
+  if (!atRoot)
+  {
+    curve.PositionAndTangent(s, p, h);
+  }
+  fit.imagePoint = deviceFromImage.R.transpose() * (p - deviceFromImage.b);
+  fit.residual = plane.ToPlane(fit.imagePoint) - plane.ToPlane(observed);
+  fit.s = s;
+  fit.valid = true;
+  return true;
+}
+
+Matrix26
+CrossingJacobian(const PlaneAtPose & device, const Vector3 & p, const Vector3 & h)
+{
+  const Vector3 & N = device.N;
+  const double    hn = h.dot(N);
   // Implicit function theorem on g(s; θ, t) = (x(s) − q')·N' = 0: ∂g/∂θ = N × p, ∂g/∂t = −N.
   const Eigen::RowVector3d dsdTheta = -(N.cross(p)).transpose() / hn;
   const Eigen::RowVector3d dsdT = N.transpose() / hn;
   // Image point Rᵀ(exp(−matr(θ))(x(s) − t) − b): ∂/∂θ = Rᵀ(matr(p) + h ds/dθ), ∂/∂t = Rᵀ(−I + h ds/dt).
-  Eigen::Matrix<double, 2, 3> P;
-  P.row(0) = (R * plane.u).transpose();
-  P.row(1) = (R * plane.v).transpose();
-  fit.jacobian.leftCols<3>() = P * (Skew(p) + h * dsdTheta);
-  fit.jacobian.rightCols<3>() = P * (-Matrix3::Identity() + h * dsdT);
-  fit.imagePoint = R.transpose() * (p - deviceFromImage.b);
-  fit.residual = plane.ToPlane(fit.imagePoint) - plane.ToPlane(observed);
-  fit.s = s;
-  fit.valid = true;
+  Matrix26 jacobian;
+  jacobian.leftCols<3>() = device.P * (Skew(p) + h * dsdTheta);
+  jacobian.rightCols<3>() = device.P * (-Matrix3::Identity() + h * dsdT);
+  return jacobian;
+}
+
+CrossingFit
+EvaluateCrossing(const FiducialCurve &  curve,
+                 const RigidTransform & deviceFromImage,
+                 const ImagePlane &     plane,
+                 const Vector3 &        observed,
+                 double                 sStart)
+{
+  CrossingFit       fit;
+  const PlaneAtPose device = PlaneInDevice(deviceFromImage, plane);
+  Vector3           p, h;
+  if (PredictCrossing(curve, deviceFromImage, plane, device, observed, sStart, fit, p, h))
+  {
+    fit.jacobian = CrossingJacobian(device, p, h);
+  }
+  else
+  {
+    fit = CrossingFit();
+  }
   return fit;
 }
 

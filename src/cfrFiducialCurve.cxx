@@ -221,13 +221,23 @@ FiducialCurve::PlaneCrossings(const Vector3 & q, const Vector3 & n) const
     curvature = a.dot(n);
   };
 
-  // Split [s0, s1] into pieces on which f is monotone: each then holds at most one root.
-  // f at each cut is kept (`values`): each cut ends one piece and starts the next.
-  std::vector<double> cuts{ m_S0, m_S1 };
-  std::vector<double> values;
+  // A root in each piece [a, b] on which f is monotone (f(a) == 0: a itself).
+  const auto monotonePiece = [&](double a, double b, double fa, double fb) {
+    if (fa == 0.0)
+    {
+      roots.push_back(a);
+    }
+    else if (b > a && fb != 0.0 && (fa < 0) != (fb < 0))
+    {
+      roots.push_back(MonotoneRoot(ffp, a, b));
+    }
+  };
   if (m_Kind == Kind::Helix && m_AngularRate > 0.0)
   {
-    // f'' ∝ cos(ω s − β − ψ) vanishes every π/ω: between those points f' is monotone.
+    // Split [s0, s1] into pieces on which f' is monotone: f'' ∝ cos(ω s − β − ψ) vanishes every
+    // π/ω. Where f' changes sign in a piece, its root (an extremum of f) splits the piece in two
+    // on which f is monotone: each then holds at most one root.
+    std::vector<double> cuts{ m_S0, m_S1 };
     const double h = static_cast<double>(m_Handedness);
     const double A = m_Reference.dot(n), B = h * m_Binormal.dot(n);
     const double psi = std::atan2(B, A);
@@ -238,49 +248,59 @@ FiducialCurve::PlaneCrossings(const Vector3 & q, const Vector3 & n) const
       cuts.push_back(s);
     }
     std::sort(cuts.begin(), cuts.end());
-    std::vector<double> slopes(cuts.size());
-    values.resize(cuts.size());
-    for (std::size_t i = 0; i < cuts.size(); ++i)
-    {
-      ffp(cuts[i], values[i], slopes[i]);
-    }
-    std::vector<double> refined, refinedValues;
+    // f = L(s) + r (A cos φ + B sin φ), L linear: where |L| exceeds r (|A| + |B|) at both ends of
+    // a piece, with one sign, f has that sign all over it (no root, f nowhere 0), so its cuts need
+    // no evaluation and its extremum no search. The same roots, for the pieces near the plane only.
+    const double base = (m_Point - q).dot(n), rate = m_AxialPitch * m_Axis.dot(n);
+    const double reach = std::abs(m_Radius) * (std::abs(A) + std::abs(B));
+    const double rounding =
+      1e-9 * n.norm() * (m_Point.norm() + q.norm() + 2 * std::abs(m_Radius) + std::abs(m_AxialPitch) * std::max(std::abs(m_S0), std::abs(m_S1)));
+    const auto farFromPlane = [&](double a, double b) {
+      const double la = base + rate * a, lb = base + rate * b;
+      return (la < 0) == (lb < 0) && std::min(std::abs(la), std::abs(lb)) > reach + rounding;
+    };
+    // f and f' at each cut, kept: each cut ends one piece and starts the next.
+    std::vector<double> values(cuts.size()), slopes(cuts.size());
+    std::vector<char>   known(cuts.size(), 0);
     for (std::size_t i = 0; i + 1 < cuts.size(); ++i)
     {
-      refined.push_back(cuts[i]);
-      refinedValues.push_back(values[i]);
       const double a = cuts[i], b = cuts[i + 1];
+      if (farFromPlane(a, b))
+      {
+        continue;
+      }
+      for (const std::size_t j : { i, i + 1 })
+      {
+        if (!known[j])
+        {
+          ffp(cuts[j], values[j], slopes[j]);
+          known[j] = 1;
+        }
+      }
       if (b > a && (slopes[i] < 0) != (slopes[i + 1] < 0))
       {
-        refined.push_back(MonotoneRoot(fpfpp, a, b)); // an extremum of f
-        refinedValues.push_back(f(refined.back()));
+        const double e = MonotoneRoot(fpfpp, a, b), fe = f(e);
+        monotonePiece(a, e, values[i], fe);
+        monotonePiece(e, b, fe, values[i + 1]);
+      }
+      else
+      {
+        monotonePiece(a, b, values[i], values[i + 1]);
       }
     }
-    refined.push_back(m_S1);
-    refinedValues.push_back(cuts.back() == m_S1 ? values.back() : f(m_S1));
-    cuts = std::move(refined);
-    values = std::move(refinedValues);
+    if (known.back() && values.back() == 0.0)
+    {
+      roots.push_back(m_S1);
+    }
   }
   else
   {
-    values = { f(m_S0), f(m_S1) };
-  }
-  for (std::size_t i = 0; i + 1 < cuts.size(); ++i)
-  {
-    const double a = cuts[i], b = cuts[i + 1];
-    const double fa = values[i], fb = values[i + 1];
-    if (fa == 0.0)
+    const double f0 = f(m_S0), f1 = f(m_S1);
+    monotonePiece(m_S0, m_S1, f0, f1);
+    if (f1 == 0.0)
     {
-      roots.push_back(a);
+      roots.push_back(m_S1);
     }
-    else if (b > a && fb != 0.0 && (fa < 0) != (fb < 0))
-    {
-      roots.push_back(MonotoneRoot(ffp, a, b));
-    }
-  }
-  if (values.back() == 0.0)
-  {
-    roots.push_back(m_S1);
   }
   std::sort(roots.begin(), roots.end());
   roots.erase(std::unique(roots.begin(), roots.end(), [](double x, double y) { return std::abs(x - y) < 1e-12; }),

@@ -5,6 +5,8 @@
 #include "cfrPoseRefinement.h"
 
 #include <cmath>
+#include <limits>
+#include <utility>
 
 namespace cfr
 {
@@ -12,13 +14,17 @@ namespace
 {
 using Vector6 = Eigen::Matrix<double, 6, 1>;
 
-// One evaluation of the model at a pose: residuals, Jacobians, the robust cost.
+// One evaluation of the model at a pose: residuals, the robust cost, and what the Jacobians
+// need (computed only for an evaluation that is kept: a rejected step needs none).
 struct Evaluation
 {
-  bool                  valid = true;
+  bool                     valid = true;
   std::vector<CrossingFit> fits;
-  double                cost = 0.0;
-  double                sumSquares = 0.0;
+  std::vector<Vector3>     x, h;  ///< per point: the crossing and the tangent there (device frame)
+  std::vector<PlaneAtPose> planes; ///< the planes at the pose, one per run of points on a slice
+  std::vector<int>         plane; ///< per point: its entry in `planes`
+  double                   cost = 0.0;
+  double                   sumSquares = 0.0;
 };
 
 double
@@ -40,29 +46,69 @@ IrlsWeight(double r, double k)
   return (k <= 0 || r <= k) ? 1.0 : k / r;
 }
 
-Evaluation
+// The points' crossings at `pose`, each continued from its parameter in `from` (the last
+// evaluation, whose point and tangent there serve Newton's first step) or, without one, from
+// the point's own s. Given a cost to beat, it stops once the
+// cost reaches it (the sum of non-negative terms, rounded, can only grow): that step is rejected.
+void
 Evaluate(const FiducialPattern &              pattern,
          const std::vector<SliceObservation> & slices,
          const RigidTransform &               pose,
          const std::vector<LabelledPoint> &   points,
-         double                               k)
+         const Evaluation *                   from,
+         double                               k,
+         double                               costToBeat,
+         Evaluation &                         e)
 {
-  Evaluation e;
-  e.fits.reserve(points.size());
-  for (const LabelledPoint & p : points)
+  e.valid = true;
+  e.cost = 0.0;
+  e.sumSquares = 0.0;
+  e.fits.resize(points.size());
+  e.x.resize(points.size());
+  e.h.resize(points.size());
+  e.plane.resize(points.size());
+  e.planes.clear();
+  int lastSlice = -1;
+  for (std::size_t i = 0; i < points.size(); ++i)
   {
+    const LabelledPoint &    p = points[i];
     const SliceObservation & slice = slices[p.slice];
-    e.fits.push_back(EvaluateCrossing(pattern.Curve(p.fiducial), pose, slice.plane, slice.points[p.point].position, p.s));
-    if (!e.fits.back().valid)
+    if (p.slice != lastSlice)
+    {
+      e.planes.push_back(PlaneInDevice(pose, slice.plane));
+      lastSlice = p.slice;
+    }
+    e.plane[i] = static_cast<int>(e.planes.size()) - 1;
+    CrossingFit & fit = e.fits[i];
+    if (from)
+    {
+      e.x[i] = from->x[i];
+      e.h[i] = from->h[i];
+    }
+    if (!PredictCrossing(pattern.Curve(p.fiducial), pose, slice.plane, e.planes.back(), slice.points[p.point].position,
+                         from ? from->fits[i].s : p.s, fit, e.x[i], e.h[i], from != nullptr))
     {
       e.valid = false;
-      return e;
+      return;
     }
-    const double w = Weight(slices, p), r = e.fits.back().residual.norm();
+    const double w = Weight(slices, p), r = fit.residual.norm();
     e.cost += w * Loss(r, k);
     e.sumSquares += w * r * r;
+    if (e.cost >= costToBeat)
+    {
+      return;
+    }
   }
-  return e;
+}
+
+// The Jacobians of a kept evaluation.
+void
+AddJacobians(Evaluation & e)
+{
+  for (std::size_t i = 0; i < e.fits.size(); ++i)
+  {
+    e.fits[i].jacobian = CrossingJacobian(e.planes[e.plane[i]], e.x[i], e.h[i]);
+  }
 }
 } // namespace
 
@@ -76,11 +122,13 @@ RefinePose(const FiducialPattern &              pattern,
   RefinementResult out;
   out.deviceFromImage = start;
   const double     k = options.huberThreshold;
-  Evaluation       current = Evaluate(pattern, slices, start, points, k);
+  Evaluation       current, next;
+  Evaluate(pattern, slices, start, points, nullptr, k, std::numeric_limits<double>::infinity(), current);
   if (!current.valid || points.empty())
   {
     return out;
   }
+  AddJacobians(current);
   out.valid = true;
   // The spread of the points turns rotation steps into millimetres.
   Vector3 centre = Vector3::Zero();
@@ -139,19 +187,15 @@ RefinePose(const FiducialPattern &              pattern,
         tinyStep = true;
         break;
       }
-      std::vector<LabelledPoint> trial = points;
-      const RigidTransform       pose = PerturbPose(out.deviceFromImage, delta);
-      for (std::size_t i = 0; i < trial.size(); ++i)
-      {
-        trial[i].s = current.fits[i].s;
-      }
-      Evaluation next = Evaluate(pattern, slices, pose, trial, k);
+      const RigidTransform pose = PerturbPose(out.deviceFromImage, delta);
+      Evaluate(pattern, slices, pose, points, &current, k, current.cost, next);
       if (next.valid && next.cost < current.cost)
       {
         // A decrease at the rounding level of the cost: the minimum is reached.
         tinyStep = current.cost - next.cost <= 1e-15 * current.cost;
         out.deviceFromImage = pose;
-        current = std::move(next);
+        std::swap(current, next);
+        AddJacobians(current);
         for (std::size_t i = 0; i < points.size(); ++i)
         {
           points[i].s = current.fits[i].s;
