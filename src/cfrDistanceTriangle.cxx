@@ -97,8 +97,10 @@ DistanceRoots(const FiducialCurve & curve, const CurveSamples & samples, const V
       {
         const double lo = samples.s[m - 1], hi = samples.s[m];
         double       t = lo + (hi - lo) * fPrev / (fPrev - fm);
-        const Vector3 e = curve.Position(t) - p;
-        const double  fp = 2 * e.dot(curve.Tangent(t));
+        Vector3 xt, tangent;
+        curve.PositionAndTangent(t, xt, tangent); // one sine and cosine for both
+        const Vector3 e = xt - p;
+        const double  fp = 2 * e.dot(tangent);
         const double  next = fp != 0 ? t - (e.squaredNorm() - d2) / fp : t;
         roots.push_back(next > lo && next < hi ? next : t);
       }
@@ -126,10 +128,18 @@ PolishTriangle(const FiducialPattern & pattern, const int (&fid)[3], const doubl
   // Equations (0,1), (0,2), (1,2).
   static const int pairs[3][2] = { { 0, 1 }, { 0, 2 }, { 1, 2 } };
   const auto       evaluate = [&](const double (&t)[3], Vector3 & g, Matrix3 * J) {
-    Vector3 x[3];
+    // Each curve's point and tangent from one sine and cosine (the values of Position and Tangent).
+    Vector3 x[3], tangent[3];
     for (int a = 0; a < 3; ++a)
     {
-      x[a] = c[a]->Position(t[a]);
+      if (J)
+      {
+        c[a]->PositionAndTangent(t[a], x[a], tangent[a]);
+      }
+      else
+      {
+        x[a] = c[a]->Position(t[a]);
+      }
     }
     for (int e = 0; e < 3; ++e)
     {
@@ -144,8 +154,8 @@ PolishTriangle(const FiducialPattern & pattern, const int (&fid)[3], const doubl
       if (J)
       {
         J->row(e).setZero();
-        (*J)(e, a) = diff.dot(c[a]->Tangent(t[a])) / n;
-        (*J)(e, b) = -diff.dot(c[b]->Tangent(t[b])) / n;
+        (*J)(e, a) = diff.dot(tangent[a]) / n;
+        (*J)(e, b) = -diff.dot(tangent[b]) / n;
       }
     }
     return true;

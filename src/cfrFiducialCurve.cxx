@@ -15,12 +15,11 @@ constexpr double Pi = 3.14159265358979323846;
 
 // The root of f in [lo, hi] where f is monotone and changes sign: safeguarded Newton.
 // `fd(s, f, f')` gives the value and the derivative at once (one sine and cosine for both).
+// `flo` is f(lo), when the caller has it already.
 template <typename ValueAndDerivative>
 double
-MonotoneRoot(const ValueAndDerivative & fd, double lo, double hi)
+MonotoneRoot(const ValueAndDerivative & fd, double lo, double hi, double flo)
 {
-  double flo = 0.0, unused = 0.0;
-  fd(lo, flo, unused);
   double s = 0.5 * (lo + hi);
   for (int it = 0; it < 200; ++it)
   {
@@ -51,6 +50,15 @@ MonotoneRoot(const ValueAndDerivative & fd, double lo, double hi)
     s = next;
   }
   return s;
+}
+
+template <typename ValueAndDerivative>
+double
+MonotoneRoot(const ValueAndDerivative & fd, double lo, double hi)
+{
+  double flo = 0.0, unused = 0.0;
+  fd(lo, flo, unused);
+  return MonotoneRoot(fd, lo, hi, flo);
 }
 } // namespace
 
@@ -221,15 +229,16 @@ FiducialCurve::PlaneCrossings(const Vector3 & q, const Vector3 & n) const
     curvature = a.dot(n);
   };
 
-  // A root in each piece [a, b] on which f is monotone (f(a) == 0: a itself).
-  const auto monotonePiece = [&](double a, double b, double fa, double fb) {
+  // A root in each piece [a, b] on which f is monotone (f(a) == 0: a itself); `atCut`: fa is
+  // ffp's value at a, which the root search need not compute again.
+  const auto monotonePiece = [&](double a, double b, double fa, double fb, bool atCut) {
     if (fa == 0.0)
     {
       roots.push_back(a);
     }
     else if (b > a && fb != 0.0 && (fa < 0) != (fb < 0))
     {
-      roots.push_back(MonotoneRoot(ffp, a, b));
+      roots.push_back(atCut ? MonotoneRoot(ffp, a, b, fa) : MonotoneRoot(ffp, a, b));
     }
   };
   if (m_Kind == Kind::Helix && m_AngularRate > 0.0)
@@ -280,12 +289,12 @@ FiducialCurve::PlaneCrossings(const Vector3 & q, const Vector3 & n) const
       if (b > a && (slopes[i] < 0) != (slopes[i + 1] < 0))
       {
         const double e = MonotoneRoot(fpfpp, a, b), fe = f(e);
-        monotonePiece(a, e, values[i], fe);
-        monotonePiece(e, b, fe, values[i + 1]);
+        monotonePiece(a, e, values[i], fe, true);
+        monotonePiece(e, b, fe, values[i + 1], false);
       }
       else
       {
-        monotonePiece(a, b, values[i], values[i + 1]);
+        monotonePiece(a, b, values[i], values[i + 1], true);
       }
     }
     if (known.back() && values.back() == 0.0)
@@ -296,7 +305,7 @@ FiducialCurve::PlaneCrossings(const Vector3 & q, const Vector3 & n) const
   else
   {
     const double f0 = f(m_S0), f1 = f(m_S1);
-    monotonePiece(m_S0, m_S1, f0, f1);
+    monotonePiece(m_S0, m_S1, f0, f1, false);
     if (f1 == 0.0)
     {
       roots.push_back(m_S1);

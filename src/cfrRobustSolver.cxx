@@ -18,6 +18,7 @@
 #include <iomanip>
 #include <limits>
 #include <cstdint>
+#include <cstring>
 #include <unordered_map>
 #include <numeric>
 #include <optional>
@@ -390,7 +391,32 @@ struct Search
   int                                   cleanSeeds = 0; // seeds whose every point joins a track
   bool                                  across = false;
   std::vector<Explanation>              explanations;
+  // The last lean explanation of Rank and its hypothesis: Explain depends on nothing else, and a
+  // winner that stays the winner is judged by the same lean explanation in each Rank.
+  std::optional<std::pair<PoseHypothesis, Explanation>> lean;
 };
+
+// Whether two hypotheses are the same bits as far as Explain reads them (pose and labels).
+bool
+SameHypothesis(const PoseHypothesis & a, const PoseHypothesis & b)
+{
+  const auto sameBits = [](const double * x, const double * y, std::size_t n) { return std::memcmp(x, y, n * sizeof(double)) == 0; };
+  if (!sameBits(a.deviceFromImage.R.data(), b.deviceFromImage.R.data(), 9) || !sameBits(a.deviceFromImage.b.data(), b.deviceFromImage.b.data(), 3) ||
+      a.labels.size() != b.labels.size())
+  {
+    return false;
+  }
+  for (std::size_t i = 0; i < a.labels.size(); ++i)
+  {
+    const LabelledPoint & p = a.labels[i];
+    const LabelledPoint & q = b.labels[i];
+    if (p.slice != q.slice || p.point != q.point || p.fiducial != q.fiducial || !sameBits(&p.s, &q.s, 1))
+    {
+      return false;
+    }
+  }
+  return true;
+}
 
 Search
 Prepare(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices, const SolverOptions & options)
@@ -921,7 +947,11 @@ Rank(Search & s)
       lean.deviceFromImage = winner.deviceFromImage;
       lean.labels = winner.points;
       lean.labels.erase(lean.labels.begin() + (worst - r.begin()));
-      Explanation x = Explain(s.pattern, s.slices, lean, s.options, s.gate);
+      if (!s.lean || !SameHypothesis(s.lean->first, lean))
+      {
+        s.lean.emplace(lean, Explain(s.pattern, s.slices, lean, s.options, s.gate));
+      }
+      Explanation x = s.lean->second;
       if (x.refinement.valid && ImplausiblyLoose(winner, x, s.pattern.GetTubeDiameter()))
       {
         x.sources = winner.sources;
