@@ -332,5 +332,41 @@ TEST(ForwardModel, OneSineAndCosineGiveTheSameCrossingsBitForBit)
   EXPECT_EQ(t, p.Curve(0).Tangent(7.5));
 }
 
+// PlaneCrossings leaves out the pieces whose linear part keeps the helix's whole reach from the
+// plane; planes that (nearly) graze the helix's cylinder, where that bound is tight, and planes
+// that cut it steeply must still give the reference's crossings bit for bit.
+TEST(ForwardModel, PlanesGrazingTheHelixGiveTheReferenceCrossings)
+{
+  std::mt19937                     rng(21);
+  std::uniform_real_distribution<> u(-1.0, 1.0);
+  const FiducialCurve c = FiducialCurve::Helix(Vector3(0, 0, 40), Vector3(0, 0.1, 1), Vector3(1, 0, 0), 25.0, 4.0, 1.0, 0.3,
+                                               FiducialCurve::Handedness::Left, -10.0, 10.0);
+  const Vector3       axis = c.GetDirection();
+  const Vector3       e1 = axis.unitOrthogonal(), e2 = axis.cross(e1);
+  int                 compared = 0, crossings = 0, none = 0;
+  for (const double miss : { -1e-3, -1e-9, 0.0, 1e-9, 1e-6, 1e-3, 0.5 })
+  {
+    for (int trial = 0; trial < 200; ++trial)
+    {
+      const double  angle = 3.14159265358979323846 * u(rng), tilt = trial % 4 == 0 ? 0.0 : 1e-3 * u(rng);
+      const Vector3 side = std::cos(angle) * e1 + std::sin(angle) * e2;
+      const Vector3 n = (side + tilt * axis).normalized();
+      const Vector3 q = c.GetPoint() + (c.GetRadius() + miss) * side + 30 * u(rng) * axis;
+      const std::vector<double> expected = ReferenceHelixCrossings(c, q, n), actual = c.PlaneCrossings(q, n);
+      ASSERT_EQ(actual.size(), expected.size()) << "miss " << miss << " trial " << trial;
+      for (std::size_t r = 0; r < expected.size(); ++r)
+      {
+        EXPECT_EQ(actual[r], expected[r]) << "miss " << miss << " trial " << trial; // bit for bit
+      }
+      crossings += static_cast<int>(expected.size());
+      none += expected.empty() ? 1 : 0;
+      ++compared;
+    }
+  }
+  EXPECT_EQ(compared, 1400);
+  EXPECT_GT(crossings, 1000) << "the grazing planes touch the helix at many turns";
+  EXPECT_GT(none, 100) << "and those just outside it miss";
+}
+
 } // namespace
 } // namespace cfr

@@ -6,6 +6,7 @@
 #include "cfrCramerRao.h"
 #include "cfrCorrespondenceSearch.h"
 #include "cfrDistanceTriangle.h"
+#include "cfrPoseRefinement.h"
 #include "cfrRobustSolver.h"
 #include "cfrTestUtilities.h"
 
@@ -14,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <random>
 
 namespace cfr
 {
@@ -78,6 +80,215 @@ TEST(CrossingModel, JacobianMatchesFiniteDifferences)
       EXPECT_LT((numeric - fit.jacobian.col(c)).norm(), 1e-5 * std::max(1.0, numeric.norm())) << "fiducial " << f << " column " << c;
     }
   }
+}
+
+// RefinePose as it was before session 7 made it cheaper (a Jacobian for every trial, every
+// trial evaluated to its end, Newton's first step evaluated afresh): the reference its steps
+// must repeat bit for bit.
+struct ReferenceEvaluation
+{
+  bool                     valid = true;
+  std::vector<CrossingFit> fits;
+  double                   cost = 0.0, sumSquares = 0.0;
+};
+
+ReferenceEvaluation
+ReferenceEvaluate(const FiducialPattern &              pattern,
+                  const std::vector<SliceObservation> & slices,
+                  const RigidTransform &               pose,
+                  const std::vector<LabelledPoint> &   points,
+                  double                               k)
+{
+  ReferenceEvaluation e;
+  for (const LabelledPoint & p : points)
+  {
+    const SliceObservation & slice = slices[p.slice];
+    e.fits.push_back(EvaluateCrossing(pattern.Curve(p.fiducial), pose, slice.plane, slice.points[p.point].position, p.s));
+    if (!e.fits.back().valid)
+    {
+      e.valid = false;
+      return e;
+    }
+    const double r = e.fits.back().residual.norm();
+    e.cost += (k <= 0 || r <= k) ? 0.5 * r * r : k * r - 0.5 * k * k;
+    e.sumSquares += r * r;
+  }
+  return e;
+}
+
+RefinementResult
+ReferenceRefinePose(const FiducialPattern &              pattern,
+                    const std::vector<SliceObservation> & slices,
+                    const RigidTransform &               start,
+                    std::vector<LabelledPoint> &         points,
+                    const RefinementOptions &            options)
+{
+  using Vector6 = Eigen::Matrix<double, 6, 1>;
+  RefinementResult    out;
+  out.deviceFromImage = start;
+  const double        k = options.huberThreshold;
+  ReferenceEvaluation current = ReferenceEvaluate(pattern, slices, start, points, k);
+  if (!current.valid || points.empty())
+  {
+    return out;
+  }
+  out.valid = true;
+  Vector3 centre = Vector3::Zero();
+  for (const CrossingFit & f : current.fits)
+  {
+    centre += f.imagePoint / static_cast<double>(points.size());
+  }
+  double spread = 1.0;
+  for (const CrossingFit & f : current.fits)
+  {
+    spread = std::max(spread, (f.imagePoint - centre).norm());
+  }
+  double lambda = 1e-6;
+  int    it = 0;
+  while (it < options.maxIterations)
+  {
+    Matrix6 H = Matrix6::Zero();
+    Vector6 g = Vector6::Zero();
+    for (std::size_t i = 0; i < points.size(); ++i)
+    {
+      const CrossingFit & f = current.fits[i];
+      const double        r = f.residual.norm(), w = (k <= 0 || r <= k) ? 1.0 : k / r;
+      H += w * f.jacobian.transpose() * f.jacobian;
+      g += w * f.jacobian.transpose() * f.residual;
+    }
+    double cosine = 0.0;
+    for (int c = 0; c < 6; ++c)
+    {
+      if (H(c, c) > 0)
+      {
+        cosine = std::max(cosine, std::abs(g(c)) / std::sqrt(H(c, c) * std::max(2 * current.cost, 1e-300)));
+      }
+    }
+    if (cosine <= options.gradientTolerance || current.cost == 0.0)
+    {
+      out.converged = true;
+      break;
+    }
+    bool accepted = false, tinyStep = false;
+    while (lambda < 1e16)
+    {
+      Matrix6 A = H;
+      A.diagonal() += lambda * H.diagonal().cwiseMax(1e-12 * H.diagonal().maxCoeff());
+      const Vector6 delta = A.ldlt().solve(-g);
+      const double  stepSize = delta.tail<3>().norm() + spread * delta.head<3>().norm();
+      if (!delta.allFinite())
+      {
+        lambda *= 10;
+        continue;
+      }
+      if (stepSize <= options.stepTolerance * spread)
+      {
+        tinyStep = true;
+        break;
+      }
+      std::vector<LabelledPoint> trial = points;
+      const RigidTransform       pose = PerturbPose(out.deviceFromImage, delta);
+      for (std::size_t i = 0; i < trial.size(); ++i)
+      {
+        trial[i].s = current.fits[i].s;
+      }
+      ReferenceEvaluation next = ReferenceEvaluate(pattern, slices, pose, trial, k);
+      if (next.valid && next.cost < current.cost)
+      {
+        tinyStep = current.cost - next.cost <= 1e-15 * current.cost;
+        out.deviceFromImage = pose;
+        current = std::move(next);
+        for (std::size_t i = 0; i < points.size(); ++i)
+        {
+          points[i].s = current.fits[i].s;
+        }
+        lambda = std::max(1e-12, lambda / 10);
+        accepted = true;
+        ++it;
+        break;
+      }
+      lambda *= 10;
+    }
+    if (tinyStep || !accepted)
+    {
+      out.converged = true;
+      break;
+    }
+  }
+  out.iterations = it;
+  out.cost = current.cost;
+  out.sumSquares = current.sumSquares;
+  for (std::size_t i = 0; i < points.size(); ++i)
+  {
+    const CrossingFit & f = current.fits[i];
+    out.residuals.push_back(f.residual);
+    out.information += f.jacobian.transpose() * f.jacobian;
+    points[i].s = f.s;
+  }
+  return out;
+}
+
+// Session 7 made RefinePose cheaper (Jacobians for kept steps only, a rejected step's evaluation
+// cut short, the plane at the pose once per slice, Newton's first step from the last root's
+// point and tangent): the same steps, so the same pose, residuals and information, bit for bit.
+TEST(PoseRefinement, TheCheaperStepsAreTheReferencesBitForBit)
+{
+  const FiducialPattern pattern = FiducialPattern::Paper();
+  std::mt19937_64       rng(71);
+  std::normal_distribution<double> g;
+  int                   stepped = 0;
+  for (int trial = 0; trial < 24; ++trial)
+  {
+    const SlicePose               pose = RandomFullCut(pattern, rng, 45 * Pi / 180, 20, 55);
+    std::vector<std::vector<int>> truth;
+    const std::vector<SliceObservation> slices =
+      Observe(pattern, pose.deviceFromImage, testing::SliceStack(pose.plane, 1 + trial % 8, 6.0), 0.05 + 0.05 * (trial % 4), rng, 0, 35, 3, &truth);
+    std::vector<LabelledPoint> points;
+    for (std::size_t k = 0; k < slices.size(); ++k)
+    {
+      for (std::size_t i = 0; i < truth[k].size(); ++i)
+      {
+        if (truth[k][i] >= 0)
+        {
+          LabelledPoint p;
+          p.slice = static_cast<int>(k);
+          p.point = static_cast<int>(i);
+          p.fiducial = truth[k][i];
+          points.push_back(p);
+        }
+      }
+    }
+    Eigen::Matrix<double, 6, 1> d;
+    for (int c = 0; c < 6; ++c)
+    {
+      d(c) = (c < 3 ? 0.01 : 1.0) * g(rng);
+    }
+    const RigidTransform start = PerturbPose(pose.deviceFromImage, d);
+    RefinementOptions    options;
+    options.huberThreshold = trial % 3 == 0 ? 0.0 : 0.1 * (trial % 3);
+    std::vector<LabelledPoint> a = points, b = points;
+    const RefinementResult     actual = RefinePose(pattern, slices, start, a, options);
+    const RefinementResult     expected = ReferenceRefinePose(pattern, slices, start, b, options);
+    EXPECT_EQ(actual.valid, expected.valid) << "trial " << trial;
+    if (!expected.valid)
+    {
+      continue; // a fiducial that does not cross its slice at the start
+    }
+    EXPECT_EQ(actual.converged, expected.converged) << "trial " << trial;
+    EXPECT_EQ(actual.iterations, expected.iterations) << "trial " << trial;
+    EXPECT_EQ(actual.deviceFromImage.R, expected.deviceFromImage.R) << "trial " << trial; // bit for bit, not nearly
+    EXPECT_EQ(actual.deviceFromImage.b, expected.deviceFromImage.b) << "trial " << trial;
+    EXPECT_EQ(actual.cost, expected.cost) << "trial " << trial;
+    EXPECT_EQ(actual.sumSquares, expected.sumSquares) << "trial " << trial;
+    EXPECT_EQ(actual.residuals, expected.residuals) << "trial " << trial;
+    EXPECT_EQ(actual.information, expected.information) << "trial " << trial;
+    for (std::size_t i = 0; i < a.size(); ++i)
+    {
+      EXPECT_EQ(a[i].s, b[i].s) << "trial " << trial << " point " << i;
+    }
+    stepped += expected.iterations > 0 ? 1 : 0;
+  }
+  EXPECT_GE(stepped, 18) << "most refinements start and take steps";
 }
 
 TEST(DistanceTriangle, FindsTheTrueParameters)
