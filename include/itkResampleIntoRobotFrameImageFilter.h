@@ -9,6 +9,7 @@
 #include "cfrOrientedBox.h"
 #include "itkResampleImageFilter.h"
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <ostream>
@@ -69,7 +70,8 @@ operator<<(std::ostream & os, ResampleIntoRobotFrameImageFilterEnums::GridAxes a
  * the DefaultPixelValue.
  *
  * The output can be computed and written slab by slab (WriteImageStreamed): memory then
- * holds the input and one slab, not the whole grid.
+ * holds the input and one slab, not the whole grid. The exact copy (IsExactCopy) computes
+ * nothing: its output shares the input's buffer, as ChangeInformationImageFilter's does.
  *
  * The grid depends on the transform's value, so GenerateOutputInformation brings the
  * transform input up to date first: the registration upstream runs then, the resampling
@@ -123,12 +125,27 @@ public:
   ClearClipBox();
   itkGetConstMacro(UseClipBox, bool);
 
+  /** After UpdateOutputInformation: whether the output is the whole input, voxel for voxel, in
+   * its pixel type (the Input grid, IsotropicSpacing 0, no clip box cutting it). Then the
+   * output shares the input's buffer (only its origin and direction differ): nothing is
+   * copied, and a filter writing into the output in place writes into the input. */
+  bool
+  IsExactCopy() const;
+
 protected:
   ResampleIntoRobotFrameImageFilter() = default;
   ~ResampleIntoRobotFrameImageFilter() override = default;
 
   void
   GenerateOutputInformation() override;
+  /** The exact copy (IsExactCopy()): the output takes the input's buffer, as
+   * ChangeInformationImageFilter's does; otherwise the superclass's. */
+  void
+  GenerateData() override;
+  /** The requested region's buffer, uninitialised (every pixel is written) on 2 MiB pages:
+   * a slab's first touch then costs a page fault per 2 MiB, not per 4 KiB. */
+  void
+  AllocateOutputs() override;
   /** With ITK's own linear interpolator and no extrapolator: the same values, bit for bit, as
    * ResampleImageFilter computes (the same continuous index per pixel, the same inside test,
    * the same clamped trilinear sums in the same order), but the stretch of each row outside
@@ -202,7 +219,7 @@ MostRobotFrameGridVoxels(const TImage *                                    image
 /** The filter run once, outside a pipeline: `image` put into robot coordinates through
  * `imageFromRobot` (e.g. CurveFiducialRegistrationFilter::GetTransform()) on the `grid` (by
  * default the input's own voxels), isotropic `spacing` (0: the input's own spacing, see
- * above), `defaultValue` outside the input.
+ * above), `defaultValue` outside the input. A new image: never sharing the input's buffer.
  * \ingroup CurveFiducialRegistration */
 template <typename TImage>
 typename TImage::Pointer
@@ -221,6 +238,14 @@ ResampleIntoRobotFrame(const TImage *                  image,
   resampler->Update();
   typename TImage::Pointer out = resampler->GetOutput();
   out->DisconnectPipeline();
+  if (out->GetPixelContainer() == image->GetPixelContainer())
+  {
+    // The exact copy shares the input's buffer; a returned image is the caller's to change.
+    auto pixels = TImage::PixelContainer::New();
+    pixels->Reserve(out->GetPixelContainer()->Size(), false);
+    std::copy_n(out->GetBufferPointer(), pixels->Size(), pixels->GetBufferPointer());
+    out->SetPixelContainer(pixels);
+  }
   return out;
 }
 

@@ -7,6 +7,7 @@
 
 #include "itkResampleIntoRobotFrameImageFilter.h"
 
+#include "itkFirstTouchMemory.h"
 #include "itkLinearInterpolateImageFunction.h"
 #include "itkTotalProgressReporter.h"
 
@@ -449,6 +450,45 @@ ResampleIntoRobotFrameImageFilter<TInputImage, TOutputImage>::DynamicThreadedGen
     }
     progress.Completed(n * outputRegionForThread.GetSize(1));
   }
+}
+
+template <typename TInputImage, typename TOutputImage>
+bool
+ResampleIntoRobotFrameImageFilter<TInputImage, TOutputImage>::IsExactCopy() const
+{
+  const InputImageType * input = this->GetInput();
+  // A grid of the input's size from its first voxel on is all of it (a clip box cut nothing).
+  return m_Copy && std::is_same<typename InputImageType::PixelType, typename OutputImageType::PixelType>::value && input &&
+         this->GetSize() == input->GetLargestPossibleRegion().GetSize();
+}
+
+template <typename TInputImage, typename TOutputImage>
+void
+ResampleIntoRobotFrameImageFilter<TInputImage, TOutputImage>::GenerateData()
+{
+  const InputImageType * input = this->GetInput();
+  if constexpr (std::is_same<typename InputImageType::PixelContainer, typename OutputImageType::PixelContainer>::value)
+  {
+    if (this->IsExactCopy() && input->GetBufferedRegion() == input->GetLargestPossibleRegion())
+    {
+      // ChangeInformationImageFilter's graft: the same voxels, so the same buffer, not a copy.
+      OutputImageType * output = this->GetOutput();
+      output->SetPixelContainer(const_cast<InputImageType *>(input)->GetPixelContainer());
+      output->SetBufferedRegion(output->GetLargestPossibleRegion());
+      this->UpdateProgress(1.0f);
+      return;
+    }
+  }
+  Superclass::GenerateData();
+}
+
+template <typename TInputImage, typename TOutputImage>
+void
+ResampleIntoRobotFrameImageFilter<TInputImage, TOutputImage>::AllocateOutputs()
+{
+  OutputImageType * output = this->GetOutput();
+  output->SetBufferedRegion(output->GetRequestedRegion());
+  AllocateForFirstTouch(output);
 }
 
 template <typename TInputImage, typename TOutputImage>

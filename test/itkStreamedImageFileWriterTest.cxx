@@ -14,11 +14,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <vector>
 
 namespace
 {
@@ -306,13 +308,46 @@ TEST(ResampleIntoRobotFrame, TheFramesBoxHoldsEveryFiducialAndAnRoiMovesAsABox)
 
 TEST(WriteImageStreamed, WritesTheVoxelsTheResamplerComputesInMemoryInEveryCompression)
 {
-  // Both grids: the input's voxels copied slab by slab, and the robot's interpolated.
-  for (const GridAxes grid : { GridAxes::Input, GridAxes::Robot })
+  // The three ways the output comes about: the input's own buffer (the exact copy), its voxels
+  // copied slab by slab (a clip box cutting it), the robot's grid interpolated slab by slab.
+  enum class Case
   {
-    auto image = TestVolume<ShortImage>();
+    ExactCopy,
+    ClippedCopy,
+    Robot
+  };
+  for (const Case c : { Case::ExactCopy, Case::ClippedCopy, Case::Robot })
+  {
+    const GridAxes grid = c == Case::Robot ? GridAxes::Robot : GridAxes::Input;
+    auto           image = TestVolume<ShortImage>();
     using Resampler = itk::ResampleIntoRobotFrameImageFilter<ShortImage>;
-    ShortImage::Pointer inMemory =
+    ShortImage::Pointer whole =
       itk::ResampleIntoRobotFrame<ShortImage>(image, itk::MakeRigidTransform(SomeImageFromRobot()), 0, 0, grid);
+    // The clip: 6 mm around the grid's centre, a sub-block of the input's voxels.
+    Resampler::PointType centre, lower, upper;
+    auto                 middle = whole->GetLargestPossibleRegion().GetUpperIndex();
+    for (unsigned d = 0; d < 3; ++d)
+    {
+      middle[d] /= 2;
+    }
+    whole->TransformIndexToPhysicalPoint(middle, centre);
+    for (unsigned d = 0; d < 3; ++d)
+    {
+      lower[d] = centre[d] - 6;
+      upper[d] = centre[d] + 6;
+    }
+    ShortImage::Pointer inMemory = whole;
+    if (c == Case::ClippedCopy)
+    {
+      auto clipped = Resampler::New();
+      clipped->SetInput(image);
+      clipped->SetTransform(itk::MakeRigidTransform(SomeImageFromRobot()));
+      clipped->SetClipBox(lower, upper);
+      clipped->Update();
+      inMemory = clipped->GetOutput();
+      ASSERT_LT(inMemory->GetLargestPossibleRegion().GetNumberOfPixels(), whole->GetLargestPossibleRegion().GetNumberOfPixels());
+      ASSERT_GT(inMemory->GetLargestPossibleRegion().GetSize()[2], 3u); // more than one slab
+    }
     const std::size_t sliceBytes = inMemory->GetLargestPossibleRegion().GetSize()[0] *
                                    inMemory->GetLargestPossibleRegion().GetSize()[1] * sizeof(short);
     for (const std::string name : { "none.nrrd", "fast.nrrd", "small.nrrd", "none.mha", "fast.nii.gz" })
@@ -323,31 +358,42 @@ TEST(WriteImageStreamed, WritesTheVoxelsTheResamplerComputesInMemoryInEveryCompr
       resampler->SetInput(image);
       resampler->SetTransform(itk::MakeRigidTransform(SomeImageFromRobot()));
       resampler->SetGridAxes(grid);
+      if (c == Case::ClippedCopy)
+      {
+        resampler->SetClipBox(lower, upper);
+      }
       PieceCounter pieces(resampler.GetPointer());
       // Three slices a slab: the last slab is a partial one.
       itk::WriteImageStreamed(resampler.GetPointer(), path, compression, 3 * sliceBytes);
-      const std::string what = name + (grid == GridAxes::Input ? " (input grid)" : " (robot grid)");
+      const std::string what = name + (c == Case::ExactCopy ? " (exact copy)" : c == Case::ClippedCopy ? " (clipped copy)" : " (robot grid)");
       ExpectSameImage<ShortImage>(inMemory, ReadBack<ShortImage>(path), what);
+      EXPECT_EQ(resampler->IsExactCopy(), c == Case::ExactCopy) << what;
       const std::size_t nz = inMemory->GetLargestPossibleRegion().GetSize()[2];
-      if (name.find(".nrrd") != std::string::npos)
+      if (c == Case::ExactCopy)
+      {
+        // Nothing computed: the output is the input's buffer, taken once for every slab.
+        EXPECT_EQ(pieces.pieces, 1) << what;
+        EXPECT_EQ(resampler->GetOutput()->GetBufferPointer(), image->GetBufferPointer()) << what;
+      }
+      else if (name.find(".nrrd") != std::string::npos)
       {
         // Streamed: pieces of three slices, each voxel computed once.
-        EXPECT_EQ(pieces.pieces, int((nz + 2) / 3)) << name;
-        EXPECT_LE(pieces.largest, 3 * sliceBytes / sizeof(short)) << name;
-        EXPECT_EQ(pieces.total, inMemory->GetLargestPossibleRegion().GetNumberOfPixels()) << name;
+        EXPECT_EQ(pieces.pieces, int((nz + 2) / 3)) << what;
+        EXPECT_LE(pieces.largest, 3 * sliceBytes / sizeof(short)) << what;
+        EXPECT_EQ(pieces.total, inMemory->GetLargestPossibleRegion().GetNumberOfPixels()) << what;
       }
-      if (name == "none.mha")
+      else if (name == "none.mha")
       {
         // ITK's MetaImage writer streams too (its own split into about as many pieces).
-        EXPECT_GT(pieces.pieces, int(nz / 4)) << name;
-        EXPECT_EQ(pieces.total, inMemory->GetLargestPossibleRegion().GetNumberOfPixels()) << name;
+        EXPECT_GT(pieces.pieces, int(nz / 4)) << what;
+        EXPECT_EQ(pieces.total, inMemory->GetLargestPossibleRegion().GetNumberOfPixels()) << what;
       }
       std::ifstream in(path, std::ios::binary);
       std::string   header(2000, '\0'); // more than the header, oblique directions included
       in.read(&header[0], 2000);
       if (name == "fast.nrrd" || name == "small.nrrd")
       {
-        EXPECT_NE(header.find("encoding: gzip"), std::string::npos) << name;
+        EXPECT_NE(header.find("encoding: gzip"), std::string::npos) << what;
       }
       if (name == "none.nrrd")
       {
@@ -360,6 +406,37 @@ TEST(WriteImageStreamed, WritesTheVoxelsTheResamplerComputesInMemoryInEveryCompr
               std::filesystem::file_size(itk::testing::TempPath("streamed-none.nrrd")));
   }
   EXPECT_THROW(itk::VolumeCompressionFromString("zip"), itk::ExceptionObject);
+}
+
+TEST(WriteImageStreamed, TheExactCopyWritesTheInputsPixelsAndLeavesTheInputAsItWas)
+{
+  auto image = TestVolume<ShortImage>();
+  const std::vector<short> before(image->GetBufferPointer(), image->GetBufferPointer() + image->GetPixelContainer()->Size());
+  using Resampler = itk::ResampleIntoRobotFrameImageFilter<ShortImage>;
+  for (const std::string name : { "copy.nrrd", "copy.mha" })
+  {
+    auto resampler = Resampler::New();
+    resampler->SetInput(image);
+    resampler->SetTransform(itk::MakeRigidTransform(SomeImageFromRobot()));
+    const std::string path = itk::testing::TempPath("streamed-" + name);
+    itk::WriteImageStreamed(resampler.GetPointer(), path, itk::VolumeCompression::Fast, 1);
+    ASSERT_TRUE(resampler->IsExactCopy());
+    // The file holds the input's pixels in the input's order, under the robot-frame geometry.
+    auto back = ReadBack<ShortImage>(path);
+    ASSERT_EQ(back->GetPixelContainer()->Size(), before.size()) << name;
+    EXPECT_TRUE(std::equal(before.begin(), before.end(), back->GetBufferPointer())) << name;
+    EXPECT_LT((back->GetSpacing() - image->GetSpacing()).GetNorm(), 1e-9) << name; // as the text header rounds
+    EXPECT_GT((back->GetOrigin() - image->GetOrigin()).GetNorm(), 1.0) << name; // moved into robot coordinates
+    // Writing changed nothing of the input, and the output is its buffer, not a second volume.
+    EXPECT_TRUE(std::equal(before.begin(), before.end(), image->GetBufferPointer())) << name;
+    EXPECT_EQ(resampler->GetOutput()->GetPixelContainer(), image->GetPixelContainer()) << name;
+  }
+  // ResampleIntoRobotFrame() returns an image of its own: changing it leaves the input alone.
+  ShortImage::Pointer copy = itk::ResampleIntoRobotFrame<ShortImage>(image, itk::MakeRigidTransform(SomeImageFromRobot()));
+  ASSERT_NE(copy->GetBufferPointer(), image->GetBufferPointer());
+  EXPECT_TRUE(std::equal(before.begin(), before.end(), copy->GetBufferPointer()));
+  copy->FillBuffer(-7);
+  EXPECT_TRUE(std::equal(before.begin(), before.end(), image->GetBufferPointer()));
 }
 
 TEST(WriteImageStreamed, FloatImagesToo)
