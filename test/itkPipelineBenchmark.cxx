@@ -770,7 +770,7 @@ Benchmark(const std::string & self, const Options & o)
     { "detect-roi", "(detect with --roi around the frame, for comparison)" },
     { "solve", "solve" },
     { "write", "write transform + report" },
-    { "resample", "resample + write volume (default grid: the input's voxels, copied)" },
+    { "resample", "resample + write volume (default grid: the input's own buffer written)" },
     { "resample-robot", "resample + write volume, --resampleGrid robot (interpolated)" },
     { "registration", "registration (read … write)" },
     { "stream", "read + detect slice by slice (no volume)" },
