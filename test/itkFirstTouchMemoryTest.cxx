@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -71,11 +72,12 @@ TEST(FirstTouchMemory, ALargeWorkBufferIsOnWholeAdvisedHugePagesAndKeepsItsValue
   {
     v[i] = float(i % 1000);
   }
-  v.resize(n + 100); // grows: the old values move over
+  v.resize(n + 100); // grows: the old values move over (the new ones are left unset)
   for (std::size_t i = 0; i < n; ++i)
   {
     ASSERT_EQ(v[i], float(i % 1000)) << i;
   }
+  std::fill(v.begin() + n, v.end(), -1.0f); // unset floats could be NaN, never equal to themselves
   Buffer copy = v;
   EXPECT_EQ(copy, v);
   if (!KernelHasTransparentHugePages())
@@ -100,10 +102,20 @@ TEST(FirstTouchMemory, ASmallWorkBufferIsAPlainAllocation)
 
 TEST(FirstTouchMemory, APlainAllocationIsNotAdvisedSoTheCheckAboveTellsThemApart)
 {
-  const std::vector<char> plain(8 << 20, 1); // an mmap of its own, never advised
-  const std::string       flags = VmFlagsOf(plain.data() + (4 << 20));
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  // A mapping of its own, never advised: not through malloc, whose arenas a checker (valgrind)
+  // may share with the advised buffers above.
+  const std::size_t bytes = std::size_t(8) << 20;
+  void *            plain = ::mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  ASSERT_NE(plain, MAP_FAILED);
+  static_cast<char *>(plain)[bytes / 2] = 1;
+  const std::string flags = VmFlagsOf(static_cast<char *>(plain) + bytes / 2);
+  ::munmap(plain, bytes);
   EXPECT_NE(flags.find("VmFlags:"), std::string::npos) << "its mapping is not found in /proc/self/smaps";
   EXPECT_EQ(flags.find(" hg"), std::string::npos) << flags;
+#else
+  GTEST_SKIP() << "no madvise(MADV_HUGEPAGE) here: nothing to tell apart";
+#endif
 }
 
 TEST(FirstTouchMemory, AVolumeIsAllocatedUninitialisedWithItsInteriorAdvisedOntoHugePages)
