@@ -7,6 +7,8 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace itk
 {
@@ -33,6 +35,9 @@ struct DicomFileStructure
   std::uint64_t pixelDataOffset = 0;          ///< of the value, from the start of the file
   std::uint64_t pixelDataLength = 0;          ///< declared (native pixel data), or the fragments' total
   std::uint64_t pixelDataAvailable = 0;       ///< bytes of it the file holds (< length: truncated)
+  /** Compressed pixel data: each fragment's value (offset from the start of the file, length),
+   * the Basic Offset Table first. */
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> fragments;
   bool          needMore = false;             ///< the buffer ended before the walk could: give more of the file
 
   bool
@@ -48,6 +53,15 @@ struct DicomFileStructure
  * the file. Never reads outside the buffer. */
 DicomFileStructure
 WalkDicomFile(const unsigned char * data, std::uint64_t size, std::uint64_t fileSize);
+
+/** Why one RLE Lossless frame (DICOM PS3.5 Annex G: a 64-byte header, then its segments) would
+ * not decode to `segments` segments of exactly `segmentBytes` bytes each, or "" when it does.
+ * GDCM's RLE decoder trusts the header (it divides by the segment count) and asserts that every
+ * segment ends exactly at its size, so a frame must pass this dry run before GDCM decodes it:
+ * 1 to 15 segments, as many as the pixel format needs, the first at byte 64, each run read
+ * inside its own segment and the frame, and no run past the segment's size. */
+std::string
+RleFrameFault(const unsigned char * frame, std::uint64_t length, unsigned segments, std::uint64_t segmentBytes);
 
 } // namespace itk
 

@@ -472,6 +472,7 @@ private:
       if (total)
       {
         *total += length;
+        m_Out.fragments.emplace_back(pos + 8, length);
       }
       pos += 8 + static_cast<std::uint64_t>(length);
     }
@@ -502,6 +503,62 @@ WalkDicomFile(const unsigned char * data, std::uint64_t size, std::uint64_t file
     out.fault = m.what;
   }
   return out;
+}
+
+std::string
+RleFrameFault(const unsigned char * frame, std::uint64_t length, unsigned segments, std::uint64_t segmentBytes)
+{
+  if (length < 64)
+  {
+    return "its RLE frame is " + std::to_string(length) + " bytes, shorter than the 64-byte RLE header";
+  }
+  const auto u32 = [frame](std::uint64_t at) {
+    return std::uint32_t(frame[at]) | std::uint32_t(frame[at + 1]) << 8 | std::uint32_t(frame[at + 2]) << 16 |
+           std::uint32_t(frame[at + 3]) << 24;
+  };
+  const std::uint32_t declared = u32(0);
+  if (declared != segments || segments < 1 || segments > 15)
+  {
+    return "its RLE header declares " + std::to_string(declared) + " segments; the pixel format needs " +
+           std::to_string(segments) + " (Samples per Pixel × Bits Allocated / 8)";
+  }
+  if (u32(4) != 64)
+  {
+    return "its first RLE segment starts at byte " + std::to_string(u32(4)) + ", not 64 (right after the RLE header)";
+  }
+  for (unsigned s = 0; s < segments; ++s)
+  {
+    const std::uint64_t begin = u32(4 + 4 * s), end = s + 1 < segments ? u32(8 + 4 * s) : length;
+    if (end <= begin || end > length)
+    {
+      return "its RLE segment " + std::to_string(s + 1) + " spans bytes " + std::to_string(begin) + " to " +
+             std::to_string(end) + " of a " + std::to_string(length) + "-byte frame";
+    }
+    // The decoder's loop, counting instead of writing: a control byte, then its literal or repeated byte.
+    std::uint64_t at = begin, decoded = 0;
+    while (decoded < segmentBytes)
+    {
+      if (at >= end)
+      {
+        return "its RLE segment " + std::to_string(s + 1) + " ends after " + std::to_string(decoded) + " of " +
+               std::to_string(segmentBytes) + " bytes";
+      }
+      const auto n = static_cast<signed char>(frame[at++]);
+      const std::uint64_t take = n >= 0 ? std::uint64_t(n) + 1 : n == -128 ? 0 : 1;
+      if (at + take > end)
+      {
+        return "its RLE segment " + std::to_string(s + 1) + " has a run past its end at byte " + std::to_string(at - 1);
+      }
+      at += take;
+      decoded += n >= 0 ? std::uint64_t(n) + 1 : n == -128 ? 0 : std::uint64_t(1 - n);
+    }
+    if (decoded != segmentBytes)
+    {
+      return "its RLE segment " + std::to_string(s + 1) + " decodes to " + std::to_string(decoded) +
+             " bytes, not the " + std::to_string(segmentBytes) + " of Rows × Columns";
+    }
+  }
+  return "";
 }
 
 } // namespace itk

@@ -338,7 +338,7 @@ public:
   }
 
   void
-  CheckPixelData(const DicomFileStructure & structure)
+  CheckPixelData(const DicomFileStructure & structure, const std::string & buffer)
   {
     if (!structure.hasPixelData)
     {
@@ -350,6 +350,10 @@ public:
       if (structure.encapsulated && structure.pixelDataLength == 0)
       {
         Fault(Effect::LeaveOut, "Pixel Data (7FE0,0010)", "the compressed fragments are empty");
+      }
+      else if (m_Header.faults.empty() && structure.transferSyntax == "1.2.840.10008.1.2.5")
+      {
+        CheckRleFrame(structure, buffer);
       }
       return; // the sizes are not known to be sane, or are compressed
     }
@@ -370,6 +374,34 @@ public:
   }
 
   // Kept in the header (1 and 0 when absent) so that the pixel read need not parse them again.
+  // GDCM's RLE decoder divides by the header's segment count and asserts on a segment that does
+  // not end exactly at Rows × Columns bytes (Debian builds it with assertions on): dry-run it first.
+  void
+  CheckRleFrame(const DicomFileStructure & structure, const std::string & buffer)
+  {
+    // PS3.5 A.4.2: one fragment per frame of RLE, after the Basic Offset Table.
+    if (structure.fragments.size() != 2)
+    {
+      Fault(Effect::LeaveOut, "Pixel Data (7FE0,0010)",
+            "holds " + std::to_string(structure.fragments.size() > 0 ? structure.fragments.size() - 1 : 0) +
+              " RLE fragments after the offset table; one frame of RLE Lossless is one fragment");
+      return;
+    }
+    const auto [offset, length] = structure.fragments[1];
+    if (offset + length > buffer.size())
+    {
+      Fault(Effect::LeaveOut, "Pixel Data (7FE0,0010)", "its RLE fragment is not all in the file");
+      return;
+    }
+    const std::string fault =
+      RleFrameFault(reinterpret_cast<const unsigned char *>(buffer.data()) + offset, length,
+                    m_Header.samplesPerPixel * (m_Header.bitsAllocated / 8), std::uint64_t(m_Header.rows) * m_Header.columns);
+    if (!fault.empty())
+    {
+      Fault(Effect::LeaveOut, "Pixel Data (7FE0,0010)", fault + "; the file is not decoded");
+    }
+  }
+
   void
   CheckRescale(const Fields & f)
   {
@@ -581,7 +613,7 @@ CheckSliceHeader(const std::string & file)
   header.isImage = true;
   check.RequireSeries();
   check.CheckPixelModule(fields);
-  check.CheckPixelData(structure);
+  check.CheckPixelData(structure, buffer);
   check.CheckRescale(fields);
   check.CheckGeometry(fields);
   // Last, on a slice every rule of ours passed: GDCM's own reading, where it may abort.

@@ -573,3 +573,81 @@ TEST(DicomSeriesScan, UnevenStepsAndGantryTiltAreWarnedAndKeptExact)
               1e-6);
   }
 }
+
+namespace
+{
+// One RLE frame: the 64-byte header (segment count, offsets), then the segments' bytes.
+std::vector<unsigned char>
+RleFrame(std::uint32_t declared, const std::vector<std::vector<unsigned char>> & segments)
+{
+  std::vector<unsigned char> frame(64, 0);
+  const auto put = [&frame](std::size_t at, std::uint32_t v) {
+    for (int b = 0; b < 4; ++b)
+    {
+      frame[at + b] = static_cast<unsigned char>(v >> (8 * b));
+    }
+  };
+  put(0, declared);
+  std::uint32_t offset = 64;
+  for (std::size_t s = 0; s < segments.size() && s < 15; ++s)
+  {
+    put(4 + 4 * s, offset);
+    offset += static_cast<std::uint32_t>(segments[s].size());
+  }
+  for (const auto & segment : segments)
+  {
+    frame.insert(frame.end(), segment.begin(), segment.end());
+  }
+  return frame;
+}
+
+std::string
+RleFault(const std::vector<unsigned char> & frame, unsigned segments, std::uint64_t segmentBytes)
+{
+  return itk::RleFrameFault(frame.data(), frame.size(), segments, segmentBytes);
+}
+} // namespace
+
+// GDCM divides by the header's segment count and asserts that each segment decodes to exactly
+// Rows × Columns bytes: every way a frame breaks that is named, and a frame that keeps it passes.
+TEST(DicomFileStructure, AnRleFrameIsDryRunBeforeGdcmDecodesIt)
+{
+  // 2 × 2 pixels of 16 bits: two segments of 4 bytes (a literal run of 4; a repeat of 4 after a no-op).
+  const std::vector<unsigned char> literal4 = { 3, 10, 20, 30, 40 }, repeat4 = { 0x80, 0xFD, 7 };
+  EXPECT_EQ(RleFault(RleFrame(2, { literal4, repeat4 }), 2, 4), "");
+  EXPECT_EQ(RleFault(RleFrame(2, { { 1, 1, 2, 0xFF, 3 }, { 0, 9, 0xFE, 8 } }), 2, 4), ""); // runs of 2+2, 1+3
+
+  EXPECT_NE(RleFault(RleFrame(0, {}), 2, 4).find("declares 0 segments"), std::string::npos);
+  EXPECT_NE(RleFault(RleFrame(1, { literal4 }), 2, 4).find("the pixel format needs 2"), std::string::npos);
+  EXPECT_NE(RleFault(RleFrame(16, { literal4, repeat4 }), 16, 4).find("declares 16"), std::string::npos);
+  EXPECT_NE(RleFault(std::vector<unsigned char>(40, 0), 2, 4).find("shorter than the 64-byte"), std::string::npos);
+
+  auto moved = RleFrame(2, { literal4, repeat4 });
+  moved[4] = 60; // the first segment inside the header
+  EXPECT_NE(RleFault(moved, 2, 4).find("not 64"), std::string::npos);
+  auto beyond = RleFrame(2, { literal4, repeat4 });
+  beyond[8] = 0xF0; // the second segment past the frame's end
+  EXPECT_NE(RleFault(beyond, 2, 4).find("spans bytes"), std::string::npos);
+
+  // A run that overshoots the segment's size (GDCM asserts), one that reads past the segment,
+  // a segment that ends early (GDCM's stream fails, and it asserts on that too).
+  EXPECT_NE(RleFault(RleFrame(2, { { 4, 1, 2, 3, 4, 5 }, repeat4 }), 2, 4).find("decodes to 5"), std::string::npos);
+  EXPECT_NE(RleFault(RleFrame(2, { { 3, 1, 2 }, repeat4 }), 2, 4).find("a run past its end"), std::string::npos);
+  EXPECT_NE(RleFault(RleFrame(2, { { 1, 1, 2 }, repeat4 }), 2, 4).find("ends after 2 of 4"), std::string::npos);
+  EXPECT_NE(RleFault(RleFrame(2, { literal4, { 0x80, 0x80 } }), 2, 4).find("ends after 0 of 4"), std::string::npos);
+}
+
+// The file libFuzzer found (an RLE header of zero segments: GDCM's decoder divided by zero while
+// ITK read the header) is left out by the header check, with the reason, before GDCM decodes it.
+TEST(DicomHeaderCheck, AnRleSliceGdcmWouldDivideByZeroOnIsLeftOutNamingItsHeader)
+{
+  const std::string file = std::string(CFR_SOURCE_DIR) + "/test/fuzz/regressions/dicom/rle-zero-segments-divides-by-zero-in-gdcm.dcm";
+  const itk::DicomSliceHeader header = itk::ReadDicomSliceHeader(file);
+  EXPECT_FALSE(header.Usable());
+  bool named = false;
+  for (const auto & fault : header.faults)
+  {
+    named = named || fault.what.find("its RLE header declares 0 segments") != std::string::npos;
+  }
+  EXPECT_TRUE(named);
+}
