@@ -25,13 +25,23 @@ main()
     StartingPoint start;
     const char *  label;
   };
-  const Run runs[] = { { Algorithm::PaperDistance, StartingPoint::MidLength, "algorithm 1 (start: mid-length)" },
-                       { Algorithm::PaperJoint, StartingPoint::MidLengthHorn, "algorithm 2 (start: mid-length + Horn)" } };
+  const Run runs[] = {
+    { Algorithm::PaperDistance, StartingPoint::MidLength, "algorithm 1 (start: mid-length)" },
+    { Algorithm::PaperJoint, StartingPoint::MidLengthHorn, "algorithm 2 (start: mid-length + Horn)" }
+  };
   int failures = 0;
   std::printf("Seed paper, section 4: frame r = 25 mm, L = 75 mm, one line and four helices (Table 1)\n\n");
   std::printf("%-8s | %-36s | %-36s | %s\n", "case", runs[0].label, runs[1].label, "paper's Table 2 (alg. 2)");
-  std::printf("%-8s | %-11s %-11s %-12s | %-11s %-11s %-12s | %-11s %-11s\n", "", "eps1", "eps2 (mm)", "iterations", "eps1",
-              "eps2 (mm)", "iterations", "eps1", "eps2");
+  std::printf("%-8s | %-11s %-11s %-12s | %-11s %-11s %-12s | %-11s %-11s\n",
+              "",
+              "eps1",
+              "eps2 (mm)",
+              "iterations",
+              "eps1",
+              "eps2 (mm)",
+              "iterations",
+              "eps1",
+              "eps2");
   for (const PaperCase & c : PaperSection4Cases())
   {
     const std::vector<SliceObservation> slices{ SimulateSlice(pattern, c.deviceFromImage, ImagePlane()) };
@@ -58,6 +68,8 @@ main()
     }
     std::printf("\n");
   }
-  std::printf("\n%s\n", failures ? "Some cases missed the 1e-6 bound." : "Every case within 1e-6 (eps1 has no unit, eps2 is in mm).");
+  std::printf("\n%s\n",
+              failures ? "Some cases missed the 1e-6 bound."
+                       : "Every case within 1e-6 (eps1 has no unit, eps2 is in mm).");
   return failures ? 1 : 0;
 }

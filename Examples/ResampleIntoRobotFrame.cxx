@@ -83,13 +83,14 @@ main(int argc, char * argv[])
 {
   if (argc < 3)
   {
-    std::cerr << "usage: " << argv[0] << " <image file or DICOM directory> <output image> [pattern] [robot_from_device transform]\n";
+    std::cerr << "usage: " << argv[0]
+              << " <image file or DICOM directory> <output image> [pattern] [robot_from_device transform]\n";
     return EXIT_FAILURE;
   }
   try
   {
     const cfr::FiducialPattern pattern = cfr::LoadPattern(argc > 3 ? argv[3] : "paper");
-    const cfr::RigidTransform  robotFromDevice = argc > 4 ? itk::ReadRigidTransformFile(argv[4]) : cfr::RigidTransform();
+    const cfr::RigidTransform robotFromDevice = argc > 4 ? itk::ReadRigidTransformFile(argv[4]) : cfr::RigidTransform();
 
     itk::ImageSource<ImageType>::Pointer reader = MakeReader(argv[1]);
 

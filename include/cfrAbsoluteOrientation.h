@@ -16,9 +16,8 @@ namespace cfr
  * all on one line (coplanar sets are fine); returns nothing for fewer or collinear points.
  * `weights` may be empty (all 1). */
 std::optional<RigidTransform>
-AbsoluteOrientation(const std::vector<Vector3> & from,
-                    const std::vector<Vector3> & to,
-                    const std::vector<double> &  weights = {});
+AbsoluteOrientation(const std::vector<Vector3> & from, const std::vector<Vector3> & to,
+                    const std::vector<double> & weights = {});
 
 } // namespace cfr
 

@@ -16,11 +16,11 @@ namespace cfr
  */
 struct CramerRaoResult
 {
-  bool                determined = false; ///< the crossings fix all six pose parameters
-  int                 crossings = 0;      ///< crossings of the slices with the fiducials
+  bool                determined = false;           ///< the crossings fix all six pose parameters
+  int                 crossings = 0;                ///< crossings of the slices with the fiducials
   Matrix6             covariance = Matrix6::Zero(); ///< in the parameters of PoseResult::covariance
-  std::vector<double> targetError;        ///< per target: the RMS error bound (mm)
-  double              rmsTargetError = 0.0; ///< RMS over the targets (mm)
+  std::vector<double> targetError;                  ///< per target: the RMS error bound (mm)
+  double              rmsTargetError = 0.0;         ///< RMS over the targets (mm)
 };
 
 /** The Cramér–Rao bound of the pose for a pattern cut by `planes` (image space) at the true
@@ -30,11 +30,8 @@ struct CramerRaoResult
  * should reach. Limits: a local (small-noise) bound; it ignores the correspondence problem
  * and the curves' ends. */
 CramerRaoResult
-CramerRaoBound(const FiducialPattern &         pattern,
-               const std::vector<ImagePlane> & planes,
-               const RigidTransform &          deviceFromImage,
-               double                          sigma,
-               const std::vector<Vector3> &    targets);
+CramerRaoBound(const FiducialPattern & pattern, const std::vector<ImagePlane> & planes,
+               const RigidTransform & deviceFromImage, double sigma, const std::vector<Vector3> & targets);
 
 /** The covariance σ² (information)⁻¹, or nothing when the information is singular (the pose
  * is not determined; relative eigenvalue threshold 1e-12). */

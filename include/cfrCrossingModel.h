@@ -25,7 +25,7 @@ using Matrix26 = Eigen::Matrix<double, 2, 6>;
 struct CrossingFit
 {
   bool     valid = false;
-  double   s = 0.0;                   ///< the crossing parameter on the fiducial
+  double   s = 0.0;                      ///< the crossing parameter on the fiducial
   Vector3  imagePoint = Vector3::Zero(); ///< the predicted crossing, image space
   Vector2  residual = Vector2::Zero();   ///< predicted − observed, in-plane (u, v), mm
   Matrix26 jacobian = Matrix26::Zero();  ///< d residual / d(θ, t)
@@ -61,16 +61,9 @@ PlaneInDevice(const RigidTransform & deviceFromImage, const ImagePlane & plane);
  * evaluation's serve), which saves a sine and cosine. False (fit invalid) if there is no
  * crossing. */
 bool
-PredictCrossing(const FiducialCurve &  curve,
-                const RigidTransform & deviceFromImage,
-                const ImagePlane &     plane,
-                const PlaneAtPose &    device,
-                const Vector3 &        observed,
-                double                 sStart,
-                CrossingFit &          fit,
-                Vector3 &              x,
-                Vector3 &              h,
-                bool                   known = false);
+PredictCrossing(const FiducialCurve & curve, const RigidTransform & deviceFromImage, const ImagePlane & plane,
+                const PlaneAtPose & device, const Vector3 & observed, double sStart, CrossingFit & fit, Vector3 & x,
+                Vector3 & h, bool known = false);
 
 /** The second half of EvaluateCrossing: d residual / d(θ, t) at the crossing x, tangent h. */
 Matrix26
@@ -81,27 +74,22 @@ CrossingJacobian(const PlaneAtPose & device, const Vector3 & x, const Vector3 & 
  * (image space) and the Jacobian. With `sStart` NaN, the in-range crossing nearest to the
  * observed point is taken. */
 CrossingFit
-EvaluateCrossing(const FiducialCurve &  curve,
-                 const RigidTransform & deviceFromImage,
-                 const ImagePlane &     plane,
-                 const Vector3 &        observed,
-                 double                 sStart);
+EvaluateCrossing(const FiducialCurve & curve, const RigidTransform & deviceFromImage, const ImagePlane & plane,
+                 const Vector3 & observed, double sStart);
 
 /** ComputeCrossings, plus the crossings of each fiducial continued up to `margin` mm beyond
  * its ends: a tube cut at its very end still shows a blob, and noise can move the fitted
  * plane past the end. */
 std::vector<Crossing>
-PredictCrossings(const FiducialPattern & pattern, const RigidTransform & deviceFromImage, const ImagePlane & plane, double margin);
+PredictCrossings(const FiducialPattern & pattern, const RigidTransform & deviceFromImage, const ImagePlane & plane,
+                 double margin);
 
 /** The second half of PredictCrossings: to `crossings`, ComputeCrossings' answer for the same
  * pose and plane, add those up to `margin` mm beyond the fiducials' ends (a caller that has
  * the in-range crossings already need not compute them again). */
 void
-AddCrossingsPastEnds(const FiducialPattern & pattern,
-                     const RigidTransform &  deviceFromImage,
-                     const ImagePlane &      plane,
-                     double                  margin,
-                     std::vector<Crossing> & crossings);
+AddCrossingsPastEnds(const FiducialPattern & pattern, const RigidTransform & deviceFromImage, const ImagePlane & plane,
+                     double margin, std::vector<Crossing> & crossings);
 
 /** Apply the perturbation δ = (θ, t) to a pose: (exp(matr(θ)) R, exp(matr(θ)) b + t). */
 RigidTransform

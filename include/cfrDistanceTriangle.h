@@ -65,7 +65,8 @@ private:
 
 /** One triangle against one triple: DistanceTriangleSolver for a single use. */
 std::vector<std::array<double, 3>>
-SolveDistanceTriangle(const FiducialPattern & pattern, int i, int j, int k, double dij, double dik, double djk, double nearMiss = 0.0);
+SolveDistanceTriangle(const FiducialPattern & pattern, int i, int j, int k, double dij, double dik, double djk,
+                      double nearMiss = 0.0);
 
 } // namespace cfr
 

@@ -44,16 +44,8 @@ public:
   Segment(const Vector3 & from, const Vector3 & to);
   /** A helix about the axis through `center` along `axis`; `reference` is projected ⟂ axis. */
   static FiducialCurve
-  Helix(const Vector3 & center,
-        const Vector3 & axis,
-        const Vector3 & reference,
-        double          radius,
-        double          axialPitch,
-        double          angularRate,
-        double          phase,
-        Handedness      handedness,
-        double          s0,
-        double          s1);
+  Helix(const Vector3 & center, const Vector3 & axis, const Vector3 & reference, double radius, double axialPitch,
+        double angularRate, double phase, Handedness handedness, double s0, double s1);
 
   Kind
   GetKind() const

@@ -132,10 +132,8 @@ ComputeCrossings(const FiducialPattern & pattern, const RigidTransform & deviceF
 /** What a perfect image of `plane` shows: its crossings as observed points, labelled with their
  * fiducial (the paper's known correspondence) or, with labelled = false, unlabelled. */
 SliceObservation
-SimulateSlice(const FiducialPattern & pattern,
-              const RigidTransform &  deviceFromImage,
-              const ImagePlane &      plane,
-              bool                    labelled = true);
+SimulateSlice(const FiducialPattern & pattern, const RigidTransform & deviceFromImage, const ImagePlane & plane,
+              bool labelled = true);
 
 } // namespace cfr
 

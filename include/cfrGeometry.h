@@ -146,7 +146,8 @@ struct SliceObservation
   bool
   HasField() const
   {
-    return std::isfinite(fieldMin.x()) && std::isfinite(fieldMin.y()) && std::isfinite(fieldMax.x()) && std::isfinite(fieldMax.y());
+    return std::isfinite(fieldMin.x()) && std::isfinite(fieldMin.y()) && std::isfinite(fieldMax.x()) &&
+           std::isfinite(fieldMax.y());
   }
   /** True if the plane point q (plane coordinates) lies in the imaged field. */
   bool

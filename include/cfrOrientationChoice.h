@@ -22,12 +22,9 @@ namespace cfr
  * judged them there; else PatternMismatch), its scale checked. Otherwise the result is returned
  * unchanged, with a message saying why. Results that are not Ambiguous are returned as they are. */
 PoseResult
-ChooseOrientation(const FiducialPattern &               pattern,
-                  const std::vector<SliceObservation> & slices,
-                  const PoseResult &                    result,
-                  const Vector3 &                       deviceAxis,
-                  const Vector3 &                       imageDirection,
-                  const SolverOptions &                 options = {});
+ChooseOrientation(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices,
+                  const PoseResult & result, const Vector3 & deviceAxis, const Vector3 & imageDirection,
+                  const SolverOptions & options = {});
 
 /** The LPS direction of an anatomical name: "left" (+x), "right", "posterior" (+y),
  * "anterior", "superior" (+z), "inferior"; throws std::invalid_argument otherwise. */

@@ -16,14 +16,16 @@ namespace cfr
  * pseudo-inverse (JᵀJ)⁻¹Jᵀ, taken rank-revealing because J loses rank on perpendicular
  * slices). Stage 2: Horn on all pairs (y_i, x_i(s_i)). Prefer SolvePose. */
 PoseResult
-SolvePaperDistance(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices, const SolverOptions & options);
+SolvePaperDistance(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices,
+                   const SolverOptions & options);
 
 /** The seed paper's algorithm 2 (section 2.2), all labelled points of all slices jointly:
  * M r = −α δ (eq. 5), M's block row i = [0 … h_i … 0, matr(R y_i), −I], r = [ṡ, ω, ḃ];
  * s ← s + Δt ṡ, R ← exp(Δt matr(ω)) R (the paper's [I + Δt matr(ω)] R to first order, kept
  * a rotation), b ← b + Δt ḃ. Prefer SolvePose. */
 PoseResult
-SolvePaperJoint(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices, const SolverOptions & options);
+SolvePaperJoint(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices,
+                const SolverOptions & options);
 
 /** One experiment of the paper's section 4: the true pose of the image plane z = 0 (image
  * frame) relative to the device, i.e. the R_the, b_the that the algorithms must recover. */

@@ -18,7 +18,7 @@ namespace cfr
 struct LabelledPoint
 {
   int    slice = 0;
-  int    point = 0;    ///< index in the slice's points
+  int    point = 0; ///< index in the slice's points
   int    fiducial = 0;
   double s = std::numeric_limits<double>::quiet_NaN(); ///< the crossing parameter (NaN: nearest crossing)
 };
@@ -30,9 +30,11 @@ struct LabelledPoint
 struct RefinementOptions
 {
   int    maxIterations = 100;
-  double stepTolerance = 1e-13;     ///< stop when the step (mm, rotations times the point spread) is below this times the spread
-  double gradientTolerance = 1e-12; ///< stop when the residual is this orthogonal to the Jacobian's columns (MINPACK's gtol)
-  double huberThreshold = 0.0;      ///< mm; residuals longer than this count linearly (0: plain least squares)
+  double stepTolerance =
+    1e-13; ///< stop when the step (mm, rotations times the point spread) is below this times the spread
+  double gradientTolerance =
+    1e-12;                     ///< stop when the residual is this orthogonal to the Jacobian's columns (MINPACK's gtol)
+  double huberThreshold = 0.0; ///< mm; residuals longer than this count linearly (0: plain least squares)
 };
 
 /** \class RefinementResult
@@ -45,9 +47,9 @@ struct RefinementResult
   bool                 converged = false; ///< a stopping rule was met before the iteration limit
   int                  iterations = 0;
   RigidTransform       deviceFromImage;
-  double               cost = 0.0;        ///< Σ w ρ(|r|) (½|r|² for plain least squares)
-  double               sumSquares = 0.0;  ///< Σ w |r|²
-  std::vector<Vector2> residuals;         ///< per labelled point
+  double               cost = 0.0;                    ///< Σ w ρ(|r|) (½|r|² for plain least squares)
+  double               sumSquares = 0.0;              ///< Σ w |r|²
+  std::vector<Vector2> residuals;                     ///< per labelled point
   Matrix6              information = Matrix6::Zero(); ///< Σ w JᵀJ at the solution (no σ)
 };
 
@@ -60,11 +62,8 @@ struct RefinementResult
  * correct labels (the robust solver supplies both); a point whose fiducial stops crossing
  * its plane makes the step fail and is rejected by the damping. */
 RefinementResult
-RefinePose(const FiducialPattern &              pattern,
-           const std::vector<SliceObservation> & slices,
-           const RigidTransform &               start,
-           std::vector<LabelledPoint> &         points,
-           const RefinementOptions &            options = {});
+RefinePose(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices, const RigidTransform & start,
+           std::vector<LabelledPoint> & points, const RefinementOptions & options = {});
 
 } // namespace cfr
 

@@ -98,28 +98,29 @@ struct SolverOptions
   StartingPoint  start = StartingPoint::MidLength;
   RigidTransform initialDeviceFromImage; ///< with StartingPoint::Given
   int            maxIterations = 500;
-  double         timeStep = 1.0;  ///< Δt of eq. 3 and the updates of algorithm 2
-  double         gain = 1.0;      ///< α: the error decays as exp(−α t); α Δt = 1 is Gauss–Newton
+  double         timeStep = 1.0;        ///< Δt of eq. 3 and the updates of algorithm 2
+  double         gain = 1.0;            ///< α: the error decays as exp(−α t); α Δt = 1 is Gauss–Newton
   double         stepTolerance = 1e-13; ///< stop when the relative step falls below this
   /** mm: the paper's algorithms report Converged only if every used point lies at most this
    * far (in its plane) from its fiducial's crossing at the found pose; 0 means a third of the
    * pattern's tube diameter (a wrong local solution misses by more, centroid noise of up to
    * a quarter millimetre by less). */
-  double         residualTolerance = 0.0;
+  double residualTolerance = 0.0;
 
   // The robust solver.
-  double noiseSigma = 0.0;     ///< centroid noise (mm, per in-plane axis); 0 estimates it
+  double noiseSigma = 0.0; ///< centroid noise (mm, per in-plane axis); 0 estimates it
   /** The centroid noise the image allows (mm per in-plane axis), from its pixel size and slice
    * thickness (the ITK layer fills it): what the verdict's residual test allows when noiseSigma
    * is not given. 0: unknown (the test then allows a quarter of the tube diameter). */
   double expectedNoiseSigma = 0.0;
-  bool   robustLoss = true;    ///< Huber-like down-weighting of outliers in the refinement
-  double outlierDistance = 0.0; ///< mm; a point farther than this from every crossing is stray (0: from the tube diameter)
+  bool   robustLoss = true; ///< Huber-like down-weighting of outliers in the refinement
+  double outlierDistance =
+    0.0; ///< mm; a point farther than this from every crossing is stray (0: from the tube diameter)
 
-  SearchLimits           limits;      ///< the search's budget and time limit
-  VerdictOptions         verdict;     ///< the thresholds of the absolute verdict (cfrVerdict.h)
+  SearchLimits           limits;                 ///< the search's budget and time limit
+  VerdictOptions         verdict;                ///< the thresholds of the absolute verdict (cfrVerdict.h)
   double                 scaleTolerance = 0.005; ///< the scale check warns beyond 3σ and this relative departure
-  CalibrationUncertainty calibration; ///< folded into the predicted TRE when given
+  CalibrationUncertainty calibration;            ///< folded into the predicted TRE when given
 
   /** Points in the device frame (mm) at which to predict the target registration error. */
   std::vector<Vector3> targets;
@@ -131,14 +132,14 @@ struct SolverOptions
  */
 struct SliceResult
 {
-  int              index = 0;
-  int              pointsFound = 0;
-  int              pointsUsed = 0;
-  std::vector<int> labels;       ///< per observed point: its fiducial, or -1 if rejected
+  int                 index = 0;
+  int                 pointsFound = 0;
+  int                 pointsUsed = 0;
+  std::vector<int>    labels;    ///< per observed point: its fiducial, or -1 if rejected
   std::vector<double> residuals; ///< per observed point: in-plane distance to its crossing (mm), NaN if rejected
-  double           rmsResidual = 0.0;
-  bool             used = false;
-  std::string      status;       ///< "used", or why the slice was dropped
+  double              rmsResidual = 0.0;
+  bool                used = false;
+  std::string         status; ///< "used", or why the slice was dropped
 };
 
 /** \class AlternativePose
@@ -149,12 +150,12 @@ struct AlternativePose
 {
   RigidTransform      deviceFromImage;
   int                 pointsUsed = 0;
-  double              rmsResidual = 0.0;  ///< mm
-  double              sumSquares = 0.0;   ///< mm²
-  std::vector<double> predictedTRE;       ///< per SolverOptions::targets (empty without a covariance)
+  double              rmsResidual = 0.0; ///< mm
+  double              sumSquares = 0.0;  ///< mm²
+  std::vector<double> predictedTRE;      ///< per SolverOptions::targets (empty without a covariance)
   bool                hasCovariance = false;
   Matrix6             covariance = Matrix6::Zero(); ///< as PoseResult::covariance
-  Verdict             verdict;            ///< its own absolute judgement, as PoseResult::verdict
+  Verdict             verdict;                      ///< its own absolute judgement, as PoseResult::verdict
 };
 
 /** \class SearchSummary
@@ -163,13 +164,13 @@ struct AlternativePose
  */
 struct SearchSummary
 {
-  long long   hypotheses = 0;   ///< correspondence hypotheses evaluated
-  long long   budget = 0;       ///< SearchLimits::maxHypotheses
+  long long   hypotheses = 0; ///< correspondence hypotheses evaluated
+  long long   budget = 0;     ///< SearchLimits::maxHypotheses
   double      seconds = 0.0;
   bool        budgetSpent = false;
-  std::string spent;            ///< what ran out: "the budget of N hypotheses", "the time limit of T s"
-  int         tracks = 0;       ///< tracks linked across the slices (cfrTracks.h)
-  int         seeds = 0;        ///< slices searched on their own
+  std::string spent;                ///< what ran out: "the budget of N hypotheses", "the time limit of T s"
+  int         tracks = 0;           ///< tracks linked across the slices (cfrTracks.h)
+  int         seeds = 0;            ///< slices searched on their own
   bool        acrossSlices = false; ///< triangles across slices were searched
 };
 
@@ -214,7 +215,8 @@ struct PoseResult
 
 /** Recover deviceFromImage from observed fiducial cross-sections. */
 PoseResult
-SolvePose(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices, const SolverOptions & options = {});
+SolvePose(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices,
+          const SolverOptions & options = {});
 
 /** Fill per-point residuals, per-slice figures and the RMS of `result` for the labels it
  * holds (result.slices[k].labels): the in-plane distance from each used point to the nearest

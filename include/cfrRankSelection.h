@@ -139,8 +139,9 @@ public:
     std::size_t below = 0, d = 0; // below: the deviations smaller than d
     for (;; ++d)
     {
-      const std::size_t at = d == 0 ? m_Count[median]
-                                    : (d <= median ? m_Count[median - d] : 0) + (median + d <= largest ? m_Count[median + d] : 0);
+      const std::size_t at =
+        d == 0 ? m_Count[median]
+               : (d <= median ? m_Count[median - d] : 0) + (median + d <= largest ? m_Count[median + d] : 0);
       if (kept / 2 < below + at)
       {
         break;

@@ -42,8 +42,8 @@ struct RegistrationContext
   double noiseSigmaGiven = 0.0; ///< 0: the solver estimated it
 
   bool    hasRegionOfInterest = false;
-  Vector3 regionCenter = Vector3::Zero(); ///< LPS mm
-  Vector3 regionRadius = Vector3::Zero(); ///< mm, half-widths along the axes
+  Vector3 regionCenter = Vector3::Zero();   ///< LPS mm
+  Vector3 regionRadius = Vector3::Zero();   ///< mm, half-widths along the axes
   Matrix3 regionAxes = Matrix3::Identity(); ///< the box's axes as columns (a rotated 3D Slicer ROI)
 
   /** What reading the input warned about: files left out, gaps, uneven steps, tilt, each naming the

@@ -72,7 +72,8 @@ namespace cfr
  * faces.
  */
 PoseResult
-SolveRobust(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices, const SolverOptions & options);
+SolveRobust(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices,
+            const SolverOptions & options);
 
 } // namespace cfr
 

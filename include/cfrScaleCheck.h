@@ -26,28 +26,25 @@ namespace cfr
  */
 struct ScaleCheck
 {
-  bool        estimated = false;  ///< false: too few points, or the scale is not determined
-  double      scale = 1.0;        ///< isotropic
+  bool        estimated = false; ///< false: too few points, or the scale is not determined
+  double      scale = 1.0;       ///< isotropic
   double      sigma = 0.0;
-  bool        separate = false;   ///< in-plane and through-plane estimated apart
+  bool        separate = false; ///< in-plane and through-plane estimated apart
   double      inPlane = 1.0;
   double      inPlaneSigma = 0.0;
   double      throughPlane = 1.0;
   double      throughPlaneSigma = 0.0;
-  double      tolerance = 0.0;    ///< the relative departure below which no warning is given
+  double      tolerance = 0.0; ///< the relative departure below which no warning is given
   bool        warning = false;
-  std::string message;            ///< what was found, and with a warning what to check
+  std::string message; ///< what was found, and with a warning what to check
 };
 
 /** Check the scale of the image at the pose `deviceFromImage` with the labelled `points`, noise
  * `sigma` (> 0: given; 0: estimated from the fit). */
 ScaleCheck
-CheckScale(const FiducialPattern &              pattern,
-           const std::vector<SliceObservation> & slices,
-           const RigidTransform &               deviceFromImage,
-           const std::vector<LabelledPoint> &   points,
-           double                               sigma,
-           double                               tolerance);
+CheckScale(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices,
+           const RigidTransform & deviceFromImage, const std::vector<LabelledPoint> & points, double sigma,
+           double tolerance);
 
 /** Per device-frame target: the RMS error (mm) that calibration uncertainty adds to a
  * registration — a relative 1σ error `inPlaneScale` of the pixel spacing and `throughPlaneScale`
@@ -55,13 +52,9 @@ CheckScale(const FiducialPattern &              pattern,
  * G the pose's response to the scale (−(JᵀJ)⁻¹ Jᵀ J_s), A the target's Jacobian. Add it in
  * quadrature to the noise's predicted TRE. Slices that are not parallel take both as one. */
 std::vector<double>
-CalibrationTargetError(const FiducialPattern &              pattern,
-                       const std::vector<SliceObservation> & slices,
-                       const RigidTransform &               deviceFromImage,
-                       const std::vector<LabelledPoint> &   points,
-                       const std::vector<Vector3> &         targets,
-                       double                               inPlaneScale,
-                       double                               throughPlaneScale);
+CalibrationTargetError(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices,
+                       const RigidTransform & deviceFromImage, const std::vector<LabelledPoint> & points,
+                       const std::vector<Vector3> & targets, double inPlaneScale, double throughPlaneScale);
 
 } // namespace cfr
 

@@ -27,7 +27,7 @@ struct PointRef
  */
 struct Track
 {
-  std::vector<PointRef> points;     ///< by height along the stack's normal, at least 3
+  std::vector<PointRef> points;          ///< by height along the stack's normal, at least 3
   double                roughness = 0.0; ///< rms of the second differences of the in-plane positions (mm)
 };
 

@@ -59,20 +59,21 @@ struct Verdict
   bool judged = false; ///< false when the solver stopped before judging (too few points, singular)
 
   // (a) the residual against the expected noise
-  double      expectedSigma = 0.0;  ///< mm
-  std::string expectedSigmaSource;  ///< "given", "image" or "default"
+  double      expectedSigma = 0.0;     ///< mm
+  std::string expectedSigmaSource;     ///< "given", "image" or "default"
   double      residualChiSquare = 0.0; ///< Σ |r|² / σ²
-  int         residualDof = 0;      ///< 2N − 6
-  double      residualBound = 0.0;  ///< the χ² quantile it is held against
+  int         residualDof = 0;         ///< 2N − 6
+  double      residualBound = 0.0;     ///< the χ² quantile it is held against
   bool        residualConsistent = false;
 
   // (b) the frame explained
-  int  crossingsPredicted = 0; ///< inside the imaged slices, where a blob must show
-  int  crossingsFound = 0;
-  int  pointsExplained = 0;
-  int  pointsTotal = 0;
-  int  tracksSplit = 0;        ///< tracks the pose explains in part, leaving true points out
-  int  tracksUnexplained = 0;  ///< tracks of ≥ 4 points, rising more than four tubes through the stack, the pose leaves out entirely (a frame it does not fit, or other objects)
+  int crossingsPredicted = 0; ///< inside the imaged slices, where a blob must show
+  int crossingsFound = 0;
+  int pointsExplained = 0;
+  int pointsTotal = 0;
+  int tracksSplit = 0;       ///< tracks the pose explains in part, leaving true points out
+  int tracksUnexplained = 0; ///< tracks of ≥ 4 points, rising more than four tubes through the stack, the pose leaves
+                             ///< out entirely (a frame it does not fit, or other objects)
   bool explainsFrame = false;
 
   // (c) significance against chance
@@ -111,16 +112,10 @@ PatternRadius(const FiducialPattern & pattern);
  * distance within which a point counts as a crossing's; `expectedSigma` and its source as the
  * Verdict says. */
 Verdict
-JudgePose(const FiducialPattern &              pattern,
-          const std::vector<SliceObservation> & slices,
-          const RigidTransform &               deviceFromImage,
-          const std::vector<LabelledPoint> &   points,
-          const std::vector<Vector2> &         residuals,
-          const std::vector<Track> &           tracks,
-          double                               gate,
-          double                               expectedSigma,
-          const std::string &                  expectedSigmaSource,
-          const VerdictOptions &               options);
+JudgePose(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices,
+          const RigidTransform & deviceFromImage, const std::vector<LabelledPoint> & points,
+          const std::vector<Vector2> & residuals, const std::vector<Track> & tracks, double gate, double expectedSigma,
+          const std::string & expectedSigmaSource, const VerdictOptions & options);
 
 } // namespace cfr
 

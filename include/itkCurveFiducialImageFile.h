@@ -41,9 +41,9 @@ DescribeDicomSeries(const std::vector<DicomSeriesInfo> & series);
  *   and decides by the rule of docs/dicom-input.md which files are left out (with a warning)
  *   and whether the series is refused (DicomInputRefused, naming the file and the field). The
  *   slices it keeps are read, sorted by their position along the normal, each file parsed once
- *   by GDCM's image reader (ReadDicomSeriesPixels, itkDicomSeriesPixels.h). The volume's grid spaces them evenly; each slice's own plane (its Image
- *   Position and Orientation Patient) is attached to the image (AttachedSlicePlanes), so gaps,
- *   uneven steps and gantry tilt stay exact for the registration.
+ *   by GDCM's image reader (ReadDicomSeriesPixels, itkDicomSeriesPixels.h). The volume's grid spaces them evenly; each
+ * slice's own plane (its Image Position and Orientation Patient) is attached to the image (AttachedSlicePlanes), so
+ * gaps, uneven steps and gantry tilt stay exact for the registration.
  * - A single DICOM file (one slice, the interventional-MRI case): the same check, then its plane
  *   from Image Position/Orientation Patient; the third spacing is whatever GDCM reports (slice
  *   thickness or 1), and the detector reads Slice Thickness (0018|0050) from the image's
@@ -70,7 +70,8 @@ ReadCurveFiducialImage(const std::string & path, const std::string & seriesUID =
  * AttachedSlicePlanes).
  * \ingroup CurveFiducialRegistration */
 ImageBase<3>::Pointer
-ReadCurveFiducialImageInStoredType(const std::string & path, const std::string & seriesUID = "", Command * progress = nullptr);
+ReadCurveFiducialImageInStoredType(const std::string & path, const std::string & seriesUID = "",
+                                   Command * progress = nullptr);
 
 /** ReadCurveFiducialImageInStoredType without the volume, for a DICOM directory or file: the
  * same checks, then each slice handed to `consumer` as it is decoded (StreamDicomSeriesPixels,
@@ -82,8 +83,8 @@ ReadCurveFiducialImageInStoredType(const std::string & path, const std::string &
  * then. Throws as ReadCurveFiducialImageInStoredType.
  * \ingroup CurveFiducialRegistration */
 ImageBase<3>::Pointer
-StreamCurveFiducialImageSlices(const std::string & path, const std::string & seriesUID, DicomSeriesSliceConsumer & consumer,
-                               Command * progress = nullptr);
+StreamCurveFiducialImageSlices(const std::string & path, const std::string & seriesUID,
+                               DicomSeriesSliceConsumer & consumer, Command * progress = nullptr);
 
 /** The warnings of the read of `image` (files left out, gaps, uneven steps, tilt, …; each names
  * the file and the field), none for an image not read by ReadCurveFiducialImage. */
@@ -129,7 +130,8 @@ struct DicomWriteOptions
  * directory the files are written aside and moved in (an existing file name is an error).
  * \ingroup CurveFiducialRegistration */
 void
-WriteDicomSeries(const CurveFiducialImageType * image, const std::string & directory, const DicomWriteOptions & options);
+WriteDicomSeries(const CurveFiducialImageType * image, const std::string & directory,
+                 const DicomWriteOptions & options);
 
 } // namespace itk
 

@@ -60,7 +60,7 @@ CurveFiducialImageRegistrationFilter<TInputImage>::SetRegionOfInterest(const cfr
 template <typename TInputImage>
 void
 CurveFiducialImageRegistrationFilter<TInputImage>::SetRegionOfInterest(const cfr::Vector3 & lowerCorner,
-                                                                        const cfr::Vector3 & upperCorner)
+                                                                       const cfr::Vector3 & upperCorner)
 {
   this->SetRegionOfInterest(cfr::OrientedBox::FromCorners(lowerCorner, upperCorner));
 }
@@ -134,7 +134,7 @@ CurveFiducialImageRegistrationFilter<TInputImage>::SetRobotFromDevice(const cfr:
 template <typename TInputImage>
 void
 CurveFiducialImageRegistrationFilter<TInputImage>::SetOrientationHint(const cfr::Vector3 & deviceAxis,
-                                                                       const cfr::Vector3 & imageDirection)
+                                                                      const cfr::Vector3 & imageDirection)
 {
   m_Registration->SetOrientationHint(deviceAxis, imageDirection);
   this->Modified();

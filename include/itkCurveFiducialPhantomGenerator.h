@@ -48,10 +48,9 @@ namespace itk
  * half of the field in-plane, casting 6–10 straight bands across its slices (a slab 2–6 mm
  * thick), alternately bright and dark, 300–800 HU at 30 mm from the metal and fading as
  * 30 / (30 + r), each a Gaussian profile of σ 0.6–1.5 mm across. Added before the noise. MR
- * has no such streaks: there the piece is a void and casts no bands. They are what makes the lower slices of a head CT in a stereotactic frame hard:
- * where bands cross, or a band crosses a rod, the slice holds bright spots of a fiducial's
- * size. Placed from the seed by their own generator, so turning them on changes nothing
- * else of a phantom.
+ * has no such streaks: there the piece is a void and casts no bands. They are what makes the lower slices of a head CT
+ * in a stereotactic frame hard: where bands cross, or a band crosses a rod, the slice holds bright spots of a
+ * fiducial's size. Placed from the seed by their own generator, so turning them on changes nothing else of a phantom.
  *
  * The fiducial tubes can be left out (FiducialsOff): the same scene with the frame's markers
  * removed, the case a registration must answer with "no frame found".

@@ -31,7 +31,8 @@ VisitCurveFiducialImage(const ImageBase<3> * image, TFunction && f)
   }
   else
   {
-    throw ExceptionObject(__FILE__, __LINE__,
+    throw ExceptionObject(__FILE__,
+                          __LINE__,
                           image ? "the image's pixel type is not short, unsigned short or float" : "no image",
                           "VisitCurveFiducialImage");
   }

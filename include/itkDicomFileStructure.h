@@ -26,19 +26,19 @@ namespace itk
  */
 struct DicomFileStructure
 {
-  std::string   fault;          ///< empty when the file is well formed, else what is wrong (and where)
+  std::string   fault;               ///< empty when the file is well formed, else what is wrong (and where)
   bool          unsupported = false; ///< well formed, but in a transfer syntax we do not read
-  std::string   transferSyntax; ///< (0002,0010), trimmed
+  std::string   transferSyntax;      ///< (0002,0010), trimmed
   bool          explicitVR = true;
-  bool          encapsulated = false;         ///< compressed pixel data (fragments)
-  bool          hasPixelData = false;         ///< (7FE0,0010) at the top level
-  std::uint64_t pixelDataOffset = 0;          ///< of the value, from the start of the file
-  std::uint64_t pixelDataLength = 0;          ///< declared (native pixel data), or the fragments' total
-  std::uint64_t pixelDataAvailable = 0;       ///< bytes of it the file holds (< length: truncated)
+  bool          encapsulated = false;   ///< compressed pixel data (fragments)
+  bool          hasPixelData = false;   ///< (7FE0,0010) at the top level
+  std::uint64_t pixelDataOffset = 0;    ///< of the value, from the start of the file
+  std::uint64_t pixelDataLength = 0;    ///< declared (native pixel data), or the fragments' total
+  std::uint64_t pixelDataAvailable = 0; ///< bytes of it the file holds (< length: truncated)
   /** Compressed pixel data: each fragment's value (offset from the start of the file, length),
    * the Basic Offset Table first. */
   std::vector<std::pair<std::uint64_t, std::uint64_t>> fragments;
-  bool          needMore = false;             ///< the buffer ended before the walk could: give more of the file
+  bool needMore = false; ///< the buffer ended before the walk could: give more of the file
 
   bool
   WellFormed() const

@@ -67,16 +67,18 @@ struct DicomSliceHeader
   std::string seriesInstanceUID; ///< (0020,000E)
   std::string photometric;       ///< (0028,0004)
 
-  unsigned rows = 0, columns = 0;                                  ///< (0028,0010), (0028,0011)
-  unsigned samplesPerPixel = 0, numberOfFrames = 1;                ///< (0028,0002), (0028,0008)
-  unsigned bitsAllocated = 0, bitsStored = 0, highBit = 0;         ///< (0028,0100..0102)
-  unsigned pixelRepresentation = 0;                                ///< (0028,0103)
-  double   rowSpacing = 0, columnSpacing = 0;                      ///< Pixel Spacing (0028,0030): between rows, between columns, mm
-  double   sliceThickness = 0;                                     ///< (0018,0050), 0 when absent
-  double   rescaleSlope = 1, rescaleIntercept = 0;                 ///< (0028,1053), (0028,1052): value = slope × stored + intercept; 1, 0 when absent
-  cfr::Vector3 position = cfr::Vector3::Zero();                    ///< Image Position Patient (0020,0032): first voxel's centre, LPS mm
-  cfr::Vector3 rowDirection = cfr::Vector3::UnitX();               ///< Image Orientation Patient (0020,0037): along a row (column index grows)
-  cfr::Vector3 columnDirection = cfr::Vector3::UnitY();            ///< … along a column (row index grows); both orthonormalised
+  unsigned rows = 0, columns = 0;                          ///< (0028,0010), (0028,0011)
+  unsigned samplesPerPixel = 0, numberOfFrames = 1;        ///< (0028,0002), (0028,0008)
+  unsigned bitsAllocated = 0, bitsStored = 0, highBit = 0; ///< (0028,0100..0102)
+  unsigned pixelRepresentation = 0;                        ///< (0028,0103)
+  double   rowSpacing = 0, columnSpacing = 0; ///< Pixel Spacing (0028,0030): between rows, between columns, mm
+  double   sliceThickness = 0;                ///< (0018,0050), 0 when absent
+  double   rescaleSlope = 1,
+         rescaleIntercept = 0; ///< (0028,1053), (0028,1052): value = slope × stored + intercept; 1, 0 when absent
+  cfr::Vector3 position = cfr::Vector3::Zero(); ///< Image Position Patient (0020,0032): first voxel's centre, LPS mm
+  cfr::Vector3 rowDirection =
+    cfr::Vector3::UnitX(); ///< Image Orientation Patient (0020,0037): along a row (column index grows)
+  cfr::Vector3 columnDirection = cfr::Vector3::UnitY(); ///< … along a column (row index grows); both orthonormalised
 
   std::uint64_t pixelDataLength = 0; ///< declared (native) or the fragments' total (compressed)
   bool          encapsulated = false;

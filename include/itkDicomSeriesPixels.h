@@ -42,7 +42,8 @@ ReadDicomSeriesPixels(const DicomSeriesSlices & series, Command * progress = nul
  * volume ReadDicomSeriesPixels gives while another consumer takes the slices.
  * \ingroup CurveFiducialRegistration */
 ImageBase<3>::Pointer
-StreamDicomSeriesPixels(const DicomSeriesSlices & series, DicomSeriesSliceConsumer & consumer, Command * progress = nullptr);
+StreamDicomSeriesPixels(const DicomSeriesSlices & series, DicomSeriesSliceConsumer & consumer,
+                        Command * progress = nullptr);
 
 } // namespace itk
 

@@ -82,10 +82,10 @@ struct DicomReadLimits
 struct DicomSeriesSlices
 {
   std::string                   uid;
-  std::vector<DicomSliceHeader> slices;    ///< used, sorted by position along `normal`
-  std::vector<double>           positions; ///< slices[k].position · normal, mm, increasing
+  std::vector<DicomSliceHeader> slices;                         ///< used, sorted by position along `normal`
+  std::vector<double>           positions;                      ///< slices[k].position · normal, mm, increasing
   cfr::Vector3                  normal = cfr::Vector3::UnitZ(); ///< row × column direction of the series
-  std::vector<DicomFault>       warnings;  ///< files left out, duplicates collapsed, gaps, uneven steps, tilt
+  std::vector<DicomFault>       warnings;       ///< files left out, duplicates collapsed, gaps, uneven steps, tilt
   std::uint64_t                 floatBytes = 0; ///< the volume's size as float voxels
 
   std::vector<std::string>
@@ -109,7 +109,8 @@ struct DicomSeriesSlices
  * - the volume as float must fit in `limits`.
  * Throws DicomInputRefused naming the file and the field. */
 DicomSeriesSlices
-CheckDicomSeries(const std::vector<DicomSliceHeader> & files, const std::string & uid, const DicomReadLimits & limits = {});
+CheckDicomSeries(const std::vector<DicomSliceHeader> & files, const std::string & uid,
+                 const DicomReadLimits & limits = {});
 
 /** The files of `uid` in a scan, through CheckDicomSeries; the files outside every series are
  * added to the warnings. Throws DicomInputRefused if the scan holds no such series. */

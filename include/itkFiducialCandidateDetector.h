@@ -117,8 +117,7 @@ public:
    * are exact in float, so every value is the float search's), else float. */
   using WorkPixelType = std::conditional_t<std::is_integral<typename TInputImage::PixelType>::value &&
                                              sizeof(typename TInputImage::PixelType) <= 2,
-                                           typename TInputImage::PixelType,
-                                           float>;
+                                           typename TInputImage::PixelType, float>;
   using MaskImageType = Image<unsigned char, 3>;
   using OutputType = FiducialCandidateSet;
 
@@ -226,11 +225,11 @@ private:
   bool
   Keep(const cfr::Vector3 & position) const;
 
-  double       m_TubeDiameter = 0.0;
-  double       m_SliceThickness = 0.0;
-  double       m_MaximumTilt = 60.0;
-  bool             m_UseRegionOfInterest = false;
-  cfr::OrientedBox m_Region;
+  double                   m_TubeDiameter = 0.0;
+  double                   m_SliceThickness = 0.0;
+  double                   m_MaximumTilt = 60.0;
+  bool                     m_UseRegionOfInterest = false;
+  cfr::OrientedBox         m_Region;
   std::unique_ptr<Session> m_Session; // between BeginSlices and EndSlices
 };
 

@@ -182,10 +182,10 @@ private:
 template <typename TPixel>
 struct SliceSession
 {
-  DetectionLimits                          limits;
-  WorkspacePool<SliceWorkspace<TPixel>>    pool;
-  IndexValueType                           kStart = 0;
-  std::vector<FiducialCandidateSlice>      slices;
+  DetectionLimits                       limits;
+  WorkspacePool<SliceWorkspace<TPixel>> pool;
+  IndexValueType                        kStart = 0;
+  std::vector<FiducialCandidateSlice>   slices;
 };
 
 /** The top-hat's noise: median and 1.4826·MAD over the pixels not exactly zero (a masked-out
@@ -198,7 +198,8 @@ EstimateNoise(const TPixel * slice, std::size_t n, float topMax, bool wholeNumbe
   const float * top = ws.top.data();
   if (wholeNumbers && topMax < 65536.0f)
   {
-    return ws.ranks.WholeNumberMedianAndScale(top, n, std::uint32_t(topMax), [slice](std::size_t i) { return slice[i] != 0; });
+    return ws.ranks.WholeNumberMedianAndScale(
+      top, n, std::uint32_t(topMax), [slice](std::size_t i) { return slice[i] != 0; });
   }
   ws.values.resize(n);
   std::size_t m = 0;
@@ -267,9 +268,10 @@ FindBlobs(std::size_t nx, std::size_t ny, double low, double seed, SliceWorkspac
 /** A blob's extent and intensities, then its partial-volume-weighted moments (mm). */
 struct BlobMoments
 {
-  double w = 0, x = 0, y = 0, xx = 0, xy = 0, yy = 0, intensity = 0, peak = 0, plateau = -std::numeric_limits<double>::infinity();
-  int    pixels = 0;
-  int    x0 = std::numeric_limits<int>::max(), x1 = -1, y0 = std::numeric_limits<int>::max(), y1 = -1;
+  double w = 0, x = 0, y = 0, xx = 0, xy = 0, yy = 0, intensity = 0, peak = 0,
+         plateau = -std::numeric_limits<double>::infinity();
+  int pixels = 0;
+  int x0 = std::numeric_limits<int>::max(), x1 = -1, y0 = std::numeric_limits<int>::max(), y1 = -1;
 };
 
 /** Faint blobs beside bright markers are partial-volume ends, noise or small vessels: a
@@ -277,7 +279,7 @@ struct BlobMoments
 inline void
 DropFaintCandidates(std::vector<FiducialCandidate> & candidates, const std::vector<double> & peaks)
 {
-  const double brightest = peaks.empty() ? 0.0 : *std::max_element(peaks.begin(), peaks.end());
+  const double                   brightest = peaks.empty() ? 0.0 : *std::max_element(peaks.begin(), peaks.end());
   std::vector<FiducialCandidate> kept;
   for (std::size_t i = 0; i < candidates.size(); ++i)
   {
@@ -312,8 +314,8 @@ SliceMinimum(const TPixel * slice, std::size_t n)
  * each end, and only up to the columns already reached. */
 template <typename TPixel>
 void
-SignalField(const TPixel * slice, std::size_t nx, std::size_t ny, double sx, double sy, const cfr::Vector2 & first, double margin,
-            cfr::Vector2 & fieldMin, cfr::Vector2 & fieldMax)
+SignalField(const TPixel * slice, std::size_t nx, std::size_t ny, double sx, double sy, const cfr::Vector2 & first,
+            double margin, cfr::Vector2 & fieldMin, cfr::Vector2 & fieldMax)
 {
   const TPixel lowest = SliceMinimum(slice, nx * ny);
   std::size_t  i0 = nx, i1 = 0, j0 = ny, j1 = 0;
@@ -395,7 +397,8 @@ FiducialCandidateDetector<TInputImage>::SetRegionOfInterest(const cfr::OrientedB
 
 template <typename TInputImage>
 void
-FiducialCandidateDetector<TInputImage>::SetRegionOfInterest(const cfr::Vector3 & lowerCorner, const cfr::Vector3 & upperCorner)
+FiducialCandidateDetector<TInputImage>::SetRegionOfInterest(const cfr::Vector3 & lowerCorner,
+                                                            const cfr::Vector3 & upperCorner)
 {
   this->SetRegionOfInterest(cfr::OrientedBox::FromCorners(lowerCorner, upperCorner));
 }
@@ -455,8 +458,8 @@ FiducialCandidateDetector<TInputImage>::Keep(const cfr::Vector3 & position) cons
 
 template <typename TInputImage>
 auto
-FiducialCandidateDetector<TInputImage>::LoadSlice(const typename InputImageType::PixelType * pixels, const Limits & limits,
-                                                  Workspace & ws) const -> const WorkPixelType *
+FiducialCandidateDetector<TInputImage>::LoadSlice(const typename InputImageType::PixelType * pixels,
+                                                  const Limits & limits, Workspace & ws) const -> const WorkPixelType *
 {
   const std::size_t width = this->GetInput()->GetBufferedRegion().GetSize()[0];
   const auto *      base = pixels + limits.y0 * width + limits.x0;
@@ -470,18 +473,17 @@ FiducialCandidateDetector<TInputImage>::LoadSlice(const typename InputImageType:
   ws.slice.resize(limits.nx * limits.ny);
   for (std::size_t y = 0; y < limits.ny; ++y)
   {
-    std::transform(base + y * width, base + y * width + limits.nx, ws.slice.begin() + y * limits.nx,
-                   [](auto v) { return static_cast<WorkPixelType>(v); });
+    std::transform(base + y * width, base + y * width + limits.nx, ws.slice.begin() + y * limits.nx, [](auto v) {
+      return static_cast<WorkPixelType>(v);
+    });
   }
   return ws.slice.data();
 }
 
 template <typename TInputImage>
 FiducialCandidateSlice
-FiducialCandidateDetector<TInputImage>::DetectSlice(IndexValueType                            k,
-                                                    const typename InputImageType::PixelType * pixels,
-                                                    const Limits &                            limits,
-                                                    Workspace &                               ws) const
+FiducialCandidateDetector<TInputImage>::DetectSlice(IndexValueType k, const typename InputImageType::PixelType * pixels,
+                                                    const Limits & limits, Workspace & ws) const
 {
   using namespace CurveFiducialDetail;
   const InputImageType * image = this->GetInput();
@@ -499,7 +501,7 @@ FiducialCandidateDetector<TInputImage>::DetectSlice(IndexValueType              
   this->RecordField(slice, limits, out);
 
   // 1. White top-hat by a square a tube's section cannot hold.
-  const float   topMax = WhiteTopHat(slice, nx, ny, limits.wx, limits.wy, limits.wd, ws.topHat, ws.top);
+  const float topMax = WhiteTopHat(slice, nx, ny, limits.wx, limits.wy, limits.wd, ws.topHat, ws.top);
   if (!(topMax > 0))
   {
     return out;
@@ -523,23 +525,18 @@ FiducialCandidateDetector<TInputImage>::DetectSlice(IndexValueType              
 
 template <typename TInputImage>
 void
-FiducialCandidateDetector<TInputImage>::MeasureBlobs(IndexValueType       k,
-                                                     const WorkPixelType * slice,
-                                                     int                  blobs,
-                                                     double               noiseMedian,
-                                                     const Limits &       limits,
-                                                     Workspace &          ws,
-                                                     FiducialCandidateSlice & out,
-                                                     std::vector<double> &    peaks) const
+FiducialCandidateDetector<TInputImage>::MeasureBlobs(IndexValueType k, const WorkPixelType * slice, int blobs,
+                                                     double noiseMedian, const Limits & limits, Workspace & ws,
+                                                     FiducialCandidateSlice & out, std::vector<double> & peaks) const
 {
   using namespace CurveFiducialDetail;
-  const InputImageType *     image = this->GetInput();
-  const auto                 region = image->GetBufferedRegion();
-  const std::size_t          nx = limits.nx, ny = limits.ny;
-  const double               sx = limits.sx, sy = limits.sy;
-  const auto &               top = ws.top;
-  const WorkPixelType *      opening = ws.topHat.opening;
-  const SparseLabels &       blobLabel = ws.blobs;
+  const InputImageType *   image = this->GetInput();
+  const auto               region = image->GetBufferedRegion();
+  const std::size_t        nx = limits.nx, ny = limits.ny;
+  const double             sx = limits.sx, sy = limits.sy;
+  const auto &             top = ws.top;
+  const WorkPixelType *    opening = ws.topHat.opening;
+  const SparseLabels &     blobLabel = ws.blobs;
   std::vector<BlobMoments> m(std::size_t(blobs) + 1);
   for (std::size_t i : blobLabel.Pixels())
   {
@@ -645,13 +642,15 @@ FiducialCandidateDetector<TInputImage>::MeasureBlobs(IndexValueType       k,
 
 template <typename TInputImage>
 void
-FiducialCandidateDetector<TInputImage>::RecordField(const WorkPixelType * slice, const Limits & limits, FiducialCandidateSlice & out) const
+FiducialCandidateDetector<TInputImage>::RecordField(const WorkPixelType * slice, const Limits & limits,
+                                                    FiducialCandidateSlice & out) const
 {
   // Where a crossing could show: the signal, a tube's radius in from the border, inside the region.
   const auto         region = this->GetInput()->GetBufferedRegion();
-  const cfr::Vector2 first((region.GetIndex()[0] + double(limits.x0)) * limits.sx, (region.GetIndex()[1] + double(limits.y0)) * limits.sy);
-  CurveFiducialDetail::SignalField(slice, limits.nx, limits.ny, limits.sx, limits.sy, first, 0.5 * limits.d + limits.s, out.fieldMin,
-                                   out.fieldMax);
+  const cfr::Vector2 first((region.GetIndex()[0] + double(limits.x0)) * limits.sx,
+                           (region.GetIndex()[1] + double(limits.y0)) * limits.sy);
+  CurveFiducialDetail::SignalField(
+    slice, limits.nx, limits.ny, limits.sx, limits.sy, first, 0.5 * limits.d + limits.s, out.fieldMin, out.fieldMax);
   if (m_UseRegionOfInterest)
   {
     cfr::Vector2 lo = cfr::Vector2::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
@@ -696,8 +695,8 @@ FiducialCandidateDetector<TInputImage>::ChooseSearchedPart(double thickness, Lim
   std::fill(hi, hi + 3, -std::numeric_limits<double>::infinity());
   for (int corner = 0; corner < 8; ++corner)
   {
-    const cfr::Vector3 sign(corner & 1 ? 1 : -1, corner & 2 ? 1 : -1, corner & 4 ? 1 : -1);
-    const cfr::Vector3 c = m_Region.center + m_Region.axes * sign.cwiseProduct(m_Region.radius);
+    const cfr::Vector3                 sign(corner & 1 ? 1 : -1, corner & 2 ? 1 : -1, corner & 4 ? 1 : -1);
+    const cfr::Vector3                 c = m_Region.center + m_Region.axes * sign.cwiseProduct(m_Region.radius);
     typename InputImageType::PointType p;
     for (unsigned d = 0; d < 3; ++d)
     {
@@ -756,7 +755,8 @@ FiducialCandidateDetector<TInputImage>::BeginSlices()
   const auto   spacing = image->GetSpacing();
   const double thickness = this->EffectiveSliceThickness();
   m_Session = std::make_unique<Session>();
-  m_Session->limits = CurveFiducialDetail::MakeDetectionLimits(spacing[0], spacing[1], m_TubeDiameter, thickness, m_MaximumTilt);
+  m_Session->limits =
+    CurveFiducialDetail::MakeDetectionLimits(spacing[0], spacing[1], m_TubeDiameter, thickness, m_MaximumTilt);
   this->ChooseSearchedPart(thickness, m_Session->limits);
   m_Session->kStart = region.GetIndex()[2];
   m_Session->slices.resize(region.GetSize()[2]);
@@ -771,7 +771,8 @@ FiducialCandidateDetector<TInputImage>::AddSlice(IndexValueType k, const typenam
   {
     itkExceptionMacro("AddSlice(" << k << "): call BeginSlices first, with k a slice index of the input's region");
   }
-  session->pool.With([&](Workspace & ws) { session->slices[k - session->kStart] = this->DetectSlice(k, pixels, session->limits, ws); });
+  session->pool.With(
+    [&](Workspace & ws) { session->slices[k - session->kStart] = this->DetectSlice(k, pixels, session->limits, ws); });
 }
 
 template <typename TInputImage>
@@ -805,7 +806,9 @@ FiducialCandidateDetector<TInputImage>::GenerateData()
   this->GetMultiThreader()->ParallelizeArray(
     0,
     region.GetSize()[2],
-    [&](SizeValueType k) { this->AddSlice(region.GetIndex()[2] + IndexValueType(k), image->GetBufferPointer() + k * slicePixels); },
+    [&](SizeValueType k) {
+      this->AddSlice(region.GetIndex()[2] + IndexValueType(k), image->GetBufferPointer() + k * slicePixels);
+    },
     this);
   this->GetOutput()->SetSlices(std::move(this->EndSlices()->GetSlices()));
 }
@@ -820,7 +823,8 @@ FiducialCandidateDetector<TInputImage>::PrintSelf(std::ostream & os, Indent inde
   os << indent << "MaximumTilt: " << m_MaximumTilt << std::endl;
   os << indent << "UseRegionOfInterest: " << m_UseRegionOfInterest << std::endl;
   os << indent << "Region: centre " << m_Region.center.transpose() << ", half-widths " << m_Region.radius.transpose()
-     << ", axes (columns) " << m_Region.axes.row(0) << "; " << m_Region.axes.row(1) << "; " << m_Region.axes.row(2) << std::endl;
+     << ", axes (columns) " << m_Region.axes.row(0) << "; " << m_Region.axes.row(1) << "; " << m_Region.axes.row(2)
+     << std::endl;
 }
 
 } // namespace itk

@@ -21,11 +21,11 @@ namespace itk
 struct FiducialCandidate
 {
   cfr::Vector3 position = cfr::Vector3::Zero(); ///< intensity-weighted centroid, image LPS (mm)
-  double       area = 0.0;          ///< mm²: Σ of the pixels' tube fractions times the pixel area
-  double       meanIntensity = 0.0; ///< mean input intensity over the blob's pixels
-  double       roundness = 0.0;     ///< minor / major axis of its second moments: 1 for a circle
-  double       weight = 1.0;        ///< the solvers' weight of the point (measured points may give one)
-  int          label = -1;          ///< the pattern fiducial it is known to belong to; -1: unknown
+  double       area = 0.0;                      ///< mm²: Σ of the pixels' tube fractions times the pixel area
+  double       meanIntensity = 0.0;             ///< mean input intensity over the blob's pixels
+  double       roundness = 0.0;                 ///< minor / major axis of its second moments: 1 for a circle
+  double       weight = 1.0;                    ///< the solvers' weight of the point (measured points may give one)
+  int          label = -1;                      ///< the pattern fiducial it is known to belong to; -1: unknown
 };
 
 /** \class FiducialCandidateSlice

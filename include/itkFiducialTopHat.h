@@ -97,7 +97,7 @@ ExtremeAlongRows(const T * src, T * dst, std::size_t nx, std::size_t ny, int w, 
     {
       valid -= s;
       const T * __restrict in = cur;
-      T * __restrict       out = next;
+      T * __restrict out = next;
       for (std::size_t i = 0; i < valid; ++i)
       {
         out[i] = Better<TMax>(in[i], in[i + s]);
@@ -105,8 +105,8 @@ ExtremeAlongRows(const T * src, T * dst, std::size_t nx, std::size_t ny, int w, 
       std::swap(cur, next);
     }
     const T * __restrict in = cur;
-    T * __restrict       out = dst + y * nx;
-    const std::size_t    second = std::size_t(w) - s; // [i, i + s) and [i + w − s, i + w): padded [i, i + w)
+    T * __restrict out = dst + y * nx;
+    const std::size_t second = std::size_t(w) - s; // [i, i + s) and [i + w − s, i + w): padded [i, i + w)
     for (std::size_t i = 0; i < nx; ++i)
     {
       out[i] = Better<TMax>(in[i], in[i + second]);
@@ -126,8 +126,8 @@ ExtremeAcrossRows(const T * src, T * dst, std::size_t nx, std::size_t ny, int w,
 {
   constexpr T       fill = Identity<TMax, T>();
   const std::size_t r = std::size_t(w / 2), block = std::size_t(w);
-  const std::size_t pad = dx == 0 ? 0 : r;                  // a diagonal's window leaves the slice sideways
-  const std::size_t width = nx + 2 * pad;                   // padded columns
+  const std::size_t pad = dx == 0 ? 0 : r; // a diagonal's window leaves the slice sideways
+  const std::size_t width = nx + 2 * pad;  // padded columns
   Reserve(g, 2 * block * width);
   Reserve(h, block * width);
   // Row p of the padded slice: image row p − r, columns shifted by pad, `fill` outside.
@@ -226,7 +226,8 @@ struct TopHatBuffers
  * difference in int, then as float: the same value as float arithmetic gives (exact below 2²⁴). */
 template <typename T, typename TTop>
 float
-WhiteTopHat(const T * slice, std::size_t nx, std::size_t ny, int wx, int wy, int wd, TopHatBuffers<T> & buffers, TTop & top)
+WhiteTopHat(const T * slice, std::size_t nx, std::size_t ny, int wx, int wy, int wd, TopHatBuffers<T> & buffers,
+            TTop & top)
 {
   const std::size_t n = nx * ny;
   buffers.Reserve(n);
@@ -234,8 +235,8 @@ WhiteTopHat(const T * slice, std::size_t nx, std::size_t ny, int wx, int wy, int
   T *    opening = buffers.opening;
   T *    turned = buffers.turned;
   T *    scratch = buffers.scratch;
-  auto &  g = buffers.g;
-  auto &  h = buffers.h;
+  auto & g = buffers.g;
+  auto & h = buffers.h;
   // The rectangle: erosion then dilation, each along rows and across them.
   ExtremeAlongRows<false>(slice, scratch, nx, ny, wx, g, h);
   ExtremeAcrossRows<false>(scratch, opening, nx, ny, wy, 0, g, h);

@@ -56,7 +56,7 @@ Allocate(std::size_t bytes)
   if (bytes >= LargeBlock)
   {
     const std::size_t rounded = (bytes + HugePage - 1) & ~(HugePage - 1);
-    void *            p = ::operator new(rounded, std::align_val_t(HugePage));
+    void * p = ::operator new(rounded, std::align_val_t(HugePage));
     AdviseHugePages(p, rounded);
     return p;
   }

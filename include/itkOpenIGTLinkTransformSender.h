@@ -99,15 +99,15 @@ protected:
   PrintSelf(std::ostream & os, Indent indent) const override;
 
 private:
-  std::string                  m_Hostname = "localhost";
-  int                          m_Port = 18944; // OpenIGTLink's registered port
-  std::string                  m_DeviceName = "image_from_robot";
-  double                       m_ConnectTimeout = 5.0;
-  double                       m_RetryDelay = 1.0;
-  TransformType::ConstPointer  m_Transform;
-  bool                         m_StatusOK = true;
-  std::string                  m_StatusName = "OK";
-  std::string                  m_StatusMessage;
+  std::string                 m_Hostname = "localhost";
+  int                         m_Port = 18944; // OpenIGTLink's registered port
+  std::string                 m_DeviceName = "image_from_robot";
+  double                      m_ConnectTimeout = 5.0;
+  double                      m_RetryDelay = 1.0;
+  TransformType::ConstPointer m_Transform;
+  bool                        m_StatusOK = true;
+  std::string                 m_StatusName = "OK";
+  std::string                 m_StatusMessage;
 };
 
 } // namespace itk

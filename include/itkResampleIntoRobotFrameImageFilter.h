@@ -167,26 +167,20 @@ private:
 
   /** The Robot grid: size, origin, spacing and direction into the arguments. */
   void
-  RobotAxesGrid(const TransformType &                     robotFromImage,
-                typename OutputImageType::SizeType &      size,
-                PointType &                               origin,
-                typename OutputImageType::SpacingType &   spacing,
-                typename OutputImageType::DirectionType & axes);
+  RobotAxesGrid(const TransformType & robotFromImage, typename OutputImageType::SizeType & size, PointType & origin,
+                typename OutputImageType::SpacingType & spacing, typename OutputImageType::DirectionType & axes);
   /** The Input grid: size, origin, spacing and direction into the arguments; m_Copy set. */
   void
-  InputAxesGrid(const TransformType &                   robotFromImage,
-                typename OutputImageType::SizeType &    size,
-                PointType &                             origin,
-                typename OutputImageType::SpacingType & spacing,
-                typename OutputImageType::DirectionType & axes);
+  InputAxesGrid(const TransformType & robotFromImage, typename OutputImageType::SizeType & size, PointType & origin,
+                typename OutputImageType::SpacingType & spacing, typename OutputImageType::DirectionType & axes);
 
   GridAxesEnum m_GridAxes = GridAxesEnum::Input;
   double       m_IsotropicSpacing = 0.0;
   bool         m_UseClipBox = false;
   PointType    m_ClipLower{}, m_ClipUpper{};
   // Set by GenerateOutputInformation: the output is the input's voxels from m_CopyStart on.
-  bool                                   m_Copy = false;
-  typename InputImageType::IndexType     m_CopyStart{};
+  bool                               m_Copy = false;
+  typename InputImageType::IndexType m_CopyStart{};
 };
 
 /** The axis-aligned bounds (lower and upper corners) of `box` moved by `transform`: e.g. a
@@ -200,7 +194,8 @@ BoxInRobot(const cfr::OrientedBox & box, const cfr::RigidTransform & transform);
  * each tube's radius and `margin` mm added on every side.
  * \ingroup CurveFiducialRegistration */
 std::pair<cfr::Vector3, cfr::Vector3>
-FrameBoxInRobot(const cfr::FiducialPattern & pattern, const cfr::RigidTransform & robotFromDevice, double margin = 10.0);
+FrameBoxInRobot(const cfr::FiducialPattern & pattern, const cfr::RigidTransform & robotFromDevice,
+                double margin = 10.0);
 
 /** The most voxels ResampleIntoRobotFrameImageFilter's grid can have for `image`, whatever the
  * pose (so before the registration), at `isotropicSpacing` (0: the input's own) and clipped to
@@ -211,10 +206,8 @@ FrameBoxInRobot(const cfr::FiducialPattern & pattern, const cfr::RigidTransform 
  * \ingroup CurveFiducialRegistration */
 template <typename TImage>
 double
-MostRobotFrameGridVoxels(const TImage *                                    image,
-                         ResampleIntoRobotFrameImageFilterEnums::GridAxes grid,
-                         double                                            isotropicSpacing,
-                         const std::array<double, 3> &                     clipExtent);
+MostRobotFrameGridVoxels(const TImage * image, ResampleIntoRobotFrameImageFilterEnums::GridAxes grid,
+                         double isotropicSpacing, const std::array<double, 3> & clipExtent);
 
 /** The filter run once, outside a pipeline: `image` put into robot coordinates through
  * `imageFromRobot` (e.g. CurveFiducialRegistrationFilter::GetTransform()) on the `grid` (by
@@ -223,11 +216,10 @@ MostRobotFrameGridVoxels(const TImage *                                    image
  * \ingroup CurveFiducialRegistration */
 template <typename TImage>
 typename TImage::Pointer
-ResampleIntoRobotFrame(const TImage *                  image,
-                       const Transform<double, 3, 3> * imageFromRobot,
-                       double                          spacing = 0,
-                       typename TImage::PixelType      defaultValue = 0,
-                       ResampleIntoRobotFrameImageFilterEnums::GridAxes grid = ResampleIntoRobotFrameImageFilterEnums::GridAxes::Input)
+ResampleIntoRobotFrame(
+  const TImage * image, const Transform<double, 3, 3> * imageFromRobot, double spacing = 0,
+  typename TImage::PixelType                       defaultValue = 0,
+  ResampleIntoRobotFrameImageFilterEnums::GridAxes grid = ResampleIntoRobotFrameImageFilterEnums::GridAxes::Input)
 {
   auto resampler = ResampleIntoRobotFrameImageFilter<TImage>::New();
   resampler->SetInput(image);

@@ -80,11 +80,9 @@ ResampleIntoRobotFrameImageFilter<TInputImage, TOutputImage>::GenerateOutputInfo
 
 template <typename TInputImage, typename TOutputImage>
 void
-ResampleIntoRobotFrameImageFilter<TInputImage, TOutputImage>::RobotAxesGrid(const TransformType &                     robotFromImage,
-                                                                            typename OutputImageType::SizeType &      size,
-                                                                            PointType &                               origin,
-                                                                            typename OutputImageType::SpacingType &   outSpacing,
-                                                                            typename OutputImageType::DirectionType & axes)
+ResampleIntoRobotFrameImageFilter<TInputImage, TOutputImage>::RobotAxesGrid(
+  const TransformType & robotFromImage, typename OutputImageType::SizeType & size, PointType & origin,
+  typename OutputImageType::SpacingType & outSpacing, typename OutputImageType::DirectionType & axes)
 {
   const InputImageType * image = this->GetInput();
   // The robot-frame bounding box of the input's voxel corners (index ± 0.5): its footprint.
@@ -134,11 +132,9 @@ ResampleIntoRobotFrameImageFilter<TInputImage, TOutputImage>::RobotAxesGrid(cons
 
 template <typename TInputImage, typename TOutputImage>
 void
-ResampleIntoRobotFrameImageFilter<TInputImage, TOutputImage>::InputAxesGrid(const TransformType &                     robotFromImage,
-                                                                            typename OutputImageType::SizeType &      size,
-                                                                            PointType &                               origin,
-                                                                            typename OutputImageType::SpacingType &   outSpacing,
-                                                                            typename OutputImageType::DirectionType & axes)
+ResampleIntoRobotFrameImageFilter<TInputImage, TOutputImage>::InputAxesGrid(
+  const TransformType & robotFromImage, typename OutputImageType::SizeType & size, PointType & origin,
+  typename OutputImageType::SpacingType & outSpacing, typename OutputImageType::DirectionType & axes)
 {
   const InputImageType * image = this->GetInput();
   const TransformType *  imageFromRobot = this->GetTransform();
@@ -167,8 +163,8 @@ ResampleIntoRobotFrameImageFilter<TInputImage, TOutputImage>::InputAxesGrid(cons
   axes = typename OutputImageType::DirectionType(R * image->GetDirection().GetVnlMatrix());
   // The grid's cells along each image axis, from the footprint's corner (index start − 0.5):
   // at the input's spacing exactly its voxels.
-  const auto   region = image->GetLargestPossibleRegion();
-  const auto & inSpacing = image->GetSpacing();
+  const auto     region = image->GetLargestPossibleRegion();
+  const auto &   inSpacing = image->GetSpacing();
   IndexValueType first[3], last[3];
   double         step[3]; // the grid's spacing, in input voxels
   for (unsigned d = 0; d < 3; ++d)
@@ -243,8 +239,8 @@ namespace CurveFiducialDetail
  * clamped neighbour makes the same sum. */
 template <typename TPixel>
 inline double
-ClampedTrilinear(const TPixel * buffer, const IndexValueType start[3], const IndexValueType end[3], const SizeValueType stride[3],
-                 const double index[3])
+ClampedTrilinear(const TPixel * buffer, const IndexValueType start[3], const IndexValueType end[3],
+                 const SizeValueType stride[3], const double index[3])
 {
   IndexValueType lo[3];
   SizeValueType  next[3]; // the offset of the neighbour along each axis: its stride, or 0 when clamped
@@ -275,7 +271,9 @@ ClampToPixel(double value)
 {
   constexpr auto low = NumericTraits<TPixel>::NonpositiveMin();
   constexpr auto high = NumericTraits<TPixel>::max();
-  return value <= static_cast<double>(low) ? low : value >= static_cast<double>(high) ? high : static_cast<TPixel>(value);
+  return value <= static_cast<double>(low)    ? low
+         : value >= static_cast<double>(high) ? high
+                                              : static_cast<TPixel>(value);
 }
 } // namespace CurveFiducialDetail
 
@@ -293,15 +291,15 @@ ResampleIntoRobotFrameImageFilter<TInputImage, TOutputImage>::LinearThreadedGene
     Superclass::LinearThreadedGenerateData(outputRegionForThread);
     return;
   }
-  OutputImageType *       output = this->GetOutput();
-  const InputImageType *  input = this->GetInput();
-  const TransformType *   transform = this->GetTransform();
-  const auto              largest = output->GetLargestPossibleRegion();
-  const auto              buffered = input->GetBufferedRegion();
-  const OutputPixel       fill = this->GetDefaultPixelValue();
-  IndexValueType          start[3], end[3];
-  SizeValueType           stride[3] = { 1, buffered.GetSize()[0], buffered.GetSize()[0] * buffered.GetSize()[1] };
-  double                  low[3], high[3]; // ITK's inside test: [start − 0.5, end + 0.5)
+  OutputImageType *      output = this->GetOutput();
+  const InputImageType * input = this->GetInput();
+  const TransformType *  transform = this->GetTransform();
+  const auto             largest = output->GetLargestPossibleRegion();
+  const auto             buffered = input->GetBufferedRegion();
+  const OutputPixel      fill = this->GetDefaultPixelValue();
+  IndexValueType         start[3], end[3];
+  SizeValueType          stride[3] = { 1, buffered.GetSize()[0], buffered.GetSize()[0] * buffered.GetSize()[1] };
+  double                 low[3], high[3]; // ITK's inside test: [start − 0.5, end + 0.5)
   for (unsigned j = 0; j < 3; ++j)
   {
     start[j] = buffered.GetIndex()[j];
@@ -353,8 +351,10 @@ ResampleIntoRobotFrameImageFilter<TInputImage, TOutputImage>::LinearThreadedGene
     line.inFirst = line.inLast = first + count; // empty
     if (from <= to)
     {
-      line.inFirst = static_cast<IndexValueType>(std::clamp(std::floor(origin + from) - 1, double(first), double(first + count)));
-      line.inLast = static_cast<IndexValueType>(std::clamp(std::ceil(origin + to) + 2, double(first), double(first + count)));
+      line.inFirst =
+        static_cast<IndexValueType>(std::clamp(std::floor(origin + from) - 1, double(first), double(first + count)));
+      line.inLast =
+        static_cast<IndexValueType>(std::clamp(std::ceil(origin + to) + 2, double(first), double(first + count)));
     }
     index[0] = first;
     line.row = output->GetBufferPointer() + output->ComputeOffset(index) - first;
@@ -424,8 +424,10 @@ ResampleIntoRobotFrameImageFilter<TInputImage, TOutputImage>::DynamicThreadedGen
   const InputImageType * input = this->GetInput();
   TotalProgressReporter  progress(this, output->GetRequestedRegion().GetNumberOfPixels());
   const SizeValueType    n = outputRegionForThread.GetSize(0);
-  const IndexValueType   y0 = outputRegionForThread.GetIndex(1), y1 = y0 + IndexValueType(outputRegionForThread.GetSize(1));
-  const IndexValueType   z0 = outputRegionForThread.GetIndex(2), z1 = z0 + IndexValueType(outputRegionForThread.GetSize(2));
+  const IndexValueType   y0 = outputRegionForThread.GetIndex(1),
+                       y1 = y0 + IndexValueType(outputRegionForThread.GetSize(1));
+  const IndexValueType z0 = outputRegionForThread.GetIndex(2),
+                       z1 = z0 + IndexValueType(outputRegionForThread.GetSize(2));
   for (IndexValueType z = z0; z < z1; ++z)
   {
     for (IndexValueType y = y0; y < y1; ++y)
@@ -458,8 +460,8 @@ ResampleIntoRobotFrameImageFilter<TInputImage, TOutputImage>::IsExactCopy() cons
 {
   const InputImageType * input = this->GetInput();
   // A grid of the input's size from its first voxel on is all of it (a clip box cut nothing).
-  return m_Copy && std::is_same<typename InputImageType::PixelType, typename OutputImageType::PixelType>::value && input &&
-         this->GetSize() == input->GetLargestPossibleRegion().GetSize();
+  return m_Copy && std::is_same<typename InputImageType::PixelType, typename OutputImageType::PixelType>::value &&
+         input && this->GetSize() == input->GetLargestPossibleRegion().GetSize();
 }
 
 template <typename TInputImage, typename TOutputImage>
@@ -493,7 +495,8 @@ ResampleIntoRobotFrameImageFilter<TInputImage, TOutputImage>::AllocateOutputs()
 
 template <typename TInputImage, typename TOutputImage>
 void
-ResampleIntoRobotFrameImageFilter<TInputImage, TOutputImage>::SetClipBox(const PointType & lower, const PointType & upper)
+ResampleIntoRobotFrameImageFilter<TInputImage, TOutputImage>::SetClipBox(const PointType & lower,
+                                                                         const PointType & upper)
 {
   PointType lo, hi;
   for (unsigned d = 0; d < 3; ++d)
@@ -570,7 +573,8 @@ ResampleIntoRobotFrameImageFilter<TInputImage, TOutputImage>::PrintSelf(std::ost
 {
   Superclass::PrintSelf(os, indent);
   os << indent << "GridAxes: " << m_GridAxes
-     << (m_GridAxes == GridAxesEnum::Input ? " (the input's axes in robot coordinates)" : " (the robot's axes)") << std::endl;
+     << (m_GridAxes == GridAxesEnum::Input ? " (the input's axes in robot coordinates)" : " (the robot's axes)")
+     << std::endl;
   os << indent << "IsotropicSpacing: " << m_IsotropicSpacing << (m_IsotropicSpacing > 0 ? " mm" : " (the input's own)")
      << std::endl;
   os << indent << "ClipBox: ";
@@ -610,7 +614,8 @@ FrameBoxInRobot(const cfr::FiducialPattern & pattern, const cfr::RigidTransform 
     constexpr int              samples = 512;
     for (int k = 0; k <= samples; ++k)
     {
-      const cfr::Vector3 x = robotFromDevice(curve.Position(curve.GetS0() + (curve.GetS1() - curve.GetS0()) * k / samples));
+      const cfr::Vector3 x =
+        robotFromDevice(curve.Position(curve.GetS0() + (curve.GetS1() - curve.GetS0()) * k / samples));
       lo = lo.cwiseMin(x);
       hi = hi.cwiseMax(x);
     }
@@ -621,10 +626,8 @@ FrameBoxInRobot(const cfr::FiducialPattern & pattern, const cfr::RigidTransform 
 
 template <typename TImage>
 double
-MostRobotFrameGridVoxels(const TImage *                                    image,
-                         ResampleIntoRobotFrameImageFilterEnums::GridAxes grid,
-                         double                                            isotropicSpacing,
-                         const std::array<double, 3> &                     clipExtent)
+MostRobotFrameGridVoxels(const TImage * image, ResampleIntoRobotFrameImageFilterEnums::GridAxes grid,
+                         double isotropicSpacing, const std::array<double, 3> & clipExtent)
 {
   const auto & spacing = image->GetSpacing();
   const auto   size = image->GetLargestPossibleRegion().GetSize();

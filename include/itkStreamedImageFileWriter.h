@@ -38,8 +38,9 @@ class NrrdStreamFile
 public:
   /** Opens path's temporary and writes the header. `type` is NRRD's (short, ushort, float,
    * ...); spacing × direction columns give the space directions (LPS, as ITK writes them). */
-  NrrdStreamFile(const std::string & path, const std::string & type, const SizeValueType size[3], const double origin[3],
-                 const double spacing[3], const double direction[3][3], VolumeCompression compression);
+  NrrdStreamFile(const std::string & path, const std::string & type, const SizeValueType size[3],
+                 const double origin[3], const double spacing[3], const double direction[3][3],
+                 VolumeCompression compression);
   ~NrrdStreamFile(); ///< removes the temporary unless committed
   NrrdStreamFile(const NrrdStreamFile &) = delete;
   NrrdStreamFile &

@@ -45,14 +45,15 @@ NrrdTypeName()
 inline bool
 EndsWith(const std::string & s, const std::string & suffix)
 {
-  return s.size() >= suffix.size() && std::equal(suffix.rbegin(), suffix.rend(), s.rbegin(),
-                                                  [](char a, char b) { return std::tolower(a) == b; });
+  return s.size() >= suffix.size() &&
+         std::equal(suffix.rbegin(), suffix.rend(), s.rbegin(), [](char a, char b) { return std::tolower(a) == b; });
 }
 } // namespace CurveFiducialDetail
 
 template <typename TImage>
 void
-WriteImageStreamed(ImageSource<TImage> * source, const std::string & path, VolumeCompression compression, std::size_t slabBytes)
+WriteImageStreamed(ImageSource<TImage> * source, const std::string & path, VolumeCompression compression,
+                   std::size_t slabBytes)
 {
   using PixelType = typename TImage::PixelType;
   static_assert(TImage::ImageDimension == 3, "WriteImageStreamed writes 3D images");
@@ -60,14 +61,16 @@ WriteImageStreamed(ImageSource<TImage> * source, const std::string & path, Volum
   image->UpdateOutputInformation();
   const auto        region = image->GetLargestPossibleRegion();
   const std::string type = CurveFiducialDetail::NrrdTypeName<PixelType>();
-  if (!CurveFiducialDetail::EndsWith(path, ".nrrd") || type.empty() || !ByteSwapper<std::uint16_t>::SystemIsLittleEndian())
+  if (!CurveFiducialDetail::EndsWith(path, ".nrrd") || type.empty() ||
+      !ByteSwapper<std::uint16_t>::SystemIsLittleEndian())
   {
     // Another format: ImageFileWriter, streaming if the format's ImageIO can.
     auto writer = ImageFileWriter<TImage>::New();
     writer->SetInput(image);
     writer->SetUseCompression(compression != VolumeCompression::None);
     const double bytes = double(region.GetNumberOfPixels()) * sizeof(PixelType);
-    writer->SetNumberOfStreamDivisions(unsigned(std::clamp(bytes / double(slabBytes), 1.0, double(region.GetSize()[2]))));
+    writer->SetNumberOfStreamDivisions(
+      unsigned(std::clamp(bytes / double(slabBytes), 1.0, double(region.GetSize()[2]))));
     try
     {
       cfr::WriteThroughTemporary(path, [&](const std::string & temporary) {
@@ -94,9 +97,10 @@ WriteImageStreamed(ImageSource<TImage> * source, const std::string & path, Volum
       direction[d][e] = image->GetDirection()[d][e];
     }
   }
-  NrrdStreamFile file(path, type, size, origin, spacing, direction, compression);
-  const std::size_t sliceBytes = std::size_t(size[0]) * size[1] * sizeof(PixelType);
-  const SizeValueType slab = std::max<SizeValueType>(1, SizeValueType(slabBytes / std::max<std::size_t>(1, sliceBytes)));
+  NrrdStreamFile      file(path, type, size, origin, spacing, direction, compression);
+  const std::size_t   sliceBytes = std::size_t(size[0]) * size[1] * sizeof(PixelType);
+  const SizeValueType slab =
+    std::max<SizeValueType>(1, SizeValueType(slabBytes / std::max<std::size_t>(1, sliceBytes)));
   for (SizeValueType z = 0; z < size[2]; z += slab)
   {
     auto piece = region;

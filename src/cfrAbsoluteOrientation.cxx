@@ -9,7 +9,8 @@
 namespace cfr
 {
 std::optional<RigidTransform>
-AbsoluteOrientation(const std::vector<Vector3> & from, const std::vector<Vector3> & to, const std::vector<double> & weights)
+AbsoluteOrientation(const std::vector<Vector3> & from, const std::vector<Vector3> & to,
+                    const std::vector<double> & weights)
 {
   const std::size_t n = from.size();
   if (n < 3 || to.size() != n || (!weights.empty() && weights.size() != n))
@@ -47,12 +48,12 @@ AbsoluteOrientation(const std::vector<Vector3> & from, const std::vector<Vector3
 
   // Horn's symmetric 4×4 matrix N; the rotation is its top eigenvector (Horn 1987, §4).
   Eigen::Matrix4d N;
-  N << S(0, 0) + S(1, 1) + S(2, 2), S(1, 2) - S(2, 1), S(2, 0) - S(0, 2), S(0, 1) - S(1, 0),                 //
-    S(1, 2) - S(2, 1), S(0, 0) - S(1, 1) - S(2, 2), S(0, 1) + S(1, 0), S(2, 0) + S(0, 2),                    //
-    S(2, 0) - S(0, 2), S(0, 1) + S(1, 0), -S(0, 0) + S(1, 1) - S(2, 2), S(1, 2) + S(2, 1),                   //
+  N << S(0, 0) + S(1, 1) + S(2, 2), S(1, 2) - S(2, 1), S(2, 0) - S(0, 2), S(0, 1) - S(1, 0), //
+    S(1, 2) - S(2, 1), S(0, 0) - S(1, 1) - S(2, 2), S(0, 1) + S(1, 0), S(2, 0) + S(0, 2),    //
+    S(2, 0) - S(0, 2), S(0, 1) + S(1, 0), -S(0, 0) + S(1, 1) - S(2, 2), S(1, 2) + S(2, 1),   //
     S(0, 1) - S(1, 0), S(2, 0) + S(0, 2), S(1, 2) + S(2, 1), -S(0, 0) - S(1, 1) + S(2, 2);
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(N);
-  const Eigen::Vector4d q = eig.eigenvectors().col(3);
+  const Eigen::Vector4d                          q = eig.eigenvectors().col(3);
 
   RigidTransform t;
   t.R = Eigen::Quaterniond(q(0), q(1), q(2), q(3)).normalized().toRotationMatrix();

@@ -20,7 +20,7 @@ namespace cfr
 {
 namespace
 {
-constexpr int FirstRound = 12; // triangles among the first 12 points, then 24, 48, …
+constexpr int       FirstRound = 12;     // triangles among the first 12 points, then 24, 48, …
 constexpr long long CheapTriangle = 512; // triples a triangle may be tried against before cost orders it
 
 // One-to-one nearest matching of points to predictions within per-prediction gates.
@@ -32,9 +32,7 @@ struct Match
 };
 
 std::vector<Match>
-MatchPoints(const SliceObservation &      slice,
-            const std::vector<Crossing> & predicted,
-            const std::vector<double> &   gates)
+MatchPoints(const SliceObservation & slice, const std::vector<Crossing> & predicted, const std::vector<double> & gates)
 {
   std::vector<Match> candidates;
   for (std::size_t p = 0; p < slice.points.size(); ++p)
@@ -54,7 +52,8 @@ MatchPoints(const SliceObservation &      slice,
       }
     }
   }
-  std::sort(candidates.begin(), candidates.end(), [](const Match & a, const Match & b) { return a.distance < b.distance; });
+  std::sort(
+    candidates.begin(), candidates.end(), [](const Match & a, const Match & b) { return a.distance < b.distance; });
   std::vector<bool>  pointTaken(slice.points.size(), false), predictionTaken(predicted.size(), false);
   std::vector<Match> out;
   for (const Match & m : candidates)
@@ -71,20 +70,15 @@ MatchPoints(const SliceObservation &      slice,
 // Per predicted crossing, `gate` widened to 3 standard deviations of the crossing's distance
 // to its point (the pose `covariance` and the point's noise σ), at most `widest`.
 std::vector<double>
-WidenedGates(const FiducialPattern &       pattern,
-             const RigidTransform &        deviceFromImage,
-             const ImagePlane &            plane,
-             const std::vector<Crossing> & predicted,
-             const Matrix6 *               covariance,
-             double                        sigma,
-             double                        gate,
-             double                        widest)
+WidenedGates(const FiducialPattern & pattern, const RigidTransform & deviceFromImage, const ImagePlane & plane,
+             const std::vector<Crossing> & predicted, const Matrix6 * covariance, double sigma, double gate,
+             double widest)
 {
   std::vector<double> gates(predicted.size(), gate);
   for (std::size_t c = 0; covariance && c < predicted.size(); ++c)
   {
-    const CrossingFit f =
-      EvaluateCrossing(pattern.Curve(predicted[c].fiducial), deviceFromImage, plane, predicted[c].imagePoint, predicted[c].parameter);
+    const CrossingFit f = EvaluateCrossing(
+      pattern.Curve(predicted[c].fiducial), deviceFromImage, plane, predicted[c].imagePoint, predicted[c].parameter);
     if (f.valid)
     {
       const double var = (f.jacobian * *covariance * f.jacobian.transpose()).trace() + 2 * sigma * sigma;
@@ -100,28 +94,26 @@ WidenedGates(const FiducialPattern &       pattern,
 // MSAC cost with the cap (gate / 2)².
 // `only` (may be null) restricts the verification to those slices.
 PoseHypothesis
-VerifyOnSlices(const FiducialPattern &              pattern,
-               const std::vector<SliceObservation> & slices,
-               const RigidTransform &               deviceFromImage,
-               double                               g,
-               double                               gate,
-               const Matrix6 *                      covariance,
-               double                               sigma,
-               const std::vector<int> *             only = nullptr)
+VerifyOnSlices(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices,
+               const RigidTransform & deviceFromImage, double g, double gate, const Matrix6 * covariance, double sigma,
+               const std::vector<int> * only = nullptr)
 {
-  const double   margin = covariance || sigma > 0 ? EndMargin(pattern, covariance, sigma) : 0.5 * pattern.GetTubeDiameter();
+  const double margin =
+    covariance || sigma > 0 ? EndMargin(pattern, covariance, sigma) : 0.5 * pattern.GetTubeDiameter();
   const double   cap = 0.25 * gate * gate;
   PoseHypothesis h;
   h.deviceFromImage = deviceFromImage;
   for (std::size_t i = 0; i < (only ? only->size() : slices.size()); ++i)
   {
-    const std::size_t           k = only ? static_cast<std::size_t>((*only)[i]) : i;
+    const std::size_t        k = only ? static_cast<std::size_t>((*only)[i]) : i;
     const SliceObservation & slice = slices[k];
     std::vector<Crossing>    predicted = PredictCrossings(pattern, deviceFromImage, slice.plane, margin);
     // Crossings outside the imaged field cannot show: they neither count nor match.
-    predicted.erase(std::remove_if(predicted.begin(), predicted.end(),
-                                   [&](const Crossing & c) { return !slice.InField(slice.plane.ToPlane(c.imagePoint)); }),
-                    predicted.end());
+    predicted.erase(
+      std::remove_if(predicted.begin(),
+                     predicted.end(),
+                     [&](const Crossing & c) { return !slice.InField(slice.plane.ToPlane(c.imagePoint)); }),
+      predicted.end());
     h.predicted += static_cast<int>(predicted.size());
     h.cost += cap * static_cast<double>(slice.points.size());
     std::vector<Match> matches = MatchPoints(slice, predicted, std::vector<double>(predicted.size(), g));
@@ -154,15 +146,9 @@ VerifyOnSlices(const FiducialPattern &              pattern,
 // and when its true pose was cut here a wrong one that left a third of the points out was all
 // that remained (converged 116 mm off).
 PoseHypothesis
-HypothesisFromTriangle(const FiducialPattern &              pattern,
-                       const std::vector<SliceObservation> & slices,
-                       const RigidTransform &               triangleFit,
-                       double                               passGate,
-                       double                               gate,
-                       double                               sigma,
-                       const std::vector<int> *             local,
-                       int                                  localPoints,
-                       int                                  points)
+HypothesisFromTriangle(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices,
+                       const RigidTransform & triangleFit, double passGate, double gate, double sigma,
+                       const std::vector<int> * local, int localPoints, int points)
 {
   if (local)
   {
@@ -228,7 +214,8 @@ TriangleRound(const Corners & corners, int begin, int end)
       }
     }
   }
-  std::stable_sort(triangles.begin(), triangles.end(), [](const Triangle & x, const Triangle & z) { return x.area > z.area; });
+  std::stable_sort(
+    triangles.begin(), triangles.end(), [](const Triangle & x, const Triangle & z) { return x.area > z.area; });
   return triangles;
 }
 
@@ -274,7 +261,8 @@ public:
     {
       signature.emplace_back(lp.slice, lp.point, lp.fiducial);
     }
-    auto found = std::find_if(m_Found.begin(), m_Found.end(), [&](const Entry & x) { return x.signature == signature; });
+    auto found =
+      std::find_if(m_Found.begin(), m_Found.end(), [&](const Entry & x) { return x.signature == signature; });
     if (found == m_Found.end())
     {
       m_Found.push_back({ std::move(signature), std::set<int>{ triangle }, h.sumSquares });
@@ -325,13 +313,13 @@ public:
 
   // The best, if two triangles produced it and it fits within the noise (σ given, or the σ the
   // image allows: a generous χ² bound; unknown: 6% of a tube per point, so 0.1 mm noise on a 3 mm
-  // tube, 4.7% rms, ends it, and a noise-free slice's stray taken in, 7–10%, does not) — or, when quick, at any fit: stray points
-  // can fit a wrong pose to within the gate, so only the caller's other slices may judge that.
+  // tube, 4.7% rms, ends it, and a noise-free slice's stray taken in, 7–10%, does not) — or, when quick, at any fit:
+  // stray points can fit a wrong pose to within the gate, so only the caller's other slices may judge that.
   bool
   EndsSearch(const FiducialPattern & pattern, const SearchStop & stop) const
   {
-    const auto best = std::min_element(m_Found.begin(), m_Found.end(),
-                                       [](const Entry & x, const Entry & z) { return x.sumSquares < z.sumSquares; });
+    const auto best = std::min_element(
+      m_Found.begin(), m_Found.end(), [](const Entry & x, const Entry & z) { return x.sumSquares < z.sumSquares; });
     if (best == m_Found.end() || best->triangles.size() < 2)
     {
       return false;
@@ -357,12 +345,15 @@ private:
 std::vector<PoseHypothesis>
 UniqueBestFirst(std::vector<PoseHypothesis> hypotheses)
 {
-  std::stable_sort(hypotheses.begin(), hypotheses.end(), [](const PoseHypothesis & p, const PoseHypothesis & q) { return p.cost < q.cost; });
+  std::stable_sort(hypotheses.begin(), hypotheses.end(), [](const PoseHypothesis & p, const PoseHypothesis & q) {
+    return p.cost < q.cost;
+  });
   std::vector<PoseHypothesis> unique;
   for (PoseHypothesis & h : hypotheses)
   {
     const bool seen = std::any_of(unique.begin(), unique.end(), [&](const PoseHypothesis & u) {
-      return (u.deviceFromImage.R - h.deviceFromImage.R).norm() < 1e-6 && (u.deviceFromImage.b - h.deviceFromImage.b).norm() < 1e-4;
+      return (u.deviceFromImage.R - h.deviceFromImage.R).norm() < 1e-6 &&
+             (u.deviceFromImage.b - h.deviceFromImage.b).norm() < 1e-4;
     });
     if (!seen)
     {
@@ -382,11 +373,11 @@ struct TriangleSearch
   SearchStop                            stop;
   SearchBudget &                        budget;
   DistanceTriangleSolver                solver;
-  int                                   points = 0; // in all slices
-  bool                                  staged = false; // verify on the slices of the corners first
+  int                                   points = 0;            // in all slices
+  bool                                  staged = false;        // verify on the slices of the corners first
   bool                                  pairsOfTracks = false; // two corners on one track, one on another
-  std::vector<int>                      local;          // those slices, for the current round
-  int                                   localPoints = 0; // the points in them
+  std::vector<int>                      local;                 // those slices, for the current round
+  int                                   localPoints = 0;       // the points in them
   std::vector<PoseHypothesis>           hypotheses;
   CompleteHypotheses                    complete;
 
@@ -400,10 +391,15 @@ struct TriangleSearch
     {
       return;
     }
-    std::stable_sort(hypotheses.begin(), hypotheses.end(), [](const PoseHypothesis & p, const PoseHypothesis & q) { return p.inliers > q.inliers; });
-    std::vector<PoseHypothesis> kept(std::make_move_iterator(hypotheses.begin()), std::make_move_iterator(hypotheses.begin() + 64));
+    std::stable_sort(hypotheses.begin(), hypotheses.end(), [](const PoseHypothesis & p, const PoseHypothesis & q) {
+      return p.inliers > q.inliers;
+    });
+    std::vector<PoseHypothesis> kept(std::make_move_iterator(hypotheses.begin()),
+                                     std::make_move_iterator(hypotheses.begin() + 64));
     hypotheses.erase(hypotheses.begin(), hypotheses.begin() + 64);
-    std::stable_sort(hypotheses.begin(), hypotheses.end(), [](const PoseHypothesis & p, const PoseHypothesis & q) { return p.cost < q.cost; });
+    std::stable_sort(hypotheses.begin(), hypotheses.end(), [](const PoseHypothesis & p, const PoseHypothesis & q) {
+      return p.cost < q.cost;
+    });
     std::move(hypotheses.begin(), hypotheses.begin() + 256, std::back_inserter(kept));
     hypotheses = std::move(kept);
   }
@@ -415,7 +411,7 @@ struct TriangleSearch
     // Noise moves each side of a triangle by ~√2σ, enough that no points of the curves are
     // exactly that far apart: accept triangles the curves miss by 3 such deviations (half a
     // tube when σ is unknown).
-    const double nearMiss = stop.sigma > 0 ? 3 * std::sqrt(2.0) * stop.sigma : 0.5 * pattern.GetTubeDiameter();
+    const double    nearMiss = stop.sigma > 0 ? 3 * std::sqrt(2.0) * stop.sigma : 0.5 * pattern.GetTubeDiameter();
     const Vector3 & ya = corners.y[t.a];
     const Vector3 & yb = corners.y[t.b];
     const Vector3 & yc = corners.y[t.c];
@@ -431,10 +427,10 @@ struct TriangleSearch
   bool
   ForEachTriple(const Triangle & t, Visit && visit, Reject && rejected)
   {
-    const Corners & C = corners;
-    const int       nf = static_cast<int>(pattern.size());
-    const Pairing   ab = PairingOf(C, t.a, t.b), ac = PairingOf(C, t.a, t.c), bc = PairingOf(C, t.b, t.c);
-    const auto      labelled = [&](int corner, int f) { return C.label[corner] < 0 || C.label[corner] == f; };
+    const Corners &  C = corners;
+    const int        nf = static_cast<int>(pattern.size());
+    const Pairing    ab = PairingOf(C, t.a, t.b), ac = PairingOf(C, t.a, t.c), bc = PairingOf(C, t.b, t.c);
+    const auto       labelled = [&](int corner, int f) { return C.label[corner] < 0 || C.label[corner] == f; };
     std::vector<int> third;
     for (int i = 0; i < nf; ++i)
     {
@@ -501,7 +497,8 @@ struct TriangleSearch
   {
     SetTriangle(t);
     long long n = 0;
-    ForEachTriple(t, [&](int, int, int) { return ++n, true; }, [] { return true; });
+    ForEachTriple(
+      t, [&](int, int, int) { return ++n, true; }, [] { return true; });
     return n;
   }
 
@@ -527,15 +524,18 @@ struct TriangleSearch
       }
       for (const auto & s : solver.Solve(i, j, k))
       {
-        const std::vector<Vector3> x{ pattern.Curve(i).Position(s[0]), pattern.Curve(j).Position(s[1]), pattern.Curve(k).Position(s[2]) };
+        const std::vector<Vector3>          x{ pattern.Curve(i).Position(s[0]),
+                                      pattern.Curve(j).Position(s[1]),
+                                      pattern.Curve(k).Position(s[2]) };
         const std::optional<RigidTransform> T = AbsoluteOrientation({ ya, yb, yc }, x);
         if (!T)
         {
           continue;
         }
-        PoseHypothesis h =
-          HypothesisFromTriangle(pattern, slices, *T, passGate, gate, stop.sigma, staged ? &local : nullptr, localPoints, points);
-        const bool whole = h.inliers >= 4 && (h.inliers == h.predicted || h.inliers == points) && h.inliers >= std::min(points, nf);
+        PoseHypothesis h = HypothesisFromTriangle(
+          pattern, slices, *T, passGate, gate, stop.sigma, staged ? &local : nullptr, localPoints, points);
+        const bool whole =
+          h.inliers >= 4 && (h.inliers == h.predicted || h.inliers == points) && h.inliers >= std::min(points, nf);
         if (whole)
         {
           complete.Record(h, index);
@@ -558,7 +558,12 @@ struct TriangleSearch
       {
         // Only a triple the full loop would try: the corners' pairings and labels allow it, it can hold the triangle.
         bool tried = false;
-        ForEachTriple(t, [&](int i, int j, int k) { return !(tried = std::array<int, 3>{ i, j, k } == f); }, [] { return true; });
+        ForEachTriple(
+          t,
+          [&](int i, int j, int k) {
+            return !(tried = std::array<int, 3>{ i, j, k } == f);
+          },
+          [] { return true; });
         if (tried)
         {
           first.push_back(f);
@@ -571,7 +576,9 @@ struct TriangleSearch
     }
     ForEachTriple(
       t,
-      [&](int i, int j, int k) { return std::find(first.begin(), first.end(), std::array<int, 3>{ i, j, k }) != first.end() || solve(i, j, k); },
+      [&](int i, int j, int k) {
+        return std::find(first.begin(), first.end(), std::array<int, 3>{ i, j, k }) != first.end() || solve(i, j, k);
+      },
       // Cheap, yet a pattern of hundreds of fiducials has millions of pairs: charge them too.
       [&] { return ++rejected % 1024 != 0 || budget.Spend(); });
   }
@@ -703,12 +710,8 @@ PointsCollinear(const SliceObservation & slice)
 }
 
 std::vector<PoseHypothesis>
-SearchSlice(const FiducialPattern &  pattern,
-            const SliceObservation & slice,
-            double                   searchGate,
-            double                   gate,
-            const SearchStop &       stop,
-            SearchBudget &           budget)
+SearchSlice(const FiducialPattern & pattern, const SliceObservation & slice, double searchGate, double gate,
+            const SearchStop & stop, SearchBudget & budget)
 {
   if (slice.points.size() < 3)
   {
@@ -729,15 +732,9 @@ SearchSlice(const FiducialPattern &  pattern,
 }
 
 std::vector<PoseHypothesis>
-SearchAcrossSlices(const FiducialPattern &              pattern,
-                   const std::vector<SliceObservation> & slices,
-                   const std::vector<PointRef> &        pool,
-                   const std::vector<int> &             poolTrack,
-                   double                               searchGate,
-                   double                               gate,
-                   const SearchStop &                   stop,
-                   SearchBudget &                       budget,
-                   bool                                 pairsOfTracks)
+SearchAcrossSlices(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices,
+                   const std::vector<PointRef> & pool, const std::vector<int> & poolTrack, double searchGate,
+                   double gate, const SearchStop & stop, SearchBudget & budget, bool pairsOfTracks)
 {
   Corners corners;
   for (std::size_t q = 0; q < pool.size(); ++q)
@@ -760,12 +757,8 @@ SearchAcrossSlices(const FiducialPattern &              pattern,
 }
 
 std::vector<LabelledPoint>
-AssignLabels(const FiducialPattern &              pattern,
-             const std::vector<SliceObservation> & slices,
-             const RigidTransform &               deviceFromImage,
-             double                               gate,
-             const Matrix6 *                      covariance,
-             double                               sigma)
+AssignLabels(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices,
+             const RigidTransform & deviceFromImage, double gate, const Matrix6 * covariance, double sigma)
 {
   const double               margin = EndMargin(pattern, covariance, sigma);
   std::vector<LabelledPoint> out;
@@ -777,7 +770,8 @@ AssignLabels(const FiducialPattern &              pattern,
       continue;
     }
     const std::vector<Crossing> predicted = PredictCrossings(pattern, deviceFromImage, slice.plane, margin);
-    const std::vector<double>   gates = WidenedGates(pattern, deviceFromImage, slice.plane, predicted, covariance, sigma, gate, 4 * gate);
+    const std::vector<double>   gates =
+      WidenedGates(pattern, deviceFromImage, slice.plane, predicted, covariance, sigma, gate, 4 * gate);
     std::vector<Match> matches = MatchPoints(slice, predicted, gates);
     std::sort(matches.begin(), matches.end(), [](const Match & a, const Match & b) { return a.point < b.point; });
     for (const Match & m : matches)

@@ -21,7 +21,7 @@ CovarianceFromInformation(const Matrix6 & information, double sigma, Matrix6 & c
   }
   const Matrix6 scaled = d.cwiseInverse().asDiagonal() * information * d.cwiseInverse().asDiagonal();
   Eigen::SelfAdjointEigenSolver<Matrix6> eig(scaled);
-  const auto & ev = eig.eigenvalues();
+  const auto &                           ev = eig.eigenvalues();
   if (!(ev(0) > 1e-12 * ev(5)))
   {
     return false;
@@ -32,11 +32,8 @@ CovarianceFromInformation(const Matrix6 & information, double sigma, Matrix6 & c
 }
 
 CramerRaoResult
-CramerRaoBound(const FiducialPattern &         pattern,
-               const std::vector<ImagePlane> & planes,
-               const RigidTransform &          deviceFromImage,
-               double                          sigma,
-               const std::vector<Vector3> &    targets)
+CramerRaoBound(const FiducialPattern & pattern, const std::vector<ImagePlane> & planes,
+               const RigidTransform & deviceFromImage, double sigma, const std::vector<Vector3> & targets)
 {
   CramerRaoResult out;
   Matrix6         information = Matrix6::Zero();
@@ -44,7 +41,8 @@ CramerRaoBound(const FiducialPattern &         pattern,
   {
     for (const Crossing & c : ComputeCrossings(pattern, deviceFromImage, plane))
     {
-      const CrossingFit fit = EvaluateCrossing(pattern.Curve(c.fiducial), deviceFromImage, plane, c.imagePoint, c.parameter);
+      const CrossingFit fit =
+        EvaluateCrossing(pattern.Curve(c.fiducial), deviceFromImage, plane, c.imagePoint, c.parameter);
       if (fit.valid)
       {
         information += fit.jacobian.transpose() * fit.jacobian;

@@ -17,14 +17,8 @@ namespace
 // With `known`, x and h hold them at the starting s already (the curve is the same at every
 // pose: a refinement's last evaluation knows them).
 bool
-SolveCrossing(const FiducialCurve & curve,
-              const Vector3 &       q,
-              const Vector3 &       n,
-              double &              s,
-              Vector3 &             x,
-              Vector3 &             h,
-              bool                  known,
-              bool &                atRoot)
+SolveCrossing(const FiducialCurve & curve, const Vector3 & q, const Vector3 & n, double & s, Vector3 & x, Vector3 & h,
+              bool known, bool & atRoot)
 {
   atRoot = false;
   const double scale = std::max(1.0, std::abs(curve.GetS1() - curve.GetS0()));
@@ -80,16 +74,9 @@ PlaneInDevice(const RigidTransform & deviceFromImage, const ImagePlane & plane)
 }
 
 bool
-PredictCrossing(const FiducialCurve &  curve,
-                const RigidTransform & deviceFromImage,
-                const ImagePlane &     plane,
-                const PlaneAtPose &    device,
-                const Vector3 &        observed,
-                double                 sStart,
-                CrossingFit &          fit,
-                Vector3 &              p,
-                Vector3 &              h,
-                bool                   known)
+PredictCrossing(const FiducialCurve & curve, const RigidTransform & deviceFromImage, const ImagePlane & plane,
+                const PlaneAtPose & device, const Vector3 & observed, double sStart, CrossingFit & fit, Vector3 & p,
+                Vector3 & h, bool known)
 {
   fit.valid = false;
   const Vector3 & q = device.q;
@@ -146,11 +133,8 @@ CrossingJacobian(const PlaneAtPose & device, const Vector3 & p, const Vector3 & 
 }
 
 CrossingFit
-EvaluateCrossing(const FiducialCurve &  curve,
-                 const RigidTransform & deviceFromImage,
-                 const ImagePlane &     plane,
-                 const Vector3 &        observed,
-                 double                 sStart)
+EvaluateCrossing(const FiducialCurve & curve, const RigidTransform & deviceFromImage, const ImagePlane & plane,
+                 const Vector3 & observed, double sStart)
 {
   CrossingFit       fit;
   const PlaneAtPose device = PlaneInDevice(deviceFromImage, plane);
@@ -186,7 +170,8 @@ TargetErrorRMS(const Matrix6 & covariance, const Vector3 & targetDevice)
 }
 
 std::vector<Crossing>
-PredictCrossings(const FiducialPattern & pattern, const RigidTransform & deviceFromImage, const ImagePlane & plane, double margin)
+PredictCrossings(const FiducialPattern & pattern, const RigidTransform & deviceFromImage, const ImagePlane & plane,
+                 double margin)
 {
   std::vector<Crossing> out = ComputeCrossings(pattern, deviceFromImage, plane);
   AddCrossingsPastEnds(pattern, deviceFromImage, plane, margin, out);
@@ -194,14 +179,11 @@ PredictCrossings(const FiducialPattern & pattern, const RigidTransform & deviceF
 }
 
 void
-AddCrossingsPastEnds(const FiducialPattern & pattern,
-                     const RigidTransform &  deviceFromImage,
-                     const ImagePlane &      plane,
-                     double                  margin,
-                     std::vector<Crossing> & out)
+AddCrossingsPastEnds(const FiducialPattern & pattern, const RigidTransform & deviceFromImage, const ImagePlane & plane,
+                     double margin, std::vector<Crossing> & out)
 {
-  const Vector3         q = deviceFromImage(plane.origin), n = deviceFromImage.R * plane.Normal();
-  const RigidTransform  imageFromDevice = deviceFromImage.Inverse();
+  const Vector3        q = deviceFromImage(plane.origin), n = deviceFromImage.R * plane.Normal();
+  const RigidTransform imageFromDevice = deviceFromImage.Inverse();
   for (std::size_t i = 0; i < pattern.size(); ++i)
   {
     const FiducialCurve & c = pattern.Curve(i);

@@ -17,7 +17,7 @@ constexpr int    SamplesPerCurve = 128; // ~0.6 mm apart on the paper's fiducial
 constexpr int    SweepStride = 2;       // the sweep uses every other sample
 constexpr double FoldGate = 5.0;        // mm: Newton starts near a tangency of the sweep
 
-constexpr int    BlockSegments = 16;    // the root scan skips blocks of segments by their bounding spheres
+constexpr int BlockSegments = 16; // the root scan skips blocks of segments by their bounding spheres
 
 // Each fiducial sampled densely once: the root scans run on these, block by block.
 struct CurveSamples
@@ -78,8 +78,9 @@ DistanceRoots(const FiducialCurve & curve, const CurveSamples & samples, const V
   std::vector<double> roots;
   const double        d2 = d * d;
   // |x − p| within nearMiss of d, in squares (no square root per sample).
-  const double inner = std::max(0.0, d - nearMiss), near0 = inner * inner - d2, near1 = (d + nearMiss) * (d + nearMiss) - d2;
-  const auto   f = [&](int m) { return (samples.x[m] - p).squaredNorm() - d2; };
+  const double inner = std::max(0.0, d - nearMiss), near0 = inner * inner - d2,
+               near1 = (d + nearMiss) * (d + nearMiss) - d2;
+  const auto f = [&](int m) { return (samples.x[m] - p).squaredNorm() - d2; };
   for (std::size_t block = 0; block < samples.blockCentre.size(); ++block)
   {
     // Every point of the block is within its radius of its centre: skip it if none can be d from p.
@@ -97,7 +98,7 @@ DistanceRoots(const FiducialCurve & curve, const CurveSamples & samples, const V
       {
         const double lo = samples.s[m - 1], hi = samples.s[m];
         double       t = lo + (hi - lo) * fPrev / (fPrev - fm);
-        Vector3 xt, tangent;
+        Vector3      xt, tangent;
         curve.PositionAndTangent(t, xt, tangent); // one sine and cosine for both
         const Vector3 e = xt - p;
         const double  fp = 2 * e.dot(tangent);
@@ -122,12 +123,13 @@ DistanceRoots(const FiducialCurve & curve, const CurveSamples & samples, const V
 // no exact solution and the Jacobian folds); true if it settles near the ranges with every
 // distance within `tolerance` (mm; exact solutions to 1e-9 when 0).
 bool
-PolishTriangle(const FiducialPattern & pattern, const int (&fid)[3], const double (&d)[3], double tolerance, double (&s)[3])
+PolishTriangle(const FiducialPattern & pattern, const int (&fid)[3], const double (&d)[3], double tolerance,
+               double (&s)[3])
 {
   const FiducialCurve * c[3] = { &pattern.Curve(fid[0]), &pattern.Curve(fid[1]), &pattern.Curve(fid[2]) };
   // Equations (0,1), (0,2), (1,2).
   static const int pairs[3][2] = { { 0, 1 }, { 0, 2 }, { 1, 2 } };
-  const auto       evaluate = [&](const double (&t)[3], Vector3 & g, Matrix3 * J) {
+  const auto       evaluate = [&](const double(&t)[3], Vector3 & g, Matrix3 * J) {
     // Each curve's point and tangent from one sine and cosine (the values of Position and Tangent).
     Vector3 x[3], tangent[3];
     for (int a = 0; a < 3; ++a)
@@ -229,13 +231,15 @@ struct SphereRoots
 };
 
 SphereRoots
-SweepSpheres(const FiducialPattern & pattern, const std::vector<CurveSamples> & samples, int i, int j, double d, double nearMiss)
+SweepSpheres(const FiducialPattern & pattern, const std::vector<CurveSamples> & samples, int i, int j, double d,
+             double nearMiss)
 {
   SphereRoots out;
   for (int m = 0; m < SamplesPerCurve; m += SweepStride)
   {
     std::vector<double> grazes;
-    out.roots.push_back(DistanceRoots(pattern.Curve(j), samples[j], samples[i].x[m], d, nearMiss, nearMiss > 0 ? &grazes : nullptr));
+    out.roots.push_back(
+      DistanceRoots(pattern.Curve(j), samples[j], samples[i].x[m], d, nearMiss, nearMiss > 0 ? &grazes : nullptr));
     out.grazes.push_back(std::move(grazes));
   }
   return out;
@@ -244,23 +248,15 @@ SweepSpheres(const FiducialPattern & pattern, const std::vector<CurveSamples> & 
 // One step of the sweep: the roots on fiducials j and k and the third distance's errors.
 struct SweepPoint
 {
-  double               s = 0.0;
-  std::vector<double>  t, u;
-  std::vector<double>  error; // |T| × |U|, row-major
+  double              s = 0.0;
+  std::vector<double> t, u;
+  std::vector<double> error; // |T| × |U|, row-major
 };
 
 std::vector<std::array<double, 3>>
-SolveTriangleWithSamples(const FiducialPattern &           pattern,
-                         const std::vector<CurveSamples> & samples,
-                         int                               i,
-                         int                               j,
-                         int                               k,
-                         double                            dij,
-                         double                            dik,
-                         double                            djk,
-                         double                            nearMiss,
-                         const SphereRoots &               onJ,
-                         const SphereRoots &               onK)
+SolveTriangleWithSamples(const FiducialPattern & pattern, const std::vector<CurveSamples> & samples, int i, int j,
+                         int k, double dij, double dik, double djk, double nearMiss, const SphereRoots & onJ,
+                         const SphereRoots & onK)
 {
   std::vector<std::array<double, 3>> solutions;
   const int                          fid[3] = { i, j, k };
@@ -348,7 +344,9 @@ SolveTriangleWithSamples(const FiducialPattern &           pattern,
           if ((e0 < 0) != (e1 < 0))
           {
             const double w = e0 / (e0 - e1);
-            polish(prev.s + w * (cur.s - prev.s), prev.t[a] + w * (cur.t[a] - prev.t[a]), prev.u[b] + w * (cur.u[b] - prev.u[b]));
+            polish(prev.s + w * (cur.s - prev.s),
+                   prev.t[a] + w * (cur.t[a] - prev.t[a]),
+                   prev.u[b] + w * (cur.u[b] - prev.u[b]));
           }
           else if (nearMiss > 0 && m + 1 < sweep.size() && sameBranches(m, m + 1) && std::abs(e1) <= nearMiss)
           {
@@ -385,19 +383,19 @@ SolveTriangleWithSamples(const FiducialPattern &           pattern,
 
 struct DistanceTriangleSolver::Impl
 {
-  const FiducialPattern &                   pattern;
-  std::vector<CurveSamples>                 samples;
-  std::vector<double>                       nearest, farthest; // per pair (i, j): bounds of |x_i − x_j|
-  double                                    d[3] = { 0, 0, 0 };
-  double                                    nearMiss = 0.0;
+  const FiducialPattern &                    pattern;
+  std::vector<CurveSamples>                  samples;
+  std::vector<double>                        nearest, farthest; // per pair (i, j): bounds of |x_i − x_j|
+  double                                     d[3] = { 0, 0, 0 };
+  double                                     nearMiss = 0.0;
   std::unordered_map<long long, SphereRoots> spheres; // per (side, from, to), for the current triangle
 
   const SphereRoots &
   Sphere(int side, int from, int to)
   {
-    const int  m = static_cast<int>(pattern.size());
+    const int       m = static_cast<int>(pattern.size());
     const long long key = (static_cast<long long>(side) * m + from) * m + to;
-    auto       found = spheres.find(key);
+    auto            found = spheres.find(key);
     if (found == spheres.end())
     {
       found = spheres.emplace(key, SweepSpheres(pattern, samples, from, to, d[side], nearMiss)).first;
@@ -464,12 +462,22 @@ DistanceTriangleSolver::CanHold(int i, int j, int k) const
 std::vector<std::array<double, 3>>
 DistanceTriangleSolver::Solve(int i, int j, int k)
 {
-  return SolveTriangleWithSamples(m_Impl->pattern, m_Impl->samples, i, j, k, m_Impl->d[0], m_Impl->d[1], m_Impl->d[2], m_Impl->nearMiss,
-                                  m_Impl->Sphere(0, i, j), m_Impl->Sphere(1, i, k));
+  return SolveTriangleWithSamples(m_Impl->pattern,
+                                  m_Impl->samples,
+                                  i,
+                                  j,
+                                  k,
+                                  m_Impl->d[0],
+                                  m_Impl->d[1],
+                                  m_Impl->d[2],
+                                  m_Impl->nearMiss,
+                                  m_Impl->Sphere(0, i, j),
+                                  m_Impl->Sphere(1, i, k));
 }
 
 std::vector<std::array<double, 3>>
-SolveDistanceTriangle(const FiducialPattern & pattern, int i, int j, int k, double dij, double dik, double djk, double nearMiss)
+SolveDistanceTriangle(const FiducialPattern & pattern, int i, int j, int k, double dij, double dik, double djk,
+                      double nearMiss)
 {
   DistanceTriangleSolver solver(pattern);
   solver.SetTriangle(dij, dik, djk, nearMiss);

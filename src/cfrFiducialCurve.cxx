@@ -38,7 +38,7 @@ MonotoneRoot(const ValueAndDerivative & fd, double lo, double hi, double flo)
     {
       hi = s;
     }
-    double       next = d != 0.0 ? s - fs / d : 0.5 * (lo + hi);
+    double next = d != 0.0 ? s - fs / d : 0.5 * (lo + hi);
     if (!(next > lo && next < hi))
     {
       next = 0.5 * (lo + hi); // Newton left the bracket: bisect instead
@@ -83,16 +83,8 @@ FiducialCurve::Segment(const Vector3 & from, const Vector3 & to)
 }
 
 FiducialCurve
-FiducialCurve::Helix(const Vector3 & center,
-                     const Vector3 & axis,
-                     const Vector3 & reference,
-                     double          radius,
-                     double          axialPitch,
-                     double          angularRate,
-                     double          phase,
-                     Handedness      handedness,
-                     double          s0,
-                     double          s1)
+FiducialCurve::Helix(const Vector3 & center, const Vector3 & axis, const Vector3 & reference, double radius,
+                     double axialPitch, double angularRate, double phase, Handedness handedness, double s0, double s1)
 {
   FiducialCurve c;
   c.m_Kind = Kind::Helix;
@@ -247,11 +239,11 @@ FiducialCurve::PlaneCrossings(const Vector3 & q, const Vector3 & n) const
     // π/ω. Where f' changes sign in a piece, its root (an extremum of f) splits the piece in two
     // on which f is monotone: each then holds at most one root.
     std::vector<double> cuts{ m_S0, m_S1 };
-    const double h = static_cast<double>(m_Handedness);
-    const double A = m_Reference.dot(n), B = h * m_Binormal.dot(n);
-    const double psi = std::atan2(B, A);
-    const double step = Pi / m_AngularRate;
-    const double first = (psi + 0.5 * Pi + m_Phase) / m_AngularRate;
+    const double        h = static_cast<double>(m_Handedness);
+    const double        A = m_Reference.dot(n), B = h * m_Binormal.dot(n);
+    const double        psi = std::atan2(B, A);
+    const double        step = Pi / m_AngularRate;
+    const double        first = (psi + 0.5 * Pi + m_Phase) / m_AngularRate;
     for (double s = first + std::ceil((m_S0 - first) / step) * step; s < m_S1; s += step)
     {
       cuts.push_back(s);
@@ -262,8 +254,9 @@ FiducialCurve::PlaneCrossings(const Vector3 & q, const Vector3 & n) const
     // no evaluation and its extremum no search. The same roots, for the pieces near the plane only.
     const double base = (m_Point - q).dot(n), rate = m_AxialPitch * m_Axis.dot(n);
     const double reach = std::abs(m_Radius) * (std::abs(A) + std::abs(B));
-    const double rounding =
-      1e-9 * n.norm() * (m_Point.norm() + q.norm() + 2 * std::abs(m_Radius) + std::abs(m_AxialPitch) * std::max(std::abs(m_S0), std::abs(m_S1)));
+    const double rounding = 1e-9 * n.norm() *
+                            (m_Point.norm() + q.norm() + 2 * std::abs(m_Radius) +
+                             std::abs(m_AxialPitch) * std::max(std::abs(m_S0), std::abs(m_S1)));
     const auto farFromPlane = [&](double a, double b) {
       const double la = base + rate * a, lb = base + rate * b;
       return (la < 0) == (lb < 0) && std::min(std::abs(la), std::abs(lb)) > reach + rounding;

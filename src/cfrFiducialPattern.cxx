@@ -101,19 +101,20 @@ FiducialPattern
 FiducialPattern::Paper()
 {
   const double r = PaperRadius, L = PaperLength, a = L / (2 * Pi);
-  const double omega[4] = { 60.0 / 360.0, 57.0 / 360.0, 63.0 / 360.0, 53.0 / 360.0 };      // Table 1
+  const double omega[4] = { 60.0 / 360.0, 57.0 / 360.0, 63.0 / 360.0, 53.0 / 360.0 };       // Table 1
   const double beta[4] = { 70 * Pi / 180, 110 * Pi / 180, 250 * Pi / 180, 290 * Pi / 180 }; // Table 1
   const FiducialCurve::Handedness hand[4] = { FiducialCurve::Handedness::Left,
                                               FiducialCurve::Handedness::Right,
                                               FiducialCurve::Handedness::Left,
                                               FiducialCurve::Handedness::Right };
-  std::vector<Fiducial> f;
+  std::vector<Fiducial>           f;
   f.push_back({ "line1", FiducialCurve::Line(Vector3(r, 0, 0), Vector3::UnitZ(), 0.0, L) });
   for (int i = 0; i < 4; ++i)
   {
-    f.push_back({ "helix" + std::to_string(i + 2),
-                  FiducialCurve::Helix(Vector3::Zero(), Vector3::UnitZ(), Vector3::UnitX(), r, a, omega[i], beta[i], hand[i],
-                                       0.0, 2 * Pi) });
+    f.push_back(
+      { "helix" + std::to_string(i + 2),
+        FiducialCurve::Helix(
+          Vector3::Zero(), Vector3::UnitZ(), Vector3::UnitX(), r, a, omega[i], beta[i], hand[i], 0.0, 2 * Pi) });
   }
   // The paper gives no tube size; 3 mm is a common MR/CT marker tube.
   return FiducialPattern("paper", 3.0, std::move(f));
@@ -122,9 +123,9 @@ FiducialPattern::Paper()
 FiducialPattern
 FiducialPattern::ZFrame()
 {
-  const double h = 30.0;
-  const Vector3 ends[8] = { { h, -h, -h }, { h, -h, h },  { h, h, -h },   { h, h, h },
-                            { -h, h, -h }, { -h, h, h }, { -h, -h, -h }, { -h, -h, h } };
+  const double          h = 30.0;
+  const Vector3         ends[8] = { { h, -h, -h }, { h, -h, h }, { h, h, -h },   { h, h, h },
+                                    { -h, h, -h }, { -h, h, h }, { -h, -h, -h }, { -h, -h, h } };
   std::vector<Fiducial> f;
   for (int i = 0; i < 7; ++i)
   {
@@ -139,9 +140,9 @@ FiducialPattern::NLocalizer()
 {
   // Three N-localizers (two upright rods and the diagonal between them) on the left, right and
   // front faces of a 190 × 190 × 120 mm box; generic dimensions, not a vendor's drawing.
-  const double w = 95.0, e = 60.0, top = 120.0;
+  const double          w = 95.0, e = 60.0, top = 120.0;
   std::vector<Fiducial> f;
-  const auto addN = [&](const std::string & face, const Vector3 & origin, const Vector3 & across) {
+  const auto            addN = [&](const std::string & face, const Vector3 & origin, const Vector3 & across) {
     const Vector3 a = origin - e * across, b = origin + e * across, up(0, 0, top);
     f.push_back({ face + "-a", FiducialCurve::Segment(a, a + up) });
     f.push_back({ face + "-diagonal", FiducialCurve::Segment(a + up, b) });
@@ -158,11 +159,11 @@ FiducialPattern::ZFrameZ003()
 {
   // The BRP cover template's nine rods (shared/data/frames/README.md), given in RAS-style axes:
   // x and y negated for the LPS-like device frame.
-  const double ras[9][2][3] = { { { 61, 35, 35 }, { 61, 35, -35 } },       { { 61, 35, -35 }, { 61, -35, 35 } },
-                                { { 61, -35, 35 }, { 61, -35, -35 } },     { { 35, -115, 35 }, { 35, -115, -35 } },
-                                { { 35, -115, -35 }, { -35, -115, 35 } },  { { -35, -115, 35 }, { -35, -115, -35 } },
-                                { { -61, -35, 35 }, { -61, -35, -35 } },   { { -61, -35, -35 }, { -61, 35, 35 } },
-                                { { -61, 35, 35 }, { -61, 35, -35 } } };
+  const double          ras[9][2][3] = { { { 61, 35, 35 }, { 61, 35, -35 } },      { { 61, 35, -35 }, { 61, -35, 35 } },
+                                         { { 61, -35, 35 }, { 61, -35, -35 } },    { { 35, -115, 35 }, { 35, -115, -35 } },
+                                         { { 35, -115, -35 }, { -35, -115, 35 } }, { { -35, -115, 35 }, { -35, -115, -35 } },
+                                         { { -61, -35, 35 }, { -61, -35, -35 } },  { { -61, -35, -35 }, { -61, 35, 35 } },
+                                         { { -61, 35, 35 }, { -61, 35, -35 } } };
   std::vector<Fiducial> f;
   for (int i = 0; i < 9; ++i)
   {
@@ -183,15 +184,15 @@ FiducialPattern::LeksellG()
     const char * name;
     Vector3      from, to;
   };
-  const Rod rods[9] = { { "left-A", { -95, 60, -60 }, { -95, 60, 60 } },
-                        { "left-diagonal", { -95, 60, 60 }, { -95, -60, -60 } },
-                        { "left-C", { -95, -60, -60 }, { -95, -60, 60 } },
-                        { "anterior-D", { -60, -115, -60 }, { -60, -115, 60 } },
-                        { "anterior-diagonal", { -60, -115, 60 }, { 60, -115, -60 } },
-                        { "anterior-F", { 60, -115, -60 }, { 60, -115, 60 } },
-                        { "right-G", { 95, 60, -60 }, { 95, 60, 60 } },
-                        { "right-diagonal", { 95, 60, 60 }, { 95, -60, -60 } },
-                        { "right-I", { 95, -60, -60 }, { 95, -60, 60 } } };
+  const Rod             rods[9] = { { "left-A", { -95, 60, -60 }, { -95, 60, 60 } },
+                                    { "left-diagonal", { -95, 60, 60 }, { -95, -60, -60 } },
+                                    { "left-C", { -95, -60, -60 }, { -95, -60, 60 } },
+                                    { "anterior-D", { -60, -115, -60 }, { -60, -115, 60 } },
+                                    { "anterior-diagonal", { -60, -115, 60 }, { 60, -115, -60 } },
+                                    { "anterior-F", { 60, -115, -60 }, { 60, -115, 60 } },
+                                    { "right-G", { 95, 60, -60 }, { 95, 60, 60 } },
+                                    { "right-diagonal", { 95, 60, 60 }, { 95, -60, -60 } },
+                                    { "right-I", { 95, -60, -60 }, { 95, -60, 60 } } };
   std::vector<Fiducial> f;
   for (const Rod & r : rods)
   {
@@ -249,9 +250,9 @@ std::vector<Crossing>
 ComputeCrossings(const FiducialPattern & pattern, const RigidTransform & deviceFromImage, const ImagePlane & plane)
 {
   // Intersect in the device frame, where the curves live, then map the points back.
-  const Vector3        q = deviceFromImage(plane.origin);
-  const Vector3        n = deviceFromImage.R * plane.Normal();
-  const RigidTransform imageFromDevice = deviceFromImage.Inverse();
+  const Vector3         q = deviceFromImage(plane.origin);
+  const Vector3         n = deviceFromImage.R * plane.Normal();
+  const RigidTransform  imageFromDevice = deviceFromImage.Inverse();
   std::vector<Crossing> out;
   for (std::size_t i = 0; i < pattern.size(); ++i)
   {
@@ -264,7 +265,8 @@ ComputeCrossings(const FiducialPattern & pattern, const RigidTransform & deviceF
 }
 
 SliceObservation
-SimulateSlice(const FiducialPattern & pattern, const RigidTransform & deviceFromImage, const ImagePlane & plane, bool labelled)
+SimulateSlice(const FiducialPattern & pattern, const RigidTransform & deviceFromImage, const ImagePlane & plane,
+              bool labelled)
 {
   SliceObservation slice;
   slice.plane = plane;

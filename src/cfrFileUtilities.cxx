@@ -267,8 +267,8 @@ TemporaryDirectorySibling(const std::string & path)
   std::error_code   ec;
   if (!fs::create_directory(temporary, ec))
   {
-    throw std::runtime_error(path + ": cannot create the directory " + temporary + " beside it: " +
-                             (ec ? ec.message() : std::string("it exists")));
+    throw std::runtime_error(path + ": cannot create the directory " + temporary +
+                             " beside it: " + (ec ? ec.message() : std::string("it exists")));
   }
   InstallCleanupHandler();
   Register(temporary, true);
@@ -369,7 +369,9 @@ WriteFileAtomically(const std::string & path, const std::string & text)
 std::string
 PrepareTextInput(std::string & text)
 {
-  const auto startsWith = [&](const char * bytes, std::size_t n) { return text.size() >= n && text.compare(0, n, bytes, n) == 0; };
+  const auto startsWith = [&](const char * bytes, std::size_t n) {
+    return text.size() >= n && text.compare(0, n, bytes, n) == 0;
+  };
   if (startsWith("\xFF\xFE\0\0", 4) || startsWith("\0\0\xFE\xFF", 4))
   {
     return "is UTF-32 text; save it as UTF-8";

@@ -25,7 +25,7 @@ Unskew(const Matrix3 & N)
 Matrix3
 RotationFromVector(const Vector3 & w)
 {
-  const double theta = w.norm();
+  const double  theta = w.norm();
   const Matrix3 K = Skew(w);
   if (theta < 1e-8)
   {
@@ -45,7 +45,7 @@ Matrix3
 NearestRotation(const Matrix3 & M)
 {
   Eigen::JacobiSVD<Matrix3> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Matrix3 D = Matrix3::Identity();
+  Matrix3                   D = Matrix3::Identity();
   D(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1.0 : 1.0;
   return svd.matrixU() * D * svd.matrixV().transpose();
 }
@@ -107,7 +107,7 @@ UnitVector(const Vector3 & v)
 ImagePlane
 ImagePlane::FromNormal(const Vector3 & origin, const Vector3 & normal)
 {
-  ImagePlane  p;
+  ImagePlane    p;
   const Vector3 n = UnitVector(normal);
   // Any unit vector ⟂ n; start from the axis least aligned with n for accuracy.
   Eigen::Index k;

@@ -32,16 +32,14 @@ AnatomicalDirection(const std::string & name)
     return Vector3::UnitZ();
   if (name == "inferior")
     return -Vector3::UnitZ();
-  throw std::invalid_argument("unknown direction \"" + name + "\"; choose left, right, anterior, posterior, superior or inferior");
+  throw std::invalid_argument("unknown direction \"" + name +
+                              "\"; choose left, right, anterior, posterior, superior or inferior");
 }
 
 PoseResult
-ChooseOrientation(const FiducialPattern &               pattern,
-                  const std::vector<SliceObservation> & slices,
-                  const PoseResult &                    result,
-                  const Vector3 &                       deviceAxis,
-                  const Vector3 &                       imageDirection,
-                  const SolverOptions &                 options)
+ChooseOrientation(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices,
+                  const PoseResult & result, const Vector3 & deviceAxis, const Vector3 & imageDirection,
+                  const SolverOptions & options)
 {
   if (result.status != PoseStatus::Ambiguous)
   {
@@ -75,8 +73,8 @@ ChooseOrientation(const FiducialPattern &               pattern,
   }
 
   // The alternative: relabel the points the solver used by their nearest crossings there.
-  const RigidTransform       start = poses[facing.front()];
-  const double               gate = options.outlierDistance > 0 ? options.outlierDistance : std::max(1.0, pattern.GetTubeDiameter());
+  const RigidTransform start = poses[facing.front()];
+  const double gate = options.outlierDistance > 0 ? options.outlierDistance : std::max(1.0, pattern.GetTubeDiameter());
   std::vector<LabelledPoint> points;
   for (std::size_t k = 0; k < slices.size() && k < result.slices.size(); ++k)
   {
@@ -136,8 +134,8 @@ ChooseOrientation(const FiducialPattern &               pattern,
   }
   ComputeResiduals(pattern, slices, chosen);
   const int n = static_cast<int>(points.size());
-  chosen.noiseSigma = options.noiseSigma > 0 ? options.noiseSigma
-                                             : (2 * n > 6 ? std::sqrt(refined.sumSquares / (2 * n - 6)) : 0.0);
+  chosen.noiseSigma =
+    options.noiseSigma > 0 ? options.noiseSigma : (2 * n > 6 ? std::sqrt(refined.sumSquares / (2 * n - 6)) : 0.0);
   chosen.hasCovariance = refined.valid && chosen.noiseSigma > 0 &&
                          CovarianceFromInformation(refined.information, chosen.noiseSigma, chosen.covariance);
   if (chosen.hasCovariance)
@@ -148,8 +146,8 @@ ChooseOrientation(const FiducialPattern &               pattern,
     }
   }
   std::ostringstream message;
-  message << "the pose facing the given direction (of " << poses.size() << " that fit equally well), "
-          << n << " points relabelled and refined; rms residual " << chosen.rmsResidual << " mm";
+  message << "the pose facing the given direction (of " << poses.size() << " that fit equally well), " << n
+          << " points relabelled and refined; rms residual " << chosen.rmsResidual << " mm";
   chosen.status = refined.valid && refined.converged && n >= 4 ? PoseStatus::Converged : PoseStatus::Failed;
   if (chosen.status != PoseStatus::Converged)
   {
@@ -160,23 +158,37 @@ ChooseOrientation(const FiducialPattern &               pattern,
   {
     // The pose facing the given way is judged as the solver's own would be: it must pass too.
     const std::size_t alternative = facing.front() - 1;
-    const Verdict &   before = alternative < result.alternativeFits.size() && result.alternativeFits[alternative].verdict.judged
-                                 ? result.alternativeFits[alternative].verdict
-                                 : result.verdict;
-    const double verdictGate = options.outlierDistance > 0 ? options.outlierDistance : std::max(pattern.GetTubeDiameter(), 6 * options.noiseSigma);
-    Verdict v = JudgePose(pattern, slices, chosen.deviceFromImage, points, refined.residuals, {}, verdictGate, before.expectedSigma,
-                          before.expectedSigmaSource, options.verdict);
+    const Verdict &   before =
+      alternative < result.alternativeFits.size() && result.alternativeFits[alternative].verdict.judged
+          ? result.alternativeFits[alternative].verdict
+          : result.verdict;
+    const double verdictGate = options.outlierDistance > 0
+                                 ? options.outlierDistance
+                                 : std::max(pattern.GetTubeDiameter(), 6 * options.noiseSigma);
+    Verdict      v = JudgePose(pattern,
+                          slices,
+                          chosen.deviceFromImage,
+                          points,
+                          refined.residuals,
+                          {},
+                          verdictGate,
+                          before.expectedSigma,
+                          before.expectedSigmaSource,
+                          options.verdict);
     v.tracksSplit = before.tracksSplit; // the tracks are the solver's: as it judged them at this pose
     v.tracksUnexplained = before.tracksUnexplained;
     v.explainsFrame = v.explainsFrame && v.tracksSplit == 0;
     chosen.verdict = v;
-    chosen.scale = CheckScale(pattern, slices, chosen.deviceFromImage, points, options.noiseSigma, options.scaleTolerance);
+    chosen.scale =
+      CheckScale(pattern, slices, chosen.deviceFromImage, points, options.noiseSigma, options.scaleTolerance);
     if (!v.Passed())
     {
       chosen.status = PoseStatus::PatternMismatch;
-      message << "; but that pose does not fit: rms residual " << chosen.rmsResidual << " mm where " << v.expectedSigma * std::sqrt(2.0)
-              << " mm is expected, " << v.crossingsFound << " of " << v.crossingsPredicted << " predicted crossings found"
-              << (v.significant ? "" : ", a match no better than chance") << " — is the pattern, or the direction given for the frame, right?";
+      message << "; but that pose does not fit: rms residual " << chosen.rmsResidual << " mm where "
+              << v.expectedSigma * std::sqrt(2.0) << " mm is expected, " << v.crossingsFound << " of "
+              << v.crossingsPredicted << " predicted crossings found"
+              << (v.significant ? "" : ", a match no better than chance")
+              << " — is the pattern, or the direction given for the frame, right?";
     }
   }
   chosen.message = message.str();

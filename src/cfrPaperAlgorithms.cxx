@@ -110,12 +110,8 @@ ParametersOnFiducials(const FiducialPattern & pattern, const std::vector<int> & 
 // The verdict, judged as the robust solver's fit is: by the in-plane distance from every used
 // point to its fiducial's crossing at the found pose.
 PoseResult
-Finish(const FiducialPattern &                pattern,
-       const std::vector<SliceObservation> & slices,
-       PoseResult                             result,
-       bool                                   converged,
-       bool                                   onFiducials,
-       const SolverOptions &                  options)
+Finish(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices, PoseResult result, bool converged,
+       bool onFiducials, const SolverOptions & options)
 {
   ComputeResiduals(pattern, slices, result);
   double worst = 0.0;
@@ -145,9 +141,10 @@ Finish(const FiducialPattern &                pattern,
   else if (missing > 0 || !(worst <= tolerance))
   {
     result.status = PoseStatus::Failed;
-    result.message = missing > 0 ? std::to_string(missing) + " labelled points have no crossing of their fiducial at the found pose"
-                                 : "converged to a largest residual of " + std::to_string(worst) + " mm (tolerance " +
-                                     std::to_string(tolerance) + " mm): a local minimum, or the data do not fit the pattern";
+    result.message =
+      missing > 0 ? std::to_string(missing) + " labelled points have no crossing of their fiducial at the found pose"
+                  : "converged to a largest residual of " + std::to_string(worst) + " mm (tolerance " +
+                      std::to_string(tolerance) + " mm): a local minimum, or the data do not fit the pattern";
   }
   else
   {
@@ -165,23 +162,18 @@ using Vector6 = Eigen::Matrix<double, 6, 1>;
 // Σ C_iᵀ P_i C_i p = −α Σ C_iᵀ P_i δ_i, P_i = I − h_i h_iᵀ/‖h_i‖²: linear in the points where
 // the dense M (3n × (n + 6)) was quadratic. Solved rank-revealing, as M was. False if not finite.
 bool
-SolveJointStep(const Matrix3 &              R,
-               const std::vector<Vector3> & y,
-               const std::vector<Vector3> & tangent,
-               const std::vector<Vector3> & delta,
-               double                       gain,
-               VectorX &                    sDot,
-               Vector6 &                    pose)
+SolveJointStep(const Matrix3 & R, const std::vector<Vector3> & y, const std::vector<Vector3> & tangent,
+               const std::vector<Vector3> & delta, double gain, VectorX & sDot, Vector6 & pose)
 {
-  const std::size_t                  n = y.size();
-  Matrix6                            S = Matrix6::Zero();
-  Vector6                            g = Vector6::Zero();
+  const std::size_t                        n = y.size();
+  Matrix6                                  S = Matrix6::Zero();
+  Vector6                                  g = Vector6::Zero();
   std::vector<Eigen::Matrix<double, 3, 6>> C(n);
   for (std::size_t i = 0; i < n; ++i)
   {
     C[i] << Skew(R * y[i]), -Matrix3::Identity();
-    const Vector3 & h = tangent[i];
-    const Matrix3   P = Matrix3::Identity() - h * h.transpose() / h.squaredNorm();
+    const Vector3 &                   h = tangent[i];
+    const Matrix3                     P = Matrix3::Identity() - h * h.transpose() / h.squaredNorm();
     const Eigen::Matrix<double, 6, 3> CtP = C[i].transpose() * P;
     S.noalias() += CtP * C[i];
     g.noalias() -= gain * (CtP * delta[i]);
@@ -198,7 +190,8 @@ SolveJointStep(const Matrix3 &              R,
 } // namespace
 
 PoseResult
-SolvePaperDistance(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices, const SolverOptions & options)
+SolvePaperDistance(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices,
+                   const SolverOptions & options)
 {
   PoseResult result;
   result.algorithm = Algorithm::PaperDistance;
@@ -310,7 +303,8 @@ SolvePaperDistance(const FiducialPattern & pattern, const std::vector<SliceObser
 }
 
 PoseResult
-SolvePaperJoint(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices, const SolverOptions & options)
+SolvePaperJoint(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices,
+                const SolverOptions & options)
 {
   PoseResult result;
   result.algorithm = Algorithm::PaperJoint;

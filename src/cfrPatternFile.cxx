@@ -18,7 +18,7 @@ namespace cfr
 namespace
 {
 using Json = nlohmann::json;
-constexpr double Pi = 3.14159265358979323846;
+constexpr double       Pi = 3.14159265358979323846;
 constexpr const char * FormatName = "curve-fiducial-pattern";
 constexpr int          FormatVersion = 1;
 constexpr double       NumberLimit = 1e6;
@@ -201,9 +201,16 @@ ParseCurve(Reader & r)
       r.Fail(r.Field("handedness"), "must be \"left\" or \"right\", not \"" + hand + "\"");
     }
     const std::vector<double> range = r.Numbers("range", 2);
-    return FiducialCurve::Helix(c, axis, ref, radius, pitch, rate, phase,
+    return FiducialCurve::Helix(c,
+                                axis,
+                                ref,
+                                radius,
+                                pitch,
+                                rate,
+                                phase,
                                 hand == "left" ? FiducialCurve::Handedness::Left : FiducialCurve::Handedness::Right,
-                                range[0], range[1]);
+                                range[0],
+                                range[1]);
   }
   r.Fail(r.Field("type"), "must be \"line\" or \"helix\", not \"" + type + "\"");
 }
@@ -223,7 +230,8 @@ ParsePattern(const std::string & jsonText, const std::string & source)
   std::vector<Frame> path;
   const auto         callback = [&path](int, Json::parse_event_t event, Json & parsed) {
     using E = Json::parse_event_t;
-    if ((event == E::object_start || event == E::array_start || event == E::value) && !path.empty() && path.back().array)
+    if ((event == E::object_start || event == E::array_start || event == E::value) && !path.empty() &&
+        path.back().array)
     {
       ++path.back().index;
     }
@@ -325,11 +333,12 @@ std::string
 PatternToJson(const FiducialPattern & pattern)
 {
   using Ordered = nlohmann::ordered_json; // fields in the documented order
-  const auto array = [](const Vector3 & v) { return Ordered::array({ v.x(), v.y(), v.z() }); };
+  const auto         array = [](const Vector3 & v) { return Ordered::array({ v.x(), v.y(), v.z() }); };
   std::ostringstream out;
   out << "{\n  \"format\": \"" << FormatName << "\",\n  \"version\": " << FormatVersion
-      << ",\n  \"name\": " << Ordered(pattern.GetName()).dump() << ",\n  \"units\": \"mm\",\n  \"tube_diameter_mm\": "
-      << Ordered(pattern.GetTubeDiameter()).dump() << ",\n  \"fiducials\": [";
+      << ",\n  \"name\": " << Ordered(pattern.GetName()).dump()
+      << ",\n  \"units\": \"mm\",\n  \"tube_diameter_mm\": " << Ordered(pattern.GetTubeDiameter()).dump()
+      << ",\n  \"fiducials\": [";
   const char * separator = "\n    ";
   for (const Fiducial & f : pattern.GetFiducials())
   {

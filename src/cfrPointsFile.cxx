@@ -68,9 +68,11 @@ SplitCsv(const std::string & line)
 
 // Coordinates (mm) and areas (mm²) beyond a kilometre are no scanner's: refusing them keeps every
 // sum and product the solvers form finite.
-constexpr double CoordinateLimit = 1e6;
-constexpr double WeightLimit = 1e6;
-const std::vector<std::string> KnownColumns = { "slice", "x", "y", "z", "fiducial", "nx", "ny", "nz", "weight", "area" };
+constexpr double               CoordinateLimit = 1e6;
+constexpr double               WeightLimit = 1e6;
+const std::vector<std::string> KnownColumns = {
+  "slice", "x", "y", "z", "fiducial", "nx", "ny", "nz", "weight", "area"
+};
 
 // Throws PointsFileError naming the source and the line (0: the whole file).
 struct Failure
@@ -107,7 +109,9 @@ ParseHeader(const std::vector<std::string> & cells, int line, const Failure & fa
     const std::string name = Lower(cells[i]);
     if (std::find(KnownColumns.begin(), KnownColumns.end(), name) == KnownColumns.end())
     {
-      fail(line, "unknown column \"" + cells[i] + "\"; the columns are slice,x,y,z and optionally fiducial, nx,ny,nz, weight, area");
+      fail(line,
+           "unknown column \"" + cells[i] +
+             "\"; the columns are slice,x,y,z and optionally fiducial, nx,ny,nz, weight, area");
     }
     if (header.column.count(name))
     {
@@ -119,7 +123,9 @@ ParseHeader(const std::vector<std::string> & cells, int line, const Failure & fa
   {
     if (!header.column.count(required))
     {
-      fail(line, std::string("the header has no \"") + required + "\" column; the first line must name the columns, e.g. slice,x,y,z");
+      fail(line,
+           std::string("the header has no \"") + required +
+             "\" column; the first line must name the columns, e.g. slice,x,y,z");
     }
   }
   const auto normals = header.column.count("nx") + header.column.count("ny") + header.column.count("nz");
@@ -134,7 +140,8 @@ ParseHeader(const std::vector<std::string> & cells, int line, const Failure & fa
 
 // A finite number (an underflow to zero is its value); with a limit, at most that in magnitude.
 double
-ParseNumber(const std::string & name, const std::string & cell, double limit, const char * unit, int line, const Failure & fail)
+ParseNumber(const std::string & name, const std::string & cell, double limit, const char * unit, int line,
+            const Failure & fail)
 {
   char * end = nullptr;
   errno = 0;
@@ -145,8 +152,9 @@ ParseNumber(const std::string & name, const std::string & cell, double limit, co
   }
   if (std::isinf(v))
   {
-    fail(line, name + " = \"" + cell + "\" is out of range: " +
-                 (errno == ERANGE ? "it overflows a double" : "an infinity is not a measurement"));
+    fail(line,
+         name + " = \"" + cell +
+           "\" is out of range: " + (errno == ERANGE ? "it overflows a double" : "an infinity is not a measurement"));
   }
   if (limit > 0 && std::abs(v) > limit)
   {
@@ -172,20 +180,25 @@ ParseLabel(const std::string & name, const FiducialPattern & pattern, int line, 
     {
       names += (names.empty() ? "" : ", ") + f.name;
     }
-    fail(line, "fiducial \"" + name + "\" is not in pattern \"" + pattern.GetName() + "\" (" + names + "); leave it empty when unknown");
+    fail(line,
+         "fiducial \"" + name + "\" is not in pattern \"" + pattern.GetName() + "\" (" + names +
+           "); leave it empty when unknown");
   }
   return label;
 }
 
 Row
-ParseRow(const std::vector<std::string> & cells, const Header & header, const FiducialPattern & pattern, int line, const Failure & fail)
+ParseRow(const std::vector<std::string> & cells, const Header & header, const FiducialPattern & pattern, int line,
+         const Failure & fail)
 {
   const auto number = [&](const std::string & name, double limit, const char * unit) {
     return ParseNumber(name, cells[header.column.at(name)], limit, unit, line, fail);
   };
   Row row;
   row.line = line;
-  row.point.position = { number("x", CoordinateLimit, " mm"), number("y", CoordinateLimit, " mm"), number("z", CoordinateLimit, " mm") };
+  row.point.position = { number("x", CoordinateLimit, " mm"),
+                         number("y", CoordinateLimit, " mm"),
+                         number("z", CoordinateLimit, " mm") };
   if (header.column.count("weight"))
   {
     row.point.weight = number("weight", WeightLimit, "");
@@ -217,7 +230,8 @@ ParseRow(const std::vector<std::string> & cells, const Header & header, const Fi
 
 // The normal the rows give (all the same), or the one fitted to their points.
 Vector3
-SliceNormal(const std::string & id, const std::vector<Row> & rows, const Vector3 & centroid, bool given, const Failure & fail)
+SliceNormal(const std::string & id, const std::vector<Row> & rows, const Vector3 & centroid, bool given,
+            const Failure & fail)
 {
   if (given)
   {
@@ -233,8 +247,9 @@ SliceNormal(const std::string & id, const std::vector<Row> & rows, const Vector3
   }
   if (rows.size() < 3)
   {
-    fail(rows.front().line, "slice \"" + id + "\" has " + std::to_string(rows.size()) +
-                              " point(s): its plane needs 3 non-collinear points, or give nx,ny,nz");
+    fail(rows.front().line,
+         "slice \"" + id + "\" has " + std::to_string(rows.size()) +
+           " point(s): its plane needs 3 non-collinear points, or give nx,ny,nz");
   }
   Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
   for (const Row & row : rows)
@@ -256,7 +271,8 @@ SliceNormal(const std::string & id, const std::vector<Row> & rows, const Vector3
 }
 
 SliceObservation
-BuildSlice(const std::string & id, const std::vector<Row> & rows, bool normalsGiven, double planeTolerance, const Failure & fail)
+BuildSlice(const std::string & id, const std::vector<Row> & rows, bool normalsGiven, double planeTolerance,
+           const Failure & fail)
 {
   Vector3 centroid = Vector3::Zero();
   for (const Row & row : rows)
@@ -287,8 +303,8 @@ PointsFile
 ParsePointsFile(const std::string & csvText, const std::string & source, const FiducialPattern & pattern,
                 double planeTolerance)
 {
-  const Failure fail{ source };
-  std::string   text = csvText;
+  const Failure     fail{ source };
+  std::string       text = csvText;
   const std::string problem = PrepareTextInput(text);
   if (!problem.empty())
   {
@@ -318,7 +334,8 @@ ParsePointsFile(const std::string & csvText, const std::string & source, const F
     }
     if (cells.size() != header.column.size())
     {
-      fail(lineNumber, "has " + std::to_string(cells.size()) + " fields, the header " + std::to_string(header.column.size()));
+      fail(lineNumber,
+           "has " + std::to_string(cells.size()) + " fields, the header " + std::to_string(header.column.size()));
     }
     const std::string & id = cells[header.column.at("slice")];
     if (id.empty())
@@ -389,8 +406,8 @@ PointsFileToCsv(const std::vector<SliceObservation> & slices, const FiducialPatt
     {
       const bool labelled = p.label >= 0 && p.label < static_cast<int>(pattern.size());
       out << id << ',' << p.position.x() << ',' << p.position.y() << ',' << p.position.z() << ','
-          << (labelled ? CsvCell(pattern.GetFiducials()[p.label].name) : std::string()) << ',' << n.x() << ',' << n.y() << ','
-          << n.z() << '\n';
+          << (labelled ? CsvCell(pattern.GetFiducials()[p.label].name) : std::string()) << ',' << n.x() << ',' << n.y()
+          << ',' << n.z() << '\n';
     }
   }
   return out.str();

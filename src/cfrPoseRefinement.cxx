@@ -20,9 +20,9 @@ struct Evaluation
 {
   bool                     valid = true;
   std::vector<CrossingFit> fits;
-  std::vector<Vector3>     x, h;  ///< per point: the crossing and the tangent there (device frame)
+  std::vector<Vector3>     x, h;   ///< per point: the crossing and the tangent there (device frame)
   std::vector<PlaneAtPose> planes; ///< the planes at the pose, one per run of points on a slice
-  std::vector<int>         plane; ///< per point: its entry in `planes`
+  std::vector<int>         plane;  ///< per point: its entry in `planes`
   double                   cost = 0.0;
   double                   sumSquares = 0.0;
 };
@@ -51,14 +51,9 @@ IrlsWeight(double r, double k)
 // the point's own s. Given a cost to beat, it stops once the
 // cost reaches it (the sum of non-negative terms, rounded, can only grow): that step is rejected.
 void
-Evaluate(const FiducialPattern &              pattern,
-         const std::vector<SliceObservation> & slices,
-         const RigidTransform &               pose,
-         const std::vector<LabelledPoint> &   points,
-         const Evaluation *                   from,
-         double                               k,
-         double                               costToBeat,
-         Evaluation &                         e)
+Evaluate(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices, const RigidTransform & pose,
+         const std::vector<LabelledPoint> & points, const Evaluation * from, double k, double costToBeat,
+         Evaluation & e)
 {
   e.valid = true;
   e.cost = 0.0;
@@ -85,8 +80,16 @@ Evaluate(const FiducialPattern &              pattern,
       e.x[i] = from->x[i];
       e.h[i] = from->h[i];
     }
-    if (!PredictCrossing(pattern.Curve(p.fiducial), pose, slice.plane, e.planes.back(), slice.points[p.point].position,
-                         from ? from->fits[i].s : p.s, fit, e.x[i], e.h[i], from != nullptr))
+    if (!PredictCrossing(pattern.Curve(p.fiducial),
+                         pose,
+                         slice.plane,
+                         e.planes.back(),
+                         slice.points[p.point].position,
+                         from ? from->fits[i].s : p.s,
+                         fit,
+                         e.x[i],
+                         e.h[i],
+                         from != nullptr))
     {
       e.valid = false;
       return;
@@ -113,16 +116,13 @@ AddJacobians(Evaluation & e)
 } // namespace
 
 RefinementResult
-RefinePose(const FiducialPattern &              pattern,
-           const std::vector<SliceObservation> & slices,
-           const RigidTransform &               start,
-           std::vector<LabelledPoint> &         points,
-           const RefinementOptions &            options)
+RefinePose(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices, const RigidTransform & start,
+           std::vector<LabelledPoint> & points, const RefinementOptions & options)
 {
   RefinementResult out;
   out.deviceFromImage = start;
-  const double     k = options.huberThreshold;
-  Evaluation       current, next;
+  const double k = options.huberThreshold;
+  Evaluation   current, next;
   Evaluate(pattern, slices, start, points, nullptr, k, std::numeric_limits<double>::infinity(), current);
   if (!current.valid || points.empty())
   {

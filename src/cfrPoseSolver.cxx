@@ -5,6 +5,7 @@
 #include "cfrPoseSolver.h"
 
 #include "cfrCrossingModel.h"
+#include "cfrEnumNames.h"
 #include "cfrPaperAlgorithms.h"
 #include "cfrRobustSolver.h"
 
@@ -14,62 +15,44 @@
 
 namespace cfr
 {
+namespace
+{
+constexpr EnumNames<PoseStatus, 8> PoseStatusNames{ { { PoseStatus::Converged, "converged" },
+                                                      { PoseStatus::NotConverged, "not-converged" },
+                                                      { PoseStatus::Ambiguous, "ambiguous" },
+                                                      { PoseStatus::UnderDetermined, "under-determined" },
+                                                      { PoseStatus::NoFrame, "no-frame" },
+                                                      { PoseStatus::PatternMismatch, "does-not-fit" },
+                                                      { PoseStatus::BudgetSpent, "budget-spent" },
+                                                      { PoseStatus::Failed, "failed" } } };
+// "distance" and "joint": the paper's own names, accepted as aliases.
+constexpr EnumNames<Algorithm, 5> AlgorithmNames{ { { Algorithm::Robust, "robust" },
+                                                    { Algorithm::PaperDistance, "paper1" },
+                                                    { Algorithm::PaperJoint, "paper2" },
+                                                    { Algorithm::PaperDistance, "distance" },
+                                                    { Algorithm::PaperJoint, "joint" } } };
+} // namespace
+
 const char *
 ToString(PoseStatus status)
 {
-  switch (status)
-  {
-    case PoseStatus::Converged:
-      return "converged";
-    case PoseStatus::NotConverged:
-      return "not-converged";
-    case PoseStatus::Ambiguous:
-      return "ambiguous";
-    case PoseStatus::UnderDetermined:
-      return "under-determined";
-    case PoseStatus::NoFrame:
-      return "no-frame";
-    case PoseStatus::PatternMismatch:
-      return "does-not-fit";
-    case PoseStatus::BudgetSpent:
-      return "budget-spent";
-    case PoseStatus::Failed:
-      break;
-  }
-  return "failed";
+  return NameOf(PoseStatusNames, status, "failed");
 }
 
 const char *
 ToString(Algorithm algorithm)
 {
-  switch (algorithm)
-  {
-    case Algorithm::PaperDistance:
-      return "paper1";
-    case Algorithm::PaperJoint:
-      return "paper2";
-    case Algorithm::Robust:
-      break;
-  }
-  return "robust";
+  return NameOf(AlgorithmNames, algorithm, "robust");
 }
 
 Algorithm
 AlgorithmFromString(const std::string & name)
 {
-  if (name == "robust")
+  if (const auto algorithm = ValueOf(AlgorithmNames, name))
   {
-    return Algorithm::Robust;
+    return *algorithm;
   }
-  if (name == "paper1" || name == "distance")
-  {
-    return Algorithm::PaperDistance;
-  }
-  if (name == "paper2" || name == "joint")
-  {
-    return Algorithm::PaperJoint;
-  }
-  throw std::invalid_argument("unknown algorithm \"" + name + "\"; choose robust, paper1 or paper2");
+  throw std::invalid_argument("unknown algorithm \"" + name + "\"; choose " + NamesOf(AlgorithmNames));
 }
 
 PoseResult
@@ -88,7 +71,8 @@ SolvePose(const FiducialPattern & pattern, const std::vector<SliceObservation> &
     return SolveRobust(pattern, slices, options);
   }
   const auto paper = [&](const std::vector<SliceObservation> & s, const SolverOptions & o) {
-    return options.algorithm == Algorithm::PaperDistance ? SolvePaperDistance(pattern, s, o) : SolvePaperJoint(pattern, s, o);
+    return options.algorithm == Algorithm::PaperDistance ? SolvePaperDistance(pattern, s, o)
+                                                         : SolvePaperJoint(pattern, s, o);
   };
   if (options.start != StartingPoint::Robust)
   {

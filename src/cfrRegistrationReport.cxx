@@ -94,7 +94,8 @@ namespace
 // The report's parts, each adding its fields in the schema's order (docs/report-schema.md).
 
 void
-AddRunAndPattern(Json & report, const FiducialPattern & pattern, const PoseResult & result, const RegistrationContext & context)
+AddRunAndPattern(Json & report, const FiducialPattern & pattern, const PoseResult & result,
+                 const RegistrationContext & context)
 {
   report["schema"] = RegistrationReportSchema;
   report["tool"] = { { "name", context.tool }, { "version", context.toolVersion } };
@@ -129,7 +130,8 @@ AddTransforms(Json & report, const PoseResult & result, const RegistrationContex
                      "x_A = M x_B, M 4x4 row-major.";
   report["image_from_device"] = ok ? MatrixJson(imageFromDevice.Matrix()) : Json(nullptr);
   report["device_from_image"] = ok ? MatrixJson(deviceFromImage.Matrix()) : Json(nullptr);
-  report["robot_from_device"] = context.hasRobotFromDevice ? MatrixJson(context.robotFromDevice.Matrix()) : Json(nullptr);
+  report["robot_from_device"] =
+    context.hasRobotFromDevice ? MatrixJson(context.robotFromDevice.Matrix()) : Json(nullptr);
   report["image_from_robot"] = ok ? MatrixJson(imageFromRobot.Matrix()) : Json(nullptr);
   report["robot_from_image"] = ok ? MatrixJson(imageFromRobot.Inverse().Matrix()) : Json(nullptr);
 }
@@ -157,8 +159,9 @@ AddFit(Json & report, const PoseResult & result, const RegistrationContext & con
     }
     cov.push_back(row);
   }
-  report["covariance"] = { { "parameters", "theta_x, theta_y, theta_z [rad], t_x, t_y, t_z [mm]: "
-                                           "device_from_image perturbed as x -> exp(matr(theta)) x + t" },
+  report["covariance"] = { { "parameters",
+                             "theta_x, theta_y, theta_z [rad], t_x, t_y, t_z [mm]: "
+                             "device_from_image perturbed as x -> exp(matr(theta)) x + t" },
                            { "matrix", cov } };
 }
 
@@ -185,20 +188,22 @@ AddVerdict(Json & report, const PoseResult & result)
                                         { "log10_false_alarms", NumberOrNull(v.log10FalseAlarms) },
                                         { "significant", v.significant } };
   const ScaleCheck & c = result.scale;
-  report["scale_check"] = !c.estimated ? Json(nullptr)
-                                       : Json{ { "scale", c.scale },
-                                               { "sigma", c.sigma },
-                                               { "in_plane", c.separate ? Json(c.inPlane) : Json(nullptr) },
-                                               { "in_plane_sigma", c.separate ? Json(c.inPlaneSigma) : Json(nullptr) },
-                                               { "through_plane", c.separate ? Json(c.throughPlane) : Json(nullptr) },
-                                               { "through_plane_sigma", c.separate ? Json(c.throughPlaneSigma) : Json(nullptr) },
-                                               { "tolerance", c.tolerance },
-                                               { "warning", c.warning },
-                                               { "message", c.message } };
+  report["scale_check"] = !c.estimated
+                            ? Json(nullptr)
+                            : Json{ { "scale", c.scale },
+                                    { "sigma", c.sigma },
+                                    { "in_plane", c.separate ? Json(c.inPlane) : Json(nullptr) },
+                                    { "in_plane_sigma", c.separate ? Json(c.inPlaneSigma) : Json(nullptr) },
+                                    { "through_plane", c.separate ? Json(c.throughPlane) : Json(nullptr) },
+                                    { "through_plane_sigma", c.separate ? Json(c.throughPlaneSigma) : Json(nullptr) },
+                                    { "tolerance", c.tolerance },
+                                    { "warning", c.warning },
+                                    { "message", c.message } };
   const SearchSummary & s = result.search;
-  report["search"] = { { "hypotheses", s.hypotheses }, { "budget", s.budget },       { "seconds", s.seconds },
-                       { "budget_spent", s.budgetSpent }, { "spent", s.spent },     { "tracks", s.tracks },
-                       { "seed_slices", s.seeds },        { "across_slices", s.acrossSlices } };
+  report["search"] = { { "hypotheses", s.hypotheses }, { "budget", s.budget },
+                       { "seconds", s.seconds },       { "budget_spent", s.budgetSpent },
+                       { "spent", s.spent },           { "tracks", s.tracks },
+                       { "seed_slices", s.seeds },     { "across_slices", s.acrossSlices } };
 }
 
 // One slice: its plane, its points with their labels and residuals, its fit.
@@ -209,7 +214,8 @@ SliceJson(const FiducialPattern & pattern, std::size_t k, const SliceObservation
   Json s;
   s["index"] = static_cast<int>(k);
   s["id"] = k < context.sliceIds.size() ? Json(context.sliceIds[k]) : Json(nullptr);
-  s["image_slice_index"] = k < context.sliceIndices.size() && context.sliceIndices[k] >= 0 ? Json(context.sliceIndices[k]) : Json(nullptr);
+  s["image_slice_index"] =
+    k < context.sliceIndices.size() && context.sliceIndices[k] >= 0 ? Json(context.sliceIndices[k]) : Json(nullptr);
   s["plane_origin_mm"] = VectorJson(obs.plane.origin);
   s["plane_normal"] = VectorJson(obs.plane.Normal());
   s["position_mm"] = obs.plane.origin.dot(obs.plane.Normal()); // along the normal: the slice's own position
@@ -219,10 +225,13 @@ SliceJson(const FiducialPattern & pattern, std::size_t k, const SliceObservation
   for (std::size_t p = 0; p < obs.points.size(); ++p)
   {
     const int    label = sr && p < sr->labels.size() ? sr->labels[p] : -1;
-    const double residual = sr && p < sr->residuals.size() ? sr->residuals[p] : std::numeric_limits<double>::quiet_NaN();
-    const Json   name = label >= 0 ? Json(FiducialName(pattern, label)) : Json(nullptr);
+    const double residual =
+      sr && p < sr->residuals.size() ? sr->residuals[p] : std::numeric_limits<double>::quiet_NaN();
+    const Json name = label >= 0 ? Json(FiducialName(pattern, label)) : Json(nullptr);
     labels.push_back(name);
-    points.push_back({ { "position_mm", VectorJson(obs.points[p].position) }, { "label", name }, { "residual_mm", NumberOrNull(residual) } });
+    points.push_back({ { "position_mm", VectorJson(obs.points[p].position) },
+                       { "label", name },
+                       { "residual_mm", NumberOrNull(residual) } });
   }
   s["labels"] = labels;
   s["points"] = points;
@@ -304,15 +313,17 @@ AddAlternativesAndOutputs(Json & report, const PoseResult & result, const Regist
     Json tre = Json::array();
     for (const Vector3 & target : context.targets)
     {
-      tre.push_back(a.hasCovariance ? NumberOrNull(TargetErrorRMS(a.covariance, a.deviceFromImage(target))) : Json(nullptr));
+      tre.push_back(a.hasCovariance ? NumberOrNull(TargetErrorRMS(a.covariance, a.deviceFromImage(target)))
+                                    : Json(nullptr));
     }
-    fits.push_back({ { "device_from_image", MatrixJson(a.deviceFromImage.Matrix()) },
-                     { "points_used", a.pointsUsed },
-                     { "rms_residual_mm", a.rmsResidual },
-                     { "predicted_tre_mm", tre },
-                     { "verdict_passed", a.verdict.judged ? Json(a.verdict.Passed()) : Json(nullptr) },
-                     { "crossings_found", a.verdict.judged ? Json(a.verdict.crossingsFound) : Json(nullptr) },
-                     { "crossings_predicted", a.verdict.judged ? Json(a.verdict.crossingsPredicted) : Json(nullptr) } });
+    fits.push_back(
+      { { "device_from_image", MatrixJson(a.deviceFromImage.Matrix()) },
+        { "points_used", a.pointsUsed },
+        { "rms_residual_mm", a.rmsResidual },
+        { "predicted_tre_mm", tre },
+        { "verdict_passed", a.verdict.judged ? Json(a.verdict.Passed()) : Json(nullptr) },
+        { "crossings_found", a.verdict.judged ? Json(a.verdict.crossingsFound) : Json(nullptr) },
+        { "crossings_predicted", a.verdict.judged ? Json(a.verdict.crossingsPredicted) : Json(nullptr) } });
   }
   report["alternatives"] = fits;
   Json axes = Json::array();
@@ -386,15 +397,16 @@ RegistrationSummary(const FiducialPattern & pattern, const std::vector<SliceObse
   out << "\n  input     " << (context.input.empty() ? std::string("-") : context.input)
       << (context.inputKind.empty() ? std::string() : " (" + context.inputKind + ")");
   out << "\n  pattern   " << pattern.GetName() << ", " << pattern.size() << " fiducials";
-  out << "\n  slices    " << counts.slicesUsed << " of " << counts.slicesFound << " used, " << counts.pointsUsed << " of "
-      << counts.pointsFound << " points";
+  out << "\n  slices    " << counts.slicesUsed << " of " << counts.slicesFound << " used, " << counts.pointsUsed
+      << " of " << counts.pointsFound << " points";
   if (result.verdict.judged)
   {
     const Verdict & v = result.verdict;
-    out << "\n  verdict   " << (v.Passed() ? "passed" : "failed") << ": residual chi2 " << std::setprecision(1) << v.residualChiSquare
-        << " of at most " << v.residualBound << " (sigma " << std::setprecision(3) << v.expectedSigma << " mm, "
-        << v.expectedSigmaSource << "), " << v.crossingsFound << " of " << v.crossingsPredicted
-        << " predicted crossings found, false alarms 10^" << std::setprecision(1) << v.log10FalseAlarms << std::setprecision(3);
+    out << "\n  verdict   " << (v.Passed() ? "passed" : "failed") << ": residual chi2 " << std::setprecision(1)
+        << v.residualChiSquare << " of at most " << v.residualBound << " (sigma " << std::setprecision(3)
+        << v.expectedSigma << " mm, " << v.expectedSigmaSource << "), " << v.crossingsFound << " of "
+        << v.crossingsPredicted << " predicted crossings found, false alarms 10^" << std::setprecision(1)
+        << v.log10FalseAlarms << std::setprecision(3);
   }
   if (result.scale.warning)
   {
@@ -405,7 +417,8 @@ RegistrationSummary(const FiducialPattern & pattern, const std::vector<SliceObse
     out << "\n  residual  RMS " << result.rmsResidual << " mm";
     if (result.noiseSigma > 0)
     {
-      out << " (noise sigma " << result.noiseSigma << " mm, " << (context.noiseSigmaGiven > 0 ? "given" : "estimated") << ")";
+      out << " (noise sigma " << result.noiseSigma << " mm, " << (context.noiseSigmaGiven > 0 ? "given" : "estimated")
+          << ")";
     }
     out << "\n  image_from_device  " << DescribeRigidTransform(result.deviceFromImage.Inverse());
     const Matrix4 m = result.deviceFromImage.Inverse().Matrix();

@@ -36,7 +36,7 @@ struct Explanation
   RigidTransform             deviceFromImage;
   std::vector<LabelledPoint> points;
   RefinementResult           refinement;
-  double                     sigma = 0.0; // the σ of its gates and covariance (given or estimated)
+  double                     sigma = 0.0;  // the σ of its gates and covariance (given or estimated)
   int                        sigmaDof = 0; // the degrees of freedom σ was estimated with (0: given)
   bool                       hasCovariance = false;
   Matrix6                    covariance = Matrix6::Zero();
@@ -44,8 +44,8 @@ struct Explanation
   std::set<int>              sources;    // the seeds whose hypotheses led to it (-1: triangles across slices)
   // Judge's answer, a function of the pose, points and residuals above (fixed once explained)
   // and of the search: kept, so each Rank and Covers judges a new explanation only.
-  mutable Verdict            verdict;
-  mutable bool               judged = false;
+  mutable Verdict verdict;
+  mutable bool    judged = false;
 };
 
 // σ² from the residuals with 2N − 6 degrees of freedom; 0 when there are none.
@@ -116,7 +116,8 @@ PlausiblyMore(const Explanation & more, const Explanation & fewer)
     return false;
   }
   const double quantile = 0.5 * dof * (std::pow(0.001, -2.0 / dof) - 1);
-  const double F = (more.refinement.sumSquares - fewer.refinement.sumSquares) / (2.0 * extra) / (fewer.refinement.sumSquares / dof);
+  const double F =
+    (more.refinement.sumSquares - fewer.refinement.sumSquares) / (2.0 * extra) / (fewer.refinement.sumSquares / dof);
   return F <= quantile;
 }
 
@@ -127,13 +128,15 @@ PlausiblyMore(const Explanation & more, const Explanation & fewer)
 bool
 ImplausiblyLoose(const Explanation & more, const Explanation & fewer, double tube)
 {
-  const int dofMore = 2 * static_cast<int>(more.points.size()) - 6, dofFewer = 2 * static_cast<int>(fewer.points.size()) - 6;
+  const int dofMore = 2 * static_cast<int>(more.points.size()) - 6,
+            dofFewer = 2 * static_cast<int>(fewer.points.size()) - 6;
   if (more.points.size() <= fewer.points.size() || dofFewer < 4 || !fewer.refinement.converged)
   {
     return false;
   }
   const double floor = std::pow(1e-4 * tube, 2);
-  const double ratio = std::max(more.refinement.sumSquares / dofMore, floor) / std::max(fewer.refinement.sumSquares / dofFewer, floor);
+  const double ratio =
+    std::max(more.refinement.sumSquares / dofMore, floor) / std::max(fewer.refinement.sumSquares / dofFewer, floor);
   return ratio > FQuantile(dofMore, dofFewer, 1e-3);
 }
 
@@ -143,11 +146,8 @@ ImplausiblyLoose(const Explanation & more, const Explanation & fewer, double tub
 // by the hypothesis' covariance (a fresh assignment knows none yet and could drop a crossing
 // past an end).
 Explanation
-Explain(const FiducialPattern &              pattern,
-        const std::vector<SliceObservation> & slices,
-        const PoseHypothesis &               hypothesis,
-        const SolverOptions &                options,
-        double                               gate)
+Explain(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices,
+        const PoseHypothesis & hypothesis, const SolverOptions & options, double gate)
 {
   std::set<int> verified;
   for (const LabelledPoint & p : hypothesis.labels)
@@ -163,7 +163,9 @@ Explain(const FiducialPattern &              pattern,
     std::vector<LabelledPoint> points = AssignLabels(pattern, slices, e.deviceFromImage, gate, covariance, sigma);
     if (round == 0 && !hypothesis.labels.empty())
     {
-      points.erase(std::remove_if(points.begin(), points.end(), [&](const LabelledPoint & p) { return verified.count(p.slice) > 0; }),
+      points.erase(std::remove_if(points.begin(),
+                                  points.end(),
+                                  [&](const LabelledPoint & p) { return verified.count(p.slice) > 0; }),
                    points.end());
       points.insert(points.end(), hypothesis.labels.begin(), hypothesis.labels.end());
       std::sort(points.begin(), points.end(), [](const LabelledPoint & p, const LabelledPoint & q) {
@@ -253,8 +255,9 @@ EquallyGood(const Explanation & best, const Explanation & other)
 bool
 DemotedButBetter(const Explanation & best, const Explanation & other)
 {
-  return best.verdict.explainsFrame && !other.verdict.explainsFrame && other.cost < best.cost && other.verdict.residualConsistent &&
-         other.verdict.significant && !WithinUncertainty(best, other.deviceFromImage);
+  return best.verdict.explainsFrame && !other.verdict.explainsFrame && other.cost < best.cost &&
+         other.verdict.residualConsistent && other.verdict.significant &&
+         !WithinUncertainty(best, other.deviceFromImage);
 }
 
 bool
@@ -264,11 +267,8 @@ SamePose(const RigidTransform & a, const RigidTransform & b)
 }
 
 void
-FillSlices(const FiducialPattern &              pattern,
-           const std::vector<SliceObservation> & slices,
-           const Explanation &                  e,
-           double                               gate,
-           PoseResult &                         result)
+FillSlices(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices, const Explanation & e,
+           double gate, PoseResult & result)
 {
   result.slices.assign(slices.size(), SliceResult());
   for (std::size_t k = 0; k < slices.size(); ++k)
@@ -400,9 +400,11 @@ struct Search
 bool
 SameHypothesis(const PoseHypothesis & a, const PoseHypothesis & b)
 {
-  const auto sameBits = [](const double * x, const double * y, std::size_t n) { return std::memcmp(x, y, n * sizeof(double)) == 0; };
-  if (!sameBits(a.deviceFromImage.R.data(), b.deviceFromImage.R.data(), 9) || !sameBits(a.deviceFromImage.b.data(), b.deviceFromImage.b.data(), 3) ||
-      a.labels.size() != b.labels.size())
+  const auto sameBits = [](const double * x, const double * y, std::size_t n) {
+    return std::memcmp(x, y, n * sizeof(double)) == 0;
+  };
+  if (!sameBits(a.deviceFromImage.R.data(), b.deviceFromImage.R.data(), 9) ||
+      !sameBits(a.deviceFromImage.b.data(), b.deviceFromImage.b.data(), 3) || a.labels.size() != b.labels.size())
   {
     return false;
   }
@@ -422,10 +424,11 @@ Search
 Prepare(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices, const SolverOptions & options)
 {
   Search s{ pattern, slices, options, 0.0, SearchBudget(options.limits.maxHypotheses, options.limits.timeLimit) };
-  s.gate = options.outlierDistance > 0 ? options.outlierDistance : std::max(pattern.GetTubeDiameter(), 6 * options.noiseSigma);
+  s.gate =
+    options.outlierDistance > 0 ? options.outlierDistance : std::max(pattern.GetTubeDiameter(), 6 * options.noiseSigma);
   // A track may bend by half a tube between three slices (a helix seen through widely spaced
   // slices), plus what the noise moves three centroids.
-  const double sigma = options.noiseSigma > 0 ? options.noiseSigma
+  const double sigma = options.noiseSigma > 0           ? options.noiseSigma
                        : options.expectedNoiseSigma > 0 ? options.expectedNoiseSigma
                                                         : 0.05 * pattern.GetTubeDiameter();
   TrackOptions to;
@@ -498,7 +501,9 @@ SeedSlice(const Search & s, int k, bool tracksOnly, std::vector<int> & map)
   SliceObservation seed = s.slices[k];
   map.clear();
   seed.points.clear();
-  const auto length = [&](int p) { return s.member[k][p] >= 0 ? static_cast<int>(s.tracks[s.member[k][p]].points.size()) : 0; };
+  const auto length = [&](int p) {
+    return s.member[k][p] >= 0 ? static_cast<int>(s.tracks[s.member[k][p]].points.size()) : 0;
+  };
   for (int p = 0; p < static_cast<int>(s.slices[k].points.size()); ++p)
   {
     if (!tracksOnly || s.member[k][p] >= 0)
@@ -597,7 +602,7 @@ ExplainFromSlices(Search & s)
     {
       break;
     }
-    const int                   tracked = TrackedPoints(s, k);
+    const int tracked = TrackedPoints(s, k);
     // The points on tracks lead (SeedSlice): the first triangles among them alone, lest a chance
     // fit of strays end the seed's search first (32 strays per slice did so in every seed).
     stop.firstRound = tracked >= 4 ? std::min({ tracked, static_cast<int>(s.pattern.size()), 12 }) : 0;
@@ -643,7 +648,8 @@ constexpr int MinStackForTracks = 8;
 int
 StackedSlices(const std::vector<SliceObservation> & slices)
 {
-  return static_cast<int>(std::count_if(slices.begin(), slices.end(), [](const SliceObservation & x) { return !x.points.empty(); }));
+  return static_cast<int>(
+    std::count_if(slices.begin(), slices.end(), [](const SliceObservation & x) { return !x.points.empty(); }));
 }
 
 // Step 1b, for sparse data (no seed slice, or none explained the set): triangles whose corners
@@ -658,7 +664,8 @@ ExplainAcrossSlices(Search & s)
   {
     order[t] = static_cast<int>(t);
   }
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return s.tracks[a].points.size() > s.tracks[b].points.size(); });
+  std::stable_sort(
+    order.begin(), order.end(), [&](int a, int b) { return s.tracks[a].points.size() > s.tracks[b].points.size(); });
   std::vector<PointRef> pool;
   std::vector<int>      poolTrack;
   // Through a stack of many slices a frame shows as tracks: pairs of them (two ends of one, an
@@ -773,15 +780,18 @@ public:
   Near(const Vector3 & x) const
   {
     const auto it = m_Cells.find(Key(x, 0, 0, 0));
-    return it != m_Cells.end() &&
-           std::any_of(it->second.begin(), it->second.end(), [&](const Vector3 & y) { return (x - y).squaredNorm() <= m_Cell * m_Cell; });
+    return it != m_Cells.end() && std::any_of(it->second.begin(), it->second.end(), [&](const Vector3 & y) {
+             return (x - y).squaredNorm() <= m_Cell * m_Cell;
+           });
   }
 
 private:
   std::uint64_t
   Key(const Vector3 & x, int a, int b, int c) const
   {
-    const auto cell = [&](double v, int o) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v / m_Cell)) + o) & 0x1fffff; };
+    const auto cell = [&](double v, int o) {
+      return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v / m_Cell)) + o) & 0x1fffff;
+    };
     return cell(x.x(), a) << 42 | cell(x.y(), b) << 21 | cell(x.z(), c);
   }
 
@@ -902,7 +912,16 @@ Judge(const Search & s, const Explanation & e)
   if (!e.judged)
   {
     const auto [sigma, source] = ExpectedNoise(s.pattern, s.options);
-    e.verdict = JudgePose(s.pattern, s.slices, e.deviceFromImage, e.points, e.refinement.residuals, s.tracks, s.gate, sigma, source, s.options.verdict);
+    e.verdict = JudgePose(s.pattern,
+                          s.slices,
+                          e.deviceFromImage,
+                          e.points,
+                          e.refinement.residuals,
+                          s.tracks,
+                          s.gate,
+                          sigma,
+                          source,
+                          s.options.verdict);
     e.judged = true;
   }
   return e.verdict;
@@ -942,7 +961,8 @@ Rank(Search & s)
     {
       const Explanation &          winner = e.front();
       const std::vector<Vector2> & r = winner.refinement.residuals;
-      const auto worst = std::max_element(r.begin(), r.end(), [](const Vector2 & x, const Vector2 & z) { return x.squaredNorm() < z.squaredNorm(); });
+      const auto                   worst = std::max_element(
+        r.begin(), r.end(), [](const Vector2 & x, const Vector2 & z) { return x.squaredNorm() < z.squaredNorm(); });
       PoseHypothesis lean;
       lean.deviceFromImage = winner.deviceFromImage;
       lean.labels = winner.points;
@@ -993,8 +1013,8 @@ PredictTRE(const Search & s, const Explanation & e, Matrix6 & covariance, std::v
     return false;
   }
   const CalibrationUncertainty & c = s.options.calibration;
-  const std::vector<double>      calibration =
-    CalibrationTargetError(s.pattern, s.slices, e.deviceFromImage, e.points, s.options.targets, c.inPlaneScale, c.throughPlaneScale);
+  const std::vector<double>      calibration = CalibrationTargetError(
+    s.pattern, s.slices, e.deviceFromImage, e.points, s.options.targets, c.inPlaneScale, c.throughPlaneScale);
   tre.clear();
   for (std::size_t t = 0; t < s.options.targets.size(); ++t)
   {
@@ -1019,12 +1039,15 @@ Report(const Search & s)
   for (std::size_t i = 1; i < s.explanations.size(); ++i)
   {
     const Explanation & other = s.explanations[i];
-    const bool listed = std::any_of(result.alternativeFits.begin(), result.alternativeFits.end(), [&](const AlternativePose & a) {
-      const auto x = std::find_if(s.explanations.begin(), s.explanations.end(),
-                                  [&](const Explanation & y) { return SamePose(y.deviceFromImage, a.deviceFromImage); });
-      return WithinUncertainty(*x, other.deviceFromImage);
-    });
-    if (!listed && ((EquallyGood(best, other) && (other.verdict.explainsFrame || !best.verdict.explainsFrame)) || DemotedButBetter(best, other)))
+    const bool          listed =
+      std::any_of(result.alternativeFits.begin(), result.alternativeFits.end(), [&](const AlternativePose & a) {
+        const auto x = std::find_if(s.explanations.begin(), s.explanations.end(), [&](const Explanation & y) {
+          return SamePose(y.deviceFromImage, a.deviceFromImage);
+        });
+        return WithinUncertainty(*x, other.deviceFromImage);
+      });
+    if (!listed && ((EquallyGood(best, other) && (other.verdict.explainsFrame || !best.verdict.explainsFrame)) ||
+                    DemotedButBetter(best, other)))
     {
       AlternativePose a;
       a.deviceFromImage = other.deviceFromImage;
@@ -1058,28 +1081,31 @@ Decide(const Search & s, PoseResult & result)
   const Explanation & best = s.explanations.front();
   const int           used = static_cast<int>(best.points.size());
   const int           total = CountPoints(s.slices);
-  const int           slicesUsed =
-    static_cast<int>(std::count_if(result.slices.begin(), result.slices.end(), [](const SliceResult & r) { return r.used; }));
+  const int           slicesUsed = static_cast<int>(
+    std::count_if(result.slices.begin(), result.slices.end(), [](const SliceResult & r) { return r.used; }));
   Matrix6 unit;
   // No frame: nothing beyond chance, or a pose that finds under a quarter of the crossings it
   // predicts (blobs of one object in neighbouring slices are not independent points, so a few
   // chance tracks can look significant); and no frame-like tracks left over.
-  const bool noFrame = (!best.verdict.significant || best.verdict.crossingsFound < 0.25 * best.verdict.crossingsPredicted) &&
-                       best.verdict.tracksUnexplained < 3;
+  const bool noFrame =
+    (!best.verdict.significant || best.verdict.crossingsFound < 0.25 * best.verdict.crossingsPredicted) &&
+    best.verdict.tracksUnexplained < 3;
   if (used >= 4 && !noFrame && !CovarianceFromInformation(best.refinement.information, 1.0, unit))
   {
     result.status = PoseStatus::UnderDetermined;
-    result.message = "the points do not fix all six pose parameters (collinear points, or slices parallel to the fiducials)";
+    result.message =
+      "the points do not fix all six pose parameters (collinear points, or slices parallel to the fiducials)";
     return;
   }
-  const Verdict & v = result.verdict = best.verdict;
+  const Verdict &    v = result.verdict = best.verdict;
   std::ostringstream fit, msg;
-  fit << used << " of " << total << " points matched in " << slicesUsed << " of " << s.slices.size() << " slices; rms residual "
-      << result.rmsResidual << " mm";
+  fit << used << " of " << total << " points matched in " << slicesUsed << " of " << s.slices.size()
+      << " slices; rms residual " << result.rmsResidual << " mm";
   if (s.budget.Spent())
   {
     result.status = PoseStatus::BudgetSpent;
-    msg << "the search stopped on " << s.budget.Why() << " before it could end (" << s.budget.Used() << " hypotheses tried); ";
+    msg << "the search stopped on " << s.budget.Why() << " before it could end (" << s.budget.Used()
+        << " hypotheses tried); ";
     if (v.Passed())
     {
       msg << "the best pose so far (" << fit.str() << ") is not trusted: other poses were not all tried";
@@ -1101,15 +1127,16 @@ Decide(const Search & s, PoseResult & result)
     }
     else
     {
-      msg << "no more than chance would (number of false alarms 10^" << std::setprecision(3) << v.log10FalseAlarms << ")";
+      msg << "no more than chance would (number of false alarms 10^" << std::setprecision(3) << v.log10FalseAlarms
+          << ")";
     }
   }
   else if (!v.Passed())
   {
     result.status = PoseStatus::PatternMismatch;
-    msg << "the pattern does not fit: rms residual " << Millimetres(result.rmsResidual) << " where " << Millimetres(v.expectedSigma * std::sqrt(2.0))
-        << " is expected, " << used << " of " << total << " blobs explained, " << v.crossingsFound << " of " << v.crossingsPredicted
-        << " predicted crossings found";
+    msg << "the pattern does not fit: rms residual " << Millimetres(result.rmsResidual) << " where "
+        << Millimetres(v.expectedSigma * std::sqrt(2.0)) << " is expected, " << used << " of " << total
+        << " blobs explained, " << v.crossingsFound << " of " << v.crossingsPredicted << " predicted crossings found";
     if (v.tracksUnexplained > 0)
     {
       msg << ", " << v.tracksUnexplained << " track(s) of blobs through the slices left unexplained";
@@ -1139,7 +1166,8 @@ Decide(const Search & s, PoseResult & result)
     else if (!result.alternatives.empty())
     {
       result.status = PoseStatus::Ambiguous;
-      msg << "; " << result.alternatives.size() << " other pose(s) explain the data about equally well (see alternatives)";
+      msg << "; " << result.alternatives.size()
+          << " other pose(s) explain the data about equally well (see alternatives)";
     }
     else
     {
@@ -1151,7 +1179,8 @@ Decide(const Search & s, PoseResult & result)
 } // namespace
 
 PoseResult
-SolveRobust(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices, const SolverOptions & options)
+SolveRobust(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices,
+            const SolverOptions & options)
 {
   if (pattern.size() < 3)
   {
@@ -1168,10 +1197,12 @@ SolveRobust(const FiducialPattern & pattern, const std::vector<SliceObservation>
   Search s = Prepare(pattern, slices, options);
   ExplainFromSlices(s);
   Rank(s);
-  const int withPoints = static_cast<int>(std::count_if(slices.begin(), slices.end(), [](const SliceObservation & x) { return !x.points.empty(); }));
+  const int withPoints = static_cast<int>(
+    std::count_if(slices.begin(), slices.end(), [](const SliceObservation & x) { return !x.points.empty(); }));
   // Triangles across slices when no two seeds agree — unless two seeds were clean (all their
   // blobs on tracks) and still found nothing that agrees: then the pattern is not these tracks'.
-  if (withPoints > 1 && !s.budget.Spent() && s.cleanSeeds < 2 && (s.explanations.empty() || !Confirmed(s, s.explanations.front())))
+  if (withPoints > 1 && !s.budget.Spent() && s.cleanSeeds < 2 &&
+      (s.explanations.empty() || !Confirmed(s, s.explanations.front())))
   {
     ExplainAcrossSlices(s);
     Rank(s);
@@ -1184,21 +1215,30 @@ SolveRobust(const FiducialPattern & pattern, const std::vector<SliceObservation>
   PoseResult result;
   if (s.explanations.empty())
   {
-    result = s.budget.Spent()
-               ? Refuse(PoseStatus::BudgetSpent,
-                        "the search stopped on " + s.budget.Why() + " before any placement of the pattern explained the points", slices)
+    result = s.budget.Spent() ? Refuse(PoseStatus::BudgetSpent,
+                                       "the search stopped on " + s.budget.Why() +
+                                         " before any placement of the pattern explained the points",
+                                       slices)
              : OnOneLine(slices)
-               ? Refuse(PoseStatus::UnderDetermined, "all points lie on one line (collinear): no pose can be fixed from them", slices)
+               ? Refuse(PoseStatus::UnderDetermined,
+                        "all points lie on one line (collinear): no pose can be fixed from them",
+                        slices)
                : Refuse(PoseStatus::NoFrame, "no frame found: no placement of the pattern explains the points", slices);
   }
   else
   {
     result = Report(s);
     Decide(s, result);
-    const bool posed = result.status != PoseStatus::UnderDetermined && result.status != PoseStatus::NoFrame && result.status != PoseStatus::BudgetSpent;
+    const bool posed = result.status != PoseStatus::UnderDetermined && result.status != PoseStatus::NoFrame &&
+                       result.status != PoseStatus::BudgetSpent;
     if (posed)
     {
-      result.scale = CheckScale(pattern, slices, result.deviceFromImage, s.explanations.front().points, options.noiseSigma, options.scaleTolerance);
+      result.scale = CheckScale(pattern,
+                                slices,
+                                result.deviceFromImage,
+                                s.explanations.front().points,
+                                options.noiseSigma,
+                                options.scaleTolerance);
     }
   }
   result.search.hypotheses = s.budget.Used();

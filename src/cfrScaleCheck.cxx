@@ -34,8 +34,8 @@ MakeFrame(const std::vector<SliceObservation> & slices, const std::vector<Labell
   {
     f.centre += slices[p.slice].points[p.point].position / static_cast<double>(points.size());
   }
-  const Vector3    n = slices[points.front().slice].plane.Normal();
-  std::set<long>   heights;
+  const Vector3  n = slices[points.front().slice].plane.Normal();
+  std::set<long> heights;
   for (const LabelledPoint & p : points)
   {
     const ImagePlane & plane = slices[p.slice].plane;
@@ -74,12 +74,8 @@ Rescaled(const std::vector<SliceObservation> & slices, const ScaleFrame & f, dou
 
 // The stacked in-plane residuals (2N) and their Jacobian in the pose (2N × 6).
 bool
-Linearise(const FiducialPattern &              pattern,
-          const std::vector<SliceObservation> & slices,
-          const RigidTransform &               pose,
-          const std::vector<LabelledPoint> &   points,
-          VectorX &                            r,
-          MatrixX &                            J)
+Linearise(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices, const RigidTransform & pose,
+          const std::vector<LabelledPoint> & points, VectorX & r, MatrixX & J)
 {
   r.resize(2 * points.size());
   J.resize(2 * points.size(), 6);
@@ -87,7 +83,7 @@ Linearise(const FiducialPattern &              pattern,
   {
     const LabelledPoint &    p = points[i];
     const SliceObservation & s = slices[p.slice];
-    const CrossingFit        fit = EvaluateCrossing(pattern.Curve(p.fiducial), pose, s.plane, s.points[p.point].position, p.s);
+    const CrossingFit fit = EvaluateCrossing(pattern.Curve(p.fiducial), pose, s.plane, s.points[p.point].position, p.s);
     if (!fit.valid)
     {
       return false;
@@ -100,14 +96,9 @@ Linearise(const FiducialPattern &              pattern,
 
 // d r / d s for the scales (columns: in-plane, through-plane; or one isotropic) at `scales`.
 bool
-ScaleColumns(const FiducialPattern &              pattern,
-             const std::vector<SliceObservation> & slices,
-             const ScaleFrame &                   f,
-             const RigidTransform &               pose,
-             const std::vector<LabelledPoint> &   points,
-             const Eigen::Vector2d &              scales,
-             bool                                 separate,
-             MatrixX &                            columns)
+ScaleColumns(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices, const ScaleFrame & f,
+             const RigidTransform & pose, const std::vector<LabelledPoint> & points, const Eigen::Vector2d & scales,
+             bool separate, MatrixX & columns)
 {
   columns.resize(2 * points.size(), separate ? 2 : 1);
   for (int c = 0; c < columns.cols(); ++c)
@@ -135,7 +126,7 @@ Invert(const MatrixX & information, MatrixX & inverse)
   {
     return false;
   }
-  const MatrixX                           scaled = d.cwiseInverse().asDiagonal() * information * d.cwiseInverse().asDiagonal();
+  const MatrixX scaled = d.cwiseInverse().asDiagonal() * information * d.cwiseInverse().asDiagonal();
   Eigen::SelfAdjointEigenSolver<MatrixX> eig(scaled);
   if (!(eig.eigenvalues()(0) > 1e-10 * eig.eigenvalues().maxCoeff()))
   {
@@ -148,15 +139,9 @@ Invert(const MatrixX & information, MatrixX & inverse)
 
 // Pose and scales jointly by Gauss–Newton; the scales' estimates and standard deviations.
 bool
-FitScale(const FiducialPattern &              pattern,
-         const std::vector<SliceObservation> & slices,
-         const ScaleFrame &                   f,
-         RigidTransform                       pose,
-         const std::vector<LabelledPoint> &   points,
-         double                               sigma,
-         bool                                 separate,
-         Eigen::Vector2d &                    scales,
-         Eigen::Vector2d &                    sd)
+FitScale(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices, const ScaleFrame & f,
+         RigidTransform pose, const std::vector<LabelledPoint> & points, double sigma, bool separate,
+         Eigen::Vector2d & scales, Eigen::Vector2d & sd)
 {
   const int k = separate ? 2 : 1;
   scales = Eigen::Vector2d(1, 1);
@@ -165,7 +150,8 @@ FitScale(const FiducialPattern &              pattern,
   for (int it = 0; it < 30; ++it)
   {
     const std::vector<SliceObservation> now = Rescaled(slices, f, scales(0), scales(1));
-    if (!Linearise(pattern, now, pose, points, r, Jpose) || !ScaleColumns(pattern, slices, f, pose, points, scales, separate, Js))
+    if (!Linearise(pattern, now, pose, points, r, Jpose) ||
+        !ScaleColumns(pattern, slices, f, pose, points, scales, separate, Js))
     {
       return false;
     }
@@ -182,7 +168,7 @@ FitScale(const FiducialPattern &              pattern,
       break;
     }
   }
-  MatrixX inverse;
+  MatrixX   inverse;
   const int dof = static_cast<int>(r.size()) - 6 - k;
   if (dof <= 0 || !Invert(J.transpose() * J, inverse))
   {
@@ -210,12 +196,9 @@ Percent(double s)
 } // namespace
 
 ScaleCheck
-CheckScale(const FiducialPattern &              pattern,
-           const std::vector<SliceObservation> & slices,
-           const RigidTransform &               deviceFromImage,
-           const std::vector<LabelledPoint> &   points,
-           double                               sigma,
-           double                               tolerance)
+CheckScale(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices,
+           const RigidTransform & deviceFromImage, const std::vector<LabelledPoint> & points, double sigma,
+           double tolerance)
 {
   ScaleCheck check;
   check.tolerance = tolerance;
@@ -234,7 +217,8 @@ CheckScale(const FiducialPattern &              pattern,
   check.estimated = true;
   check.scale = s(0);
   check.sigma = sd(0);
-  if (f.normal.squaredNorm() > 0 && f.heights >= 2 && FitScale(pattern, slices, f, deviceFromImage, points, sigma, true, s, sd))
+  if (f.normal.squaredNorm() > 0 && f.heights >= 2 &&
+      FitScale(pattern, slices, f, deviceFromImage, points, sigma, true, s, sd))
   {
     check.separate = true;
     check.inPlane = s(0);
@@ -246,8 +230,8 @@ CheckScale(const FiducialPattern &              pattern,
   out << std::setprecision(5) << "image scale " << check.scale << " ± " << check.sigma;
   if (check.separate)
   {
-    out << " (in-plane " << check.inPlane << " ± " << check.inPlaneSigma << ", through-plane " << check.throughPlane << " ± "
-        << check.throughPlaneSigma << ")";
+    out << " (in-plane " << check.inPlane << " ± " << check.inPlaneSigma << ", through-plane " << check.throughPlane
+        << " ± " << check.throughPlaneSigma << ")";
   }
   const bool inPlane = check.separate && Departs(check.inPlane, check.inPlaneSigma, tolerance);
   const bool through = check.separate && Departs(check.throughPlane, check.throughPlaneSigma, tolerance);
@@ -265,7 +249,9 @@ CheckScale(const FiducialPattern &              pattern,
       out << Percent(check.scale);
     }
     out << " than it is (beyond 3σ and the " << 100 * tolerance << "% tolerance): check the scanner's "
-        << (inPlane && !through ? "pixel spacing" : through && !inPlane ? "slice spacing" : "pixel and slice spacing")
+        << (inPlane && !through   ? "pixel spacing"
+            : through && !inPlane ? "slice spacing"
+                                  : "pixel and slice spacing")
         << " calibration, or the pattern's dimensions";
   }
   check.message = out.str();
@@ -273,13 +259,9 @@ CheckScale(const FiducialPattern &              pattern,
 }
 
 std::vector<double>
-CalibrationTargetError(const FiducialPattern &              pattern,
-                       const std::vector<SliceObservation> & slices,
-                       const RigidTransform &               deviceFromImage,
-                       const std::vector<LabelledPoint> &   points,
-                       const std::vector<Vector3> &         targets,
-                       double                               inPlaneScale,
-                       double                               throughPlaneScale)
+CalibrationTargetError(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices,
+                       const RigidTransform & deviceFromImage, const std::vector<LabelledPoint> & points,
+                       const std::vector<Vector3> & targets, double inPlaneScale, double throughPlaneScale)
 {
   std::vector<double> out(targets.size(), 0.0);
   if (points.size() < 4 || (!(inPlaneScale > 0) && !(throughPlaneScale > 0)))
@@ -295,13 +277,13 @@ CalibrationTargetError(const FiducialPattern &              pattern,
   {
     return out;
   }
-  const MatrixX G = -(Jpose.transpose() * Jpose).ldlt().solve(Jpose.transpose() * Js); // 6 × kinds
+  const MatrixX         G = -(Jpose.transpose() * Jpose).ldlt().solve(Jpose.transpose() * Js); // 6 × kinds
   const Eigen::Vector2d sd = separate ? Eigen::Vector2d(inPlaneScale, throughPlaneScale)
                                       : Eigen::Vector2d(std::max(inPlaneScale, throughPlaneScale), 0.0);
-  const RigidTransform imageFromDevice = deviceFromImage.Inverse();
+  const RigidTransform  imageFromDevice = deviceFromImage.Inverse();
   for (std::size_t t = 0; t < targets.size(); ++t)
   {
-    const Vector3 x = targets[t], d = imageFromDevice(x) - f.centre;
+    const Vector3               x = targets[t], d = imageFromDevice(x) - f.centre;
     Eigen::Matrix<double, 3, 6> A;
     A.leftCols<3>() = -Skew(x);
     A.rightCols<3>() = Matrix3::Identity();

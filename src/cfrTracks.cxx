@@ -27,9 +27,9 @@ struct Stack
 Stack
 MakeStack(const std::vector<SliceObservation> & slices)
 {
-  Stack       stack;
-  const auto  withPoints = [&](int k) { return !slices[k].points.empty(); };
-  int         reference = -1;
+  Stack      stack;
+  const auto withPoints = [&](int k) { return !slices[k].points.empty(); };
+  int        reference = -1;
   for (int k = 0; k < static_cast<int>(slices.size()) && reference < 0; ++k)
   {
     reference = withPoints(k) ? k : -1;
@@ -52,8 +52,9 @@ MakeStack(const std::vector<SliceObservation> & slices)
     }
     stack.order.push_back(k);
   }
-  std::stable_sort(stack.order.begin(), stack.order.end(),
-                   [&](int a, int b) { return slices[a].plane.origin.dot(n) < slices[b].plane.origin.dot(n); });
+  std::stable_sort(stack.order.begin(), stack.order.end(), [&](int a, int b) {
+    return slices[a].plane.origin.dot(n) < slices[b].plane.origin.dot(n);
+  });
   for (int k : stack.order)
   {
     stack.height.push_back(slices[k].plane.origin.dot(n));
@@ -121,8 +122,8 @@ private:
   {
     return (static_cast<unsigned long long>(static_cast<unsigned int>(i)) << 32) | static_cast<unsigned int>(j);
   }
-  const std::vector<Vector2> &                   m_Q;
-  double                                         m_Cell;
+  const std::vector<Vector2> &                             m_Q;
+  double                                                   m_Cell;
   std::unordered_map<unsigned long long, std::vector<int>> m_Cells;
 };
 
@@ -185,8 +186,8 @@ FindTriplets(const Stack & stack, const TrackOptions & options)
 std::vector<Track>
 LinkTracks(const std::vector<SliceObservation> & slices, const TrackOptions & options)
 {
-  const Stack stack = MakeStack(slices);
-  const int   n = static_cast<int>(stack.refs.size());
+  const Stack          stack = MakeStack(slices);
+  const int            n = static_cast<int>(stack.refs.size());
   std::vector<Triplet> triplets = FindTriplets(stack, options);
   std::sort(triplets.begin(), triplets.end(), [](const Triplet & x, const Triplet & y) {
     return x.cost < y.cost || (x.cost == y.cost && std::tie(x.a, x.b, x.c) < std::tie(y.a, y.b, y.c));
@@ -221,8 +222,10 @@ LinkTracks(const std::vector<SliceObservation> & slices, const TrackOptions & op
     double sum = 0.0;
     for (std::size_t k = 2; k < ids.size(); ++k)
     {
-      const auto   h = [&](int id) { return slices[stack.refs[id].slice].plane.origin.dot(slices[stack.refs[ids[0]].slice].plane.Normal()); };
-      const double below = h(ids[k - 1]) - h(ids[k - 2]), above = h(ids[k]) - h(ids[k - 1]);
+      const auto h = [&](int id) {
+        return slices[stack.refs[id].slice].plane.origin.dot(slices[stack.refs[ids[0]].slice].plane.Normal());
+      };
+      const double  below = h(ids[k - 1]) - h(ids[k - 2]), above = h(ids[k]) - h(ids[k - 1]);
       const Vector2 predicted = stack.q[ids[k - 1]] + (stack.q[ids[k - 1]] - stack.q[ids[k - 2]]) * (above / below);
       sum += (stack.q[ids[k]] - predicted).squaredNorm();
     }

@@ -98,7 +98,8 @@ Log10FalseAlarms(int points, int explained, int fiducials, double t)
     return std::numeric_limits<double>::infinity(); // three points fit some pose exactly: no evidence
   }
   const double m = std::max(1, fiducials);
-  const double tests = std::log(std::max(1, points - 3)) + LogChoose(points, explained) + LogChoose(explained, 3) + std::log(8 * m * m * m);
+  const double tests = std::log(std::max(1, points - 3)) + LogChoose(points, explained) + LogChoose(explained, 3) +
+                       std::log(8 * m * m * m);
   const double chance = std::min(0.0, q * std::log(std::max(t, 1e-300)) - std::lgamma(q + 1.0));
   return (tests + chance) / std::log(10.0);
 }
@@ -131,16 +132,10 @@ PatternRadius(const FiducialPattern & pattern)
 }
 
 Verdict
-JudgePose(const FiducialPattern &              pattern,
-          const std::vector<SliceObservation> & slices,
-          const RigidTransform &               deviceFromImage,
-          const std::vector<LabelledPoint> &   points,
-          const std::vector<Vector2> &         residuals,
-          const std::vector<Track> &           tracks,
-          double                               gate,
-          double                               expectedSigma,
-          const std::string &                  expectedSigmaSource,
-          const VerdictOptions &               options)
+JudgePose(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices,
+          const RigidTransform & deviceFromImage, const std::vector<LabelledPoint> & points,
+          const std::vector<Vector2> & residuals, const std::vector<Track> & tracks, double gate, double expectedSigma,
+          const std::string & expectedSigmaSource, const VerdictOptions & options)
 {
   Verdict v;
   v.judged = true;
@@ -196,8 +191,8 @@ JudgePose(const FiducialPattern &              pattern,
   for (const Track & t : tracks)
   {
     const int size = static_cast<int>(t.points.size());
-    const int explained = static_cast<int>(
-      std::count_if(t.points.begin(), t.points.end(), [&](const PointRef & p) { return label[p.slice][p.point] >= 0; }));
+    const int explained = static_cast<int>(std::count_if(
+      t.points.begin(), t.points.end(), [&](const PointRef & p) { return label[p.slice][p.point] >= 0; }));
     // A frame-like track: 4 points or more, rising more than four tube diameters through the
     // stack (a round blob seen in the 3–4 slices it spans is no tube, nor two such blobs one
     // above the other, nor a metal streak's band sweeping 10 mm across 5 slices 0.5 mm apart:
@@ -211,7 +206,7 @@ JudgePose(const FiducialPattern &              pattern,
   v.explainsFrame = v.crossingsFound >= options.minCrossingsFound * v.crossingsPredicted && v.tracksSplit == 0;
 
   // (c) Significance: how surprising so many points this close to the crossings are by chance.
-  const double radius = PatternRadius(pattern);
+  const double        radius = PatternRadius(pattern);
   std::vector<double> area(slices.size(), 0.0);
   std::vector<int>    crossings(slices.size(), -1);
   double              t = 0.0;

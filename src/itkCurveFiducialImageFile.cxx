@@ -64,8 +64,9 @@ Observe(TReader * reader, Command * progress)
 bool
 EndsWith(const std::string & s, const std::string & tail)
 {
-  return s.size() >= tail.size() &&
-         std::equal(tail.rbegin(), tail.rend(), s.rbegin(), [](char a, char b) { return std::tolower(a) == std::tolower(b); });
+  return s.size() >= tail.size() && std::equal(tail.rbegin(), tail.rend(), s.rbegin(), [](char a, char b) {
+           return std::tolower(a) == std::tolower(b);
+         });
 }
 
 // DICOM Part 10 files carry "DICM" after a 128-byte preamble, whatever their name.
@@ -90,8 +91,8 @@ ChooseSeries(const DicomDirectoryScan & scan, const std::string & seriesUID)
     {
       why += "\n  " + scan.files[i].FirstFault();
     }
-    Fail("the directory \"" + path + "\" holds no DICOM series of images (give a DICOM directory or an image file)" + why +
-         (scan.files.size() > 3 ? "\n  ..." : ""));
+    Fail("the directory \"" + path + "\" holds no DICOM series of images (give a DICOM directory or an image file)" +
+         why + (scan.files.size() > 3 ? "\n  ..." : ""));
   }
   if (seriesUID.empty())
   {
@@ -133,7 +134,8 @@ AttachReadNotes(ImageBase<3> * image, const DicomSeriesSlices & series)
     if (worst > 0.01)
     {
       std::ostringstream what;
-      what << std::fixed << std::setprecision(2) << "the volume's grid spaces the slices evenly (" << step << " mm), up to " << worst
+      what << std::fixed << std::setprecision(2) << "the volume's grid spaces the slices evenly (" << step
+           << " mm), up to " << worst
            << " mm from their own positions: the registration uses each slice's own plane, a resampled volume does not";
       warnings.push_back(what.str());
     }
@@ -162,7 +164,8 @@ ReadDicomSlices(const DicomSeriesSlices & series, const std::string & what, Comm
 
 // The kept slices handed to `consumer` as they are decoded; null if the series needs float later.
 ImageBase<3>::Pointer
-StreamDicomSlices(const DicomSeriesSlices & series, const std::string & what, DicomSeriesSliceConsumer & consumer, Command * progress)
+StreamDicomSlices(const DicomSeriesSlices & series, const std::string & what, DicomSeriesSliceConsumer & consumer,
+                  Command * progress)
 {
   ImageBase<3>::Pointer grid;
   try
@@ -315,15 +318,15 @@ ReadCurveFiducialImageInStoredType(const std::string & path, const std::string &
   if (fs::is_directory(path))
   {
     const DicomDirectoryScan scan = ScanDicomDirectory(path); // the one pass over the directory
-    const std::string uid = ChooseSeries(scan, seriesUID);
+    const std::string        uid = ChooseSeries(scan, seriesUID);
     return ReadDicomSlices(SelectDicomSeries(scan, uid), "the DICOM series " + uid + " in \"" + path + "\"", progress);
   }
   return HasDicomMagic(path) ? ReadDicomFile(path, progress) : ReadVolumeFile(path, progress);
 }
 
 ImageBase<3>::Pointer
-StreamCurveFiducialImageSlices(const std::string & path, const std::string & seriesUID, DicomSeriesSliceConsumer & consumer,
-                               Command * progress)
+StreamCurveFiducialImageSlices(const std::string & path, const std::string & seriesUID,
+                               DicomSeriesSliceConsumer & consumer, Command * progress)
 {
   if (!fs::exists(path))
   {
@@ -333,9 +336,12 @@ StreamCurveFiducialImageSlices(const std::string & path, const std::string & ser
   {
     const DicomDirectoryScan scan = ScanDicomDirectory(path); // the one pass over the directory
     const std::string        uid = ChooseSeries(scan, seriesUID);
-    return StreamDicomSlices(SelectDicomSeries(scan, uid), "the DICOM series " + uid + " in \"" + path + "\"", consumer, progress);
+    return StreamDicomSlices(
+      SelectDicomSeries(scan, uid), "the DICOM series " + uid + " in \"" + path + "\"", consumer, progress);
   }
-  return HasDicomMagic(path) ? StreamDicomSlices(CheckDicomFile(path), "the DICOM file \"" + path + "\"", consumer, progress) : nullptr;
+  return HasDicomMagic(path)
+           ? StreamDicomSlices(CheckDicomFile(path), "the DICOM file \"" + path + "\"", consumer, progress)
+           : nullptr;
 }
 
 CurveFiducialImageType::Pointer
@@ -352,7 +358,9 @@ ReadCurveFiducialImage(const std::string & path, const std::string & seriesUID, 
   image->Allocate();
   image->SetMetaDataDictionary(stored->GetMetaDataDictionary());
   VisitCurveFiducialImage(stored, [&](const auto * typed) {
-    std::copy(typed->GetBufferPointer(), typed->GetBufferPointer() + typed->GetPixelContainer()->Size(), image->GetBufferPointer());
+    std::copy(typed->GetBufferPointer(),
+              typed->GetBufferPointer() + typed->GetPixelContainer()->Size(),
+              image->GetBufferPointer());
   });
   return image;
 }
@@ -443,8 +451,8 @@ MakeStagingDirectory(const fs::path & target)
 DicomSliceType::Pointer
 MakeDicomSlice(const CurveFiducialImageType * image, std::size_t k, bool ct)
 {
-  const auto        region = image->GetLargestPossibleRegion();
-  const std::size_t nx = region.GetSize()[0], ny = region.GetSize()[1];
+  const auto                 region = image->GetLargestPossibleRegion();
+  const std::size_t          nx = region.GetSize()[0], ny = region.GetSize()[1];
   auto                       slice = DicomSliceType::New();
   DicomSliceType::RegionType r;
   DicomSliceType::SizeType   size = { { nx, ny, 1 } };
@@ -487,7 +495,8 @@ Decimal(double value)
 
 /** The tags of slice k (docs/conventions.md). */
 MetaDataDictionary
-DicomSliceTags(const DicomSliceType * slice, std::size_t k, const DicomWriteOptions & options, const DicomSeriesIdentity & id)
+DicomSliceTags(const DicomSliceType * slice, std::size_t k, const DicomWriteOptions & options,
+               const DicomSeriesIdentity & id)
 {
   const bool         ct = options.modality == "CT";
   const auto &       direction = slice->GetDirection();
@@ -607,9 +616,9 @@ WriteDicomSeries(const CurveFiducialImageType * image, const std::string & direc
   {
     Fail("WriteDicomSeries: \"" + directory + "\" exists and is not a directory");
   }
-  const fs::path            staging = MakeStagingDirectory(target);
-  const std::size_t         nz = image->GetLargestPossibleRegion().GetSize()[2];
-  std::vector<std::string>  names;
+  const fs::path           staging = MakeStagingDirectory(target);
+  const std::size_t        nz = image->GetLargestPossibleRegion().GetSize()[2];
+  std::vector<std::string> names;
   try
   {
     for (std::size_t k = 0; k < nz; ++k)

@@ -80,7 +80,7 @@ struct MetalStreaks
     double       amplitude;     // at 30 mm from the metal; signed (bright or dark)
     double       width;         // σ of the profile across the band
   };
-  cfr::Vector3      center; // image frame
+  cfr::Vector3      center;       // image frame
   double            radius = 0;   // of the metal piece
   double            halfSlab = 0; // the bands' slab along the slice normal
   std::vector<Band> bands;        // none in MR
@@ -114,7 +114,7 @@ struct DeviceSolid
   } kind = None;
   cfr::Vector3 point = cfr::Vector3::Zero(); // cylinder: a point on the axis; box: centre
   cfr::Vector3 axis = cfr::Vector3::UnitZ();
-  double       radius = 0, z0 = 0, z1 = 0; // cylinder
+  double       radius = 0, z0 = 0, z1 = 0;  // cylinder
   cfr::Vector3 half = cfr::Vector3::Zero(); // box
 
   double
@@ -186,10 +186,10 @@ struct Solid
     Inner,
     Device
   } kind;
-  Ellipsoid         ellipsoid; // Outer, Inner
-  double            value;
-  cfr::Vector3      center; // of a bounding sphere (Tissue: of the elliptic cylinder)
-  double            radius; // of the bounding sphere
+  Ellipsoid    ellipsoid; // Outer, Inner
+  double       value;
+  cfr::Vector3 center; // of a bounding sphere (Tissue: of the elliptic cylinder)
+  double       radius; // of the bounding sphere
 };
 
 /** Everything Generate renders, fixed before the first voxel: the grid, the curves sampled,
@@ -209,12 +209,12 @@ struct PhantomScene
   cfr::Vector3                          center;           // the device's, device frame
   double                                deviceRadius = 0; // in-plane-independent bound: 3D radius
   // The solids.
-  Palette                palette;
-  cfr::Vector3           centerImage;
-  double                 tissueA = 0, tissueB = 0; // the patient's elliptic cylinder
-  DeviceSolid            body;
-  std::vector<Ellipsoid> distractors; // drawn in order: bones, calcifications, bubbles, metal
-  std::vector<Solid>     solids;
+  Palette                   palette;
+  cfr::Vector3              centerImage;
+  double                    tissueA = 0, tissueB = 0; // the patient's elliptic cylinder
+  DeviceSolid               body;
+  std::vector<Ellipsoid>    distractors; // drawn in order: bones, calcifications, bubbles, metal
+  std::vector<Solid>        solids;
   std::vector<MetalStreaks> streaks;
   bool                      fiducials = true;
   // The voxels: supersampling of boundary voxels, noise.
@@ -461,7 +461,7 @@ PlacePatient(const CurveFiducialPhantomGenerator & g, PhantomScene & s)
   {
     return;
   }
-  DistractorPlacer place(s, fovZ, g.GetSeed());
+  DistractorPlacer       place(s, fovZ, g.GetSeed());
   std::vector<Ellipsoid> distractors;
   for (unsigned i = 0; i < g.GetNumberOfBones(); ++i)
   {
@@ -505,7 +505,7 @@ PlaceStreaks(const CurveFiducialPhantomGenerator & g, PhantomScene & s)
     const double phase = Pi * U(rng);
     for (int k = 0; k < count; ++k)
     {
-      const double      theta = phase + Pi * (k + 0.6 * U(rng)) / count;
+      const double       theta = phase + Pi * (k + 0.6 * U(rng)) / count;
       MetalStreaks::Band band;
       band.along = std::cos(theta) * s.u + std::sin(theta) * s.v;
       band.across = -std::sin(theta) * s.u + std::cos(theta) * s.v;
@@ -574,8 +574,7 @@ SignedDistance(const PhantomScene & s, const Solid & solid, const cfr::Vector3 &
 {
   switch (solid.kind)
   {
-    case Solid::Tissue:
-    {
+    case Solid::Tissue: {
       const cfr::Vector3 d = p - s.centerImage;
       // An elliptic cylinder: no bound along n.
       return Ellipsoid::Signed(cfr::Vector3(d.dot(s.u), d.dot(s.v), 0), cfr::Vector3(s.tissueA, s.tissueB, 1e30));
@@ -678,8 +677,11 @@ private:
         }
         ru = rv = solid.radius + s.halfDiagonal;
       }
-      Window w{ &solid, long(std::floor((d.dot(s.u) - ru) / s.sx)), long(std::ceil((d.dot(s.u) + ru) / s.sx)),
-                long(std::floor((d.dot(s.v) - rv) / s.sy)), long(std::ceil((d.dot(s.v) + rv) / s.sy)) };
+      Window w{ &solid,
+                long(std::floor((d.dot(s.u) - ru) / s.sx)),
+                long(std::ceil((d.dot(s.u) + ru) / s.sx)),
+                long(std::floor((d.dot(s.v) - rv) / s.sy)),
+                long(std::ceil((d.dot(s.v) + rv) / s.sy)) };
       if (w.x1 >= 0 && w.y1 >= 0 && w.x0 < long(s.nx) && w.y0 < long(s.ny))
       {
         m_Active.push_back(w);
@@ -985,7 +987,9 @@ CurveFiducialPhantomGenerator::WriteTruth(const std::string & jsonPath, const st
   const cfr::Vector3 o = GetOrigin();
   j["origin_lps_mm"] = { o[0], o[1], o[2] };
   const cfr::Matrix3 D = cfr::NearestRotation(m_Direction);
-  j["direction_columns"] = { { D(0, 0), D(1, 0), D(2, 0) }, { D(0, 1), D(1, 1), D(2, 1) }, { D(0, 2), D(1, 2), D(2, 2) } };
+  j["direction_columns"] = { { D(0, 0), D(1, 0), D(2, 0) },
+                             { D(0, 1), D(1, 1), D(2, 1) },
+                             { D(0, 2), D(1, 2), D(2, 2) } };
   j["noise_sigma"] = m_NoiseSigma;
   j["seed"] = m_Seed;
   j["tissue"] = m_Tissue;

@@ -155,7 +155,8 @@ DrawX(CurveFiducialQCImageType * picture, double x, double y, double r, const Pi
 
 // Text with a one-pixel dark outline, readable on any background.
 int
-DrawOutlinedText(CurveFiducialQCImageType * picture, int x, int y, const std::string & text, const Pixel & colour, int scale)
+DrawOutlinedText(CurveFiducialQCImageType * picture, int x, int y, const std::string & text, const Pixel & colour,
+                 int scale)
 {
   const Pixel shadow = Colour(0, 0, 0);
   for (int dy = -1; dy <= 1; ++dy)
@@ -216,7 +217,8 @@ DrawQCText(CurveFiducialQCImageType * picture, int x, int y, const std::string &
       {
         if (rows[r] & (0x10 >> b))
         {
-          FillRectangle(picture, cursor + b * scale, y + r * scale, cursor + (b + 1) * scale, y + (r + 1) * scale, colour);
+          FillRectangle(
+            picture, cursor + b * scale, y + r * scale, cursor + (b + 1) * scale, y + (r + 1) * scale, colour);
         }
       }
     }
@@ -274,7 +276,8 @@ struct Tile
 // Per tile what to draw, centred on its marks; `extent` the largest span of marks (mm).
 std::vector<Tile>
 MakeTiles(const std::vector<std::size_t> & chosen, const cfr::FiducialPattern & pattern,
-          const std::vector<cfr::SliceObservation> & slices, const cfr::PoseResult & result, bool posed, double & extent)
+          const std::vector<cfr::SliceObservation> & slices, const cfr::PoseResult & result, bool posed,
+          double & extent)
 {
   std::vector<Tile> tiles;
   extent = 0;
@@ -333,7 +336,8 @@ struct Layout
 };
 
 Layout
-LayOut(std::size_t numberOfTiles, double extent, const cfr::FiducialPattern & pattern, const CurveFiducialQCOptions & options)
+LayOut(std::size_t numberOfTiles, double extent, const cfr::FiducialPattern & pattern,
+       const CurveFiducialQCOptions & options)
 {
   Layout       layout;
   const double margin = std::max(10.0, 4 * pattern.GetTubeDiameter());
@@ -436,7 +440,7 @@ DrawSliceImage(CurveFiducialQCImageType * picture, const ImageBase<3> * image, c
   {
     VisitCurveFiducialImage(image, [&](const auto * typed) { samples = SampleOnPlane(typed, f); });
   }
-  const Pixel        outside = Colour(0, 0, 60);
+  const Pixel outside = Colour(0, 0, 60);
   for (int y = 0; y < f.tileSize; ++y)
   {
     for (int x = 0; x < f.tileSize; ++x)
@@ -463,7 +467,8 @@ const Pixel QCGreen = Colour(60, 230, 60), QCRed = Colour(255, 60, 60), QCCyan =
 
 // The predicted crossings: circles of the tube's diameter, labelled with their fiducial.
 void
-DrawCrossings(CurveFiducialQCImageType * picture, const cfr::FiducialPattern & pattern, const Tile & t, const TileFrame & f)
+DrawCrossings(CurveFiducialQCImageType * picture, const cfr::FiducialPattern & pattern, const Tile & t,
+              const TileFrame & f)
 {
   const double tubeRadius = std::max(4.0, 0.5 * pattern.GetTubeDiameter() / f.mmPerPixel);
   for (const cfr::Crossing & c : t.crossings)
@@ -514,7 +519,8 @@ DrawTitleAndScale(CurveFiducialQCImageType * picture, const std::string & name, 
   std::string title = "SLICE " + name;
   if (sr)
   {
-    const std::string points = "  " + std::to_string(sr->pointsUsed) + "/" + std::to_string(obs.points.size()) + " USED";
+    const std::string points =
+      "  " + std::to_string(sr->pointsUsed) + "/" + std::to_string(obs.points.size()) + " USED";
     const std::string rms = sr->used ? "  RMS " + Fixed(sr->rmsResidual, 2) + " MM" : "";
     const auto        fits = [&](const std::string & t) { return 6 * static_cast<int>(t.size()) <= f.tileSize - 6; };
     title = fits(title + points + rms) ? title + points + rms : (fits(title + points) ? title + points : title);
@@ -547,16 +553,15 @@ DrawLegend(CurveFiducialQCImageType * picture, const Layout & layout, const cfr:
 } // namespace
 
 CurveFiducialQCImageType::Pointer
-RenderCurveFiducialQCPicture(const ImageBase<3> *                       image,
-                             const cfr::FiducialPattern &               pattern,
-                             const std::vector<cfr::SliceObservation> & slices,
-                             const cfr::PoseResult &                    result,
-                             const CurveFiducialQCOptions &             options)
+RenderCurveFiducialQCPicture(const ImageBase<3> * image, const cfr::FiducialPattern & pattern,
+                             const std::vector<cfr::SliceObservation> & slices, const cfr::PoseResult & result,
+                             const CurveFiducialQCOptions & options)
 {
   const bool        posed = HasPose(result);
   double            extent = 0;
-  std::vector<Tile> tiles = MakeTiles(ChooseSlices(slices, result, posed, options.maximumSlices), pattern, slices, result, posed, extent);
-  const Layout      layout = LayOut(tiles.size(), extent, pattern, options);
+  std::vector<Tile> tiles =
+    MakeTiles(ChooseSlices(slices, result, posed, options.maximumSlices), pattern, slices, result, posed, extent);
+  const Layout layout = LayOut(tiles.size(), extent, pattern, options);
 
   CurveFiducialQCImageType::Pointer picture = CurveFiducialQCImageType::New();
   picture->SetRegions(layout.size);
@@ -567,11 +572,12 @@ RenderCurveFiducialQCPicture(const ImageBase<3> *                       image,
     const Tile &                  t = tiles[i];
     const cfr::SliceObservation & obs = slices[t.k];
     const cfr::SliceResult *      sr = t.k < result.slices.size() ? &result.slices[t.k] : nullptr;
-    const TileFrame               frame{ obs.plane, t.centre, layout.X0(i), layout.Y0(i), layout.tileSize, layout.mmPerPixel };
+    const TileFrame frame{ obs.plane, t.centre, layout.X0(i), layout.Y0(i), layout.tileSize, layout.mmPerPixel };
     DrawSliceImage(picture, image, frame);
     DrawCrossings(picture, pattern, t, frame);
     DrawDetections(picture, obs, sr, posed, frame);
-    DrawTitleAndScale(picture, t.k < options.sliceNames.size() ? options.sliceNames[t.k] : std::to_string(t.k), obs, sr, frame);
+    DrawTitleAndScale(
+      picture, t.k < options.sliceNames.size() ? options.sliceNames[t.k] : std::to_string(t.k), obs, sr, frame);
   }
   DrawLegend(picture, layout, pattern, result, posed);
   return picture;

@@ -18,7 +18,8 @@ namespace
 bool
 Posed(cfr::PoseStatus status)
 {
-  return status == cfr::PoseStatus::Converged || status == cfr::PoseStatus::Ambiguous || status == cfr::PoseStatus::NotConverged;
+  return status == cfr::PoseStatus::Converged || status == cfr::PoseStatus::Ambiguous ||
+         status == cfr::PoseStatus::NotConverged;
 }
 } // namespace
 
@@ -70,7 +71,8 @@ CurveFiducialRegistrationFilter::SetRobotFromDevice(const cfr::RigidTransform & 
 }
 
 void
-CurveFiducialRegistrationFilter::SetOrientationHint(const cfr::Vector3 & deviceAxis, const cfr::Vector3 & imageDirection)
+CurveFiducialRegistrationFilter::SetOrientationHint(const cfr::Vector3 & deviceAxis,
+                                                    const cfr::Vector3 & imageDirection)
 {
   if (!(deviceAxis.norm() > 0 && imageDirection.norm() > 0))
   {
@@ -208,9 +210,9 @@ CurveFiducialRegistrationFilter::GenerateData()
     if (!Posed(m_Result.status))
     {
       std::ostringstream message;
-      message << "no pose found with pattern \"" << m_Pattern.GetName() << "\" from " << candidates->GetNumberOfCandidates()
-              << " candidates in " << observations.size() << " slices (" << cfr::ToString(m_Result.status)
-              << "): " << m_Result.message;
+      message << "no pose found with pattern \"" << m_Pattern.GetName() << "\" from "
+              << candidates->GetNumberOfCandidates() << " candidates in " << observations.size() << " slices ("
+              << cfr::ToString(m_Result.status) << "): " << m_Result.message;
       Refuse(m_Result.status, message.str());
     }
   };
@@ -218,7 +220,8 @@ CurveFiducialRegistrationFilter::GenerateData()
   if (m_UseOrientationHint)
   {
     // The pose facing the given way is judged again: it may not fit (cfr::ChooseOrientation).
-    m_Result = cfr::ChooseOrientation(m_Pattern, observations, m_Result, m_HintDeviceAxis, m_HintImageDirection, options);
+    m_Result =
+      cfr::ChooseOrientation(m_Pattern, observations, m_Result, m_HintDeviceAxis, m_HintImageDirection, options);
     refuseUnposed();
   }
   this->GetTransformOutput()->Set(MakeRigidTransform(this->GetImageFromRobot()));
@@ -232,14 +235,15 @@ CurveFiducialRegistrationFilter::PrintSelf(std::ostream & os, Indent indent) con
      << m_Pattern.GetTubeDiameter() << " mm)" << std::endl;
   os << indent << "SolverOptions: algorithm " << cfr::ToString(m_SolverOptions.algorithm) << ", noiseSigma "
      << m_SolverOptions.noiseSigma << ", targets " << m_SolverOptions.targets.size() << ", hypotheses "
-     << m_SolverOptions.limits.maxHypotheses << ", time limit " << m_SolverOptions.limits.timeLimit << " s" << std::endl;
+     << m_SolverOptions.limits.maxHypotheses << ", time limit " << m_SolverOptions.limits.timeLimit << " s"
+     << std::endl;
   os << indent << "ExpectedNoiseSigma: " << m_ExpectedNoiseSigma << " mm" << std::endl;
   os << indent << "ChooseStartingPoint: " << m_ChooseStartingPoint << std::endl;
   os << indent << "RobotFromDevice:\n" << m_RobotFromDevice.Matrix() << std::endl;
   os << indent << "UseOrientationHint: " << m_UseOrientationHint << " (device " << m_HintDeviceAxis.transpose()
      << " toward image " << m_HintImageDirection.transpose() << ")" << std::endl;
-  os << indent << "Result: " << cfr::ToString(m_Result.status) << ", RMS residual " << m_Result.rmsResidual
-     << " mm, " << m_Result.message << std::endl;
+  os << indent << "Result: " << cfr::ToString(m_Result.status) << ", RMS residual " << m_Result.rmsResidual << " mm, "
+     << m_Result.message << std::endl;
   os << indent << "DeviceFromImage:\n" << m_Result.deviceFromImage.Matrix() << std::endl;
 }
 

@@ -127,7 +127,7 @@ ReadRigidTransformFile(const std::string & path)
     Fail("cannot read the transform file \"" + path + "\": " + e.GetDescription());
   }
   const TransformBaseTemplate<double> * base = SingleTransform(path, reader);
-  const auto * linear = dynamic_cast<const MatrixOffsetTransformBase<double, 3, 3> *>(base);
+  const auto *                          linear = dynamic_cast<const MatrixOffsetTransformBase<double, 3, 3> *>(base);
   if (!linear)
   {
     Fail("the transform in \"" + path + "\" is a " + base->GetNameOfClass() +
@@ -136,7 +136,8 @@ ReadRigidTransformFile(const std::string & path)
   const cfr::RigidTransform r = ToRigidTransform(linear->GetMatrix(), linear->GetOffset());
   if ((r.R.transpose() * r.R - cfr::Matrix3::Identity()).norm() > 1e-4 || r.R.determinant() < 0)
   {
-    Fail("the transform in \"" + path + "\" is not rigid (its matrix is not a rotation): scaling, shear or "
+    Fail("the transform in \"" + path +
+         "\" is not rigid (its matrix is not a rotation): scaling, shear or "
          "reflection cannot come from a calibration");
   }
   return r;

@@ -43,13 +43,15 @@ struct VRInfo
   bool     longForm;
   unsigned valueSize;
 };
-const VRInfo VRs[] = { { "AE", false, 0 }, { "AS", false, 0 }, { "AT", false, 4 }, { "CS", false, 0 }, { "DA", false, 0 },
-                       { "DS", false, 0 }, { "DT", false, 0 }, { "FL", false, 4 }, { "FD", false, 8 }, { "IS", false, 0 },
-                       { "LO", false, 0 }, { "LT", false, 0 }, { "OB", true, 0 },  { "OD", true, 0 },  { "OF", true, 0 },
-                       { "OL", true, 0 },  { "OV", true, 0 },  { "OW", true, 0 },  { "PN", false, 0 }, { "SH", false, 0 },
-                       { "SL", false, 4 }, { "SQ", true, 0 },  { "SS", false, 2 }, { "ST", false, 0 }, { "SV", true, 8 },
-                       { "TM", false, 0 }, { "UC", true, 0 },  { "UI", false, 0 }, { "UL", false, 4 }, { "UN", true, 0 },
-                       { "UR", true, 0 },  { "US", false, 2 }, { "UT", true, 0 },  { "UV", true, 8 } };
+const VRInfo VRs[] = { { "AE", false, 0 }, { "AS", false, 0 }, { "AT", false, 4 }, { "CS", false, 0 },
+                       { "DA", false, 0 }, { "DS", false, 0 }, { "DT", false, 0 }, { "FL", false, 4 },
+                       { "FD", false, 8 }, { "IS", false, 0 }, { "LO", false, 0 }, { "LT", false, 0 },
+                       { "OB", true, 0 },  { "OD", true, 0 },  { "OF", true, 0 },  { "OL", true, 0 },
+                       { "OV", true, 0 },  { "OW", true, 0 },  { "PN", false, 0 }, { "SH", false, 0 },
+                       { "SL", false, 4 }, { "SQ", true, 0 },  { "SS", false, 2 }, { "ST", false, 0 },
+                       { "SV", true, 8 },  { "TM", false, 0 }, { "UC", true, 0 },  { "UI", false, 0 },
+                       { "UL", false, 4 }, { "UN", true, 0 },  { "UR", true, 0 },  { "US", false, 2 },
+                       { "UT", true, 0 },  { "UV", true, 8 } };
 
 // Image attributes GDCM reads through gdcm::Attribute, which asserts on a VR other than the
 // standard's (or UN), and that the header check's fields do not cover: checked here.
@@ -58,8 +60,10 @@ struct ImageAttribute
   std::uint16_t group, element;
   char          vr[3];
 };
-const ImageAttribute ImageAttributes[] = { { 0x0018, 0x0088, "DS" }, { 0x0018, 0x1164, "DS" }, { 0x0018, 0x2010, "DS" },
-                                           { 0x0028, 0x0009, "AT" }, { 0x0028, 0x0034, "IS" }, { 0x3004, 0x000C, "DS" } };
+const ImageAttribute ImageAttributes[] = {
+  { 0x0018, 0x0088, "DS" }, { 0x0018, 0x1164, "DS" }, { 0x0018, 0x2010, "DS" },
+  { 0x0028, 0x0009, "AT" }, { 0x0028, 0x0034, "IS" }, { 0x3004, 0x000C, "DS" }
+};
 
 // The VR an image attribute must have, or empty when the tag is not one of them or vr is right:
 // the listed tags and every tag of the Image Pixel group (0028), against GDCM's own dictionary.
@@ -125,9 +129,11 @@ ClassifyTransferSyntax(const std::string & uid)
     return Syntax::ExplicitLittle;
   }
   // The compressed syntaxes Debian's GDCM decodes: JPEG baseline, extended, lossless, JPEG-LS, JPEG 2000, RLE.
-  static const char * const compressed[] = { "1.2.840.10008.1.2.4.50", "1.2.840.10008.1.2.4.51", "1.2.840.10008.1.2.4.57",
-                                             "1.2.840.10008.1.2.4.70", "1.2.840.10008.1.2.4.80", "1.2.840.10008.1.2.4.81",
-                                             "1.2.840.10008.1.2.4.90", "1.2.840.10008.1.2.4.91", "1.2.840.10008.1.2.5" };
+  static const char * const compressed[] = { "1.2.840.10008.1.2.4.50", "1.2.840.10008.1.2.4.51",
+                                             "1.2.840.10008.1.2.4.57", "1.2.840.10008.1.2.4.70",
+                                             "1.2.840.10008.1.2.4.80", "1.2.840.10008.1.2.4.81",
+                                             "1.2.840.10008.1.2.4.90", "1.2.840.10008.1.2.4.91",
+                                             "1.2.840.10008.1.2.5" };
   for (const char * c : compressed)
   {
     if (uid == c)
@@ -198,7 +204,8 @@ private:
   {
     if (m_FileSize < 132)
     {
-      throw Malformed{ "not a DICOM Part 10 file (" + std::to_string(m_FileSize) + " bytes, shorter than the 128-byte preamble and \"DICM\")" };
+      throw Malformed{ "not a DICOM Part 10 file (" + std::to_string(m_FileSize) +
+                       " bytes, shorter than the 128-byte preamble and \"DICM\")" };
     }
     Need(0, 132, "the preamble");
     if (std::memcmp(m_Data + 128, "DICM", 4) != 0)
@@ -223,7 +230,8 @@ private:
       const VRInfo *      info = FindVR(vr);
       if (!info)
       {
-        throw Malformed{ "file meta element " + TagText(2, element) + " has no valid VR: the file meta group must be explicit VR little endian" };
+        throw Malformed{ "file meta element " + TagText(2, element) +
+                         " has no valid VR: the file meta group must be explicit VR little endian" };
       }
       if (vr[0] == 'S' && vr[1] == 'Q')
       {
@@ -305,9 +313,11 @@ private:
         {
           throw Malformed{ "element " + tag + " at byte " + std::to_string(pos) + " has no valid VR" };
         }
-        if (const std::string expected = top ? WrongImageAttributeVR(group, element, vr) : std::string(); !expected.empty())
+        if (const std::string expected = top ? WrongImageAttributeVR(group, element, vr) : std::string();
+            !expected.empty())
         {
-          throw Malformed{ "element " + tag + " has VR " + std::string(vr, 2) + " where " + expected + " belongs (GDCM asserts on it)" };
+          throw Malformed{ "element " + tag + " has VR " + std::string(vr, 2) + " where " + expected +
+                           " belongs (GDCM asserts on it)" };
         }
         if (info->longForm)
         {
@@ -355,7 +365,8 @@ private:
       }
       if (length % 2 != 0)
       {
-        throw Malformed{ "element " + tag + " has an odd length (" + std::to_string(length) + "); DICOM values have even lengths" };
+        throw Malformed{ "element " + tag + " has an odd length (" + std::to_string(length) +
+                         "); DICOM values have even lengths" };
       }
       if (const unsigned size = info ? info->valueSize : 0)
       {
@@ -368,7 +379,8 @@ private:
       if ((!top && !delimited && value + length > end) || value + length > m_FileSize)
       {
         throw Malformed{ "element " + tag + " at byte " + std::to_string(pos) + " declares " + std::to_string(length) +
-                         " bytes, more than " + (value + length > m_FileSize ? std::string("the file") : std::string("its item")) + " holds" };
+                         " bytes, more than " +
+                         (value + length > m_FileSize ? std::string("the file") : std::string("its item")) + " holds" };
       }
       if (explicitVR && std::memcmp(vr, "SQ", 2) == 0)
       {
@@ -401,7 +413,8 @@ private:
       }
       if (group != 0xFFFE || element != 0xE000)
       {
-        throw Malformed{ "a sequence holds " + TagText(group, element) + " where an item belongs, at byte " + std::to_string(pos) };
+        throw Malformed{ "a sequence holds " + TagText(group, element) + " where an item belongs, at byte " +
+                         std::to_string(pos) };
       }
       const std::uint64_t item = pos + 8;
       if (length == Undefined)
@@ -433,7 +446,8 @@ private:
     {
       if (m_Encapsulated)
       {
-        throw Malformed{ "Pixel Data (7FE0,0010) has a defined length in the compressed transfer syntax " + m_Out.transferSyntax };
+        throw Malformed{ "Pixel Data (7FE0,0010) has a defined length in the compressed transfer syntax " +
+                         m_Out.transferSyntax };
       }
       m_Out.pixelDataLength = length;
       m_Out.pixelDataAvailable = value + length <= m_FileSize ? length : m_FileSize - value;
@@ -441,8 +455,10 @@ private:
     }
     if (!m_Encapsulated)
     {
-      throw Malformed{ "Pixel Data (7FE0,0010) has an undefined length (compressed fragments) in the uncompressed transfer syntax " +
-                       m_Out.transferSyntax };
+      throw Malformed{
+        "Pixel Data (7FE0,0010) has an undefined length (compressed fragments) in the uncompressed transfer syntax " +
+        m_Out.transferSyntax
+      };
     }
     m_Out.encapsulated = true;
     const std::uint64_t after = Fragments(value, &m_Out.pixelDataLength);
@@ -466,7 +482,8 @@ private:
       }
       if (group != 0xFFFE || element != 0xE000 || length == Undefined)
       {
-        throw Malformed{ "the pixel data fragments hold " + TagText(group, element) + " at byte " + std::to_string(pos) };
+        throw Malformed{ "the pixel data fragments hold " + TagText(group, element) + " at byte " +
+                         std::to_string(pos) };
       }
       Need(pos + 8, length, "a pixel data fragment");
       if (total)
@@ -543,7 +560,7 @@ RleFrameFault(const unsigned char * frame, std::uint64_t length, unsigned segmen
         return "its RLE segment " + std::to_string(s + 1) + " ends after " + std::to_string(decoded) + " of " +
                std::to_string(segmentBytes) + " bytes";
       }
-      const auto n = static_cast<signed char>(frame[at++]);
+      const auto          n = static_cast<signed char>(frame[at++]);
       const std::uint64_t take = n >= 0 ? std::uint64_t(n) + 1 : n == -128 ? 0 : 1;
       if (at + take > end)
       {

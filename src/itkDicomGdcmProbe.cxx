@@ -227,8 +227,7 @@ private:
       ::close(m_Channel);
       ::kill(m_Child, SIGKILL); // harmless if it has died already: it is a zombie until waited for
       while (::waitpid(m_Child, &status, 0) < 0 && errno == EINTR)
-      {
-      }
+      {}
       Drain();
       ::close(m_Errors);
     }
@@ -341,8 +340,9 @@ private:
   {
     const int         status = Stop();
     const std::string why = Reason(m_Said);
-    const std::string how = WIFSIGNALED(status) ? "signal " + std::to_string(WTERMSIG(status)) + ", " + ::strsignal(WTERMSIG(status))
-                                                : "exit status " + std::to_string(WEXITSTATUS(status));
+    const std::string how = WIFSIGNALED(status)
+                              ? "signal " + std::to_string(WTERMSIG(status)) + ", " + ::strsignal(WTERMSIG(status))
+                              : "exit status " + std::to_string(WEXITSTATUS(status));
     return "GDCM dies reading its header (" + how + (why.empty() ? "" : ": " + why) + ")";
   }
 

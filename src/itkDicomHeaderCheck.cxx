@@ -206,8 +206,10 @@ public:
       in.read(&buffer[had], static_cast<std::streamsize>(size - had));
       if (static_cast<std::uint64_t>(in.gcount()) != size - had)
       {
-        Fault(Effect::LeaveOut, "", "cannot be read to its end (" + std::to_string(had + in.gcount()) + " of " +
-                                      std::to_string(m_Header.fileSize) + " bytes)");
+        Fault(Effect::LeaveOut,
+              "",
+              "cannot be read to its end (" + std::to_string(had + in.gcount()) + " of " +
+                std::to_string(m_Header.fileSize) + " bytes)");
         return false;
       }
       structure = WalkDicomFile(reinterpret_cast<const unsigned char *>(buffer.data()), size, m_Header.fileSize);
@@ -245,15 +247,17 @@ public:
     }
     if (uid == EnhancedCtImage || uid == EnhancedMrImage)
     {
-      Fault(Effect::LeaveOut, "SOP Class UID (0008,0016)",
+      Fault(Effect::LeaveOut,
+            "SOP Class UID (0008,0016)",
             "an Enhanced (multi-frame) image, not read here; export the series as single-frame CT/MR slices");
       return;
     }
     if (uid != CtImage && uid != MrImage && uid != PetImage)
     {
-      gdcm::UIDs  known;
+      gdcm::UIDs   known;
       const char * name = known.SetFromUID(uid.c_str()) ? known.GetName() : nullptr;
-      Fault(Effect::LeaveOut, "SOP Class UID (0008,0016)",
+      Fault(Effect::LeaveOut,
+            "SOP Class UID (0008,0016)",
             uid + " (" + (name ? name : "unknown") + ") is not a CT, MR or PET image");
     }
   }
@@ -277,17 +281,22 @@ public:
     const std::vector<double> frames = f.Numbers(0x0028, 0x0008);
     if (!frames.empty() && !(frames.size() == 1 && frames[0] == 1))
     {
-      Fault(Effect::LeaveOut, "Number of Frames (0028,0008)", "\"" + f.Text(0x0028, 0x0008) + "\": only single-frame slices are read");
+      Fault(Effect::LeaveOut,
+            "Number of Frames (0028,0008)",
+            "\"" + f.Text(0x0028, 0x0008) + "\": only single-frame slices are read");
     }
     const auto samples = RequireUnsigned(f, 0x0002, "Samples per Pixel");
     if (samples && *samples != 1)
     {
-      Fault(Effect::LeaveOut, "Samples per Pixel (0028,0002)", std::to_string(*samples) + ": a colour image, not a CT/MR slice");
+      Fault(Effect::LeaveOut,
+            "Samples per Pixel (0028,0002)",
+            std::to_string(*samples) + ": a colour image, not a CT/MR slice");
     }
     m_Header.photometric = f.Text(0x0028, 0x0004);
     if (m_Header.photometric != "MONOCHROME1" && m_Header.photometric != "MONOCHROME2")
     {
-      Fault(Effect::LeaveOut, "Photometric Interpretation (0028,0004)",
+      Fault(Effect::LeaveOut,
+            "Photometric Interpretation (0028,0004)",
             "\"" + m_Header.photometric + "\": a CT/MR slice is MONOCHROME1 or MONOCHROME2");
     }
     const auto rows = RequireUnsigned(f, 0x0010, "Rows");
@@ -310,18 +319,23 @@ public:
     }
     if (allocated && stored && (*stored == 0 || *stored > *allocated))
     {
-      Fault(Effect::LeaveOut, "Bits Stored (0028,0101)",
-            std::to_string(*stored) + " with Bits Allocated " + std::to_string(*allocated) + ": must be 1 to Bits Allocated");
+      Fault(Effect::LeaveOut,
+            "Bits Stored (0028,0101)",
+            std::to_string(*stored) + " with Bits Allocated " + std::to_string(*allocated) +
+              ": must be 1 to Bits Allocated");
     }
     else if (allocated && stored && *allocated == 32 && *stored != 32)
     {
       // GDCM masks unused high bits of 16-bit pixels only; for 32 it asserts.
-      Fault(Effect::LeaveOut, "Bits Stored (0028,0101)", std::to_string(*stored) + " with Bits Allocated 32: 32-bit pixels must store 32 bits");
+      Fault(Effect::LeaveOut,
+            "Bits Stored (0028,0101)",
+            std::to_string(*stored) + " with Bits Allocated 32: 32-bit pixels must store 32 bits");
     }
     if (stored && high && *high + 1 != *stored)
     {
-      Fault(Effect::LeaveOut, "High Bit (0028,0102)", std::to_string(*high) + " with Bits Stored " + std::to_string(*stored) +
-                                                        ": must be Bits Stored − 1");
+      Fault(Effect::LeaveOut,
+            "High Bit (0028,0102)",
+            std::to_string(*high) + " with Bits Stored " + std::to_string(*stored) + ": must be Bits Stored − 1");
     }
     if (representation && *representation > 1)
     {
@@ -360,14 +374,17 @@ public:
     const std::uint64_t declared = m_Header.DeclaredPixelBytes();
     if (structure.pixelDataLength != declared && structure.pixelDataLength != declared + (declared % 2))
     {
-      Fault(Effect::LeaveOut, "Pixel Data (7FE0,0010)",
-            "holds " + std::to_string(structure.pixelDataLength) + " bytes, but Rows × Columns × Bits Allocated / 8 = " +
-              std::to_string(m_Header.rows) + " × " + std::to_string(m_Header.columns) + " × " +
-              std::to_string(m_Header.bitsAllocated / 8) + " declare " + std::to_string(declared));
+      Fault(Effect::LeaveOut,
+            "Pixel Data (7FE0,0010)",
+            "holds " + std::to_string(structure.pixelDataLength) +
+              " bytes, but Rows × Columns × Bits Allocated / 8 = " + std::to_string(m_Header.rows) + " × " +
+              std::to_string(m_Header.columns) + " × " + std::to_string(m_Header.bitsAllocated / 8) + " declare " +
+              std::to_string(declared));
     }
     else if (structure.pixelDataAvailable < structure.pixelDataLength)
     {
-      Fault(Effect::LeaveOut, "Pixel Data (7FE0,0010)",
+      Fault(Effect::LeaveOut,
+            "Pixel Data (7FE0,0010)",
             "the file ends " + std::to_string(structure.pixelDataAvailable) + " bytes into " +
               std::to_string(structure.pixelDataLength) + " bytes of pixel data (truncated)");
     }
@@ -382,7 +399,8 @@ public:
     // PS3.5 A.4.2: one fragment per frame of RLE, after the Basic Offset Table.
     if (structure.fragments.size() != 2)
     {
-      Fault(Effect::LeaveOut, "Pixel Data (7FE0,0010)",
+      Fault(Effect::LeaveOut,
+            "Pixel Data (7FE0,0010)",
             "holds " + std::to_string(structure.fragments.size() > 0 ? structure.fragments.size() - 1 : 0) +
               " RLE fragments after the offset table; one frame of RLE Lossless is one fragment");
       return;
@@ -393,9 +411,10 @@ public:
       Fault(Effect::LeaveOut, "Pixel Data (7FE0,0010)", "its RLE fragment is not all in the file");
       return;
     }
-    const std::string fault =
-      RleFrameFault(reinterpret_cast<const unsigned char *>(buffer.data()) + offset, length,
-                    m_Header.samplesPerPixel * (m_Header.bitsAllocated / 8), std::uint64_t(m_Header.rows) * m_Header.columns);
+    const std::string fault = RleFrameFault(reinterpret_cast<const unsigned char *>(buffer.data()) + offset,
+                                            length,
+                                            m_Header.samplesPerPixel * (m_Header.bitsAllocated / 8),
+                                            std::uint64_t(m_Header.rows) * m_Header.columns);
     if (!fault.empty())
     {
       Fault(Effect::LeaveOut, "Pixel Data (7FE0,0010)", fault + "; the file is not decoded");
@@ -406,8 +425,10 @@ public:
   CheckRescale(const Fields & f)
   {
     for (const auto & [element, name, value] :
-         { std::tuple<std::uint16_t, const char *, double *>{ 0x1052, "Rescale Intercept (0028,1052)", &m_Header.rescaleIntercept },
-           std::tuple<std::uint16_t, const char *, double *>{ 0x1053, "Rescale Slope (0028,1053)", &m_Header.rescaleSlope } })
+         { std::tuple<std::uint16_t, const char *, double *>{
+             0x1052, "Rescale Intercept (0028,1052)", &m_Header.rescaleIntercept },
+           std::tuple<std::uint16_t, const char *, double *>{
+             0x1053, "Rescale Slope (0028,1053)", &m_Header.rescaleSlope } })
     {
       if (!f.Has(0x0028, element))
       {
@@ -416,8 +437,10 @@ public:
       const std::vector<double> v = f.Numbers(0x0028, element);
       if (v.size() != 1 || !std::isfinite(v[0]) || std::abs(v[0]) > RescaleLimit || (element == 0x1053 && v[0] == 0))
       {
-        Fault(Effect::LeaveOut, name, "\"" + f.Text(0x0028, element) + "\": must be one finite number within ±1e6" +
-                                        (element == 0x1053 ? ", not 0" : ""));
+        Fault(Effect::LeaveOut,
+              name,
+              "\"" + f.Text(0x0028, element) + "\": must be one finite number within ±1e6" +
+                (element == 0x1053 ? ", not 0" : ""));
         continue;
       }
       *value = v[0];
@@ -436,7 +459,8 @@ public:
       }
       if (!ok)
       {
-        Fault(Effect::RefuseSeries, name,
+        Fault(Effect::RefuseSeries,
+              name,
               f.Has(group, element) ? "\"" + f.Text(group, element) + "\": not " + std::to_string(count) + " numbers"
                                     : std::string("missing: the slice's place is unknown"));
       }
@@ -447,7 +471,8 @@ public:
     {
       if (!(spacing[0] > 0 && spacing[1] > 0 && spacing[0] <= LargestPixelSpacing && spacing[1] <= LargestPixelSpacing))
       {
-        Fault(Effect::RefuseSeries, "Pixel Spacing (0028,0030)",
+        Fault(Effect::RefuseSeries,
+              "Pixel Spacing (0028,0030)",
               "\"" + f.Text(0x0028, 0x0030) + "\": the spacings must be positive (and at most 1000 mm)");
       }
       m_Header.rowSpacing = spacing[0];
@@ -459,7 +484,9 @@ public:
       m_Header.position = cfr::Vector3(position[0], position[1], position[2]);
       if (m_Header.position.cwiseAbs().maxCoeff() > CoordinateLimit)
       {
-        Fault(Effect::RefuseSeries, "Image Position Patient (0020,0032)", "\"" + f.Text(0x0020, 0x0032) + "\": beyond ±1e6 mm");
+        Fault(Effect::RefuseSeries,
+              "Image Position Patient (0020,0032)",
+              "\"" + f.Text(0x0020, 0x0032) + "\": beyond ±1e6 mm");
       }
     }
     const std::vector<double> orientation = field(0x0020, 0x0037, "Image Orientation Patient (0020,0037)", 6);
@@ -470,7 +497,8 @@ public:
       if (std::abs(row.norm() - 1) > OrientationTolerance || std::abs(column.norm() - 1) > OrientationTolerance ||
           std::abs(row.dot(column)) > OrientationTolerance)
       {
-        Fault(Effect::RefuseSeries, "Image Orientation Patient (0020,0037)",
+        Fault(Effect::RefuseSeries,
+              "Image Orientation Patient (0020,0037)",
               "\"" + f.Text(0x0020, 0x0037) + "\": not two unit vectors at right angles");
         return;
       }
@@ -488,7 +516,8 @@ public:
     m_Header.seriesDescription = f.Text(0x0008, 0x103E);
     m_Header.seriesInstanceUID = f.Text(0x0020, 0x000E);
     const std::vector<double> thickness = f.Numbers(0x0018, 0x0050);
-    m_Header.sliceThickness = thickness.size() == 1 && std::isfinite(thickness[0]) && thickness[0] > 0 ? thickness[0] : 0;
+    m_Header.sliceThickness =
+      thickness.size() == 1 && std::isfinite(thickness[0]) && thickness[0] > 0 ? thickness[0] : 0;
   }
 
   void
@@ -639,7 +668,8 @@ ReadDicomSliceHeaders(const std::vector<std::string> & files)
     {
       if (!died[i].empty())
       {
-        Checker(headers[of[i]]).Fault(DicomFault::Effect::LeaveOut, "", died[i] + "; the file is not read (GDCM " GDCM_VERSION ")");
+        Checker(headers[of[i]])
+          .Fault(DicomFault::Effect::LeaveOut, "", died[i] + "; the file is not read (GDCM " GDCM_VERSION ")");
       }
     }
     batch.clear();

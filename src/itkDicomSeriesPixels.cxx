@@ -55,10 +55,10 @@ protected:
 /** One file as GDCM decoded it: the stored values, their rescale, the file's own geometry. */
 struct DecodedSlice
 {
-  std::vector<char>             raw; // reused from slice to slice
-  gdcm::PixelFormat             format;
-  double                        slope = 1, intercept = 0;
-  const double *                origin = nullptr, *spacing = nullptr, *cosines = nullptr; // the reader's
+  std::vector<char> raw; // reused from slice to slice
+  gdcm::PixelFormat format;
+  double            slope = 1, intercept = 0;
+  const double *    origin = nullptr, *spacing = nullptr, *cosines = nullptr; // the reader's
 };
 
 void
@@ -249,9 +249,11 @@ public:
   void
   Put(std::size_t k, const DecodedSlice & slice)
   {
-    const bool exact = m_Kind == Kind::Short           ? RescaleSlice(slice, m_SlicePixels, this->SliceOf(m_Short.GetPointer(), k))
-                       : m_Kind == Kind::UnsignedShort ? RescaleSlice(slice, m_SlicePixels, this->SliceOf(m_UnsignedShort.GetPointer(), k))
-                                                       : RescaleSlice(slice, m_SlicePixels, this->SliceOf(m_Float.GetPointer(), k));
+    const bool exact = m_Kind == Kind::Short
+                         ? RescaleSlice(slice, m_SlicePixels, this->SliceOf(m_Short.GetPointer(), k))
+                       : m_Kind == Kind::UnsignedShort
+                         ? RescaleSlice(slice, m_SlicePixels, this->SliceOf(m_UnsignedShort.GetPointer(), k))
+                         : RescaleSlice(slice, m_SlicePixels, this->SliceOf(m_Float.GetPointer(), k));
     if (!exact)
     {
       this->Widen(k);
@@ -262,8 +264,9 @@ public:
   ImageBase<3>::Pointer
   Result() const
   {
-    return m_Float ? ImageBase<3>::Pointer(m_Float.GetPointer())
-                   : m_Short ? ImageBase<3>::Pointer(m_Short.GetPointer()) : ImageBase<3>::Pointer(m_UnsignedShort.GetPointer());
+    return m_Float   ? ImageBase<3>::Pointer(m_Float.GetPointer())
+           : m_Short ? ImageBase<3>::Pointer(m_Short.GetPointer())
+                     : ImageBase<3>::Pointer(m_UnsignedShort.GetPointer());
   }
 
 private:
@@ -287,15 +290,16 @@ private:
     }
     if (m_UnsignedShort)
     {
-      std::copy(m_UnsignedShort->GetBufferPointer(), m_UnsignedShort->GetBufferPointer() + n, m_Float->GetBufferPointer());
+      std::copy(
+        m_UnsignedShort->GetBufferPointer(), m_UnsignedShort->GetBufferPointer() + n, m_Float->GetBufferPointer());
     }
     m_Short = nullptr;
     m_UnsignedShort = nullptr;
     m_Kind = Kind::Float;
   }
 
-  Kind                           m_Kind;
-  std::size_t                    m_SlicePixels;
+  Kind                              m_Kind;
+  std::size_t                       m_SlicePixels;
   Image<short, 3>::Pointer          m_Short;
   Image<unsigned short, 3>::Pointer m_UnsignedShort;
   Image<float, 3>::Pointer          m_Float;
@@ -311,8 +315,8 @@ CopyTextFields(const gdcm::File & file, MetaDataDictionary & dictionary)
   for (auto it = dataSet.Begin(); it != dataSet.End(); ++it)
   {
     const gdcm::DataElement & element = *it;
-    const gdcm::Tag & tag = element.GetTag();
-    const gdcm::VR    vr = gdcm::DataSetHelper::ComputeVR(file, dataSet, tag);
+    const gdcm::Tag &         tag = element.GetTag();
+    const gdcm::VR            vr = gdcm::DataSetHelper::ComputeVR(file, dataSet, tag);
     if (tag.IsPublic() && !(vr & (gdcm::VR::OB | gdcm::VR::OF | gdcm::VR::OW | gdcm::VR::SQ | gdcm::VR::UN)))
     {
       EncapsulateMetaData<std::string>(dictionary, tag.PrintAsPipeSeparatedString(), strings.ToString(tag));
@@ -374,7 +378,8 @@ struct StreamBuffers
 
 template <typename TPixel>
 bool
-ConsumeAs(const DecodedSlice & slice, std::size_t n, std::vector<TPixel> & buffer, IndexValueType k, DicomSeriesSliceConsumer & consumer)
+ConsumeAs(const DecodedSlice & slice, std::size_t n, std::vector<TPixel> & buffer, IndexValueType k,
+          DicomSeriesSliceConsumer & consumer)
 {
   buffer.resize(n); // once per thread: later slices reuse it
   if (!RescaleSlice(slice, n, buffer.data()))
@@ -432,10 +437,10 @@ StreamDicomSeriesPixels(const DicomSeriesSlices & series, DicomSeriesSliceConsum
   const ImageRegion<3> &   region = start.region;
   ReadProgress * const     meter = start.meter.GetPointer();
   // The first and last files give the type, the dictionary and the grid, as ReadDicomSeriesPixels.
-  auto                      first = std::make_unique<StreamBuffers>(), last = std::make_unique<StreamBuffers>();
-  MetaDataDictionary        dictionary;
-  ImageBase<3>::PointType   origin, lastOrigin;
-  ImageBase<3>::SpacingType spacing;
+  auto                        first = std::make_unique<StreamBuffers>(), last = std::make_unique<StreamBuffers>();
+  MetaDataDictionary          dictionary;
+  ImageBase<3>::PointType     origin, lastOrigin;
+  ImageBase<3>::SpacingType   spacing;
   ImageBase<3>::DirectionType direction;
   {
     gdcm::ImageReader reader;
@@ -484,8 +489,8 @@ StreamDicomSeriesPixels(const DicomSeriesSlices & series, DicomSeriesSliceConsum
   std::vector<std::unique_ptr<StreamBuffers>> free;
   free.push_back(std::move(first));
   free.push_back(std::move(last));
-  std::atomic<bool>                           widened{ false };
-  std::string                                 failure;
+  std::atomic<bool> widened{ false };
+  std::string       failure;
   if (n > 2)
   {
     MultiThreaderBase::New()->ParallelizeArray(
@@ -545,16 +550,16 @@ StreamDicomSeriesPixels(const DicomSeriesSlices & series, DicomSeriesSliceConsum
 ImageBase<3>::Pointer
 ReadDicomSeriesPixels(const DicomSeriesSlices & series, Command * progress)
 {
-  const SeriesRead         start = StartSeriesRead(series, progress);
-  const std::size_t        n = series.slices.size(), pixels = start.pixels;
-  const ImageRegion<3> &   region = start.region;
-  ReadProgress * const     meter = start.meter.GetPointer();
-  DecodedSlice                 slice;
-  std::unique_ptr<VolumeFill>  volume;
-  MetaDataDictionary           dictionary;
-  ImageBase<3>::PointType      origin, lastOrigin;
-  ImageBase<3>::SpacingType    spacing;
-  ImageBase<3>::DirectionType  direction;
+  const SeriesRead            start = StartSeriesRead(series, progress);
+  const std::size_t           n = series.slices.size(), pixels = start.pixels;
+  const ImageRegion<3> &      region = start.region;
+  ReadProgress * const        meter = start.meter.GetPointer();
+  DecodedSlice                slice;
+  std::unique_ptr<VolumeFill> volume;
+  MetaDataDictionary          dictionary;
+  ImageBase<3>::PointType     origin, lastOrigin;
+  ImageBase<3>::SpacingType   spacing;
+  ImageBase<3>::DirectionType direction;
   for (std::size_t k = 0; k < n; ++k)
   {
     gdcm::ImageReader reader; // one parse of the file: header and pixel data

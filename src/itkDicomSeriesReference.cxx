@@ -17,10 +17,10 @@ namespace itk
 namespace
 {
 const gdcm::Tag SOPClassUID(0x0008, 0x0016), SOPInstanceUID(0x0008, 0x0018), SeriesUID(0x0020, 0x000e),
-  StudyUID(0x0020, 0x000d), FrameOfReferenceUID(0x0020, 0x0052), CharacterSet(0x0008, 0x0005), PatientName(0x0010, 0x0010),
-  PatientID(0x0010, 0x0020), BirthDate(0x0010, 0x0030), Sex(0x0010, 0x0040), StudyDate(0x0008, 0x0020),
-  StudyTime(0x0008, 0x0030), StudyID(0x0020, 0x0010), Accession(0x0008, 0x0050), Referring(0x0008, 0x0090),
-  Laterality(0x0020, 0x0060);
+  StudyUID(0x0020, 0x000d), FrameOfReferenceUID(0x0020, 0x0052), CharacterSet(0x0008, 0x0005),
+  PatientName(0x0010, 0x0010), PatientID(0x0010, 0x0020), BirthDate(0x0010, 0x0030), Sex(0x0010, 0x0040),
+  StudyDate(0x0008, 0x0020), StudyTime(0x0008, 0x0030), StudyID(0x0020, 0x0010), Accession(0x0008, 0x0050),
+  Referring(0x0008, 0x0090), Laterality(0x0020, 0x0060);
 
 [[noreturn]] void
 Fail(const std::string & message)
@@ -44,8 +44,22 @@ Value(const gdcm::Scanner & scanner, const std::string & file, const gdcm::Tag &
 void
 Scan(gdcm::Scanner & scanner, const std::vector<std::string> & fileNames)
 {
-  for (const gdcm::Tag & t : { SOPClassUID, SOPInstanceUID, SeriesUID, StudyUID, FrameOfReferenceUID, CharacterSet, PatientName,
-                               PatientID, BirthDate, Sex, StudyDate, StudyTime, StudyID, Accession, Referring, Laterality })
+  for (const gdcm::Tag & t : { SOPClassUID,
+                               SOPInstanceUID,
+                               SeriesUID,
+                               StudyUID,
+                               FrameOfReferenceUID,
+                               CharacterSet,
+                               PatientName,
+                               PatientID,
+                               BirthDate,
+                               Sex,
+                               StudyDate,
+                               StudyTime,
+                               StudyID,
+                               Accession,
+                               Referring,
+                               Laterality })
   {
     scanner.AddTag(t);
   }
@@ -62,7 +76,7 @@ FromScan(const gdcm::Scanner & scanner, const std::vector<std::string> & fileNam
   {
     Fail("no DICOM files to refer to");
   }
-  DicomSeriesReference reference;
+  DicomSeriesReference  reference;
   std::set<std::string> seen;
   for (std::size_t k = 0; k < fileNames.size(); ++k)
   {
@@ -71,7 +85,8 @@ FromScan(const gdcm::Scanner & scanner, const std::vector<std::string> & fileNam
     {
       Fail(file + " is not a DICOM file");
     }
-    const DicomSeriesReference::Instance instance = { Value(scanner, file, SOPClassUID), Value(scanner, file, SOPInstanceUID) };
+    const DicomSeriesReference::Instance instance = { Value(scanner, file, SOPClassUID),
+                                                      Value(scanner, file, SOPInstanceUID) };
     if (instance.sopClassUID.empty() || instance.sopInstanceUID.empty() || Value(scanner, file, SeriesUID).empty() ||
         Value(scanner, file, StudyUID).empty())
     {
@@ -83,15 +98,16 @@ FromScan(const gdcm::Scanner & scanner, const std::vector<std::string> & fileNam
     }
     reference.instances.push_back(instance);
     const std::pair<std::string *, const gdcm::Tag *> same[] = { { &reference.seriesInstanceUID, &SeriesUID },
-                                                               { &reference.studyInstanceUID, &StudyUID },
-                                                               { &reference.frameOfReferenceUID, &FrameOfReferenceUID } };
+                                                                 { &reference.studyInstanceUID, &StudyUID },
+                                                                 { &reference.frameOfReferenceUID,
+                                                                   &FrameOfReferenceUID } };
     for (const auto & s : same)
     {
       const std::string v = Value(scanner, file, *s.second);
       if (k > 0 && v != *s.first)
       {
-        Fail(file + " is of another series, study or frame of reference than " + fileNames.front() +
-             " (" + v + " against " + *s.first + "): refer to one series");
+        Fail(file + " is of another series, study or frame of reference than " + fileNames.front() + " (" + v +
+             " against " + *s.first + "): refer to one series");
       }
       *s.first = v;
     }
@@ -150,7 +166,8 @@ ReadDicomSeriesReference(const std::string & directory, const std::string & seri
   }
   if (chosen.empty())
   {
-    Fail(directory + " holds no usable DICOM image" + (seriesUID.empty() ? std::string() : " of the series " + seriesUID));
+    Fail(directory + " holds no usable DICOM image" +
+         (seriesUID.empty() ? std::string() : " of the series " + seriesUID));
   }
   return ReadDicomSeriesReference(chosen);
 }

@@ -23,12 +23,12 @@ namespace
 namespace fs = std::filesystem;
 using Effect = DicomFault::Effect;
 
-constexpr double DirectionTolerance = 1e-4;
-constexpr double SpacingTolerance = 1e-4;  // relative
-constexpr double PositionTolerance = 1e-3; // mm along the normal
-constexpr double StepTolerance = 0.01;     // relative: steps that differ more are uneven
-constexpr double ShiftTolerance = 0.01;    // mm across the plane per slice
-constexpr std::size_t MostWarnings = 12;   // of one kind, then a count
+constexpr double      DirectionTolerance = 1e-4;
+constexpr double      SpacingTolerance = 1e-4;  // relative
+constexpr double      PositionTolerance = 1e-3; // mm along the normal
+constexpr double      StepTolerance = 0.01;     // relative: steps that differ more are uneven
+constexpr double      ShiftTolerance = 0.01;    // mm across the plane per slice
+constexpr std::size_t MostWarnings = 12;        // of one kind, then a count
 
 std::string
 Millimetres(double v, int digits = 3)
@@ -73,7 +73,8 @@ Refuse(const std::string & message)
 
 // The index of the slice whose value most others share (under `same`): the series' reference.
 std::size_t
-Majority(const std::vector<DicomSliceHeader> & slices, const std::function<bool(const DicomSliceHeader &, const DicomSliceHeader &)> & same)
+Majority(const std::vector<DicomSliceHeader> &                                           slices,
+         const std::function<bool(const DicomSliceHeader &, const DicomSliceHeader &)> & same)
 {
   std::size_t best = 0, bestCount = 0;
   for (std::size_t i = 0; i < slices.size(); ++i)
@@ -109,27 +110,32 @@ SameSpacing(const DicomSliceHeader & a, const DicomSliceHeader & b)
          std::abs(a.columnSpacing - b.columnSpacing) <= SpacingTolerance * a.columnSpacing;
 }
 
+std::string
+SpacingText(const DicomSliceHeader & s)
+{
+  std::ostringstream os;
+  os << s.rowSpacing << "\\" << s.columnSpacing;
+  return os.str();
+}
+
 // Every slice must agree with the majority in size, orientation and spacing.
 void
 RequireAgreement(const std::vector<DicomSliceHeader> & slices)
 {
   struct Rule
   {
-    const char *                                                     field;
+    const char * field;
     bool (*same)(const DicomSliceHeader &, const DicomSliceHeader &);
-    std::function<std::string(const DicomSliceHeader &)>             text;
+    std::function<std::string(const DicomSliceHeader &)> text;
   };
   const Rule rules[] = {
-    { "Rows (0028,0010) × Columns (0028,0011)", SameSize,
+    { "Rows (0028,0010) × Columns (0028,0011)",
+      SameSize,
       [](const DicomSliceHeader & s) { return std::to_string(s.rows) + " × " + std::to_string(s.columns); } },
-    { "Image Orientation Patient (0020,0037)", SameOrientation,
+    { "Image Orientation Patient (0020,0037)",
+      SameOrientation,
       [](const DicomSliceHeader & s) { return Triple(s.rowDirection) + "\\" + Triple(s.columnDirection); } },
-    { "Pixel Spacing (0028,0030)", SameSpacing,
-      [](const DicomSliceHeader & s) {
-        std::ostringstream os;
-        os << s.rowSpacing << "\\" << s.columnSpacing;
-        return os.str();
-      } },
+    { "Pixel Spacing (0028,0030)", SameSpacing, [](const DicomSliceHeader & s) { return SpacingText(s); } },
   };
   for (const Rule & rule : rules)
   {
@@ -138,10 +144,11 @@ RequireAgreement(const std::vector<DicomSliceHeader> & slices)
     {
       if (!rule.same(reference, s))
       {
-        const auto agreeing = std::count_if(slices.begin(), slices.end(), [&](const DicomSliceHeader & o) { return rule.same(reference, o); });
+        const auto agreeing = std::count_if(
+          slices.begin(), slices.end(), [&](const DicomSliceHeader & o) { return rule.same(reference, o); });
         Refuse(s.file + ": " + rule.field + ": " + rule.text(s) + ", where " + std::to_string(agreeing) + " of the " +
-               std::to_string(slices.size()) + " slices have " + rule.text(reference) +
-               " (e.g. " + reference.file + "): one series of slices must share it; remove the odd slice from the directory");
+               std::to_string(slices.size()) + " slices have " + rule.text(reference) + " (e.g. " + reference.file +
+               "): one series of slices must share it; remove the odd slice from the directory");
       }
     }
   }
@@ -149,7 +156,8 @@ RequireAgreement(const std::vector<DicomSliceHeader> & slices)
 
 // Slices at one position: a copied file collapses to one, two different slices refuse.
 std::vector<DicomSliceHeader>
-CollapseDuplicates(std::vector<DicomSliceHeader> sorted, std::vector<double> & positions, std::vector<DicomFault> & warnings)
+CollapseDuplicates(std::vector<DicomSliceHeader> sorted, std::vector<double> & positions,
+                   std::vector<DicomFault> & warnings)
 {
   std::vector<DicomSliceHeader> kept;
   std::vector<double>           keptPositions;
@@ -160,12 +168,15 @@ CollapseDuplicates(std::vector<DicomSliceHeader> sorted, std::vector<double> & p
       const DicomSliceHeader & first = kept.back();
       if (!first.sopInstanceUID.empty() && first.sopInstanceUID == sorted[k].sopInstanceUID)
       {
-        warnings.push_back({ sorted[k].file, "SOP Instance UID (0008,0018)",
-                             "a copy of " + first.file + " (the same instance, at the same position): left out", Effect::Warning });
+        warnings.push_back({ sorted[k].file,
+                             "SOP Instance UID (0008,0018)",
+                             "a copy of " + first.file + " (the same instance, at the same position): left out",
+                             Effect::Warning });
         continue;
       }
       Refuse(sorted[k].file + ": Image Position Patient (0020,0032): at " + Millimetres(positions[k]) +
-             " mm along the normal, as " + first.file + " (another instance): two slices at one position (two echoes, phases or "
+             " mm along the normal, as " + first.file +
+             " (another instance): two slices at one position (two echoes, phases or "
              "acquisitions in one series?); keep one of them in the directory");
     }
     kept.push_back(std::move(sorted[k]));
@@ -193,15 +204,15 @@ WarnAboutSteps(const DicomSeriesSlices & series, std::vector<DicomFault> & warni
   std::size_t shared = 0;
   for (double step : steps)
   {
-    const auto n = static_cast<std::size_t>(
-      std::count_if(steps.begin(), steps.end(), [&](double other) { return std::abs(other - step) <= StepTolerance * step; }));
+    const auto n = static_cast<std::size_t>(std::count_if(
+      steps.begin(), steps.end(), [&](double other) { return std::abs(other - step) <= StepTolerance * step; }));
     if (n > shared || (n == shared && step < typical))
     {
       typical = step;
       shared = n;
     }
   }
-  std::size_t  uneven = 0;
+  std::size_t uneven = 0;
   for (std::size_t k = 0; k < steps.size(); ++k)
   {
     if (std::abs(steps[k] - typical) <= StepTolerance * typical)
@@ -213,16 +224,22 @@ WarnAboutSteps(const DicomSeriesSlices & series, std::vector<DicomFault> & warni
       continue;
     }
     const double missing = std::round(steps[k] / typical) - 1;
-    std::string what = "a step of " + Millimetres(steps[k]) + " mm after " + series.slices[k].file + " (at " +
-                       Millimetres(series.positions[k]) + " mm), where the series steps " + Millimetres(typical) + " mm";
-    what += missing >= 1 ? ": a gap (" + std::to_string(static_cast<long>(missing)) + " slice(s) missing?)" : ": uneven spacing";
-    warnings.push_back({ series.slices[k + 1].file, "Image Position Patient (0020,0032)",
-                         what + "; each slice is placed at its own position", Effect::Warning });
+    std::string  what = "a step of " + Millimetres(steps[k]) + " mm after " + series.slices[k].file + " (at " +
+                       Millimetres(series.positions[k]) + " mm), where the series steps " + Millimetres(typical) +
+                       " mm";
+    what += missing >= 1 ? ": a gap (" + std::to_string(static_cast<long>(missing)) + " slice(s) missing?)"
+                         : ": uneven spacing";
+    warnings.push_back({ series.slices[k + 1].file,
+                         "Image Position Patient (0020,0032)",
+                         what + "; each slice is placed at its own position",
+                         Effect::Warning });
   }
   if (uneven > MostWarnings)
   {
-    warnings.push_back({ series.slices.front().file, "Image Position Patient (0020,0032)",
-                         std::to_string(uneven - MostWarnings) + " more uneven steps", Effect::Warning });
+    warnings.push_back({ series.slices.front().file,
+                         "Image Position Patient (0020,0032)",
+                         std::to_string(uneven - MostWarnings) + " more uneven steps",
+                         Effect::Warning });
   }
 }
 
@@ -243,9 +260,11 @@ WarnAboutTilt(const DicomSeriesSlices & series, std::vector<DicomFault> & warnin
     return;
   }
   const double degrees = std::atan2(across.norm(), height) * 180 / 3.14159265358979323846;
-  warnings.push_back({ series.slices.front().file, "Image Position Patient (0020,0032)",
-                       "the slice origins move " + Millimetres(across.norm(), 2) + " mm across the slice plane over the series (gantry tilt " +
-                         Millimetres(degrees, 2) + "°?); each slice is placed at its own position",
+  warnings.push_back({ series.slices.front().file,
+                       "Image Position Patient (0020,0032)",
+                       "the slice origins move " + Millimetres(across.norm(), 2) +
+                         " mm across the slice plane over the series (gantry tilt " + Millimetres(degrees, 2) +
+                         "°?); each slice is placed at its own position",
                        Effect::Warning });
 }
 
@@ -256,8 +275,8 @@ RequireMemory(const DicomSeriesSlices & series, const DicomReadLimits & limits)
   if (!shortfall.empty())
   {
     const DicomSliceHeader & s = series.slices.front();
-    Refuse(s.file + ": Rows (0028,0010) × Columns (0028,0011): " + std::to_string(s.rows) + " × " + std::to_string(s.columns) +
-           " × " + std::to_string(series.slices.size()) + " slices as float " + shortfall +
+    Refuse(s.file + ": Rows (0028,0010) × Columns (0028,0011): " + std::to_string(s.rows) + " × " +
+           std::to_string(s.columns) + " × " + std::to_string(series.slices.size()) + " slices as float " + shortfall +
            "; crop the series or use a machine with more memory");
   }
 }
@@ -273,7 +292,8 @@ DicomDirectoryScan::Series() const
     {
       continue;
     }
-    auto it = std::find_if(list.begin(), list.end(), [&](const DicomSeriesSummary & s) { return s.uid == f.seriesInstanceUID; });
+    auto it = std::find_if(
+      list.begin(), list.end(), [&](const DicomSeriesSummary & s) { return s.uid == f.seriesInstanceUID; });
     if (it == list.end())
     {
       list.push_back({ f.seriesInstanceUID, f.seriesDescription, f.modality, 0 });
@@ -322,7 +342,9 @@ ScanDicomDirectory(const std::string & directory)
   }
   std::sort(names.begin(), names.end());
   // Links to directories are not slices.
-  names.erase(std::remove_if(names.begin(), names.end(), [](const std::string & name) {
+  names.erase(std::remove_if(names.begin(),
+                             names.end(),
+                             [](const std::string & name) {
                                std::error_code e;
                                return fs::is_directory(name, e);
                              }),
@@ -398,7 +420,8 @@ CheckDicomSeries(const std::vector<DicomSliceHeader> & files, const std::string 
   {
     order[i] = i;
   }
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return positions[a] < positions[b]; });
+  std::stable_sort(
+    order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return positions[a] < positions[b]; });
   std::vector<DicomSliceHeader> sorted;
   std::vector<double>           sortedPositions;
   for (std::size_t i : order)
@@ -431,7 +454,7 @@ SelectDicomSeries(const DicomDirectoryScan & scan, const std::string & uid, cons
   {
     Refuse("the directory \"" + scan.directory + "\" holds no image series with UID " + uid);
   }
-  DicomSeriesSlices series = CheckDicomSeries(files, uid, limits);
+  DicomSeriesSlices             series = CheckDicomSeries(files, uid, limits);
   const std::vector<DicomFault> outside = scan.FilesOutsideSeries();
   series.warnings.insert(series.warnings.begin(), outside.begin(), outside.end());
   return series;
@@ -452,7 +475,8 @@ AvailableMemory()
   }
   if (available == 0)
   {
-    available = static_cast<std::uint64_t>(::sysconf(_SC_AVPHYS_PAGES)) * static_cast<std::uint64_t>(::sysconf(_SC_PAGESIZE));
+    available =
+      static_cast<std::uint64_t>(::sysconf(_SC_AVPHYS_PAGES)) * static_cast<std::uint64_t>(::sysconf(_SC_PAGESIZE));
   }
   // A container's limit (cgroup v2) less what the container already uses, when a limit is set.
   std::uint64_t limit = 0, used = 0;
@@ -471,8 +495,8 @@ MemoryShortfall(std::uint64_t bytes, const DicomReadLimits & limits)
   {
     return {};
   }
-  return "need " + Size(bytes) + ", more than " + std::to_string(static_cast<long>(limits.memoryFraction * 100)) + "% of the " +
-         Size(available) + " available";
+  return "need " + Size(bytes) + ", more than " + std::to_string(static_cast<long>(limits.memoryFraction * 100)) +
+         "% of the " + Size(available) + " available";
 }
 
 } // namespace itk

@@ -26,7 +26,8 @@ AllocateAs(ImageBase<3> * grid, void *& buffer, std::size_t & sliceBytes)
   }
   AllocateForFirstTouch(image);
   buffer = image->GetBufferPointer();
-  sliceBytes = image->GetLargestPossibleRegion().GetSize(0) * image->GetLargestPossibleRegion().GetSize(1) * sizeof(TPixel);
+  sliceBytes =
+    image->GetLargestPossibleRegion().GetSize(0) * image->GetLargestPossibleRegion().GetSize(1) * sizeof(TPixel);
   return true;
 }
 } // namespace
@@ -38,8 +39,8 @@ DicomSeriesVolumeKeeper::Begin(ImageBase<3> * grid)
   if (!AllocateAs<short>(grid, m_Buffer, m_SliceBytes) && !AllocateAs<unsigned short>(grid, m_Buffer, m_SliceBytes) &&
       !AllocateAs<float>(grid, m_Buffer, m_SliceBytes))
   {
-    throw ExceptionObject(__FILE__, __LINE__, "the grid's pixel type is not short, unsigned short or float",
-                          "DicomSeriesVolumeKeeper");
+    throw ExceptionObject(
+      __FILE__, __LINE__, "the grid's pixel type is not short, unsigned short or float", "DicomSeriesVolumeKeeper");
   }
 }
 

@@ -101,8 +101,8 @@ FiducialCandidateSet::PrintSelf(std::ostream & os, Indent indent) const
     os << indent.GetNextIndent() << "slice " << s.sliceIndex << ": " << s.candidates.size() << " candidates";
     for (const FiducialCandidate & c : s.candidates)
     {
-      os << " [" << c.position.transpose() << "; area " << c.area << " mm², mean " << c.meanIntensity
-         << ", roundness " << c.roundness << "]";
+      os << " [" << c.position.transpose() << "; area " << c.area << " mm², mean " << c.meanIntensity << ", roundness "
+         << c.roundness << "]";
     }
     os << std::endl;
   }

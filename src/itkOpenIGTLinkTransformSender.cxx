@@ -137,10 +137,12 @@ SendWhole(igtl::Socket * socket, igtl::MessageBase * message, const std::string 
   message->Pack();
   if (socket->Send(message->GetPackPointer(), message->GetPackSize()) == 0)
   {
-    throw OpenIGTLinkSendError(__FILE__, __LINE__,
-                               "sending the " + what + " message to " + server +
-                                 " failed: the connection broke or stalled; check the robot's controller (nothing more was sent)",
-                               ITK_LOCATION);
+    throw OpenIGTLinkSendError(
+      __FILE__,
+      __LINE__,
+      "sending the " + what + " message to " + server +
+        " failed: the connection broke or stalled; check the robot's controller (nothing more was sent)",
+      ITK_LOCATION);
   }
 }
 } // namespace
@@ -148,7 +150,7 @@ SendWhole(igtl::Socket * socket, igtl::MessageBase * message, const std::string 
 void
 OpenIGTLinkTransformSender::SetServer(const std::string & hostColonPort)
 {
-  const auto colon = hostColonPort.rfind(':');
+  const auto  colon = hostColonPort.rfind(':');
   std::string host = colon == std::string::npos ? std::string() : hostColonPort.substr(0, colon);
   if (host.size() >= 2 && host.front() == '[' && host.back() == ']')
   {
@@ -213,7 +215,7 @@ OpenIGTLinkTransformSender::Send()
   {
     Fail("no transform to send to " + server);
   }
-  const MatrixType m = MessageMatrix(m_Transform);
+  const MatrixType   m = MessageMatrix(m_Transform);
   vnl_matrix<double> rotation(3, 3);
   for (unsigned int r = 0; r < 3; ++r)
   {
@@ -229,16 +231,19 @@ OpenIGTLinkTransformSender::Send()
       }
     }
   }
-  const double deviation = (rotation.transpose() * rotation - vnl_matrix<double>(3, 3).set_identity()).absolute_value_max();
+  const double deviation =
+    (rotation.transpose() * rotation - vnl_matrix<double>(3, 3).set_identity()).absolute_value_max();
   if (deviation > 1e-6)
   {
-    Fail("the transform for " + server + " is not rigid (R^T R is off the identity by " + std::to_string(deviation) + ")");
+    Fail("the transform for " + server + " is not rigid (R^T R is off the identity by " + std::to_string(deviation) +
+         ")");
   }
   for (const std::string * name : { &m_DeviceName, &m_StatusName })
   {
     if (!IsValidName(*name))
     {
-      Fail(std::string("\"") + *name + "\" cannot be an OpenIGTLink name: 1 to " + std::to_string(DeviceNameLimit) + " printable ASCII characters");
+      Fail(std::string("\"") + *name + "\" cannot be an OpenIGTLink name: 1 to " + std::to_string(DeviceNameLimit) +
+           " printable ASCII characters");
     }
   }
   if (m_Port < 1 || m_Port > 65535 || m_Hostname.empty() || !(m_ConnectTimeout > 0) || !(m_RetryDelay >= 0))
@@ -246,9 +251,9 @@ OpenIGTLinkTransformSender::Send()
     Fail("cannot connect to " + server + ": give a host, a port 1-65535, a positive timeout");
   }
 
-  const int              milliseconds = int(std::ceil(m_ConnectTimeout * 1000));
+  const int                  milliseconds = int(std::ceil(m_ConnectTimeout * 1000));
   TimedClientSocket::Pointer socket = TimedClientSocket::New();
-  std::string            why = socket->ConnectWithin(m_Hostname, m_Port, milliseconds);
+  std::string                why = socket->ConnectWithin(m_Hostname, m_Port, milliseconds);
   if (!why.empty())
   {
     std::this_thread::sleep_for(std::chrono::duration<double>(m_RetryDelay));
@@ -256,11 +261,13 @@ OpenIGTLinkTransformSender::Send()
   }
   if (!why.empty())
   {
-    throw OpenIGTLinkConnectionError(__FILE__, __LINE__,
-                                     "cannot reach " + server + ": " + why +
-                                       " (tried twice); check that the robot's controller is listening there and that no "
-                                       "firewall is in the way",
-                                     ITK_LOCATION);
+    throw OpenIGTLinkConnectionError(
+      __FILE__,
+      __LINE__,
+      "cannot reach " + server + ": " + why +
+        " (tried twice); check that the robot's controller is listening there and that no "
+        "firewall is in the way",
+      ITK_LOCATION);
   }
   socket->SetSendTimeout(milliseconds);
 

@@ -42,7 +42,8 @@ PlaceCandidatesOnSlicePlanes(FiducialCandidateSet & candidates, const std::vecto
   {
     if (slice.sliceIndex < 0 || static_cast<std::size_t>(slice.sliceIndex) >= planes.size())
     {
-      itkGenericExceptionMacro(<< "slice " << slice.sliceIndex << " has no plane of its own (" << planes.size() << " planes)");
+      itkGenericExceptionMacro(<< "slice " << slice.sliceIndex << " has no plane of its own (" << planes.size()
+                               << " planes)");
     }
   }
   for (FiducialCandidateSlice & slice : candidates.GetSlices())

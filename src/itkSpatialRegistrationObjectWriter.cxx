@@ -152,7 +152,7 @@ SpatialRegistrationObjectWriter::Write()
   {
     Fail(where + ": no transform");
   }
-  const auto & m = m_Transform->GetMatrix();
+  const auto &       m = m_Transform->GetMatrix();
   vnl_matrix<double> rotation = m.GetVnlMatrix().as_matrix();
   bool               finite = true;
   for (unsigned int r = 0; r < 3; ++r)
@@ -163,7 +163,8 @@ SpatialRegistrationObjectWriter::Write()
       finite = finite && std::isfinite(m(r, c));
     }
   }
-  const double deviation = (rotation.transpose() * rotation - vnl_matrix<double>(3, 3).set_identity()).absolute_value_max();
+  const double deviation =
+    (rotation.transpose() * rotation - vnl_matrix<double>(3, 3).set_identity()).absolute_value_max();
   if (!finite || !(deviation <= 1e-6) || vnl_det(m.GetVnlMatrix()) < 0)
   {
     Fail(where + ": the transform is not a rigid motion (a RIGID matrix must be a rotation and a translation)");
@@ -182,7 +183,8 @@ SpatialRegistrationObjectWriter::Write()
   }
   if (!m_RobotFrameOfReferenceUID.empty() && !gdcm::UIDGenerator::IsValid(m_RobotFrameOfReferenceUID.c_str()))
   {
-    Fail(where + ": \"" + m_RobotFrameOfReferenceUID + "\" is not a valid UID (digits and dots, at most 64 characters)");
+    Fail(where + ": \"" + m_RobotFrameOfReferenceUID +
+         "\" is not a valid UID (digits and dots, at most 64 characters)");
   }
   if (!m_RobotFrameOfReferenceUID.empty() && m_RobotFrameOfReferenceUID == s.frameOfReferenceUID)
   {
@@ -239,7 +241,7 @@ SpatialRegistrationObjectWriter::Write()
   Put(ds, 0x0070, 0x0081, gdcm::VR::LO, "Image series registered to the robot through its fiducial frame");
   Put(ds, 0x0070, 0x0084, gdcm::VR::PN, "");
 
-  gdcm::DataSet matrix;
+  gdcm::DataSet    matrix;
   const MatrixType robotFromImage = RobotFromImage(m_Transform);
   std::string      values;
   for (unsigned int r = 0; r < 4; ++r)

@@ -36,10 +36,10 @@ VolumeCompressionFromString(const std::string & name)
 
 struct NrrdStreamFile::Impl
 {
-  std::string       path, temporary;
-  std::FILE *       file = nullptr;
-  bool              gzip = false, committed = false;
-  z_stream          zs{};
+  std::string        path, temporary;
+  std::FILE *        file = nullptr;
+  bool               gzip = false, committed = false;
+  z_stream           zs{};
   std::vector<Bytef> out = std::vector<Bytef>(std::size_t(1) << 20);
 
   [[noreturn]] void
@@ -92,7 +92,11 @@ NrrdStreamFile::NrrdStreamFile(const std::string & path, const std::string & typ
     f.Fail("cannot create it (does the directory exist and may we write there?)");
   }
   f.gzip = compression != VolumeCompression::None;
-  if (f.gzip && deflateInit2(&f.zs, compression == VolumeCompression::Fast ? 1 : 6, Z_DEFLATED, 15 + 16, 8,
+  if (f.gzip && deflateInit2(&f.zs,
+                             compression == VolumeCompression::Fast ? 1 : 6,
+                             Z_DEFLATED,
+                             15 + 16,
+                             8,
                              Z_DEFAULT_STRATEGY) != Z_OK) // 15 + 16: a gzip stream, as NRRD's gzip encoding is
   {
     f.Fail("gzip cannot start");
@@ -105,8 +109,8 @@ NrrdStreamFile::NrrdStreamFile(const std::string & path, const std::string & typ
     << size[2] << "\nspace directions:";
   for (int j = 0; j < 3; ++j)
   {
-    h << " (" << direction[0][j] * spacing[j] << "," << direction[1][j] * spacing[j] << "," << direction[2][j] * spacing[j]
-      << ")";
+    h << " (" << direction[0][j] * spacing[j] << "," << direction[1][j] * spacing[j] << ","
+      << direction[2][j] * spacing[j] << ")";
   }
   h << "\nkinds: domain domain domain\nendian: little\nencoding: " << (f.gzip ? "gzip" : "raw") << "\nspace origin: ("
     << origin[0] << "," << origin[1] << "," << origin[2] << ")\n\n";

@@ -4,6 +4,7 @@ include(GoogleTest)
 # One test executable per layer: heavy translation units make many small ones slow to build.
 add_executable(CurveFiducialCoreTests
   cfrGeometryTest.cxx
+  cfrEnumNamesTest.cxx
   cfrOrientedBoxTest.cxx
   cfrFileUtilitiesTest.cxx
   cfrFiducialPatternTest.cxx

@@ -24,7 +24,8 @@ public:
       if (run.run_type == Run::RT_Iteration && !run.error_occurred)
       {
         // In seconds, so benchmarks reported in different units compare.
-        m_Times.emplace_back(run.benchmark_name(), run.GetAdjustedRealTime() / benchmark::GetTimeUnitMultiplier(run.time_unit));
+        m_Times.emplace_back(run.benchmark_name(),
+                             run.GetAdjustedRealTime() / benchmark::GetTimeUnitMultiplier(run.time_unit));
       }
     }
   }
@@ -32,7 +33,7 @@ public:
   void
   PrintRatios() const
   {
-    double baseline = 0.0;
+    double      baseline = 0.0;
     std::string baselineName;
     for (const auto & [name, time] : m_Times)
     {

@@ -61,7 +61,8 @@ Parse(const ParameterTable & t, std::vector<std::string> tokens)
 }
 
 int
-RunSample(const ParameterTable & t, std::vector<std::string> tokens, const std::function<int(const Arguments &, ReturnValues &)> & body)
+RunSample(const ParameterTable & t, std::vector<std::string> tokens,
+          const std::function<int(const Arguments &, ReturnValues &)> & body)
 {
   std::vector<const char *> argv = { "Sample" };
   for (const std::string & s : tokens)
@@ -164,10 +165,13 @@ TEST(CommandLine, RowsSlicerWouldMisreadAreRefusedWhenTheTableIsBuilt)
   Parameter f = { "f", "f", 0, ParameterType::Float, "", "F", "d" };
   f.defaultValue = "fast";
   EXPECT_THROW(t.Add(f), std::logic_error);
-  EXPECT_THROW(t.Add({ "noflag", "", 0, ParameterType::String, "", "No flag", "an input without a flag" }), std::logic_error);
-  EXPECT_THROW(t.Add({ "image", "", 0, ParameterType::Image, "output", "Image", "a bulk output needs a flag" }), std::logic_error);
+  EXPECT_THROW(t.Add({ "noflag", "", 0, ParameterType::String, "", "No flag", "an input without a flag" }),
+               std::logic_error);
+  EXPECT_THROW(t.Add({ "image", "", 0, ParameterType::Image, "output", "Image", "a bulk output needs a flag" }),
+               std::logic_error);
   EXPECT_NO_THROW(t.Add({ "r1", "", 0, ParameterType::String, "output", "R1", "a return parameter" }));
-  EXPECT_NO_THROW(t.Add({ "r2", "", 0, ParameterType::String, "output", "R2", "another one: empty flags are not duplicates" }));
+  EXPECT_NO_THROW(
+    t.Add({ "r2", "", 0, ParameterType::String, "output", "R2", "another one: empty flags are not duplicates" }));
 }
 
 TEST(CommandLine, AReturnParameterIsInTheXmlWithoutFlagsAndNotOnTheCommandLine)
@@ -204,8 +208,12 @@ TEST(CommandLine, RegionsAreSixNumbersOrARotatedSlicerBox)
   EXPECT_FALSE(rotated.Contains(Vector3(1, 2 + 4.5, 3)));
   EXPECT_TRUE(rotated.Contains(Vector3(1 + 4.5, 2, 3)));
   EXPECT_FALSE(plain.Contains(Vector3(1 + 4.5, 2, 3)));
-  for (const std::string bad : { "1,2,3,4,5", "1,2,3,4,5,6,7", "1,2,3,4,0,6", "1,2,3,4,5,6,1,0,0,0,1,0,0,0,3",
-                                 "1,2,3,4,5,6,1,0,0,1,0,0,0,0,1", "1,2,3,4,5,6,0,0,0,0,0,0,0,0,0,0" })
+  for (const std::string bad : { "1,2,3,4,5",
+                                 "1,2,3,4,5,6,7",
+                                 "1,2,3,4,0,6",
+                                 "1,2,3,4,5,6,1,0,0,0,1,0,0,0,3",
+                                 "1,2,3,4,5,6,1,0,0,1,0,0,0,0,1",
+                                 "1,2,3,4,5,6,0,0,0,0,0,0,0,0,0,0" })
   {
     try
     {
@@ -253,13 +261,14 @@ TEST(CommandLine, RunToolWritesTheReturnParameterFileAsSlicerReadsIt)
   const ParameterTable t = SampleTable();
   const std::string    file = Temp("sample.params");
   std::remove(file.c_str());
-  const int code = RunSample(t, { "--count", "5", "--returnparameterfile", file }, [](const Arguments & a, ReturnValues & v) {
-    v.SetString("status", "converged");
-    v.SetInteger("pointsUsed", a.GetInt("count"));
-    v.SetFloat("rms", 0.123456789);
-    v.SetBoolean("ok", true);
-    return 0;
-  });
+  const int code =
+    RunSample(t, { "--count", "5", "--returnparameterfile", file }, [](const Arguments & a, ReturnValues & v) {
+      v.SetString("status", "converged");
+      v.SetInteger("pointsUsed", a.GetInt("count"));
+      v.SetFloat("rms", 0.123456789);
+      v.SetBoolean("ok", true);
+      return 0;
+    });
   EXPECT_EQ(code, 0);
   const auto values = ReadLikeSlicer(file);
   EXPECT_EQ(values.at("status"), "converged");
@@ -291,8 +300,9 @@ TEST(CommandLine, AReturnParameterFileThatCannotBeWrittenIsAnOutputError)
   };
   EXPECT_EQ(RunSample(t, { "--returnparameterfile", Temp("no/such/dir/x.params") }, body), ExitOutputFailed);
   // A failure already reported keeps its own code.
-  EXPECT_EQ(RunSample(t, { "--returnparameterfile", Temp("no/such/dir/x.params") },
-                [](const Arguments &, ReturnValues &) -> int { throw ToolError(ExitNoFiducials, "none"); }),
+  EXPECT_EQ(RunSample(t,
+                      { "--returnparameterfile", Temp("no/such/dir/x.params") },
+                      [](const Arguments &, ReturnValues &) -> int { throw ToolError(ExitNoFiducials, "none"); }),
             ExitNoFiducials);
   // Without the flag nothing is written, and a bad argument writes nothing either.
   EXPECT_EQ(RunSample(t, {}, body), 0);

@@ -28,9 +28,11 @@ TEST(FiducialPattern, PaperFrameHasTable1Values)
   EXPECT_EQ(p.Curve(0).GetKind(), FiducialCurve::Kind::Line);
   EXPECT_EQ(p.Curve(0).GetPoint(), Vector3(25, 0, 0));
   EXPECT_EQ(p.Curve(0).GetDirection(), Vector3(0, 0, 1));
-  const double omega[] = { 60, 57, 63, 53 }, beta[] = { 70, 110, 250, 290 };
-  const FiducialCurve::Handedness hand[] = { FiducialCurve::Handedness::Left, FiducialCurve::Handedness::Right,
-                                             FiducialCurve::Handedness::Left, FiducialCurve::Handedness::Right };
+  const double                    omega[] = { 60, 57, 63, 53 }, beta[] = { 70, 110, 250, 290 };
+  const FiducialCurve::Handedness hand[] = { FiducialCurve::Handedness::Left,
+                                             FiducialCurve::Handedness::Right,
+                                             FiducialCurve::Handedness::Left,
+                                             FiducialCurve::Handedness::Right };
   for (int i = 0; i < 4; ++i)
   {
     const FiducialCurve & c = p.Curve(i + 1);
@@ -75,8 +77,8 @@ TEST(FiducialPattern, NLocalizerHasThreeNs)
     ASSERT_EQ(c.size(), 9u);
     for (int n = 0; n < 3; ++n)
     {
-      const double along = (c[3 * n + 1].imagePoint - c[3 * n].imagePoint).norm() /
-                           (c[3 * n + 2].imagePoint - c[3 * n].imagePoint).norm();
+      const double along =
+        (c[3 * n + 1].imagePoint - c[3 * n].imagePoint).norm() / (c[3 * n + 2].imagePoint - c[3 * n].imagePoint).norm();
       EXPECT_NEAR(along, 1 - z / 120.0, 1e-12) << "the N-localizer ratio";
     }
   }
@@ -242,9 +244,9 @@ ReferenceRoot(const std::function<double(double)> & f, const std::function<doubl
 std::vector<double>
 ReferenceHelixCrossings(const FiducialCurve & c, const Vector3 & q, const Vector3 & n)
 {
-  const auto f = [&](double s) { return (c.Position(s) - q).dot(n); };
-  const auto fp = [&](double s) { return c.Tangent(s).dot(n); };
-  const auto fpp = [&](double s) { return c.SecondDerivative(s).dot(n); };
+  const auto          f = [&](double s) { return (c.Position(s) - q).dot(n); };
+  const auto          fp = [&](double s) { return c.Tangent(s).dot(n); };
+  const auto          fpp = [&](double s) { return c.SecondDerivative(s).dot(n); };
   std::vector<double> cuts{ c.GetS0(), c.GetS1() };
   const double        h = static_cast<double>(c.GetHandedness());
   const Vector3       binormal = c.GetDirection().cross(c.GetReference());
@@ -284,7 +286,8 @@ ReferenceHelixCrossings(const FiducialCurve & c, const Vector3 & q, const Vector
     roots.push_back(c.GetS1());
   }
   std::sort(roots.begin(), roots.end());
-  roots.erase(std::unique(roots.begin(), roots.end(), [](double x, double y) { return std::abs(x - y) < 1e-12; }), roots.end());
+  roots.erase(std::unique(roots.begin(), roots.end(), [](double x, double y) { return std::abs(x - y) < 1e-12; }),
+              roots.end());
   return roots;
 }
 
@@ -296,14 +299,22 @@ TEST(ForwardModel, OneSineAndCosineGiveTheSameCrossingsBitForBit)
   int                              compared = 0, crossings = 0, several = 0;
   // The paper's helices, and one of three turns that a plane along its axis cuts many times.
   std::vector<FiducialCurve> curves{ p.Curve(1), p.Curve(2), p.Curve(3), p.Curve(4) };
-  curves.push_back(FiducialCurve::Helix(Vector3(0, 0, 40), Vector3(0, 0.1, 1), Vector3(1, 0, 0), 25.0, 4.0, 1.0, 0.3,
-                                        FiducialCurve::Handedness::Left, -10.0, 10.0));
+  curves.push_back(FiducialCurve::Helix(Vector3(0, 0, 40),
+                                        Vector3(0, 0.1, 1),
+                                        Vector3(1, 0, 0),
+                                        25.0,
+                                        4.0,
+                                        1.0,
+                                        0.3,
+                                        FiducialCurve::Handedness::Left,
+                                        -10.0,
+                                        10.0));
   for (int trial = 0; trial < 4000; ++trial)
   {
     const FiducialCurve & c = curves[trial % curves.size()];
     // Planes of every tilt through the frame's cylinder (and a few beside it).
-    const Vector3 n = Vector3(u(rng), u(rng), 4 * u(rng) * (trial % 3 == 0 ? 0.05 : 1.0)).normalized();
-    const Vector3 q(40 * u(rng), 40 * u(rng), 40 + 60 * u(rng));
+    const Vector3             n = Vector3(u(rng), u(rng), 4 * u(rng) * (trial % 3 == 0 ? 0.05 : 1.0)).normalized();
+    const Vector3             q(40 * u(rng), 40 * u(rng), 40 + 60 * u(rng));
     const std::vector<double> expected = ReferenceHelixCrossings(c, q, n), actual = c.PlaneCrossings(q, n);
     ASSERT_EQ(actual.size(), expected.size()) << "trial " << trial;
     for (std::size_t r = 0; r < expected.size(); ++r)
@@ -339,19 +350,27 @@ TEST(ForwardModel, PlanesGrazingTheHelixGiveTheReferenceCrossings)
 {
   std::mt19937                     rng(21);
   std::uniform_real_distribution<> u(-1.0, 1.0);
-  const FiducialCurve c = FiducialCurve::Helix(Vector3(0, 0, 40), Vector3(0, 0.1, 1), Vector3(1, 0, 0), 25.0, 4.0, 1.0, 0.3,
-                                               FiducialCurve::Handedness::Left, -10.0, 10.0);
-  const Vector3       axis = c.GetDirection();
-  const Vector3       e1 = axis.unitOrthogonal(), e2 = axis.cross(e1);
-  int                 compared = 0, crossings = 0, none = 0;
+  const FiducialCurve              c = FiducialCurve::Helix(Vector3(0, 0, 40),
+                                               Vector3(0, 0.1, 1),
+                                               Vector3(1, 0, 0),
+                                               25.0,
+                                               4.0,
+                                               1.0,
+                                               0.3,
+                                               FiducialCurve::Handedness::Left,
+                                               -10.0,
+                                               10.0);
+  const Vector3                    axis = c.GetDirection();
+  const Vector3                    e1 = axis.unitOrthogonal(), e2 = axis.cross(e1);
+  int                              compared = 0, crossings = 0, none = 0;
   for (const double miss : { -1e-3, -1e-9, 0.0, 1e-9, 1e-6, 1e-3, 0.5 })
   {
     for (int trial = 0; trial < 200; ++trial)
     {
-      const double  angle = 3.14159265358979323846 * u(rng), tilt = trial % 4 == 0 ? 0.0 : 1e-3 * u(rng);
-      const Vector3 side = std::cos(angle) * e1 + std::sin(angle) * e2;
-      const Vector3 n = (side + tilt * axis).normalized();
-      const Vector3 q = c.GetPoint() + (c.GetRadius() + miss) * side + 30 * u(rng) * axis;
+      const double              angle = 3.14159265358979323846 * u(rng), tilt = trial % 4 == 0 ? 0.0 : 1e-3 * u(rng);
+      const Vector3             side = std::cos(angle) * e1 + std::sin(angle) * e2;
+      const Vector3             n = (side + tilt * axis).normalized();
+      const Vector3             q = c.GetPoint() + (c.GetRadius() + miss) * side + 30 * u(rng) * axis;
       const std::vector<double> expected = ReferenceHelixCrossings(c, q, n), actual = c.PlaneCrossings(q, n);
       ASSERT_EQ(actual.size(), expected.size()) << "miss " << miss << " trial " << trial;
       for (std::size_t r = 0; r < expected.size(); ++r)

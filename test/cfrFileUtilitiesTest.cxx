@@ -107,7 +107,8 @@ TEST(FileUtilities, AFailedWriteNamesThePathAndLeavesNoTemporary)
   }
   catch (const std::runtime_error & e)
   {
-    EXPECT_NE(std::string(e.what()).find(dir + "/missing/out.txt: cannot write the file"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(dir + "/missing/out.txt: cannot write the file"), std::string::npos)
+      << e.what();
   }
   // A rename onto a directory fails after the write: the temporary goes, the directory stays.
   fs::create_directory(dir + "/taken");
@@ -160,7 +161,8 @@ TEST(FileUtilities, WriteThroughTemporaryCommitsOrDiscardsAndPassesTheWritersErr
   }
   catch (const std::runtime_error & e)
   {
-    EXPECT_NE(std::string(e.what()).find(dir + "/taken: cannot move the written file into place"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(dir + "/taken: cannot move the written file into place"), std::string::npos)
+      << e.what();
   }
   EXPECT_EQ(Listing(dir), (std::vector<std::string>{ "t.tfm", "taken" }));
 }
@@ -233,6 +235,7 @@ TEST(FileUtilities, ManyForgottenTemporariesDoNotExhaustTheRegistry)
       std::ofstream(TemporarySibling(dir + "/last.txt")) << "half";
       std::raise(SIGTERM);
     },
-    ::testing::KilledBySignal(SIGTERM), "");
+    ::testing::KilledBySignal(SIGTERM),
+    "");
   EXPECT_TRUE(Listing(dir).empty());
 }

@@ -54,14 +54,14 @@ TEST(Geometry, RigidTransformInverseAndComposition)
   c.R = testing::RandomRotation(rng);
   c.b = Vector3(-4, 0.5, 2);
   const Vector3 x(0.1, 0.2, -0.3);
-  EXPECT_LT(((a * a.Inverse())(x) - x).norm(), 1e-14);
-  EXPECT_LT(((a * c)(x) - a(c(x))).norm(), 1e-14);
+  EXPECT_LT(((a * a.Inverse())(x)-x).norm(), 1e-14);
+  EXPECT_LT(((a * c)(x)-a(c(x))).norm(), 1e-14);
   EXPECT_LT((RigidTransform::FromMatrix(a.Matrix()).Matrix() - a.Matrix()).norm(), 1e-15);
 }
 
 TEST(Geometry, PlaneFromNormalIsOrthonormalAndRightHanded)
 {
-  const Vector3    normals[] = { Vector3::UnitZ(), Vector3::UnitX(), Vector3(1, 2, -3) };
+  const Vector3 normals[] = { Vector3::UnitZ(), Vector3::UnitX(), Vector3(1, 2, -3) };
   for (const Vector3 & n : normals)
   {
     const ImagePlane p = ImagePlane::FromNormal(Vector3(1, 2, 3), n);
@@ -77,9 +77,9 @@ TEST(Geometry, PlaneFromNormalIsOrthonormalAndRightHanded)
 TEST(FiducialCurve, HelixMatchesThePapersEquation)
 {
   // x2 = [r cos(ω2 s2 − β2), −r sin(ω2 s2 − β2), a s2] and h2 = [−r ω2 sin, −r ω2 cos, a].
-  const double r = 25, a = 75 / (2 * Pi), w = 60.0 / 360.0, beta = 70 * Pi / 180;
-  const FiducialCurve c = FiducialCurve::Helix(Vector3::Zero(), Vector3::UnitZ(), Vector3::UnitX(), r, a, w, beta,
-                                               FiducialCurve::Handedness::Left, 0, 2 * Pi);
+  const double        r = 25, a = 75 / (2 * Pi), w = 60.0 / 360.0, beta = 70 * Pi / 180;
+  const FiducialCurve c = FiducialCurve::Helix(
+    Vector3::Zero(), Vector3::UnitZ(), Vector3::UnitX(), r, a, w, beta, FiducialCurve::Handedness::Left, 0, 2 * Pi);
   for (double s = 0; s <= 2 * Pi; s += 0.3)
   {
     const double  phi = w * s - beta;
@@ -93,8 +93,16 @@ TEST(FiducialCurve, HelixMatchesThePapersEquation)
 TEST(FiducialCurve, DerivativesMatchFiniteDifferences)
 {
   const FiducialCurve curves[] = {
-    FiducialCurve::Helix(Vector3(1, 2, 3), Vector3(0.2, 0.1, 1), Vector3(1, 0, 0), 20, 8, 0.4, 0.7,
-                         FiducialCurve::Handedness::Right, -3, 5),
+    FiducialCurve::Helix(Vector3(1, 2, 3),
+                         Vector3(0.2, 0.1, 1),
+                         Vector3(1, 0, 0),
+                         20,
+                         8,
+                         0.4,
+                         0.7,
+                         FiducialCurve::Handedness::Right,
+                         -3,
+                         5),
     FiducialCurve::Segment(Vector3(1, 2, 3), Vector3(-4, 5, 9)),
   };
   const double hstep = 1e-5;
@@ -124,9 +132,9 @@ TEST(FiducialCurve, LineCrossings)
 TEST(FiducialCurve, HelixCrossingsAreAllFoundAndExact)
 {
   // A helix of several turns and a plane almost along its axis: many crossings.
-  const FiducialCurve c = FiducialCurve::Helix(Vector3::Zero(), Vector3::UnitZ(), Vector3::UnitX(), 10, 2, 1.0, 0.3,
-                                               FiducialCurve::Handedness::Right, 0, 6 * Pi);
-  const Vector3       q(3, 0, 5), n = Vector3(1, 0, 0.05).normalized();
+  const FiducialCurve c = FiducialCurve::Helix(
+    Vector3::Zero(), Vector3::UnitZ(), Vector3::UnitX(), 10, 2, 1.0, 0.3, FiducialCurve::Handedness::Right, 0, 6 * Pi);
+  const Vector3             q(3, 0, 5), n = Vector3(1, 0, 0.05).normalized();
   const std::vector<double> roots = c.PlaneCrossings(q, n);
   // Count sign changes on a fine grid as an independent check.
   int    changes = 0;

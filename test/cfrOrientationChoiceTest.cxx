@@ -56,15 +56,19 @@ TEST(OrientationChoice, TheGivenDirectionPicksTheTruePoseOfTheSymmetricZFrame)
 {
   for (double zSign : { 1.0, -1.0 })
   {
-    ZFrameScan       scan(zSign);
-    SolverOptions    options;
+    ZFrameScan    scan(zSign);
+    SolverOptions options;
     options.targets = { Vector3(0, 0, 0) };
     const PoseResult ambiguous = SolvePose(scan.pattern, scan.slices, options);
     ASSERT_EQ(ambiguous.status, PoseStatus::Ambiguous) << ambiguous.message;
     ASSERT_FALSE(ambiguous.alternatives.empty());
 
-    const PoseResult chosen = ChooseOrientation(scan.pattern, scan.slices, ambiguous, Vector3::UnitZ(),
-                                                AnatomicalDirection(zSign > 0 ? "superior" : "inferior"), options);
+    const PoseResult chosen = ChooseOrientation(scan.pattern,
+                                                scan.slices,
+                                                ambiguous,
+                                                Vector3::UnitZ(),
+                                                AnatomicalDirection(zSign > 0 ? "superior" : "inferior"),
+                                                options);
     ASSERT_EQ(chosen.status, PoseStatus::Converged) << chosen.message;
     const RigidTransform imageFromDevice = chosen.deviceFromImage.Inverse();
     EXPECT_LT(RotationError(imageFromDevice.R, scan.imageFromDevice.R), 0.01);
@@ -77,7 +81,8 @@ TEST(OrientationChoice, TheGivenDirectionPicksTheTruePoseOfTheSymmetricZFrame)
     EXPECT_LT(chosen.predictedTRE[0], 1.0);
 
     // A direction perpendicular to both poses' axes decides nothing.
-    const PoseResult undecided = ChooseOrientation(scan.pattern, scan.slices, ambiguous, Vector3::UnitZ(), AnatomicalDirection("left"), options);
+    const PoseResult undecided =
+      ChooseOrientation(scan.pattern, scan.slices, ambiguous, Vector3::UnitZ(), AnatomicalDirection("left"), options);
     EXPECT_EQ(undecided.status, PoseStatus::Ambiguous);
     EXPECT_NE(undecided.message.find("does not decide"), std::string::npos);
   }
@@ -98,14 +103,15 @@ TEST(OrientationChoice, ThePoseFacingTheGivenWayMustPassTheVerdictToo)
   const RigidTransform & alternative = ambiguous.alternatives[0];
   const std::string      facing = (alternative.R.transpose() * Vector3::UnitZ()).z() > 0 ? "superior" : "inferior";
 
-  const PoseResult chosen = ChooseOrientation(scan.pattern, scan.slices, ambiguous, Vector3::UnitZ(), AnatomicalDirection(facing), options);
+  const PoseResult chosen =
+    ChooseOrientation(scan.pattern, scan.slices, ambiguous, Vector3::UnitZ(), AnatomicalDirection(facing), options);
   ASSERT_EQ(chosen.status, PoseStatus::Converged) << chosen.message;
   EXPECT_TRUE(chosen.verdict.Passed());
   EXPECT_TRUE(chosen.scale.estimated) << "the chosen pose's scale is checked";
   EXPECT_EQ(chosen.search.hypotheses, ambiguous.search.hypotheses);
 
-  std::vector<SliceObservation> moved = scan.slices;
-  std::mt19937_64               rng(12);
+  std::vector<SliceObservation>    moved = scan.slices;
+  std::mt19937_64                  rng(12);
   std::normal_distribution<double> off(0.0, 1.5);
   for (SliceObservation & s : moved)
   {
@@ -115,7 +121,8 @@ TEST(OrientationChoice, ThePoseFacingTheGivenWayMustPassTheVerdictToo)
       p.position += d[0] * s.plane.u + d[1] * s.plane.v;
     }
   }
-  const PoseResult refused = ChooseOrientation(scan.pattern, moved, ambiguous, Vector3::UnitZ(), AnatomicalDirection(facing), options);
+  const PoseResult refused =
+    ChooseOrientation(scan.pattern, moved, ambiguous, Vector3::UnitZ(), AnatomicalDirection(facing), options);
   std::cout << "  refused: " << ToString(refused.status) << ": " << refused.message << "\n";
   ASSERT_EQ(refused.status, PoseStatus::PatternMismatch) << refused.message;
   EXPECT_NE(refused.message.find("does not fit"), std::string::npos) << refused.message;

@@ -71,7 +71,7 @@ TEST(OrientedBox, FifteenNumbersInSlicersLayoutGiveTheAxes)
     Vector3 reachedLower = center, reachedUpper = center;
     for (int corner = 0; corner < 8; ++corner)
     {
-      Vector3 local((corner & 1) ? 1 : -1, (corner & 2) ? 1 : -1, (corner & 4) ? 1 : -1);
+      Vector3       local((corner & 1) ? 1 : -1, (corner & 2) ? 1 : -1, (corner & 4) ? 1 : -1);
       const Vector3 p = center + axes * local.cwiseProduct(radius);
       EXPECT_TRUE((p.array() >= lower.array() - 1e-9).all() && (p.array() <= upper.array() + 1e-9).all());
       reachedLower = reachedLower.cwiseMin(p);
@@ -122,11 +122,13 @@ TEST(OrientedBox, RefusesWhatIsNotABox)
   EXPECT_THROW(OrientedBoxFromNumbers({ 0, 0, 0, 1, -1, 1 }), std::invalid_argument);
   EXPECT_THROW(OrientedBoxFromNumbers({ 0, 0, 0, 1, 1, std::nan("") }), std::invalid_argument);
   // Axes that are not orthonormal: scaled, sheared, all zero.
-  EXPECT_THROW(OrientedBoxFromNumbers(SlicerNumbers(Vector3::Zero(), Vector3::Ones(), 2 * Matrix3::Identity())), std::invalid_argument);
+  EXPECT_THROW(OrientedBoxFromNumbers(SlicerNumbers(Vector3::Zero(), Vector3::Ones(), 2 * Matrix3::Identity())),
+               std::invalid_argument);
   Matrix3 shear = Matrix3::Identity();
   shear(0, 1) = 0.1;
   EXPECT_THROW(OrientedBoxFromNumbers(SlicerNumbers(Vector3::Zero(), Vector3::Ones(), shear)), std::invalid_argument);
-  EXPECT_THROW(OrientedBoxFromNumbers(SlicerNumbers(Vector3::Zero(), Vector3::Ones(), Matrix3::Zero())), std::invalid_argument);
+  EXPECT_THROW(OrientedBoxFromNumbers(SlicerNumbers(Vector3::Zero(), Vector3::Ones(), Matrix3::Zero())),
+               std::invalid_argument);
 }
 
 TEST(OrientedBox, AMirroredFrameOfAxesIsTheSameBox)

@@ -59,15 +59,16 @@ void
 BM_Paper(benchmark::State & state, Algorithm algorithm, StartingPoint start)
 {
   const FiducialPattern               pattern = FiducialPattern::Paper();
-  const std::vector<SliceObservation> slices{ testing::SimulateSlice(pattern, PaperCase(static_cast<int>(state.range(0))),
-                                                                     ImagePlane()) };
+  const std::vector<SliceObservation> slices{ testing::SimulateSlice(
+    pattern, PaperCase(static_cast<int>(state.range(0))), ImagePlane()) };
   SolverOptions                       options;
   options.algorithm = algorithm;
   options.start = start;
   SolveRepeatedly(state, pattern, slices, options);
 }
 BENCHMARK_CAPTURE(BM_Paper, Algorithm1_MidLength, Algorithm::PaperDistance, StartingPoint::MidLength)->DenseRange(0, 9);
-BENCHMARK_CAPTURE(BM_Paper, Algorithm2_MidLengthHorn, Algorithm::PaperJoint, StartingPoint::MidLengthHorn)->DenseRange(0, 9);
+BENCHMARK_CAPTURE(BM_Paper, Algorithm2_MidLengthHorn, Algorithm::PaperJoint, StartingPoint::MidLengthHorn)
+  ->DenseRange(0, 9);
 
 // Algorithm 2 against the number of slices (1 mm apart, every fiducial crossed): its cost
 // per iteration should grow linearly with the points, as the normal equations are per block.
@@ -92,6 +93,15 @@ BM_PaperJointSlices(benchmark::State & state)
   state.counters["points"] = double(5 * state.range(0));
   state.SetComplexityN(state.range(0));
 }
-BENCHMARK(BM_PaperJointSlices)->Arg(1)->Arg(2)->Arg(5)->Arg(10)->Arg(20)->Arg(40)->Arg(60)->Unit(benchmark::kMillisecond)->Complexity();
+BENCHMARK(BM_PaperJointSlices)
+  ->Arg(1)
+  ->Arg(2)
+  ->Arg(5)
+  ->Arg(10)
+  ->Arg(20)
+  ->Arg(40)
+  ->Arg(60)
+  ->Unit(benchmark::kMillisecond)
+  ->Complexity();
 
 } // namespace

@@ -59,8 +59,7 @@ TEST_P(PaperExperiment, RecoversThePoseToTheTolerance)
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Section4,
-                         PaperExperiment,
+INSTANTIATE_TEST_SUITE_P(Section4, PaperExperiment,
                          ::testing::Values(std::make_tuple(Algorithm::PaperDistance, StartingPoint::MidLength),
                                            std::make_tuple(Algorithm::PaperJoint, StartingPoint::MidLengthHorn)),
                          [](const auto & info) { return std::string(ToString(std::get<0>(info.param))); });

@@ -11,9 +11,11 @@ namespace cfr
 {
 namespace
 {
-const std::string Line = R"({"name": "l", "type": "line", "point": [25, 0, 0], "direction": [0, 0, 1], "range": [0, 75]})";
+const std::string Line =
+  R"({"name": "l", "type": "line", "point": [25, 0, 0], "direction": [0, 0, 1], "range": [0, 75]})";
 const std::string Segment = R"({"name": "seg", "type": "line", "from": [0, 25, 0], "to": [0, 25, 75]})";
-const std::string Helix = R"({"name": "h", "type": "helix", "center": [0, 0, 0], "axis": [0, 0, 1], "reference": [1, 0, 0],
+const std::string Helix =
+  R"({"name": "h", "type": "helix", "center": [0, 0, 0], "axis": [0, 0, 1], "reference": [1, 0, 0],
   "radius": 25, "axial_pitch": 11.9, "angular_rate": 0.16, "phase_deg": 70, "handedness": "left", "range": [0, 6.28]})";
 
 std::string
@@ -112,31 +114,38 @@ TEST(PatternFile, RefusesSyntaxErrors)
 TEST(PatternFile, RefusesUnknownFields)
 {
   ExpectRefused(Pattern(Line + "," + Segment + "," + Helix, R"( "colour": "red",)"), "colour", "unknown field");
-  const std::string typo = R"({"name": "x", "type": "line", "point": [0,0,0], "direction": [0,0,1], "range": [0,1], "radus": 2})";
+  const std::string typo =
+    R"({"name": "x", "type": "line", "point": [0,0,0], "direction": [0,0,1], "range": [0,1], "radus": 2})";
   ExpectRefused(Pattern(Line + "," + Segment + "," + typo), "fiducials[2].radus", "unknown field");
 }
 
 TEST(PatternFile, RefusesMissingFields)
 {
-  ExpectRefused(R"({"format": "curve-fiducial-pattern", "version": 1, "name": "t", "fiducials": []})", "tube_diameter_mm",
+  ExpectRefused(R"({"format": "curve-fiducial-pattern", "version": 1, "name": "t", "fiducials": []})",
+                "tube_diameter_mm",
                 "missing");
-  const std::string noRadius = R"({"name": "h", "type": "helix", "center": [0,0,0], "axis": [0,0,1], "reference": [1,0,0],
+  const std::string noRadius =
+    R"({"name": "h", "type": "helix", "center": [0,0,0], "axis": [0,0,1], "reference": [1,0,0],
     "axial_pitch": 1, "angular_rate": 0.1, "phase": 0, "handedness": "left", "range": [0, 1]})";
   ExpectRefused(Pattern(Line + "," + Segment + "," + noRadius), "fiducials[2].radius", "missing");
 }
 
 TEST(PatternFile, RefusesNonFiniteNumbers)
 {
-  const std::string huge = R"({"name": "x", "type": "line", "point": [1e999, 0, 0], "direction": [0, 0, 1], "range": [0, 1]})";
-  ExpectRefused(Pattern(Line + "," + Segment + "," + huge), "fiducials[2].point", "out of range: it overflows a double");
-  ExpectRefused(Pattern(Line + "," + Segment + "," + Helix).replace(Pattern("").find("3,"), 1, "1e400"), "tube_diameter_mm",
+  const std::string huge =
+    R"({"name": "x", "type": "line", "point": [1e999, 0, 0], "direction": [0, 0, 1], "range": [0, 1]})";
+  ExpectRefused(
+    Pattern(Line + "," + Segment + "," + huge), "fiducials[2].point", "out of range: it overflows a double");
+  ExpectRefused(Pattern(Line + "," + Segment + "," + Helix).replace(Pattern("").find("3,"), 1, "1e400"),
+                "tube_diameter_mm",
                 "out of range");
 }
 
 TEST(PatternFile, RefusesNumbersNoFrameHas)
 {
   // 1e308 is a finite double, but sums and products of it overflow: named as out of range.
-  const std::string far = R"({"name": "x", "type": "line", "point": [1e308, 0, 0], "direction": [0, 0, 1], "range": [0, 1]})";
+  const std::string far =
+    R"({"name": "x", "type": "line", "point": [1e308, 0, 0], "direction": [0, 0, 1], "range": [0, 1]})";
   ExpectRefused(Pattern(Line + "," + Segment + "," + far), "fiducials[2].point", "is out of range (1e+308)");
   // The three-fiducial pattern with one piece of the helix replaced.
   const auto withHelix = [](const std::string & from, const std::string & to) {
@@ -150,13 +159,15 @@ TEST(PatternFile, RefusesNumbersNoFrameHas)
 TEST(PatternFile, TinyDirectionsAreDirections)
 {
   // Components far below 1e-154 underflow a plain norm; the direction is still exact.
-  const std::string tiny = R"({"name": "x", "type": "line", "point": [0, 0, 0], "direction": [3e-300, 0, 4e-300], "range": [0, 1]})";
+  const std::string tiny =
+    R"({"name": "x", "type": "line", "point": [0, 0, 0], "direction": [3e-300, 0, 4e-300], "range": [0, 1]})";
   const FiducialPattern p = ParsePattern(Pattern(Line + "," + Segment + "," + tiny), "test.json");
   EXPECT_NEAR(p.Curve(2).GetDirection().x(), 0.6, 1e-15);
   EXPECT_NEAR(p.Curve(2).GetDirection().z(), 0.8, 1e-15);
   std::string h = Helix;
   h.replace(h.find("[1, 0, 0]"), 9, "[1e-310, 0, 0]");
-  EXPECT_NEAR(ParsePattern(Pattern(Line + "," + Segment + "," + h), "test.json").Curve(2).GetReference().x(), 1.0, 1e-15);
+  EXPECT_NEAR(
+    ParsePattern(Pattern(Line + "," + Segment + "," + h), "test.json").Curve(2).GetReference().x(), 1.0, 1e-15);
 }
 
 TEST(PatternFile, TextEncodings)
@@ -172,7 +183,8 @@ TEST(PatternFile, TextEncodings)
 
 TEST(PatternFile, RefusesZeroLengthDirections)
 {
-  const std::string zero = R"({"name": "x", "type": "line", "point": [0, 0, 0], "direction": [0, 0, 0], "range": [0, 1]})";
+  const std::string zero =
+    R"({"name": "x", "type": "line", "point": [0, 0, 0], "direction": [0, 0, 0], "range": [0, 1]})";
   ExpectRefused(Pattern(Line + "," + Segment + "," + zero), "fiducials[2].direction", "zero-length");
   const std::string same = R"({"name": "x", "type": "line", "from": [1, 2, 3], "to": [1, 2, 3]})";
   ExpectRefused(Pattern(Line + "," + Segment + "," + same), "fiducials[2].to", "zero-length");
@@ -182,15 +194,19 @@ TEST(PatternFile, RefusesNonPositiveRadiusAndOtherBadValues)
 {
   std::string h = Helix;
   ExpectRefused(Pattern(Line + "," + Segment + "," + h.replace(h.find("\"radius\": 25"), 12, "\"radius\": 0")),
-                "fiducials[2].radius", "positive");
+                "fiducials[2].radius",
+                "positive");
   h = Helix;
-  ExpectRefused(Pattern(Line + "," + Segment + "," + h.replace(h.find("\"left\""), 6, "\"up\"")), "fiducials[2].handedness",
+  ExpectRefused(Pattern(Line + "," + Segment + "," + h.replace(h.find("\"left\""), 6, "\"up\"")),
+                "fiducials[2].handedness",
                 "\"left\" or \"right\"");
   h = Helix;
-  ExpectRefused(Pattern(Line + "," + Segment + "," + h.replace(h.find("[0, 6.28]"), 9, "[6.28, 0]")), "fiducials[2].range",
+  ExpectRefused(Pattern(Line + "," + Segment + "," + h.replace(h.find("[0, 6.28]"), 9, "[6.28, 0]")),
+                "fiducials[2].range",
                 "greater");
   ExpectRefused(Pattern(Line + "," + Segment), "", "at least 3 fiducials");
-  ExpectRefused(Pattern(Line + "," + Segment + "," + Helix).replace(Pattern("").find("3,"), 1, "-1"), "tube_diameter_mm",
+  ExpectRefused(Pattern(Line + "," + Segment + "," + Helix).replace(Pattern("").find("3,"), 1, "-1"),
+                "tube_diameter_mm",
                 "positive");
 }
 

@@ -39,9 +39,9 @@ SomeSlices(const FiducialPattern & pattern, bool labelled)
 
 TEST(PointsFile, RoundTripKeepsPointsLabelsAndPlanes)
 {
-  const FiducialPattern         pattern = FiducialPattern::Paper();
+  const FiducialPattern               pattern = FiducialPattern::Paper();
   const std::vector<SliceObservation> slices = SomeSlices(pattern, true);
-  const PointsFile              read = ParsePointsFile(PointsFileToCsv(slices, pattern), "memory", pattern);
+  const PointsFile                    read = ParsePointsFile(PointsFileToCsv(slices, pattern), "memory", pattern);
   ASSERT_EQ(read.slices.size(), slices.size());
   EXPECT_TRUE(read.hasLabels);
   EXPECT_TRUE(read.hasNormals);
@@ -62,15 +62,15 @@ TEST(PointsFile, RoundTripKeepsPointsLabelsAndPlanes)
 
 TEST(PointsFile, FittedPlanesRecoverThePoseWithThePaperAlgorithm)
 {
-  const FiducialPattern pattern = FiducialPattern::Paper();
-  std::string           csv = "# measured elsewhere\nSlice, X, Y, Z, Fiducial\n";
+  const FiducialPattern               pattern = FiducialPattern::Paper();
+  std::string                         csv = "# measured elsewhere\nSlice, X, Y, Z, Fiducial\n";
   const std::vector<SliceObservation> slices = SomeSlices(pattern, true);
   for (std::size_t k = 0; k < slices.size(); ++k)
   {
     for (const ObservedPoint & p : slices[k].points)
     {
-      csv += "s" + std::to_string(k) + "," + std::to_string(p.position.x()) + "," + std::to_string(p.position.y()) + "," +
-             std::to_string(p.position.z()) + "," + pattern.GetFiducials()[p.label].name + "\n";
+      csv += "s" + std::to_string(k) + "," + std::to_string(p.position.x()) + "," + std::to_string(p.position.y()) +
+             "," + std::to_string(p.position.z()) + "," + pattern.GetFiducials()[p.label].name + "\n";
     }
   }
   const PointsFile read = ParsePointsFile(csv, "memory", pattern);
@@ -89,7 +89,7 @@ TEST(PointsFile, FittedPlanesRecoverThePoseWithThePaperAlgorithm)
 TEST(PointsFile, ErrorsNameTheLineAndTheFault)
 {
   const FiducialPattern pattern = FiducialPattern::Paper();
-  const auto message = [&](const std::string & csv) {
+  const auto            message = [&](const std::string & csv) {
     try
     {
       ParsePointsFile(csv, "pts.csv", pattern);
@@ -108,8 +108,10 @@ TEST(PointsFile, ErrorsNameTheLineAndTheFault)
   EXPECT_NE(message("slice,x,y,z\n1,0,0,0\n1,1,0,0\n").find("needs 3 non-collinear"), std::string::npos);
   EXPECT_NE(message("slice,x,y,z\n1,0,0,0\n1,1,0,0\n1,2,0,0\n").find("collinear"), std::string::npos);
   EXPECT_NE(message("slice,x,y,z\n1,0,0,0\n1,10,0,0\n1,0,10,0\n1,10,10,4\n").find("off the plane"), std::string::npos);
-  EXPECT_NE(message("slice,x,y,z,fiducial\n1,0,0,0,helix9\n").find("\"helix9\" is not in pattern \"paper\""), std::string::npos);
-  EXPECT_NE(message("slice,x,y,z,nx,ny,nz\n1,0,0,0,0,0,1\n1,1,0,0,0,1,0\n").find("two different normals"), std::string::npos);
+  EXPECT_NE(message("slice,x,y,z,fiducial\n1,0,0,0,helix9\n").find("\"helix9\" is not in pattern \"paper\""),
+            std::string::npos);
+  EXPECT_NE(message("slice,x,y,z,nx,ny,nz\n1,0,0,0,0,0,1\n1,1,0,0,0,1,0\n").find("two different normals"),
+            std::string::npos);
   EXPECT_NE(message("slice,x,y,z,nx,ny\n").find("all three of nx,ny,nz"), std::string::npos);
 }
 
@@ -141,23 +143,28 @@ TEST(PointsFile, AByteOrderMarkIsAccepted)
 
 TEST(PointsFile, BinaryAndUtf16TextAreRefusedAsSuch)
 {
-  EXPECT_NE(Refusal(std::string("slice,x,y,z\n1,0\0junk,0,0\n", 24)).find("pts.csv: holds a NUL byte on line 2"), std::string::npos)
+  EXPECT_NE(Refusal(std::string("slice,x,y,z\n1,0\0junk,0,0\n", 24)).find("pts.csv: holds a NUL byte on line 2"),
+            std::string::npos)
     << Refusal(std::string("slice,x,y,z\n1,0\0junk,0,0\n", 24));
   EXPECT_NE(Refusal("\xFF\xFEs\0l\0").find("pts.csv: is UTF-16 text; save it as UTF-8"), std::string::npos);
 }
 
 TEST(PointsFile, OutOfRangeNumbersAreNamedAsSuch)
 {
-  EXPECT_NE(Refusal("slice,x,y,z\n1,1e308,0,0\n").find("pts.csv:2: x = \"1e308\" is out of range: it must lie within ±1e+06 mm"),
+  EXPECT_NE(Refusal("slice,x,y,z\n1,1e308,0,0\n")
+              .find("pts.csv:2: x = \"1e308\" is out of range: it must lie within ±1e+06 mm"),
             std::string::npos)
     << Refusal("slice,x,y,z\n1,1e308,0,0\n");
-  EXPECT_NE(Refusal("slice,x,y,z\n1,0,1e309,0\n").find("pts.csv:2: y = \"1e309\" is out of range: it overflows a double"),
-            std::string::npos);
+  EXPECT_NE(
+    Refusal("slice,x,y,z\n1,0,1e309,0\n").find("pts.csv:2: y = \"1e309\" is out of range: it overflows a double"),
+    std::string::npos);
   EXPECT_NE(Refusal("slice,x,y,z\n1,0,0,-inf\n").find("z = \"-inf\" is out of range"), std::string::npos);
   EXPECT_NE(Refusal("slice,x,y,z\n1,0,0,nan\n").find("z = \"nan\" is not a number"), std::string::npos);
-  EXPECT_NE(Refusal("slice,x,y,z,weight\n1,0,0,0,1e300\n").find("weight = \"1e300\" is out of range"), std::string::npos);
+  EXPECT_NE(Refusal("slice,x,y,z,weight\n1,0,0,0,1e300\n").find("weight = \"1e300\" is out of range"),
+            std::string::npos);
   // An underflow is a zero, not an error.
-  const PointsFile read = ParsePointsFile("slice,x,y,z\n1,1e-400,0,0\n1,10,0,0\n1,0,10,0\n", "pts.csv", FiducialPattern::Paper());
+  const PointsFile read =
+    ParsePointsFile("slice,x,y,z\n1,1e-400,0,0\n1,10,0,0\n1,0,10,0\n", "pts.csv", FiducialPattern::Paper());
   EXPECT_EQ(read.slices[0].points[0].position.x(), 0.0);
 }
 
@@ -170,14 +177,15 @@ TEST(PointsFile, NormalsOfAnySizeAreDirections)
     ASSERT_EQ(read.slices.size(), 1u) << n;
     EXPECT_NEAR((read.slices[0].plane.Normal() - Vector3(1, 1, 1) / std::sqrt(3.0)).norm(), 0.0, 1e-15) << n;
   }
-  EXPECT_NE(Refusal("slice,x,y,z,nx,ny,nz\n1,0,0,0,0,0,0\n").find("pts.csv:2: the normal nx,ny,nz is zero"), std::string::npos);
+  EXPECT_NE(Refusal("slice,x,y,z,nx,ny,nz\n1,0,0,0,0,0,0\n").find("pts.csv:2: the normal nx,ny,nz is zero"),
+            std::string::npos);
 }
 
 TEST(PointsFile, SliceIdsWithCommasOrAHashReadBack)
 {
   const FiducialPattern          pattern = FiducialPattern::Paper();
   const std::vector<std::string> ids = { "a,b", "#3", "plain" };
-  const PointsFile               read = ParsePointsFile(PointsFileToCsv(SomeSlices(pattern, true), pattern, ids), "memory", pattern);
+  const PointsFile read = ParsePointsFile(PointsFileToCsv(SomeSlices(pattern, true), pattern, ids), "memory", pattern);
   EXPECT_EQ(read.sliceIds, ids);
 }
 

@@ -58,10 +58,10 @@ TEST(RankSelector, AgreesWithNthElementOnAdversarialData)
     for (std::size_t i = 0; i < n; ++i)
     {
       noise[i] = std::abs(normal(rng));
-      ties[i] = float(rng() % 3);                                  // three values only
-      bucket[i] = 1.0f + unit(rng) / 256;                          // all in one top-16-bit bucket
-      zeros[i] = rng() % 3 ? 0.0f : std::abs(normal(rng));         // mostly zeros: the median is 0
-      mixed[i] = normal(rng) * (rng() % 2 ? 1e-30f : 1e30f);       // both signs, far exponents
+      ties[i] = float(rng() % 3);                            // three values only
+      bucket[i] = 1.0f + unit(rng) / 256;                    // all in one top-16-bit bucket
+      zeros[i] = rng() % 3 ? 0.0f : std::abs(normal(rng));   // mostly zeros: the median is 0
+      mixed[i] = normal(rng) * (rng() % 2 ? 1e-30f : 1e30f); // both signs, far exponents
       const float special[] = { -inf, inf, -0.0f, 0.0f, tiny, -tiny, 1.0f, -1.0f };
       extremes[i] = special[rng() % 8];
     }
@@ -124,7 +124,8 @@ TEST(RankSelector, WholeNumbersAreCountedToTheSameMedianAndMad)
           kept.push_back(v[i]);
         }
       }
-      const auto counted = selector.WholeNumberMedianAndScale(v.data(), n, range - 1, [&](std::size_t i) { return keep[i]; });
+      const auto counted =
+        selector.WholeNumberMedianAndScale(v.data(), n, range - 1, [&](std::size_t i) { return keep[i]; });
       const float        median = NthElement(kept, kept.size() / 2);
       std::vector<float> deviation(kept);
       for (float & x : deviation)
@@ -138,5 +139,6 @@ TEST(RankSelector, WholeNumbersAreCountedToTheSameMedianAndMad)
   }
   // Nothing kept: no noise, as for no values.
   const std::vector<float> v = { 3, 1, 2 };
-  EXPECT_EQ(selector.WholeNumberMedianAndScale(v.data(), 3, 3, [](std::size_t) { return false; }), std::make_pair(0.0, 0.0));
+  EXPECT_EQ(selector.WholeNumberMedianAndScale(v.data(), 3, 3, [](std::size_t) { return false; }),
+            std::make_pair(0.0, 0.0));
 }

@@ -29,7 +29,8 @@ Solve()
   s.deviceFromImage.b = { 1, 2, 35 };
   for (double z : { -20.0, -5.0, 10.0 })
   {
-    s.slices.push_back(cfr::testing::SimulateSlice(s.pattern, s.deviceFromImage, ImagePlane::FromNormal({ 0, 0, z }, { 0, 0.1, 1 })));
+    s.slices.push_back(
+      cfr::testing::SimulateSlice(s.pattern, s.deviceFromImage, ImagePlane::FromNormal({ 0, 0, z }, { 0, 0.1, 1 })));
   }
   SolverOptions options;
   options.algorithm = Algorithm::PaperJoint;
@@ -68,9 +69,10 @@ TEST(RegistrationReport, MatricesAreTheSolvedPoseInBothDirections)
   EXPECT_LT((matrix("image_from_device") * matrix("device_from_image") - Matrix4::Identity()).norm(), 1e-9);
   EXPECT_LT((matrix("robot_from_device") - context.robotFromDevice.Matrix()).norm(), 1e-12);
   // image_from_robot = image_from_device ∘ device_from_robot: a robot point lands where its device point is imaged.
-  const Vector3 robotPoint(3, 4, 5);
+  const Vector3         robotPoint(3, 4, 5);
   const Eigen::Vector4d image = matrix("image_from_robot") * robotPoint.homogeneous();
-  EXPECT_LT((s.deviceFromImage.Inverse()(context.robotFromDevice.Inverse()(robotPoint)) - image.head<3>()).norm(), 1e-6);
+  EXPECT_LT((s.deviceFromImage.Inverse()(context.robotFromDevice.Inverse()(robotPoint)) - image.head<3>()).norm(),
+            1e-6);
   ASSERT_EQ(j["slices"].size(), 3u);
   EXPECT_EQ(j["slices"][0]["points_found"], 5);
   EXPECT_EQ(j["slices"][0]["points_used"], 5);

@@ -28,7 +28,8 @@ MakeCases(int slicesPerCase, double sigma)
   std::vector<Case>     cases;
   for (int c = 0; c < 16; ++c)
   {
-    const testing::SlicePose      pose = testing::RandomFullCut(pattern, rng, 45 * Pi / 180, slicesPerCase > 1 ? 30 : 0, slicesPerCase > 1 ? 45 : 75);
+    const testing::SlicePose pose =
+      testing::RandomFullCut(pattern, rng, 45 * Pi / 180, slicesPerCase > 1 ? 30 : 0, slicesPerCase > 1 ? 45 : 75);
     const std::vector<ImagePlane> planes =
       slicesPerCase > 1 ? testing::SliceStack(pose.plane, slicesPerCase, 1.2) : std::vector<ImagePlane>{ pose.plane };
     std::vector<std::vector<int>> truth;
@@ -118,12 +119,12 @@ BM_PaperJoint_60Slices_Labelled(benchmark::State & state)
 void
 BM_Robust_SlicesBlobs(benchmark::State & state)
 {
-  const int             n = static_cast<int>(state.range(0)), blobs = static_cast<int>(state.range(1));
-  const FiducialPattern pattern = FiducialPattern::Paper();
-  std::mt19937_64       rng(1000 + 7 * n + blobs);
-  testing::SlicePose    pose;
+  const int                           n = static_cast<int>(state.range(0)), blobs = static_cast<int>(state.range(1));
+  const FiducialPattern               pattern = FiducialPattern::Paper();
+  std::mt19937_64                     rng(1000 + 7 * n + blobs);
+  testing::SlicePose                  pose;
   const std::vector<SliceObservation> slices = testing::CrowdedStack(pattern, n, blobs, rng, pose);
-  PoseResult r;
+  PoseResult                          r;
   for (auto _ : state)
   {
     r = SolvePose(pattern, slices);

@@ -66,18 +66,22 @@ TEST(CrossingModel, JacobianMatchesFiniteDifferences)
   const Vector3         observed = pose.plane.FromPlane(Vector2(3, -4));
   for (std::size_t f = 0; f < pattern.size(); ++f)
   {
-    const CrossingFit fit = EvaluateCrossing(pattern.Curve(f), pose.deviceFromImage, pose.plane, observed, std::nan(""));
+    const CrossingFit fit =
+      EvaluateCrossing(pattern.Curve(f), pose.deviceFromImage, pose.plane, observed, std::nan(""));
     ASSERT_TRUE(fit.valid);
     for (int c = 0; c < 6; ++c)
     {
       Eigen::Matrix<double, 6, 1> d = Eigen::Matrix<double, 6, 1>::Zero();
       const double                h = c < 3 ? 1e-6 : 1e-4;
       d(c) = h;
-      const CrossingFit plus = EvaluateCrossing(pattern.Curve(f), PerturbPose(pose.deviceFromImage, d), pose.plane, observed, fit.s);
+      const CrossingFit plus =
+        EvaluateCrossing(pattern.Curve(f), PerturbPose(pose.deviceFromImage, d), pose.plane, observed, fit.s);
       d(c) = -h;
-      const CrossingFit minus = EvaluateCrossing(pattern.Curve(f), PerturbPose(pose.deviceFromImage, d), pose.plane, observed, fit.s);
-      const Vector2     numeric = (plus.residual - minus.residual) / (2 * h);
-      EXPECT_LT((numeric - fit.jacobian.col(c)).norm(), 1e-5 * std::max(1.0, numeric.norm())) << "fiducial " << f << " column " << c;
+      const CrossingFit minus =
+        EvaluateCrossing(pattern.Curve(f), PerturbPose(pose.deviceFromImage, d), pose.plane, observed, fit.s);
+      const Vector2 numeric = (plus.residual - minus.residual) / (2 * h);
+      EXPECT_LT((numeric - fit.jacobian.col(c)).norm(), 1e-5 * std::max(1.0, numeric.norm()))
+        << "fiducial " << f << " column " << c;
     }
   }
 }
@@ -93,17 +97,15 @@ struct ReferenceEvaluation
 };
 
 ReferenceEvaluation
-ReferenceEvaluate(const FiducialPattern &              pattern,
-                  const std::vector<SliceObservation> & slices,
-                  const RigidTransform &               pose,
-                  const std::vector<LabelledPoint> &   points,
-                  double                               k)
+ReferenceEvaluate(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices,
+                  const RigidTransform & pose, const std::vector<LabelledPoint> & points, double k)
 {
   ReferenceEvaluation e;
   for (const LabelledPoint & p : points)
   {
     const SliceObservation & slice = slices[p.slice];
-    e.fits.push_back(EvaluateCrossing(pattern.Curve(p.fiducial), pose, slice.plane, slice.points[p.point].position, p.s));
+    e.fits.push_back(
+      EvaluateCrossing(pattern.Curve(p.fiducial), pose, slice.plane, slice.points[p.point].position, p.s));
     if (!e.fits.back().valid)
     {
       e.valid = false;
@@ -117,14 +119,12 @@ ReferenceEvaluate(const FiducialPattern &              pattern,
 }
 
 RefinementResult
-ReferenceRefinePose(const FiducialPattern &              pattern,
-                    const std::vector<SliceObservation> & slices,
-                    const RigidTransform &               start,
-                    std::vector<LabelledPoint> &         points,
-                    const RefinementOptions &            options)
+ReferenceRefinePose(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices,
+                    const RigidTransform & start, std::vector<LabelledPoint> & points,
+                    const RefinementOptions & options)
 {
   using Vector6 = Eigen::Matrix<double, 6, 1>;
-  RefinementResult    out;
+  RefinementResult out;
   out.deviceFromImage = start;
   const double        k = options.huberThreshold;
   ReferenceEvaluation current = ReferenceEvaluate(pattern, slices, start, points, k);
@@ -233,17 +233,24 @@ ReferenceRefinePose(const FiducialPattern &              pattern,
 // point and tangent): the same steps, so the same pose, residuals and information, bit for bit.
 TEST(PoseRefinement, TheCheaperStepsAreTheReferencesBitForBit)
 {
-  const FiducialPattern pattern = FiducialPattern::Paper();
-  std::mt19937_64       rng(71);
+  const FiducialPattern            pattern = FiducialPattern::Paper();
+  std::mt19937_64                  rng(71);
   std::normal_distribution<double> g;
-  int                   stepped = 0;
+  int                              stepped = 0;
   for (int trial = 0; trial < 24; ++trial)
   {
-    const SlicePose               pose = RandomFullCut(pattern, rng, 45 * Pi / 180, 20, 55);
-    std::vector<std::vector<int>> truth;
-    const std::vector<SliceObservation> slices =
-      Observe(pattern, pose.deviceFromImage, testing::SliceStack(pose.plane, 1 + trial % 8, 6.0), 0.05 + 0.05 * (trial % 4), rng, 0, 35, 3, &truth);
-    std::vector<LabelledPoint> points;
+    const SlicePose                     pose = RandomFullCut(pattern, rng, 45 * Pi / 180, 20, 55);
+    std::vector<std::vector<int>>       truth;
+    const std::vector<SliceObservation> slices = Observe(pattern,
+                                                         pose.deviceFromImage,
+                                                         testing::SliceStack(pose.plane, 1 + trial % 8, 6.0),
+                                                         0.05 + 0.05 * (trial % 4),
+                                                         rng,
+                                                         0,
+                                                         35,
+                                                         3,
+                                                         &truth);
+    std::vector<LabelledPoint>          points;
     for (std::size_t k = 0; k < slices.size(); ++k)
     {
       for (std::size_t i = 0; i < truth[k].size(); ++i)
@@ -295,7 +302,8 @@ TEST(DistanceTriangle, FindsTheTrueParameters)
 {
   const FiducialPattern pattern = FiducialPattern::Paper();
   const double          s[3] = { 40.0, 2.0, 4.5 }; // line z = 40, helices 2 and 3
-  const Vector3         x0 = pattern.Curve(0).Position(s[0]), x1 = pattern.Curve(1).Position(s[1]), x2 = pattern.Curve(2).Position(s[2]);
+  const Vector3         x0 = pattern.Curve(0).Position(s[0]), x1 = pattern.Curve(1).Position(s[1]),
+                x2 = pattern.Curve(2).Position(s[2]);
   const auto sols = SolveDistanceTriangle(pattern, 0, 1, 2, (x0 - x1).norm(), (x0 - x2).norm(), (x1 - x2).norm());
   bool       found = false;
   for (const auto & t : sols)
@@ -317,12 +325,14 @@ TEST(DistanceTriangle, FindsNearMissesOfNoisyTriangles)
   {
     const SlicePose                     pose = RandomFullCut(pattern, rng, 45 * Pi / 180, 0, 75);
     std::vector<std::vector<int>>       truth;
-    const std::vector<SliceObservation> slices = Observe(pattern, pose.deviceFromImage, { pose.plane }, sigma, rng, 0, 35, 3, &truth);
-    const std::vector<ObservedPoint> &  p = slices[0].points;
+    const std::vector<SliceObservation> slices =
+      Observe(pattern, pose.deviceFromImage, { pose.plane }, sigma, rng, 0, 35, 3, &truth);
+    const std::vector<ObservedPoint> & p = slices[0].points;
     for (int a = 0; a < 3; ++a)
     {
       const int    b = a + 1, c = a + 2, f[3] = { truth[0][a], truth[0][b], truth[0][c] };
-      const double d[3] = { (p[a].position - p[b].position).norm(), (p[a].position - p[c].position).norm(),
+      const double d[3] = { (p[a].position - p[b].position).norm(),
+                            (p[a].position - p[c].position).norm(),
                             (p[b].position - p[c].position).norm() };
       if (!SolveDistanceTriangle(pattern, f[0], f[1], f[2], d[0], d[1], d[2]).empty())
       {
@@ -332,8 +342,11 @@ TEST(DistanceTriangle, FindsNearMissesOfNoisyTriangles)
       bool ok = false;
       for (const auto & t : SolveDistanceTriangle(pattern, f[0], f[1], f[2], d[0], d[1], d[2], nearMiss))
       {
-        const Vector3 x[3] = { pattern.Curve(f[0]).Position(t[0]), pattern.Curve(f[1]).Position(t[1]), pattern.Curve(f[2]).Position(t[2]) };
-        const double  miss = std::max({ std::abs((x[0] - x[1]).norm() - d[0]), std::abs((x[0] - x[2]).norm() - d[1]),
+        const Vector3 x[3] = { pattern.Curve(f[0]).Position(t[0]),
+                               pattern.Curve(f[1]).Position(t[1]),
+                               pattern.Curve(f[2]).Position(t[2]) };
+        const double  miss = std::max({ std::abs((x[0] - x[1]).norm() - d[0]),
+                                        std::abs((x[0] - x[2]).norm() - d[1]),
                                         std::abs((x[1] - x[2]).norm() - d[2]) });
         EXPECT_LE(miss, nearMiss + 1e-9);
         ok = true;
@@ -343,7 +356,7 @@ TEST(DistanceTriangle, FindsNearMissesOfNoisyTriangles)
   }
   std::printf("noisy true triangles without an exact solution: %d; near miss found for %d\n", inexact, recovered);
   EXPECT_GE(inexact, 20);
-  EXPECT_GE(recovered, 0.8 * inexact);  // the rest lie past a fiducial's end, or at a tangency of the sweep
+  EXPECT_GE(recovered, 0.8 * inexact); // the rest lie past a fiducial's end, or at a tangency of the sweep
 }
 
 TEST(RobustSolver, NoiseFreeSingleSlicesWithoutLabelsOrStart)
@@ -356,14 +369,16 @@ TEST(RobustSolver, NoiseFreeSingleSlicesWithoutLabelsOrStart)
   {
     const SlicePose                     pose = RandomFullCut(pattern, rng, 45 * Pi / 180, 0, 75);
     std::vector<std::vector<int>>       truth;
-    const std::vector<SliceObservation> slices = Observe(pattern, pose.deviceFromImage, { pose.plane }, 0.0, rng, 0, 35, 3, &truth);
-    const PoseResult                    r = SolvePose(pattern, slices);
+    const std::vector<SliceObservation> slices =
+      Observe(pattern, pose.deviceFromImage, { pose.plane }, 0.0, rng, 0, 35, 3, &truth);
+    const PoseResult r = SolvePose(pattern, slices);
     const auto [e1, e2] = PoseErrors(pose.deviceFromImage, r.deviceFromImage);
     const bool ok = r.status == PoseStatus::Converged && e1 <= 1e-9 && e2 <= 1e-9 && r.slices[0].labels == truth[0];
     if (!ok)
     {
       ++failures;
-      ADD_FAILURE() << "trial " << trial << ": " << ToString(r.status) << " " << r.message << " e1 " << e1 << " e2 " << e2;
+      ADD_FAILURE() << "trial " << trial << ": " << ToString(r.status) << " " << r.message << " e1 " << e1 << " e2 "
+                    << e2;
     }
   }
   EXPECT_EQ(failures, 0);
@@ -384,7 +399,8 @@ TEST(RobustSolver, SteepSlicesThatCutOnlySomeFiducials)
     const std::array<double, 3> b = testing::Draws<3>(u01, rng);
     imageFrame.b = Vector3(50 * b[0], 50 * b[1], 50 * b[2]);
     const std::array<double, 4> d = testing::Draws<4>(u01, rng); // height, tilt, azimuth, roll
-    const SlicePose pose = testing::MakeSlicePose(75 * d[0], (45 + 25 * d[1]) * Pi / 180, 2 * Pi * d[2], 2 * Pi * d[3], Vector2::Zero(), imageFrame);
+    const SlicePose             pose = testing::MakeSlicePose(
+      75 * d[0], (45 + 25 * d[1]) * Pi / 180, 2 * Pi * d[2], 2 * Pi * d[3], Vector2::Zero(), imageFrame);
     const std::vector<Crossing> c = ComputeCrossings(pattern, pose.deviceFromImage, pose.plane);
     bool                        distinct = c.size() >= 4;
     for (std::size_t a = 0; a < c.size(); ++a)
@@ -416,8 +432,9 @@ TEST(RobustSolver, StrayPointsAreRejectedAndTheirSlicesStillSolve)
   {
     const SlicePose                     pose = RandomFullCut(pattern, rng, 45 * Pi / 180, 0, 75);
     std::vector<std::vector<int>>       truth;
-    const std::vector<SliceObservation> slices = Observe(pattern, pose.deviceFromImage, { pose.plane }, 0.0, rng, strays(rng), 35, 3, &truth);
-    const PoseResult                    r = SolvePose(pattern, slices);
+    const std::vector<SliceObservation> slices =
+      Observe(pattern, pose.deviceFromImage, { pose.plane }, 0.0, rng, strays(rng), 35, 3, &truth);
+    const PoseResult r = SolvePose(pattern, slices);
     const auto [e1, e2] = PoseErrors(pose.deviceFromImage, r.deviceFromImage);
     EXPECT_EQ(r.status, PoseStatus::Converged) << "trial " << trial << ": " << r.message;
     EXPECT_LE(e1, 1e-9) << "trial " << trial;
@@ -449,7 +466,8 @@ TEST(RobustSolver, MultiSliceSetsWithPartialSlicesAndStrays)
     for (std::size_t k = 0; k < slices.size(); ++k)
     {
       EXPECT_EQ(r.slices[k].labels, truth[k]) << "trial " << trial << " slice " << k;
-      const int fiducials = static_cast<int>(std::count_if(truth[k].begin(), truth[k].end(), [](int l) { return l >= 0; }));
+      const int fiducials =
+        static_cast<int>(std::count_if(truth[k].begin(), truth[k].end(), [](int l) { return l >= 0; }));
       partial += fiducials > 0 && fiducials < 5;
       EXPECT_EQ(r.slices[k].used, fiducials > 0) << "trial " << trial << " slice " << k << ": " << r.slices[k].status;
     }
@@ -459,10 +477,11 @@ TEST(RobustSolver, MultiSliceSetsWithPartialSlicesAndStrays)
 
 TEST(RobustSolver, ASliceThatFitsNothingIsDroppedAndSaysWhy)
 {
-  const FiducialPattern pattern = FiducialPattern::Paper();
-  std::mt19937_64       rng(9);
-  const SlicePose       pose = RandomFullCut(pattern, rng, 30 * Pi / 180, 20, 55);
-  std::vector<SliceObservation> slices = Observe(pattern, pose.deviceFromImage, testing::SliceStack(pose.plane, 3, 5.0), 0.0, rng);
+  const FiducialPattern         pattern = FiducialPattern::Paper();
+  std::mt19937_64               rng(9);
+  const SlicePose               pose = RandomFullCut(pattern, rng, 30 * Pi / 180, 20, 55);
+  std::vector<SliceObservation> slices =
+    Observe(pattern, pose.deviceFromImage, testing::SliceStack(pose.plane, 3, 5.0), 0.0, rng);
   // A slice through the frame whose points are all elsewhere (e.g. another object).
   SliceObservation junk;
   junk.plane = pose.plane;
@@ -499,8 +518,10 @@ TEST(RobustSolver, ZFrameAxialSlicesReportTheSymmetricPoses)
     const std::array<double, 3> b = testing::Draws<3>(u, rng);
     imageFrame.b = Vector3(50 * b[0], 50 * b[1], 50 * b[2]);
     const std::array<double, 6> d = testing::Draws<6>(u, rng); // height, tilt, azimuth, roll, offset
-    const SlicePose pose = testing::MakeSlicePose(12 * d[0], 0.25 * std::abs(d[1]), Pi * d[2], Pi * d[3], Vector2(5 * d[4], 5 * d[5]), imageFrame);
-    const std::vector<ImagePlane> planes = trial % 2 ? testing::SliceStack(pose.plane, 5, 6.0) : std::vector<ImagePlane>{ pose.plane };
+    const SlicePose             pose = testing::MakeSlicePose(
+      12 * d[0], 0.25 * std::abs(d[1]), Pi * d[2], Pi * d[3], Vector2(5 * d[4], 5 * d[5]), imageFrame);
+    const std::vector<ImagePlane> planes =
+      trial % 2 ? testing::SliceStack(pose.plane, 5, 6.0) : std::vector<ImagePlane>{ pose.plane };
     const std::vector<SliceObservation> slices = Observe(pattern, pose.deviceFromImage, planes, 0.0, rng);
     ASSERT_EQ(slices[0].points.size(), 7u);
     const PoseResult r = SolvePose(pattern, slices);
@@ -510,19 +531,21 @@ TEST(RobustSolver, ZFrameAxialSlicesReportTheSymmetricPoses)
     mirrored.R = S * pose.deviceFromImage.R;
     mirrored.b = S * pose.deviceFromImage.b;
     const RigidTransform & other = r.alternatives[0];
-    const bool direct = PoseErrors(pose.deviceFromImage, r.deviceFromImage).first < 1e-9 && PoseErrors(mirrored, other).first < 1e-9 &&
-                        PoseErrors(pose.deviceFromImage, r.deviceFromImage).second < 1e-9 && PoseErrors(mirrored, other).second < 1e-9;
-    const bool swapped = PoseErrors(mirrored, r.deviceFromImage).first < 1e-9 && PoseErrors(pose.deviceFromImage, other).first < 1e-9 &&
-                         PoseErrors(mirrored, r.deviceFromImage).second < 1e-9 && PoseErrors(pose.deviceFromImage, other).second < 1e-9;
+    const bool             direct =
+      PoseErrors(pose.deviceFromImage, r.deviceFromImage).first < 1e-9 && PoseErrors(mirrored, other).first < 1e-9 &&
+      PoseErrors(pose.deviceFromImage, r.deviceFromImage).second < 1e-9 && PoseErrors(mirrored, other).second < 1e-9;
+    const bool swapped =
+      PoseErrors(mirrored, r.deviceFromImage).first < 1e-9 && PoseErrors(pose.deviceFromImage, other).first < 1e-9 &&
+      PoseErrors(mirrored, r.deviceFromImage).second < 1e-9 && PoseErrors(pose.deviceFromImage, other).second < 1e-9;
     EXPECT_TRUE(direct || swapped) << "trial " << trial << ": the pose and its mirror must both be reported";
   }
 }
 
 TEST(RobustSolver, TooFewPointsAreUnderDetermined)
 {
-  const FiducialPattern pattern = FiducialPattern::Paper();
-  std::mt19937_64       rng(12);
-  const SlicePose       pose = RandomFullCut(pattern, rng, 20 * Pi / 180, 0, 75);
+  const FiducialPattern         pattern = FiducialPattern::Paper();
+  std::mt19937_64               rng(12);
+  const SlicePose               pose = RandomFullCut(pattern, rng, 20 * Pi / 180, 0, 75);
   std::vector<SliceObservation> slices = Observe(pattern, pose.deviceFromImage, { pose.plane }, 0.0, rng);
   slices[0].points.resize(3);
   const PoseResult r = SolvePose(pattern, slices);
@@ -549,8 +572,8 @@ TEST(RobustSolver, CollinearPointsAreUnderDetermined)
 TEST(RobustSolver, SlicesParallelToTheFiducialsAreUnderDetermined)
 {
   // Sagittal slices of the Z-frame run parallel to its six side rods: one point each.
-  const FiducialPattern         pattern = FiducialPattern::ZFrame();
-  RigidTransform                deviceFromImage;
+  const FiducialPattern pattern = FiducialPattern::ZFrame();
+  RigidTransform        deviceFromImage;
   deviceFromImage.b = Vector3(1, 2, 3);
   std::vector<SliceObservation> slices;
   for (double x : { -20.0, -10.0, 0.0, 10.0, 20.0 })
@@ -586,10 +609,11 @@ TEST(RobustSolver, StartsThePaperAlgorithmsOnUnlabelledData)
 
 TEST(RobustSolver, IterationLimitIsNotConverged)
 {
-  const FiducialPattern pattern = FiducialPattern::Paper();
-  std::mt19937_64       rng(13);
-  const SlicePose       pose = RandomFullCut(pattern, rng, 30 * Pi / 180, 20, 55);
-  const std::vector<SliceObservation> slices = Observe(pattern, pose.deviceFromImage, testing::SliceStack(pose.plane, 10, 3.0), 0.3, rng);
+  const FiducialPattern               pattern = FiducialPattern::Paper();
+  std::mt19937_64                     rng(13);
+  const SlicePose                     pose = RandomFullCut(pattern, rng, 30 * Pi / 180, 20, 55);
+  const std::vector<SliceObservation> slices =
+    Observe(pattern, pose.deviceFromImage, testing::SliceStack(pose.plane, 10, 3.0), 0.3, rng);
   SolverOptions options;
   options.maxIterations = 1;
   const PoseResult r = SolvePose(pattern, slices, options);
@@ -606,14 +630,19 @@ TEST(CramerRao, ScalesWithNoiseAndShrinksWithSlices)
   const std::vector<Vector3> targets = Targets();
   const CramerRaoResult      one = CramerRaoBound(pattern, { pose.plane }, pose.deviceFromImage, 0.3, targets);
   const CramerRaoResult      two = CramerRaoBound(pattern, { pose.plane }, pose.deviceFromImage, 0.6, targets);
-  const CramerRaoResult      many = CramerRaoBound(pattern, testing::SliceStack(pose.plane, 30, 2.0), pose.deviceFromImage, 0.3, targets);
+  const CramerRaoResult      many =
+    CramerRaoBound(pattern, testing::SliceStack(pose.plane, 30, 2.0), pose.deviceFromImage, 0.3, targets);
   ASSERT_TRUE(one.determined && two.determined && many.determined);
   EXPECT_EQ(one.crossings, 5);
   EXPECT_NEAR(two.rmsTargetError, 2 * one.rmsTargetError, 1e-9 * one.rmsTargetError);
   EXPECT_LT(many.rmsTargetError, 0.5 * one.rmsTargetError);
   EXPECT_GT(many.crossings, 100);
-  const CramerRaoResult none = CramerRaoBound(pattern, { ImagePlane::FromNormal(pose.plane.origin + 500 * pose.plane.Normal(), pose.plane.Normal()) },
-                                              pose.deviceFromImage, 0.3, targets);
+  const CramerRaoResult none =
+    CramerRaoBound(pattern,
+                   { ImagePlane::FromNormal(pose.plane.origin + 500 * pose.plane.Normal(), pose.plane.Normal()) },
+                   pose.deviceFromImage,
+                   0.3,
+                   targets);
   EXPECT_FALSE(none.determined);
 }
 
@@ -629,9 +658,11 @@ CheckEfficiency(int slicesPerSet, double sigma, int trials, double maxRatio, dou
   int                        ambiguous = 0;
   for (int trial = 0; trial < trials; ++trial)
   {
-    const SlicePose               pose = RandomFullCut(pattern, rng, 45 * Pi / 180, slicesPerSet > 1 ? 30 : 0, slicesPerSet > 1 ? 45 : 75);
-    const std::vector<ImagePlane> planes = slicesPerSet > 1 ? testing::SliceStack(pose.plane, slicesPerSet, 2.0) : std::vector<ImagePlane>{ pose.plane };
-    SolverOptions                 options;
+    const SlicePose pose =
+      RandomFullCut(pattern, rng, 45 * Pi / 180, slicesPerSet > 1 ? 30 : 0, slicesPerSet > 1 ? 45 : 75);
+    const std::vector<ImagePlane> planes =
+      slicesPerSet > 1 ? testing::SliceStack(pose.plane, slicesPerSet, 2.0) : std::vector<ImagePlane>{ pose.plane };
+    SolverOptions options;
     options.targets = targets;
     const PoseResult r = SolvePose(pattern, Observe(pattern, pose.deviceFromImage, planes, sigma, rng), options);
     // A single slice near the ambiguity test's threshold may fall either side of it with the
@@ -642,7 +673,8 @@ CheckEfficiency(int slicesPerSet, double sigma, int trials, double maxRatio, dou
       const auto   nearTruth = [&](const RigidTransform & T) {
         return std::sqrt(TargetErrorSquared(pose.deviceFromImage, T, targets) / targets.size()) <= 3 * crb;
       };
-      EXPECT_TRUE(nearTruth(r.deviceFromImage) || std::any_of(r.alternatives.begin(), r.alternatives.end(), nearTruth)) << "trial " << trial;
+      EXPECT_TRUE(nearTruth(r.deviceFromImage) || std::any_of(r.alternatives.begin(), r.alternatives.end(), nearTruth))
+        << "trial " << trial;
       ASSERT_LE(++ambiguous, trials / 20) << "trial " << trial << ": " << r.message;
       continue;
     }
@@ -659,7 +691,11 @@ CheckEfficiency(int slicesPerSet, double sigma, int trials, double maxRatio, dou
     }
   }
   const double ratio = std::sqrt(observed / bound), prediction = std::sqrt(predicted / observed);
-  std::printf("%d slice(s), sigma %.1f, %d trials: RMS TRE / CRB = %.3f, predicted / observed = %.3f\n", slicesPerSet, sigma, trials, ratio,
+  std::printf("%d slice(s), sigma %.1f, %d trials: RMS TRE / CRB = %.3f, predicted / observed = %.3f\n",
+              slicesPerSet,
+              sigma,
+              trials,
+              ratio,
               prediction);
   EXPECT_LE(ratio, maxRatio);
   EXPECT_GE(ratio, 0.6) << "an estimator cannot beat the bound by this much: the bound or the errors are wrong";
@@ -702,7 +738,8 @@ TEST(RobustSolver, NoisySingleSlicesKeepEveryCrossing)
         continue; // Ambiguous: listed, not chosen
       }
       ++converged;
-      EXPECT_EQ(r.slices[0].pointsUsed, static_cast<int>(slices[0].points.size())) << "trial " << trial << (given ? ", σ given" : ", σ estimated");
+      EXPECT_EQ(r.slices[0].pointsUsed, static_cast<int>(slices[0].points.size()))
+        << "trial " << trial << (given ? ", σ given" : ", σ estimated");
       observed += TargetErrorSquared(pose.deviceFromImage, r.deviceFromImage, targets);
       const CramerRaoResult crb = CramerRaoBound(pattern, { pose.plane }, pose.deviceFromImage, 0.5, targets);
       bound += crb.rmsTargetError * crb.rmsTargetError * targets.size();
@@ -727,39 +764,49 @@ TEST(RobustSolver, HardNoisySingleSlicesReachTheTrueBasin)
 {
   const FiducialPattern      pattern = FiducialPattern::Paper();
   const std::vector<Vector3> targets = Targets();
-  for (const HardSlice hard : { HardSlice{ 0.1, 806 }, HardSlice{ 0.3, 1855 }, HardSlice{ 0.5, 622 },
-                                HardSlice{ 0.5, 818 }, HardSlice{ 0.5, 1016 }, HardSlice{ 0.5, 1654 },
+  for (const HardSlice hard : { HardSlice{ 0.1, 806 },
+                                HardSlice{ 0.3, 1855 },
+                                HardSlice{ 0.5, 622 },
+                                HardSlice{ 0.5, 818 },
+                                HardSlice{ 0.5, 1016 },
+                                HardSlice{ 0.5, 1654 },
                                 HardSlice{ 0.5, 1738 } })
   {
     std::mt19937_64 rng(3 + static_cast<int>(10 * hard.sigma) + 100); // CurveFiducialMonteCarlo's seed
     for (int trial = 0;; ++trial)
     {
       const SlicePose                     pose = RandomFullCut(pattern, rng, 45 * Pi / 180, 0, 75);
-      const std::vector<SliceObservation> slices = Observe(pattern, pose.deviceFromImage, { pose.plane }, hard.sigma, rng, 0, 35, 3);
+      const std::vector<SliceObservation> slices =
+        Observe(pattern, pose.deviceFromImage, { pose.plane }, hard.sigma, rng, 0, 35, 3);
       if (trial < hard.trial)
       {
         continue;
       }
-      const double crb = CramerRaoBound(pattern, { pose.plane }, pose.deviceFromImage, hard.sigma, targets).rmsTargetError;
-      const auto   inBasin = [&](const RigidTransform & T) {
+      const double crb =
+        CramerRaoBound(pattern, { pose.plane }, pose.deviceFromImage, hard.sigma, targets).rmsTargetError;
+      const auto inBasin = [&](const RigidTransform & T) {
         return std::sqrt(TargetErrorSquared(pose.deviceFromImage, T, targets) / targets.size()) <= 3 * crb;
       };
       SolverOptions options;
       options.targets = targets;
-      const PoseResult r = SolvePose(pattern, slices, options);
-      const std::string which = "sigma " + std::to_string(hard.sigma) + ", trial " + std::to_string(hard.trial) + ": " + r.message;
+      const PoseResult  r = SolvePose(pattern, slices, options);
+      const std::string which =
+        "sigma " + std::to_string(hard.sigma) + ", trial " + std::to_string(hard.trial) + ": " + r.message;
       // Trial 806 sits at the ambiguity test's threshold: Ambiguous with the truth among its
       // poses, or (with another compiler's rounding) Converged in the true basin.
       if (r.status == PoseStatus::Ambiguous)
       {
-        EXPECT_TRUE(inBasin(r.deviceFromImage) || std::any_of(r.alternatives.begin(), r.alternatives.end(), inBasin)) << which;
+        EXPECT_TRUE(inBasin(r.deviceFromImage) || std::any_of(r.alternatives.begin(), r.alternatives.end(), inBasin))
+          << which;
       }
       else
       {
         ASSERT_EQ(r.status, PoseStatus::Converged) << which;
         EXPECT_EQ(r.slices[0].pointsUsed, 5) << which;
-        EXPECT_TRUE(inBasin(r.deviceFromImage)) << which << "; TRE " << std::sqrt(TargetErrorSquared(pose.deviceFromImage, r.deviceFromImage, targets) / targets.size())
-                                                << " mm, CRB " << crb << " mm";
+        EXPECT_TRUE(inBasin(r.deviceFromImage))
+          << which << "; TRE "
+          << std::sqrt(TargetErrorSquared(pose.deviceFromImage, r.deviceFromImage, targets) / targets.size())
+          << " mm, CRB " << crb << " mm";
       }
       break;
     }
@@ -796,8 +843,10 @@ TEST(RobustSolver, ACorrespondenceWithTwoMinimaIsNeverConvergedInTheWorse)
   }
   const std::vector<Vector3> targets = Targets();
   const double               crb = CramerRaoBound(pattern, { slice.plane }, truth, 0.5, targets).rmsTargetError;
-  const auto                 tre = [&](const RigidTransform & T) { return std::sqrt(TargetErrorSquared(truth, T, targets) / targets.size()); };
-  const PoseResult           r = SolvePose(pattern, { slice });
+  const auto                 tre = [&](const RigidTransform & T) {
+    return std::sqrt(TargetErrorSquared(truth, T, targets) / targets.size());
+  };
+  const PoseResult r = SolvePose(pattern, { slice });
   ASSERT_TRUE(r.status == PoseStatus::Converged || r.status == PoseStatus::Ambiguous) << r.message;
   EXPECT_LE(tre(r.deviceFromImage), 3 * crb) << r.message << ": the better minimum is the pose (CRB " << crb << " mm)";
   EXPECT_EQ(r.slices[0].pointsUsed, 5);
@@ -810,9 +859,9 @@ TEST(RobustSolver, ACorrespondenceWithTwoMinimaIsNeverConvergedInTheWorse)
 
 TEST(RobustSolver, GivenLabelsAreHonoured)
 {
-  const FiducialPattern pattern = FiducialPattern::Paper();
-  std::mt19937_64       rng(17);
-  const SlicePose       pose = RandomFullCut(pattern, rng, 40 * Pi / 180, 0, 75);
+  const FiducialPattern               pattern = FiducialPattern::Paper();
+  std::mt19937_64                     rng(17);
+  const SlicePose                     pose = RandomFullCut(pattern, rng, 40 * Pi / 180, 0, 75);
   const std::vector<SliceObservation> slices{ testing::SimulateSlice(pattern, pose.deviceFromImage, pose.plane, true) };
   const PoseResult                    r = SolvePose(pattern, slices);
   ASSERT_EQ(r.status, PoseStatus::Converged) << r.message;
@@ -840,7 +889,7 @@ TEST(RobustSolver, NLocalizerSlicesAreSolvedOrHonestlyAmbiguous)
   int                                    exact = 0;
   for (int trial = 0; trial < 50; ++trial)
   {
-    RigidTransform truth;
+    RigidTransform              truth;
     const std::array<double, 3> angles = testing::Draws<3>(u, rng), shift = testing::Draws<3>(u, rng);
     truth.R = RotationFromVector(Vector3(0.3 * angles[0], 0.3 * angles[1], 3.14 * angles[2]));
     truth.b = Vector3(5 * shift[0], 5 * shift[1], 60 + 30 * shift[2]);

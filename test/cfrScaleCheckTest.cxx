@@ -75,10 +75,10 @@ TEST(ScaleCheck, FindsAOnePercentSpacingErrorAndStaysQuietWithout)
 TEST(ScaleCheck, CalibrationUncertaintyIsFoldedIntoThePredictedTRE)
 {
   // The predicted TRE with a 1% (1σ) pixel-spacing uncertainty must cover what a 1% error does.
-  const FiducialPattern pattern = FiducialPattern::Paper();
-  std::mt19937_64       rng(52);
-  const std::vector<Vector3> targets{ Vector3(60, 0, 40), Vector3(0, -60, 80), Vector3(0, 0, 37.5) };
-  const testing::SlicePose   pose = testing::RandomFullCut(pattern, rng, 20 * Pi / 180, 30, 45);
+  const FiducialPattern               pattern = FiducialPattern::Paper();
+  std::mt19937_64                     rng(52);
+  const std::vector<Vector3>          targets{ Vector3(60, 0, 40), Vector3(0, -60, 80), Vector3(0, 0, 37.5) };
+  const testing::SlicePose            pose = testing::RandomFullCut(pattern, rng, 20 * Pi / 180, 30, 45);
   const std::vector<SliceObservation> slices =
     testing::Observe(pattern, pose.deviceFromImage, testing::SliceStack(pose.plane, 20, 2.0), 0.0, rng);
   SolverOptions options;

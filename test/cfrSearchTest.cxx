@@ -34,7 +34,9 @@ RightOrHonest(const PoseResult & r, const RigidTransform & truth, double tol)
   }
   return r.status == PoseStatus::Ambiguous &&
          (Near(r.deviceFromImage, truth, tol) ||
-          std::any_of(r.alternatives.begin(), r.alternatives.end(), [&](const RigidTransform & a) { return Near(a, truth, tol); }));
+          std::any_of(r.alternatives.begin(), r.alternatives.end(), [&](const RigidTransform & a) {
+            return Near(a, truth, tol);
+          }));
 }
 
 TEST(Search, SparseSetsThroughTheFrameEndsAreAllRight)
@@ -47,11 +49,12 @@ TEST(Search, SparseSetsThroughTheFrameEndsAreAllRight)
   const int             sets = 1000;
   for (int set = 0; set < sets; ++set)
   {
-    std::vector<ImagePlane>       planes;
-    const testing::SlicePose      pose = testing::SparseEndStack(pattern, rng, 5, 3, planes);
-    const PoseResult              r = SolvePose(pattern, testing::Observe(pattern, pose.deviceFromImage, planes, 0.0, rng));
+    std::vector<ImagePlane>  planes;
+    const testing::SlicePose pose = testing::SparseEndStack(pattern, rng, 5, 3, planes);
+    const PoseResult         r = SolvePose(pattern, testing::Observe(pattern, pose.deviceFromImage, planes, 0.0, rng));
     converged += r.status == PoseStatus::Converged;
-    ASSERT_TRUE(RightOrHonest(r, pose.deviceFromImage, 1e-6)) << "set " << set << ": " << ToString(r.status) << ", " << r.message;
+    ASSERT_TRUE(RightOrHonest(r, pose.deviceFromImage, 1e-6))
+      << "set " << set << ": " << ToString(r.status) << ", " << r.message;
   }
   EXPECT_GE(converged, sets - 5);
 }
@@ -187,7 +190,8 @@ TEST(Search, FramelessStacksOfManyBlobsAreNoFrameWithinTheBudget)
       SolverOptions options;
       options.expectedNoiseSigma = 0.3;
       const PoseResult r = SolvePose(pattern, FramelessStack(blobs, 2), options);
-      EXPECT_EQ(r.status, PoseStatus::NoFrame) << name << ", " << blobs << " blobs: " << ToString(r.status) << ", " << r.message;
+      EXPECT_EQ(r.status, PoseStatus::NoFrame)
+        << name << ", " << blobs << " blobs: " << ToString(r.status) << ", " << r.message;
       EXPECT_LE(r.search.hypotheses, 100000) << name << ", " << blobs << " blobs";
     }
   }
@@ -286,9 +290,9 @@ TEST(Search, RandomCoplanarPointsAreRefusedWithinTheBudget)
   {
     for (unsigned seed = 0; seed < 2; ++seed)
     {
-      std::mt19937_64                        rng(seed);
-      const SliceObservation                 slice = testing::RandomCoplanarSlice(n, rng);
-      SolverOptions options;
+      std::mt19937_64        rng(seed);
+      const SliceObservation slice = testing::RandomCoplanarSlice(n, rng);
+      SolverOptions          options;
       options.limits.maxHypotheses = 20000;
       const PoseResult r = SolvePose(pattern, { slice }, options);
       EXPECT_TRUE(r.status == PoseStatus::NoFrame || r.status == PoseStatus::BudgetSpent)
@@ -301,8 +305,8 @@ TEST(Search, RandomCoplanarPointsAreRefusedWithinTheBudget)
 TEST(Search, TheBudgetAndTheTimeLimitEndTheSearchWithTheirOwnStatus)
 {
   // Twelve-slice sets with strays need a few thousand hypotheses; a budget of 50 is spent first.
-  const FiducialPattern pattern = FiducialPattern::Paper();
-  std::mt19937_64       rng(73);
+  const FiducialPattern               pattern = FiducialPattern::Paper();
+  std::mt19937_64                     rng(73);
   const testing::SlicePose            pose = testing::RandomFullCut(pattern, rng, 40 * Pi / 180, 20, 55);
   const std::vector<SliceObservation> slices =
     testing::Observe(pattern, pose.deviceFromImage, testing::SliceStack(pose.plane, 12, 7.0), 0.0, rng, 3);
@@ -332,7 +336,8 @@ TEST(Search, TheBudgetAndTheTimeLimitEndTheSearchWithTheirOwnStatus)
 // 40 mm above and below it with a few blobs of tissue and no rods, and metal streaks (many bright
 // blobs) in the box's lowest 20 mm.
 std::vector<SliceObservation>
-LeksellVolume(const FiducialPattern & pattern, const RigidTransform & deviceFromImage, int slices, std::mt19937_64 & rng)
+LeksellVolume(const FiducialPattern & pattern, const RigidTransform & deviceFromImage, int slices,
+              std::mt19937_64 & rng)
 {
   std::uniform_real_distribution<double> u(-125, 125);
   std::uniform_int_distribution<int>     streaks(20, 40), tissue(0, 3);
@@ -346,7 +351,7 @@ LeksellVolume(const FiducialPattern & pattern, const RigidTransform & deviceFrom
     const int        extra = z > -60 && z < -40 ? streaks(rng) : tissue(rng);
     for (int e = 0; e < extra; ++e)
     {
-      ObservedPoint p;
+      ObservedPoint               p;
       const std::array<double, 2> d = testing::Draws<2>(u, rng);
       p.position = plane.FromPlane(Vector2(d[0], d[1]));
       s.points.push_back(p);
@@ -371,7 +376,8 @@ TEST(Search, ALeksellVolumeWithStreaksRegistersWithoutARegion)
     const std::vector<SliceObservation> slices = LeksellVolume(pattern, truth, n, rng);
     const PoseResult                    r = SolvePose(pattern, slices);
     ASSERT_EQ(r.status, PoseStatus::Converged) << n << " slices: " << r.message;
-    const double tre = std::sqrt(((r.deviceFromImage.R - truth.R) * Vector3(60, 60, 60)).squaredNorm()) + (r.deviceFromImage.b - truth.b).norm();
+    const double tre = std::sqrt(((r.deviceFromImage.R - truth.R) * Vector3(60, 60, 60)).squaredNorm()) +
+                       (r.deviceFromImage.b - truth.b).norm();
     EXPECT_LT(tre, 0.2) << n << " slices";
     hypotheses[n == 400] = r.search.hypotheses;
   }
@@ -389,8 +395,9 @@ TEST(Search, TheBRPZFrameIsReportedWithItsHalfTurnMirror)
     RigidTransform truth;
     truth.R = RotationFromVector(Vector3(0.1 * (trial - 1.5), 0.05, 0.5 * trial));
     truth.b = Vector3(2 * trial, -40, 3);
-    const std::vector<ImagePlane> planes = testing::SliceStack(ImagePlane::FromNormal(Vector3::Zero(), Vector3::UnitZ()), 8, 4.0);
-    const PoseResult              r = SolvePose(pattern, testing::Observe(pattern, truth, planes, 0.2, rng));
+    const std::vector<ImagePlane> planes =
+      testing::SliceStack(ImagePlane::FromNormal(Vector3::Zero(), Vector3::UnitZ()), 8, 4.0);
+    const PoseResult r = SolvePose(pattern, testing::Observe(pattern, truth, planes, 0.2, rng));
     ASSERT_EQ(r.status, PoseStatus::Ambiguous) << "trial " << trial << ": " << r.message;
     RigidTransform mirror;
     mirror.R = S * truth.R;
@@ -410,8 +417,8 @@ TEST(Search, SingleSlicePredictedTREIsRarelyFarBelowTheError)
   // σ estimated from a single slice's 4 degrees of freedom is often far too small; the
   // predicted TRE carries the Student-t predictive factor (issue 10: was below half the error
   // in ~10% of slices).
-  const FiducialPattern      pattern = FiducialPattern::Paper();
-  std::vector<Vector3>       targets;
+  const FiducialPattern pattern = FiducialPattern::Paper();
+  std::vector<Vector3>  targets;
   for (double z : { 0.0, 37.5, 75.0 })
   {
     for (double r : { 0.0, 30.0, 60.0 })
@@ -426,7 +433,8 @@ TEST(Search, SingleSlicePredictedTREIsRarelyFarBelowTheError)
     const testing::SlicePose pose = testing::RandomFullCut(pattern, rng, 45 * Pi / 180, 0, 75);
     SolverOptions            options;
     options.targets = targets;
-    const PoseResult r = SolvePose(pattern, testing::Observe(pattern, pose.deviceFromImage, { pose.plane }, 0.3, rng), options);
+    const PoseResult r =
+      SolvePose(pattern, testing::Observe(pattern, pose.deviceFromImage, { pose.plane }, 0.3, rng), options);
     if (r.status != PoseStatus::Converged)
     {
       continue;
@@ -458,7 +466,8 @@ TEST(Search, NoiseFreeSingleSlicesWithStraysDoNotEndOnAFitThatTakesAStrayIn)
   {
     const testing::SlicePose            pose = testing::RandomFullCut(pattern, rng, 45 * Pi / 180, 0, 75);
     const int                           strays = strayCount(rng);
-    const std::vector<SliceObservation> slices = testing::Observe(pattern, pose.deviceFromImage, { pose.plane }, 0.0, rng, strays, 35, 3);
+    const std::vector<SliceObservation> slices =
+      testing::Observe(pattern, pose.deviceFromImage, { pose.plane }, 0.0, rng, strays, 35, 3);
     if (trial == 304 || trial == 537)
     {
       const PoseResult r = SolvePose(pattern, slices);
@@ -481,21 +490,32 @@ ManyFiducials(int n, std::mt19937_64 & rng)
   {
     const std::array<double, 6> d = testing::Draws<6>(u, rng);
     const Vector3               p(90 * d[0], 90 * d[1], 0);
-    f.push_back(i % 2 == 0 ? Fiducial{ "rod" + std::to_string(i), FiducialCurve::Segment(p, p + Vector3(20 * d[2], 20 * d[3], 75)) }
+    f.push_back(i % 2 == 0 ? Fiducial{ "rod" + std::to_string(i),
+                                       FiducialCurve::Segment(p, p + Vector3(20 * d[2], 20 * d[3], 75)) }
                            : Fiducial{ "helix" + std::to_string(i),
-                                       FiducialCurve::Helix(p, Vector3::UnitZ(), Vector3::UnitX(), 5 + 3 * std::abs(d[2]), 1,
-                                                            2 * Pi / 75 * (1 + 0.3 * d[3]), 3 * d[4], FiducialCurve::Handedness::Right, 0, 75) });
+                                       FiducialCurve::Helix(p,
+                                                            Vector3::UnitZ(),
+                                                            Vector3::UnitX(),
+                                                            5 + 3 * std::abs(d[2]),
+                                                            1,
+                                                            2 * Pi / 75 * (1 + 0.3 * d[3]),
+                                                            3 * d[4],
+                                                            FiducialCurve::Handedness::Right,
+                                                            0,
+                                                            75) });
   }
   return FiducialPattern("many", 3.0, f);
 }
 
 TEST(Search, APatternOfFiftyFiducialsChargesItsTwinsToTheBudget)
 {
-  std::mt19937_64               rng(5);
-  const FiducialPattern         pattern = ManyFiducials(50, rng);
-  const testing::SlicePose      pose = testing::MakeSlicePose(37.5, 0.2, 1.0, 0.5, Vector2(1, 2), testing::RandomImageFrame(rng));
-  const std::vector<SliceObservation> slices = testing::Observe(pattern, pose.deviceFromImage, testing::SliceStack(pose.plane, 10, 3), 0.05, rng);
-  const PoseResult              r = SolvePose(pattern, slices);
+  std::mt19937_64          rng(5);
+  const FiducialPattern    pattern = ManyFiducials(50, rng);
+  const testing::SlicePose pose =
+    testing::MakeSlicePose(37.5, 0.2, 1.0, 0.5, Vector2(1, 2), testing::RandomImageFrame(rng));
+  const std::vector<SliceObservation> slices =
+    testing::Observe(pattern, pose.deviceFromImage, testing::SliceStack(pose.plane, 10, 3), 0.05, rng);
+  const PoseResult r = SolvePose(pattern, slices);
   ASSERT_EQ(r.status, PoseStatus::Converged) << r.message;
   EXPECT_TRUE(Near(r.deviceFromImage, pose.deviceFromImage, 0.05));
   for (std::size_t k = 0; k < slices.size(); ++k)
@@ -503,7 +523,7 @@ TEST(Search, APatternOfFiftyFiducialsChargesItsTwinsToTheBudget)
     EXPECT_EQ(r.slices[k].pointsUsed, static_cast<int>(slices[k].points.size())) << "slice " << k;
   }
   const long long twins = 2 * 2 * 25 * 24; // ordered pairs of rods and of helices, either way along
-  SolverOptions options;
+  SolverOptions   options;
   options.limits.maxHypotheses = r.search.hypotheses - twins / 2; // the search's own and half the twins: spent
   const PoseResult spent = SolvePose(pattern, slices, options);
   EXPECT_EQ(spent.status, PoseStatus::BudgetSpent) << spent.message;
@@ -515,14 +535,16 @@ TEST(Search, APatternOfFiftyFiducialsChargesItsTwinsToTheBudget)
 // used to try every triple of both triangles (12,809 hypotheses; now 297).
 TEST(Search, ASeedSliceOfSixtyFiducialsEndsAtItsFirstCompleteFit)
 {
-  std::mt19937_64                rng(5);
-  const FiducialPattern          pattern = ManyFiducials(60, rng);
-  const testing::SlicePose       pose = testing::MakeSlicePose(37.5, 0.2, 1.0, 0.5, Vector2(1, 2), testing::RandomImageFrame(rng));
-  const SliceObservation         slice = testing::Observe(pattern, pose.deviceFromImage, { pose.plane }, 0.05, rng).front();
-  SearchStop                     stop;
+  std::mt19937_64          rng(5);
+  const FiducialPattern    pattern = ManyFiducials(60, rng);
+  const testing::SlicePose pose =
+    testing::MakeSlicePose(37.5, 0.2, 1.0, 0.5, Vector2(1, 2), testing::RandomImageFrame(rng));
+  const SliceObservation slice = testing::Observe(pattern, pose.deviceFromImage, { pose.plane }, 0.05, rng).front();
+  SearchStop             stop;
   stop.quick = true; // as for a seed of several slices
-  SearchBudget                   budget(0, 0);
-  const std::vector<PoseHypothesis> found = SearchSlice(pattern, slice, 2 * pattern.GetTubeDiameter(), pattern.GetTubeDiameter(), stop, budget);
+  SearchBudget                      budget(0, 0);
+  const std::vector<PoseHypothesis> found =
+    SearchSlice(pattern, slice, 2 * pattern.GetTubeDiameter(), pattern.GetTubeDiameter(), stop, budget);
   ASSERT_FALSE(found.empty());
   EXPECT_FALSE(budget.Spent());
   EXPECT_EQ(found.front().inliers, static_cast<int>(slice.points.size()));

@@ -51,7 +51,8 @@ RightOrHonest(const RigidTransform & truth, const PoseResult & r)
     return e1 <= 1e-6 && e2 <= 1e-6;
   };
   return (r.status == PoseStatus::Converged && near(r.deviceFromImage)) ||
-         (r.status == PoseStatus::Ambiguous && (near(r.deviceFromImage) || std::any_of(r.alternatives.begin(), r.alternatives.end(), near)));
+         (r.status == PoseStatus::Ambiguous &&
+          (near(r.deviceFromImage) || std::any_of(r.alternatives.begin(), r.alternatives.end(), near)));
 }
 
 std::vector<Vector3>
@@ -90,9 +91,10 @@ NoiseFree(int poses)
   {
     const SlicePose               pose = RandomFullCut(pattern, rng, 45 * Pi / 180, 0, 75);
     std::vector<std::vector<int>> truth;
-    std::vector<SliceObservation> slices = Observe(pattern, pose.deviceFromImage, { pose.plane }, 0.0, rng, 0, 35, 3, &truth);
-    const auto                    ts = std::chrono::steady_clock::now();
-    const PoseResult              r = SolvePose(pattern, slices);
+    std::vector<SliceObservation> slices =
+      Observe(pattern, pose.deviceFromImage, { pose.plane }, 0.0, rng, 0, 35, 3, &truth);
+    const auto       ts = std::chrono::steady_clock::now();
+    const PoseResult r = SolvePose(pattern, slices);
     robustTime += Seconds(ts);
     const auto [e1, e2] = PoseErrors(pose.deviceFromImage, r.deviceFromImage);
     if (r.status == PoseStatus::Converged)
@@ -115,11 +117,22 @@ NoiseFree(int poses)
     o.algorithm = Algorithm::PaperJoint;
     paper2 += Exact(pose.deviceFromImage, SolvePose(pattern, slices, o), 1e-6);
   }
-  std::printf("\n1. Noise-free single slices of \"paper\", every fiducial cut once, tilt <= 45 deg, any roll/position (%d poses, seed 1)\n", poses);
+  std::printf("\n1. Noise-free single slices of \"paper\", every fiducial cut once, tilt <= 45 deg, any roll/position "
+              "(%d poses, seed 1)\n",
+              poses);
   std::printf("   %-44s %10s\n", "method", "recovered");
   std::printf("   %-44s %9.3f%%   (|R-R0|_F, |b-b0| <= 1e-9; labels right %.3f%%; worst %.1e, %.1e; %.2f ms/solve)\n",
-              "robust, no labels, no start", 100.0 * robust / poses, 100.0 * labels / poses, worstR, worstB, 1e3 * robustTime / poses);
-  std::printf("   %-44s wrong and converged %d, right pose refused %d (%.3f%%)\n", "robust", wrong, refused, 100.0 * refused / poses);
+              "robust, no labels, no start",
+              100.0 * robust / poses,
+              100.0 * labels / poses,
+              worstR,
+              worstB,
+              1e3 * robustTime / poses);
+  std::printf("   %-44s wrong and converged %d, right pose refused %d (%.3f%%)\n",
+              "robust",
+              wrong,
+              refused,
+              100.0 * refused / poses);
   std::printf("   %-44s %9.3f%%   (to 1e-6)\n", "paper algorithm 1, labels, MidLength start", 100.0 * paper1 / poses);
   std::printf("   %-44s %9.3f%%   (to 1e-6)\n", "paper algorithm 2, labels, MidLength start", 100.0 * paper2 / poses);
   std::printf("   (%.1f s)\n", Seconds(t0));
@@ -128,23 +141,26 @@ NoiseFree(int poses)
 void
 Strays(int trials)
 {
-  const FiducialPattern pattern = FiducialPattern::Paper();
-  std::mt19937_64       rng(2);
+  const FiducialPattern              pattern = FiducialPattern::Paper();
+  std::mt19937_64                    rng(2);
   std::uniform_int_distribution<int> strayCount(1, 3);
   for (int multi = 0; multi < 2; ++multi)
   {
-    int         correct = 0, wrong = 0, refused = 0, straysTotal = 0, straysFlagged = 0, fiducialPoints = 0, fiducialsLabelled = 0, partialSlices = 0;
-    const int   n = multi ? trials / 4 : trials;
-    const auto  t0 = std::chrono::steady_clock::now();
+    int correct = 0, wrong = 0, refused = 0, straysTotal = 0, straysFlagged = 0, fiducialPoints = 0,
+        fiducialsLabelled = 0, partialSlices = 0;
+    const int  n = multi ? trials / 4 : trials;
+    const auto t0 = std::chrono::steady_clock::now();
     for (int trial = 0; trial < n; ++trial)
     {
       const SlicePose               pose = RandomFullCut(pattern, rng, 45 * Pi / 180, multi ? 20 : 0, multi ? 55 : 75);
-      const std::vector<ImagePlane> planes = multi ? SliceStack(pose.plane, 12, 7.0) : std::vector<ImagePlane>{ pose.plane };
+      const std::vector<ImagePlane> planes =
+        multi ? SliceStack(pose.plane, 12, 7.0) : std::vector<ImagePlane>{ pose.plane };
       std::vector<SliceObservation> slices;
       std::vector<std::vector<int>> truth;
       for (const ImagePlane & plane : planes)
       {
-        std::vector<SliceObservation> one = Observe(pattern, pose.deviceFromImage, { plane }, 0.0, rng, strayCount(rng), 35, 3, &truth);
+        std::vector<SliceObservation> one =
+          Observe(pattern, pose.deviceFromImage, { plane }, 0.0, rng, strayCount(rng), 35, 3, &truth);
         slices.push_back(one[0]);
       }
       const PoseResult r = SolvePose(pattern, slices);
@@ -172,12 +188,19 @@ Strays(int trials)
         partialSlices += fid > 0 && fid < static_cast<int>(pattern.size());
       }
     }
-    std::printf("\n2%s. %s with 1-3 stray points per slice (uniform within 35 mm of the axis, >= 3 mm from other points), noise-free (%d trials, seed 2)\n",
-                multi ? "b" : "a", multi ? "12-slice sets 7 mm apart (end slices miss fiducials)" : "single slices", n);
+    std::printf("\n2%s. %s with 1-3 stray points per slice (uniform within 35 mm of the axis, >= 3 mm from other "
+                "points), noise-free (%d trials, seed 2)\n",
+                multi ? "b" : "a",
+                multi ? "12-slice sets 7 mm apart (end slices miss fiducials)" : "single slices",
+                n);
     std::printf("   wrong and converged %d   right pose refused %d (%.3f%%)\n", wrong, refused, 100.0 * refused / n);
-    std::printf("   correct poses %.3f%%   strays flagged -1: %.3f%% of %d   fiducial points labelled right: %.3f%% of %d",
-                100.0 * correct / n, 100.0 * straysFlagged / std::max(1, straysTotal), straysTotal,
-                100.0 * fiducialsLabelled / std::max(1, fiducialPoints), fiducialPoints);
+    std::printf(
+      "   correct poses %.3f%%   strays flagged -1: %.3f%% of %d   fiducial points labelled right: %.3f%% of %d",
+      100.0 * correct / n,
+      100.0 * straysFlagged / std::max(1, straysTotal),
+      straysTotal,
+      100.0 * fiducialsLabelled / std::max(1, fiducialPoints),
+      fiducialPoints);
     if (multi)
     {
       std::printf("   slices cutting only some fiducials: %d", partialSlices);
@@ -191,15 +214,36 @@ Noise(int trials)
 {
   const FiducialPattern      pattern = FiducialPattern::Paper();
   const std::vector<Vector3> targets = Targets();
-  std::printf("\n3. Centroid noise (in-plane, per axis), targets within 60 mm of the axis at z = 0, 37.5, 75 (%zu points)\n", targets.size());
-  std::printf("   (ratio = RMS TRE / RMS CRB over trials and targets; pred/obs = RMS predicted TRE / RMS TRE; σ given in SolverOptions::noiseSigma or estimated;\n"
-              "    ML = trials using every point whose sum of squares is within 1%% of (or below) that of the refinement started at the truth with the true labels;\n"
-              "    truth-started = RMS TRE of that refinement / CRB: what the ML estimator itself reaches, without any search;\n"
-              "    other-min = trials using every point with a sum of squares > 1%% below the truth-started one: the global ML estimate is another minimum;\n"
-              "    ratio-rest = ratio over the other trials; wrong = converged with a target > 1 mm and > 6 CRB off;\n"
-              "    refused = neither converged nor ambiguous: a right pose refused)\n");
-  std::printf("   %-8s %-7s %-6s %7s %10s %10s %10s %9s %9s %9s %14s %9s %9s %10s %6s %8s\n", "slices", "sigma", "noise", "trials", "RMS TRE", "CRB", "ratio", "pred/obs",
-              "converged", "ML", "truth-started", "ms/solve", "other-min", "ratio-rest", "wrong", "refused");
+  std::printf(
+    "\n3. Centroid noise (in-plane, per axis), targets within 60 mm of the axis at z = 0, 37.5, 75 (%zu points)\n",
+    targets.size());
+  std::printf(
+    "   (ratio = RMS TRE / RMS CRB over trials and targets; pred/obs = RMS predicted TRE / RMS TRE; σ given in "
+    "SolverOptions::noiseSigma or estimated;\n"
+    "    ML = trials using every point whose sum of squares is within 1%% of (or below) that of the refinement started "
+    "at the truth with the true labels;\n"
+    "    truth-started = RMS TRE of that refinement / CRB: what the ML estimator itself reaches, without any search;\n"
+    "    other-min = trials using every point with a sum of squares > 1%% below the truth-started one: the global ML "
+    "estimate is another minimum;\n"
+    "    ratio-rest = ratio over the other trials; wrong = converged with a target > 1 mm and > 6 CRB off;\n"
+    "    refused = neither converged nor ambiguous: a right pose refused)\n");
+  std::printf("   %-8s %-7s %-6s %7s %10s %10s %10s %9s %9s %9s %14s %9s %9s %10s %6s %8s\n",
+              "slices",
+              "sigma",
+              "noise",
+              "trials",
+              "RMS TRE",
+              "CRB",
+              "ratio",
+              "pred/obs",
+              "converged",
+              "ML",
+              "truth-started",
+              "ms/solve",
+              "other-min",
+              "ratio-rest",
+              "wrong",
+              "refused");
   for (const auto [slicesPerSet, sigmaGiven] : { std::pair<int, bool>{ 1, false }, { 1, true }, { 30, false } })
   {
     for (double sigma : { 0.1, 0.3, 0.5 })
@@ -211,10 +255,13 @@ Noise(int trials)
       double          time = 0;
       for (int trial = 0; trial < trials; ++trial)
       {
-        const SlicePose               pose = RandomFullCut(pattern, rng, 45 * Pi / 180, slicesPerSet > 1 ? 30 : 0, slicesPerSet > 1 ? 45 : 75);
-        const std::vector<ImagePlane> planes = slicesPerSet > 1 ? SliceStack(pose.plane, slicesPerSet, 2.0) : std::vector<ImagePlane>{ pose.plane };
+        const SlicePose pose =
+          RandomFullCut(pattern, rng, 45 * Pi / 180, slicesPerSet > 1 ? 30 : 0, slicesPerSet > 1 ? 45 : 75);
+        const std::vector<ImagePlane> planes =
+          slicesPerSet > 1 ? SliceStack(pose.plane, slicesPerSet, 2.0) : std::vector<ImagePlane>{ pose.plane };
         std::vector<std::vector<int>>       truth;
-        const std::vector<SliceObservation> slices = Observe(pattern, pose.deviceFromImage, planes, sigma, rng, 0, 35, 3, &truth);
+        const std::vector<SliceObservation> slices =
+          Observe(pattern, pose.deviceFromImage, planes, sigma, rng, 0, 35, 3, &truth);
         SolverOptions options;
         options.targets = targets;
         options.noiseSigma = sigmaGiven ? sigma : 0.0;
@@ -230,7 +277,8 @@ Noise(int trials)
           off = off || (e > 1.0 && e > 6 * crb.targetError[t]);
         }
         wrong += off;
-        rejected += r.status != PoseStatus::Converged && r.status != PoseStatus::Ambiguous; // refused, not merely undecided
+        rejected +=
+          r.status != PoseStatus::Converged && r.status != PoseStatus::Ambiguous; // refused, not merely undecided
         if (!(r.status == PoseStatus::Converged && crb.determined && r.predictedTRE.size() == targets.size()))
         {
           continue;
@@ -259,7 +307,8 @@ Noise(int trials)
         {
           truthStarted2 += (fromTruth.deviceFromImage(pose.deviceFromImage.Inverse()(x)) - x).squaredNorm();
         }
-        ml += used == labelled.size() && found <= fromTruth.sumSquares * (1 + 1e-2) + 1e-12; // the Huber loss moves the sum of squares a little
+        ml += used == labelled.size() &&
+              found <= fromTruth.sumSquares * (1 + 1e-2) + 1e-12; // the Huber loss moves the sum of squares a little
         // Every point used and a clearly lower sum of squares than the truth-started fit: the
         // global ML estimate lies in another minimum, which no search can (or should) avoid.
         const bool otherMinimum = used == labelled.size() && found < fromTruth.sumSquares * (1 - 1e-2);
@@ -269,7 +318,8 @@ Noise(int trials)
           observed2 += (r.deviceFromImage(pose.deviceFromImage.Inverse()(targets[t])) - targets[t]).squaredNorm();
           if (!otherMinimum)
           {
-            localObserved2 += (r.deviceFromImage(pose.deviceFromImage.Inverse()(targets[t])) - targets[t]).squaredNorm();
+            localObserved2 +=
+              (r.deviceFromImage(pose.deviceFromImage.Inverse()(targets[t])) - targets[t]).squaredNorm();
             localBound2 += crb.targetError[t] * crb.targetError[t];
           }
           bound2 += crb.targetError[t] * crb.targetError[t];
@@ -277,10 +327,26 @@ Noise(int trials)
           ++count;
         }
       }
-      const double obs = std::sqrt(observed2 / count), crb = std::sqrt(bound2 / count), pred = std::sqrt(predicted2 / count);
-      std::printf("   %-8d %-7.1f %-6s %7d %10.4f %10.4f %10.3f %9.3f %8.2f%% %8.2f%% %14.3f %9.2f %8.2f%% %10.3f %6d %8d\n", slicesPerSet, sigma, sigmaGiven ? "given" : "est.", trials, obs, crb, obs / crb,
-                  pred / obs, 100.0 * ok / trials, 100.0 * ml / trials, std::sqrt(truthStarted2 / count) / crb, 1e3 * time / trials,
-                  100.0 * otherMinima / trials, std::sqrt(localObserved2 / localBound2), wrong, rejected);
+      const double obs = std::sqrt(observed2 / count), crb = std::sqrt(bound2 / count),
+                   pred = std::sqrt(predicted2 / count);
+      std::printf(
+        "   %-8d %-7.1f %-6s %7d %10.4f %10.4f %10.3f %9.3f %8.2f%% %8.2f%% %14.3f %9.2f %8.2f%% %10.3f %6d %8d\n",
+        slicesPerSet,
+        sigma,
+        sigmaGiven ? "given" : "est.",
+        trials,
+        obs,
+        crb,
+        obs / crb,
+        pred / obs,
+        100.0 * ok / trials,
+        100.0 * ml / trials,
+        std::sqrt(truthStarted2 / count) / crb,
+        1e3 * time / trials,
+        100.0 * otherMinima / trials,
+        std::sqrt(localObserved2 / localBound2),
+        wrong,
+        rejected);
       std::fflush(stdout);
     }
   }
@@ -288,9 +354,9 @@ Noise(int trials)
 void
 ZFrame(int trials)
 {
-  const FiducialPattern pattern = FiducialPattern::ZFrame();
-  const Matrix3         S = Eigen::AngleAxisd(Pi, Vector3::UnitY()).toRotationMatrix();
-  std::mt19937_64       rng(4);
+  const FiducialPattern                  pattern = FiducialPattern::ZFrame();
+  const Matrix3                          S = Eigen::AngleAxisd(Pi, Vector3::UnitY()).toRotationMatrix();
+  std::mt19937_64                        rng(4);
   std::uniform_real_distribution<double> u(-1, 1);
   for (int slicesPerSet : { 1, 10 })
   {
@@ -304,8 +370,10 @@ ZFrame(int trials)
       imageFrame.b = Vector3(100 * b[0], 100 * b[1], 100 * b[2]);
       // Axial slices: tilt up to 30 deg, any roll, anywhere along the rods.
       const std::array<double, 6> d = Draws<6>(u, rng); // height, tilt, azimuth, roll, offset
-      const SlicePose pose = MakeSlicePose(15 * d[0], std::abs(d[1]) * 30 * Pi / 180, Pi * d[2], Pi * d[3], Vector2(5 * d[4], 5 * d[5]), imageFrame);
-      const std::vector<ImagePlane> planes = slicesPerSet > 1 ? SliceStack(pose.plane, slicesPerSet, 3.0) : std::vector<ImagePlane>{ pose.plane };
+      const SlicePose             pose = MakeSlicePose(
+        15 * d[0], std::abs(d[1]) * 30 * Pi / 180, Pi * d[2], Pi * d[3], Vector2(5 * d[4], 5 * d[5]), imageFrame);
+      const std::vector<ImagePlane> planes =
+        slicesPerSet > 1 ? SliceStack(pose.plane, slicesPerSet, 3.0) : std::vector<ImagePlane>{ pose.plane };
       const std::vector<SliceObservation> slices = Observe(pattern, pose.deviceFromImage, planes, 0.0, rng);
       if (slices[slicesPerSet / 2].points.size() != 7)
       {
@@ -330,9 +398,15 @@ ZFrame(int trials)
       wrong += WrongAndConverged(pose.deviceFromImage, r); // the mirror reported as the pose
       both += r.status == PoseStatus::Ambiguous && r.alternatives.size() == 1 && truthFound && mirrorFound;
     }
-    std::printf("\n4. Z-frame z001, %d axial slice(s) (tilt <= 30 deg, any roll, 3 mm apart), noise-free (%d trials, seed 4)\n", slicesPerSet, trials);
-    std::printf("   Ambiguous with exactly the true pose and its half-turn mirror (both to 1e-9): %.3f%%   wrong and converged %d   (%.1f s)\n",
-                100.0 * both / cut, wrong, Seconds(t0));
+    std::printf(
+      "\n4. Z-frame z001, %d axial slice(s) (tilt <= 30 deg, any roll, 3 mm apart), noise-free (%d trials, seed 4)\n",
+      slicesPerSet,
+      trials);
+    std::printf("   Ambiguous with exactly the true pose and its half-turn mirror (both to 1e-9): %.3f%%   wrong and "
+                "converged %d   (%.1f s)\n",
+                100.0 * both / cut,
+                wrong,
+                Seconds(t0));
   }
 }
 // 5. Sparse sets: five parallel slices through an end of the frame, no slice with more than
@@ -354,7 +428,8 @@ Sparse(int trials)
       std::vector<SliceObservation> slices;
       for (const ImagePlane & plane : planes)
       {
-        slices.push_back(Observe(pattern, pose.deviceFromImage, { plane }, 0.0, rng, withStrays ? strayCount(rng) : 0)[0]);
+        slices.push_back(
+          Observe(pattern, pose.deviceFromImage, { plane }, 0.0, rng, withStrays ? strayCount(rng) : 0)[0]);
       }
       const PoseResult r = SolvePose(pattern, slices);
       right += RightOrHonest(pose.deviceFromImage, r);
@@ -363,13 +438,23 @@ Sparse(int trials)
       {
         ++wrong;
         const auto [e1, e2] = PoseErrors(pose.deviceFromImage, r.deviceFromImage);
-        std::printf("   set %d: wrong and converged, |R-R0|_F %.2e, |b-b0| %.2e mm: %s\n", trial, e1, e2, r.message.c_str());
+        std::printf(
+          "   set %d: wrong and converged, |R-R0|_F %.2e, |b-b0| %.2e mm: %s\n", trial, e1, e2, r.message.c_str());
       }
     }
-    std::printf("\n5%s. Five parallel slices through an end of \"paper\" (2-7 mm apart, tilt 20-80 deg, <= 3 points per slice)%s, noise-free (%d sets, seed %d)\n",
-                withStrays ? "b" : "a", withStrays ? " with 1-5 strays per slice" : "", trials, 5 + withStrays);
-    std::printf("   right (converged at the truth, or ambiguous with it) %.3f%%   converged %.3f%%   wrong and converged %d   refused %d   (%.1f s)\n",
-                100.0 * right / trials, 100.0 * converged / trials, wrong, trials - right, Seconds(t0));
+    std::printf("\n5%s. Five parallel slices through an end of \"paper\" (2-7 mm apart, tilt 20-80 deg, <= 3 points "
+                "per slice)%s, noise-free (%d sets, seed %d)\n",
+                withStrays ? "b" : "a",
+                withStrays ? " with 1-5 strays per slice" : "",
+                trials,
+                5 + withStrays);
+    std::printf("   right (converged at the truth, or ambiguous with it) %.3f%%   converged %.3f%%   wrong and "
+                "converged %d   refused %d   (%.1f s)\n",
+                100.0 * right / trials,
+                100.0 * converged / trials,
+                wrong,
+                trials - right,
+                Seconds(t0));
   }
 }
 
@@ -378,7 +463,9 @@ void
 RandomPoints(int trials)
 {
   const FiducialPattern pattern = FiducialPattern::Paper();
-  std::printf("\n6. Random coplanar points within 60 mm (no frame), budget 20000 hypotheses (%d sets per size, seeds 0..)\n", trials);
+  std::printf(
+    "\n6. Random coplanar points within 60 mm (no frame), budget 20000 hypotheses (%d sets per size, seeds 0..)\n",
+    trials);
   std::printf("   %-8s %10s %10s %12s %14s %10s\n", "points", "no-frame", "budget", "converged", "max hyp.", "s/set");
   for (const int n : { 16, 64, 256 })
   {
@@ -387,9 +474,9 @@ RandomPoints(int trials)
     const auto t0 = std::chrono::steady_clock::now();
     for (int trial = 0; trial < trials; ++trial)
     {
-      std::mt19937_64                        rng(trial);
-      const SliceObservation                 slice = RandomCoplanarSlice(n, rng);
-      SolverOptions options;
+      std::mt19937_64        rng(trial);
+      const SliceObservation slice = RandomCoplanarSlice(n, rng);
+      SolverOptions          options;
       options.limits.maxHypotheses = 20000;
       const PoseResult r = SolvePose(pattern, { slice }, options);
       noFrame += r.status == PoseStatus::NoFrame;

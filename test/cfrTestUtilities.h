@@ -66,12 +66,13 @@ struct SlicePose
 };
 
 inline SlicePose
-MakeSlicePose(double height, double tilt, double azimuth, double roll, const Vector2 & offset, const RigidTransform & imageFrame)
+MakeSlicePose(double height, double tilt, double azimuth, double roll, const Vector2 & offset,
+              const RigidTransform & imageFrame)
 {
-  const Vector3 N(std::sin(tilt) * std::cos(azimuth), std::sin(tilt) * std::sin(azimuth), std::cos(tilt));
-  const Vector3 U0 = (Vector3::UnitX() - Vector3::UnitX().dot(N) * N).normalized();
-  const Vector3 V0 = N.cross(U0);
-  const Vector3 U = std::cos(roll) * U0 + std::sin(roll) * V0, V = N.cross(U);
+  const Vector3  N(std::sin(tilt) * std::cos(azimuth), std::sin(tilt) * std::sin(azimuth), std::cos(tilt));
+  const Vector3  U0 = (Vector3::UnitX() - Vector3::UnitX().dot(N) * N).normalized();
+  const Vector3  V0 = N.cross(U0);
+  const Vector3  U = std::cos(roll) * U0 + std::sin(roll) * V0, V = N.cross(U);
   RigidTransform deviceFromPlane; // plane coordinates (u, v, n) → device
   deviceFromPlane.R.col(0) = U;
   deviceFromPlane.R.col(1) = V;
@@ -92,7 +93,7 @@ RandomImageFrame(std::mt19937_64 & rng)
   std::uniform_real_distribution<double> u01(0, 1);
   RigidTransform                         imageFrame;
   imageFrame.R = RandomRotation(rng);
-  const std::array<double, 3>            d = Draws<3>(u01, rng);
+  const std::array<double, 3> d = Draws<3>(u01, rng);
   imageFrame.b = Vector3(200 * d[0] - 100, 200 * d[1] - 100, 200 * d[2] - 100);
   return imageFrame;
 }
@@ -114,7 +115,8 @@ RandomCoplanarSlice(int n, std::mt19937_64 & rng, double half = 60)
 }
 
 /** A random single-slice pose of `pattern` (seeded) whose slice cuts every fiducial exactly
- * once, the crossings at least a tube diameter apart: tilt up to maxTilt, any roll and azimuth, the axis point anywhere along [z0, z1]. */
+ * once, the crossings at least a tube diameter apart: tilt up to maxTilt, any roll and azimuth, the axis point anywhere
+ * along [z0, z1]. */
 inline SlicePose
 RandomFullCut(const FiducialPattern & pattern, std::mt19937_64 & rng, double maxTilt, double z0, double z1)
 {
@@ -124,8 +126,12 @@ RandomFullCut(const FiducialPattern & pattern, std::mt19937_64 & rng, double max
   {
     const RigidTransform        imageFrame = RandomImageFrame(rng);
     const std::array<double, 6> d = Draws<6>(u01, rng); // height, tilt, azimuth, roll, offset
-    const SlicePose pose = MakeSlicePose(z0 + (z1 - z0) * d[0], std::acos(1 - (1 - std::cos(maxTilt)) * d[1]), 2 * pi * d[2],
-                                         2 * pi * d[3], Vector2(10 * d[4] - 5, 10 * d[5] - 5), imageFrame);
+    const SlicePose             pose = MakeSlicePose(z0 + (z1 - z0) * d[0],
+                                         std::acos(1 - (1 - std::cos(maxTilt)) * d[1]),
+                                         2 * pi * d[2],
+                                         2 * pi * d[3],
+                                         Vector2(10 * d[4] - 5, 10 * d[5] - 5),
+                                         imageFrame);
     const std::vector<Crossing> c = ComputeCrossings(pattern, pose.deviceFromImage, pose.plane);
     std::vector<int>            count(pattern.size(), 0);
     for (const Crossing & x : c)
@@ -167,17 +173,22 @@ SliceStack(const ImagePlane & centre, int n, double spacing)
  * `maxPerSlice` fiducials and all of them together at least 6 (distinct blobs, a tube apart):
  * sparse data, where no single slice fixes the pose. */
 inline SlicePose
-SparseEndStack(const FiducialPattern & pattern, std::mt19937_64 & rng, int n, int maxPerSlice, std::vector<ImagePlane> & planes)
+SparseEndStack(const FiducialPattern & pattern, std::mt19937_64 & rng, int n, int maxPerSlice,
+               std::vector<ImagePlane> & planes)
 {
   std::uniform_real_distribution<double> u01(0, 1);
   const double                           pi = 3.14159265358979323846;
   for (;;)
   {
-    const RigidTransform imageFrame = RandomImageFrame(rng);
-    const double    height = u01(rng) < 0.5 ? 75 + 15 * (u01(rng) - 0.5) : 15 * (u01(rng) - 0.5);
-    const std::array<double, 5> d = Draws<5>(u01, rng); // tilt, azimuth, roll, offset
-    const SlicePose pose = MakeSlicePose(height, (20 + 60 * d[0]) * pi / 180, 2 * pi * d[1], 2 * pi * d[2],
-                                         Vector2(10 * d[3] - 5, 10 * d[4] - 5), imageFrame);
+    const RigidTransform          imageFrame = RandomImageFrame(rng);
+    const double                  height = u01(rng) < 0.5 ? 75 + 15 * (u01(rng) - 0.5) : 15 * (u01(rng) - 0.5);
+    const std::array<double, 5>   d = Draws<5>(u01, rng); // tilt, azimuth, roll, offset
+    const SlicePose               pose = MakeSlicePose(height,
+                                         (20 + 60 * d[0]) * pi / 180,
+                                         2 * pi * d[1],
+                                         2 * pi * d[2],
+                                         Vector2(10 * d[3] - 5, 10 * d[4] - 5),
+                                         imageFrame);
     const std::vector<ImagePlane> stack = SliceStack(pose.plane, n, 2 + 5 * u01(rng));
     int                           total = 0, nonEmpty = 0;
     bool                          ok = true;
@@ -204,17 +215,11 @@ SparseEndStack(const FiducialPattern & pattern, std::mt19937_64 & rng, int n, in
 }
 
 /** Unlabelled observations of `planes`, with in-plane Gaussian noise `sigma` on each centroid
- * (the truth labels, -1 for strays, in `truth` if given) and `strays` extra points (uniform in a disc of `strayRadius` mm about `strayCentre`'s
- * projection, at least `strayClearance` mm from every other point). */
+ * (the truth labels, -1 for strays, in `truth` if given) and `strays` extra points (uniform in a disc of `strayRadius`
+ * mm about `strayCentre`'s projection, at least `strayClearance` mm from every other point). */
 inline std::vector<SliceObservation>
-Observe(const FiducialPattern &         pattern,
-        const RigidTransform &          deviceFromImage,
-        const std::vector<ImagePlane> & planes,
-        double                          sigma,
-        std::mt19937_64 &               rng,
-        int                             strays = 0,
-        double                          strayRadius = 35.0,
-        double                          strayClearance = 3.0,
+Observe(const FiducialPattern & pattern, const RigidTransform & deviceFromImage, const std::vector<ImagePlane> & planes,
+        double sigma, std::mt19937_64 & rng, int strays = 0, double strayRadius = 35.0, double strayClearance = 3.0,
         std::vector<std::vector<int>> * truth = nullptr)
 {
   std::normal_distribution<double>       g;
@@ -237,7 +242,9 @@ Observe(const FiducialPattern &         pattern,
     {
       const double  r = strayRadius * std::sqrt(u01(rng)), phi = 2 * 3.14159265358979323846 * u01(rng);
       const Vector3 y = plane.FromPlane(centre + Vector2(r * std::cos(phi), r * std::sin(phi)));
-      if (std::all_of(s.points.begin(), s.points.end(), [&](const ObservedPoint & p) { return (p.position - y).norm() >= strayClearance; }))
+      if (std::all_of(s.points.begin(), s.points.end(), [&](const ObservedPoint & p) {
+            return (p.position - y).norm() >= strayClearance;
+          }))
       {
         ObservedPoint p;
         p.position = y;
@@ -272,7 +279,8 @@ CrowdedStack(const FiducialPattern & pattern, int n, int blobs, std::mt19937_64 
   for (const ImagePlane & plane : SliceStack(pose.plane, n, 1.0))
   {
     const int crossings = static_cast<int>(ComputeCrossings(pattern, pose.deviceFromImage, plane).size());
-    slices.push_back(Observe(pattern, pose.deviceFromImage, { plane }, 0.1, rng, std::max(0, blobs - crossings), 60.0, 3.0)[0]);
+    slices.push_back(
+      Observe(pattern, pose.deviceFromImage, { plane }, 0.1, rng, std::max(0, blobs - crossings), 60.0, 3.0)[0]);
   }
   return slices;
 }

@@ -21,10 +21,10 @@ TEST(Tracks, LinkEachFiducialThroughAStackAndLeaveStraysOut)
   std::mt19937_64       rng(41);
   for (int trial = 0; trial < 5; ++trial)
   {
-    const testing::SlicePose      pose = testing::RandomFullCut(pattern, rng, 30 * Pi / 180, 30, 45);
-    std::vector<std::vector<int>> truth;
-    const std::vector<SliceObservation> slices =
-      testing::Observe(pattern, pose.deviceFromImage, testing::SliceStack(pose.plane, 30, 2.0), 0.1, rng, 2, 35, 3, &truth);
+    const testing::SlicePose            pose = testing::RandomFullCut(pattern, rng, 30 * Pi / 180, 30, 45);
+    std::vector<std::vector<int>>       truth;
+    const std::vector<SliceObservation> slices = testing::Observe(
+      pattern, pose.deviceFromImage, testing::SliceStack(pose.plane, 30, 2.0), 0.1, rng, 2, 35, 3, &truth);
     TrackOptions options;
     options.tolerance = 1.5 + 3 * std::sqrt(6.0) * 0.1;
     const std::vector<Track> tracks = LinkTracks(slices, options);
@@ -70,7 +70,8 @@ TEST(Tracks, ObliqueSlicesHaveNoNeighbours)
   std::vector<SliceObservation> slices;
   for (int k = 0; k < 4; ++k)
   {
-    slices.push_back(SimulateSlice(pattern, pose, ImagePlane::FromNormal(Vector3(0, 0, 2.0 * k), Vector3(0.1 * k, 0, 1).normalized()), false));
+    slices.push_back(SimulateSlice(
+      pattern, pose, ImagePlane::FromNormal(Vector3(0, 0, 2.0 * k), Vector3(0.1 * k, 0, 1).normalized()), false));
   }
   EXPECT_TRUE(LinkTracks(slices).empty());
 }

@@ -17,7 +17,9 @@ constexpr double Pi = 3.14159265358979323846;
 TEST(Verdict, QuantilesAreCloseToTheExactValues)
 {
   // χ² upper 1e-4 and F upper 1e-3 quantiles (numerical integration of the densities).
-  const std::pair<int, double> chi2[] = { { 1, 15.137 }, { 2, 18.421 }, { 4, 23.513 }, { 10, 35.564 }, { 100, 161.319 } };
+  const std::pair<int, double> chi2[] = {
+    { 1, 15.137 }, { 2, 18.421 }, { 4, 23.513 }, { 10, 35.564 }, { 100, 161.319 }
+  };
   for (const auto & [dof, exact] : chi2)
   {
     EXPECT_NEAR(ChiSquareQuantile(dof, 1e-4), exact, 0.08 * exact) << "dof " << dof;
@@ -31,17 +33,19 @@ TEST(Verdict, QuantilesAreCloseToTheExactValues)
 
 TEST(Verdict, FalseAlarmsFallWithEvidenceAndRiseWithChance)
 {
-  EXPECT_EQ(Log10FalseAlarms(10, 3, 5, 1e-3), std::numeric_limits<double>::infinity()) << "three points fit some pose exactly";
+  EXPECT_EQ(Log10FalseAlarms(10, 3, 5, 1e-3), std::numeric_limits<double>::infinity())
+    << "three points fit some pose exactly";
   EXPECT_LT(Log10FalseAlarms(10, 8, 5, 1e-3), Log10FalseAlarms(10, 6, 5, 1e-3));
   EXPECT_LT(Log10FalseAlarms(10, 6, 5, 1e-4), Log10FalseAlarms(10, 6, 5, 1e-2));
-  EXPECT_LT(Log10FalseAlarms(10, 6, 5, 1e-2), Log10FalseAlarms(100, 6, 5, 1e-2)) << "more points to choose from, more chance";
+  EXPECT_LT(Log10FalseAlarms(10, 6, 5, 1e-2), Log10FalseAlarms(100, 6, 5, 1e-2))
+    << "more points to choose from, more chance";
   EXPECT_LT(Log10FalseAlarms(10, 6, 5, 1e-2), Log10FalseAlarms(10, 6, 50, 1e-2)) << "more fiducials, more poses to try";
 }
 
 TEST(Verdict, ARightPoseIsConvergedAndSaysHowWellItFits)
 {
-  const FiducialPattern pattern = FiducialPattern::Paper();
-  std::mt19937_64       rng(61);
+  const FiducialPattern               pattern = FiducialPattern::Paper();
+  std::mt19937_64                     rng(61);
   const testing::SlicePose            pose = testing::RandomFullCut(pattern, rng, 30 * Pi / 180, 30, 45);
   const std::vector<SliceObservation> slices =
     testing::Observe(pattern, pose.deviceFromImage, testing::SliceStack(pose.plane, 12, 2.0), 0.2, rng, 2);
@@ -83,8 +87,8 @@ TEST(Verdict, TheWrongPatternIsRefusedAndSaysWhy)
 TEST(Verdict, AnOptimisticNoiseIsRefusedWithTheResidualItSaw)
 {
   // σ = 0.4 mm in the data, 0.05 mm claimed: the residual test fails.
-  const FiducialPattern pattern = FiducialPattern::Paper();
-  std::mt19937_64       rng(63);
+  const FiducialPattern               pattern = FiducialPattern::Paper();
+  std::mt19937_64                     rng(63);
   const testing::SlicePose            pose = testing::RandomFullCut(pattern, rng, 30 * Pi / 180, 30, 45);
   const std::vector<SliceObservation> slices =
     testing::Observe(pattern, pose.deviceFromImage, testing::SliceStack(pose.plane, 10, 2.0), 0.4, rng);
@@ -109,7 +113,9 @@ HalfCutFrame(const FiducialPattern & pattern, int seed, double & cut, std::vecto
   cut = pose.plane.ToPlane(pose.deviceFromImage.Inverse()(Vector3(0, 0, 37.5))).x();
   for (SliceObservation & s : slices)
   {
-    s.points.erase(std::remove_if(s.points.begin(), s.points.end(), [&](const ObservedPoint & p) { return s.plane.ToPlane(p.position).x() > cut; }),
+    s.points.erase(std::remove_if(s.points.begin(),
+                                  s.points.end(),
+                                  [&](const ObservedPoint & p) { return s.plane.ToPlane(p.position).x() > cut; }),
                    s.points.end());
   }
   return pose;
@@ -132,7 +138,8 @@ TEST(Verdict, OnlyTheImagedFieldCountsForTheCrossingsThatMustShow)
   const PoseResult seen = SolvePose(pattern, slices);
   ASSERT_EQ(seen.status, PoseStatus::Converged) << seen.message;
   EXPECT_EQ(seen.verdict.crossingsFound, seen.verdict.crossingsPredicted);
-  EXPECT_GT(blind.verdict.crossingsPredicted, blind.verdict.crossingsFound) << "without the field the cut-off crossings count as missing";
+  EXPECT_GT(blind.verdict.crossingsPredicted, blind.verdict.crossingsFound)
+    << "without the field the cut-off crossings count as missing";
 }
 
 // The same frame with its far half cut off and no field given, over 16 seeds: the true pose
@@ -154,7 +161,7 @@ TEST(Verdict, AFrameHalfOutsideAnUnboundedFieldIsNeverConvergedWrong)
     double                        cut = 0;
     std::vector<SliceObservation> slices;
     const testing::SlicePose      pose = HalfCutFrame(pattern, seed, cut, slices);
-    const auto right = [&](const RigidTransform & T) {
+    const auto                    right = [&](const RigidTransform & T) {
       double worst = 0;
       for (const Vector3 & x : { Vector3(0, 0, 0), Vector3(60, 0, 0), Vector3(0, 60, 75), Vector3(0, 0, 75) })
       {
@@ -166,8 +173,9 @@ TEST(Verdict, AFrameHalfOutsideAnUnboundedFieldIsNeverConvergedWrong)
     {
       SolverOptions options;
       options.expectedNoiseSigma = expected; // unknown; then the σ the image allows
-      const PoseResult r = SolvePose(pattern, slices, options);
-      const std::string which = "seed " + std::to_string(seed) + ", expected σ " + std::to_string(expected) + ": " + r.message;
+      const PoseResult  r = SolvePose(pattern, slices, options);
+      const std::string which =
+        "seed " + std::to_string(seed) + ", expected σ " + std::to_string(expected) + ": " + r.message;
       EXPECT_LE(r.search.hypotheses, 20000) << which;
       EXPECT_NE(r.status, PoseStatus::BudgetSpent) << which;
       if (r.status == PoseStatus::Converged)
@@ -176,7 +184,8 @@ TEST(Verdict, AFrameHalfOutsideAnUnboundedFieldIsNeverConvergedWrong)
       }
       if (r.status == PoseStatus::Ambiguous)
       {
-        EXPECT_TRUE(right(r.deviceFromImage) || std::any_of(r.alternatives.begin(), r.alternatives.end(), right)) << which;
+        EXPECT_TRUE(right(r.deviceFromImage) || std::any_of(r.alternatives.begin(), r.alternatives.end(), right))
+          << which;
       }
     }
   }
@@ -189,8 +198,9 @@ TEST(Verdict, AmbiguousResultsKeepEveryPoseWithItsFitAndPredictedTRE)
   RigidTransform        truth;
   truth.R = RotationFromVector(Vector3(0.1, 0.05, 2.0));
   truth.b = Vector3(-4, 6, 1);
-  const std::vector<ImagePlane> planes = testing::SliceStack(ImagePlane::FromNormal(Vector3::Zero(), Vector3::UnitZ()), 6, 3.0);
-  SolverOptions                 options;
+  const std::vector<ImagePlane> planes =
+    testing::SliceStack(ImagePlane::FromNormal(Vector3::Zero(), Vector3::UnitZ()), 6, 3.0);
+  SolverOptions options;
   options.targets = { Vector3(0, 0, 0), Vector3(30, 30, 60) };
   const PoseResult r = SolvePose(pattern, testing::Observe(pattern, truth, planes, 0.2, rng), options);
   ASSERT_EQ(r.status, PoseStatus::Ambiguous) << r.message;

@@ -92,9 +92,9 @@ TEST(CurveFiducialImageFile, ObliqueCTSeriesReadsBackWithItsGeometryAndHounsfiel
 
 TEST(CurveFiducialImageFile, ReversedFileOrderIsSortedByPosition)
 {
-  ImageType::Pointer      image = SmallPhantom(Oblique(), 5, itk::CurveFiducialPhantomGenerator::Modality::MR);
-  const std::string       dir = FreshDirectory("dicom-reversed");
-  itk::DicomWriteOptions  options;
+  ImageType::Pointer     image = SmallPhantom(Oblique(), 5, itk::CurveFiducialPhantomGenerator::Modality::MR);
+  const std::string      dir = FreshDirectory("dicom-reversed");
+  itk::DicomWriteOptions options;
   options.modality = "MR";
   options.reverseFileOrder = true;
   itk::WriteDicomSeries(image, dir, options);
@@ -105,8 +105,8 @@ TEST(CurveFiducialImageFile, ReversedFileOrderIsSortedByPosition)
 
 TEST(CurveFiducialImageFile, SeveralSeriesInOneDirectoryAreServedByUID)
 {
-  ImageType::Pointer     ct = SmallPhantom(cfr::Matrix3::Identity(), 4, itk::CurveFiducialPhantomGenerator::Modality::CT);
-  ImageType::Pointer     mr = SmallPhantom(Oblique(), 3, itk::CurveFiducialPhantomGenerator::Modality::MR);
+  ImageType::Pointer ct = SmallPhantom(cfr::Matrix3::Identity(), 4, itk::CurveFiducialPhantomGenerator::Modality::CT);
+  ImageType::Pointer mr = SmallPhantom(Oblique(), 3, itk::CurveFiducialPhantomGenerator::Modality::MR);
   // In a directory of its own: the check for staging left behind looks at dir's parent, where
   // no other test (ctest runs them in parallel) writes.
   const std::string parent = FreshDirectory("several-series");

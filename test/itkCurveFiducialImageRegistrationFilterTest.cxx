@@ -232,7 +232,8 @@ TEST(CurveFiducialImageRegistrationFilter, ResampleIntoRobotFrameRunsLazilyAndCo
   auto resampler = RobotResampler::New();
   resampler->SetInput(reader->GetOutput());
   resampler->SetTransformInput(registration->GetTransformOutput());
-  resampler->SetGridAxes(RobotResampler::GridAxesEnum::Robot); // index axes = robot axes, as BrightFiducialPoints samples
+  resampler->SetGridAxes(
+    RobotResampler::GridAxesEnum::Robot); // index axes = robot axes, as BrightFiducialPoints samples
   resampler->SetIsotropicSpacing(1.0);
   resampler->SetDefaultPixelValue(-1000);
   RunCounter registrations(registration), resamplings(resampler);
@@ -257,7 +258,7 @@ TEST(CurveFiducialImageRegistrationFilter, AnImageWithoutAFrameOutputsNoTransfor
 {
   const std::string empty = itk::testing::TempPath("pipeline-empty.nrrd");
   {
-    auto blank = ImageType::New();
+    auto                blank = ImageType::New();
     ImageType::SizeType size;
     size.Fill(32);
     blank->SetRegions(size);
@@ -372,7 +373,8 @@ TEST(CurveFiducialRegistrationFilter, ThePapersAlgorithmsStartFromTheLabelsOrFro
       registration->SetSolverOptions(options);
       registration->Update();
       const cfr::PoseResult & r = registration->GetResult();
-      EXPECT_TRUE(r.Succeeded()) << cfr::ToString(algorithm) << (labelled ? " labelled: " : " unlabelled: ") << r.message;
+      EXPECT_TRUE(r.Succeeded()) << cfr::ToString(algorithm) << (labelled ? " labelled: " : " unlabelled: ")
+                                 << r.message;
       EXPECT_LT(PoseError(r.deviceFromImage, truth), 1e-5) << cfr::ToString(algorithm);
     }
   }
@@ -408,7 +410,8 @@ TEST(CurveFiducialRegistrationFilter, AFailedLabelledStartIsRetriedFromTheRobust
   try
   {
     registration->Update();
-    EXPECT_FALSE(registration->GetResult().Succeeded() && PoseError(registration->GetResult().deviceFromImage, truth) < 1e-5)
+    EXPECT_FALSE(registration->GetResult().Succeeded() &&
+                 PoseError(registration->GetResult().deviceFromImage, truth) < 1e-5)
       << "wrong labels cannot give the true pose from their own start";
   }
   catch (const itk::CurveFiducialRegistrationException & e)

@@ -72,7 +72,7 @@ StreakSources(const Generator * phantom)
   const std::string json = itk::testing::TempPath("streaks.json");
   phantom->WriteTruth(json);
   std::ifstream             file(json);
-  const nlohmann::json       truth = nlohmann::json::parse(file);
+  const nlohmann::json      truth = nlohmann::json::parse(file);
   std::vector<StreakSource> sources;
   for (const auto & s : truth["streak_sources"])
   {
@@ -88,9 +88,9 @@ TEST(CurveFiducialPhantomGenerator, MetalStreaksCrossTheirSlicesInTheFirstThirdA
   using ImageType = itk::CurveFiducialImageType;
   for (const auto modality : { Generator::Modality::CT, Generator::Modality::MR })
   {
-    const ImageType::Pointer  plain = StreakScene(modality, 0)->Generate();
-    const auto                streaked = StreakScene(modality, 3);
-    const ImageType::Pointer  image = streaked->Generate();
+    const ImageType::Pointer        plain = StreakScene(modality, 0)->Generate();
+    const auto                      streaked = StreakScene(modality, 3);
+    const ImageType::Pointer        image = streaked->Generate();
     const std::vector<StreakSource> sources = StreakSources(streaked);
     ASSERT_EQ(sources.size(), 3u);
     const bool ct = modality == Generator::Modality::CT;
@@ -183,8 +183,8 @@ TEST(CurveFiducialPhantomGenerator, WithoutFiducialsOnlyTheTubesAreGone)
       ASSERT_GT(a, b) << "a tube replaced by something brighter than it, voxel " << i;
     }
   }
-  EXPECT_GT(markers, 500.0f);             // the rods are there (partial volume: 2 mm rods, 2 x 2 x 6 mm voxels) ...
-  EXPECT_LE(brightestWithout, 120.0f);    // ... and gone: nothing brighter than the box's plastic
-  EXPECT_GT(changed, 9u * 10u);           // every rod through several slices
-  EXPECT_LT(changed, n / 100);            // and only the rods
+  EXPECT_GT(markers, 500.0f);          // the rods are there (partial volume: 2 mm rods, 2 x 2 x 6 mm voxels) ...
+  EXPECT_LE(brightestWithout, 120.0f); // ... and gone: nothing brighter than the box's plastic
+  EXPECT_GT(changed, 9u * 10u);        // every rod through several slices
+  EXPECT_LT(changed, n / 100);         // and only the rods
 }

@@ -90,15 +90,17 @@ TEST(CurveFiducialQCPicture, MontageMarksDetectionsCrossingsAndRejects)
   Scene                       scene;
   itk::CurveFiducialQCOptions options;
   options.tileSize = 200;
-  Picture::Pointer picture = itk::RenderCurveFiducialQCPicture(nullptr, scene.pattern, scene.slices, scene.result, options);
+  Picture::Pointer picture =
+    itk::RenderCurveFiducialQCPicture(nullptr, scene.pattern, scene.slices, scene.result, options);
   const auto size = picture->GetLargestPossibleRegion().GetSize();
   // Three tiles: two columns, two rows, plus the legend.
   EXPECT_EQ(size[1], 2u * (200 + 2) + 2 + 24);
-  EXPECT_GT(CountColour(picture, 60, 230, 60), 100);  // green: detections used
-  EXPECT_GT(CountColour(picture, 0, 220, 255), 200);  // cyan: predicted crossings
-  const int red = CountColour(picture, 255, 60, 60);  // red: the one stray point (and the legend's)
-  scene.result.slices[1].labels.back() = 0;            // the stray point now counts as used
-  Picture::Pointer accepted = itk::RenderCurveFiducialQCPicture(nullptr, scene.pattern, scene.slices, scene.result, options);
+  EXPECT_GT(CountColour(picture, 60, 230, 60), 100); // green: detections used
+  EXPECT_GT(CountColour(picture, 0, 220, 255), 200); // cyan: predicted crossings
+  const int red = CountColour(picture, 255, 60, 60); // red: the one stray point (and the legend's)
+  scene.result.slices[1].labels.back() = 0;          // the stray point now counts as used
+  Picture::Pointer accepted =
+    itk::RenderCurveFiducialQCPicture(nullptr, scene.pattern, scene.slices, scene.result, options);
   EXPECT_GT(red, CountColour(accepted, 255, 60, 60));
 }
 
@@ -119,7 +121,8 @@ TEST(CurveFiducialQCPicture, ImageShowsThroughAndPngReadsBack)
   }
   itk::CurveFiducialQCOptions options;
   options.tileSize = 160;
-  Picture::Pointer picture = itk::RenderCurveFiducialQCPicture(image, scene.pattern, scene.slices, scene.result, options);
+  Picture::Pointer picture =
+    itk::RenderCurveFiducialQCPicture(image, scene.pattern, scene.slices, scene.result, options);
   // Row 100 of the first tile: left part white (image), right part black.
   EXPECT_EQ(picture->GetPixel({ { 2 + 5, 2 + 100 } })[0], 255);
   EXPECT_EQ(picture->GetPixel({ { 2 + 155, 2 + 100 } })[0], 0);
@@ -132,7 +135,8 @@ TEST(CurveFiducialQCPicture, ImageShowsThroughAndPngReadsBack)
   reader->Update();
   EXPECT_EQ(reader->GetOutput()->GetLargestPossibleRegion().GetSize(), picture->GetLargestPossibleRegion().GetSize());
   EXPECT_EQ(reader->GetOutput()->GetPixel({ { 50, 60 } }), picture->GetPixel({ { 50, 60 } }));
-  EXPECT_THROW(itk::WriteCurveFiducialQCPicture(picture, std::string(CFR_TEST_TEMP) + "/no/such/dir/qc.png"), itk::ExceptionObject);
+  EXPECT_THROW(itk::WriteCurveFiducialQCPicture(picture, std::string(CFR_TEST_TEMP) + "/no/such/dir/qc.png"),
+               itk::ExceptionObject);
 }
 
 TEST(CurveFiducialQCPicture, LabelsAndTitlesStayInsideTheirTile)
@@ -146,15 +150,17 @@ TEST(CurveFiducialQCPicture, LabelsAndTitlesStayInsideTheirTile)
     itk::CurveFiducialQCOptions options;
     options.tileSize = tileSize;
     options.columns = 3;
-    Picture::Pointer picture = itk::RenderCurveFiducialQCPicture(nullptr, scene.pattern, scene.slices, scene.result, options);
-    const auto       size = picture->GetLargestPossibleRegion().GetSize();
-    const int        gap = 2, tilesHigh = int(tileSize) + gap;
-    int              spoiled = 0;
+    Picture::Pointer picture =
+      itk::RenderCurveFiducialQCPicture(nullptr, scene.pattern, scene.slices, scene.result, options);
+    const auto size = picture->GetLargestPossibleRegion().GetSize();
+    const int  gap = 2, tilesHigh = int(tileSize) + gap;
+    int        spoiled = 0;
     for (int y = 0; y < tilesHigh + gap; ++y)
     {
       for (int x = 0; x < int(size[0]); ++x)
       {
-        const bool inTileColumn = x >= gap && (x - gap) % (int(tileSize) + gap) < int(tileSize) && x < 3 * (int(tileSize) + gap);
+        const bool inTileColumn =
+          x >= gap && (x - gap) % (int(tileSize) + gap) < int(tileSize) && x < 3 * (int(tileSize) + gap);
         const bool inTileRow = y >= gap && y < tilesHigh;
         const auto p = picture->GetPixel({ { x, y } });
         if (!(inTileColumn && inTileRow) && !(p[0] == 40 && p[1] == 40 && p[2] == 40))

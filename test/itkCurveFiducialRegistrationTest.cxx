@@ -45,7 +45,8 @@ Targets()
 
 /** Mean squared TRE over the targets of an estimated image_from_device. */
 double
-MeanSquaredTRE(const cfr::RigidTransform & truth, const cfr::RigidTransform & estimate, const std::vector<cfr::Vector3> & targets)
+MeanSquaredTRE(const cfr::RigidTransform & truth, const cfr::RigidTransform & estimate,
+               const std::vector<cfr::Vector3> & targets)
 {
   double sum = 0;
   for (const cfr::Vector3 & x : targets)
@@ -57,9 +58,9 @@ MeanSquaredTRE(const cfr::RigidTransform & truth, const cfr::RigidTransform & es
 
 struct Outcome
 {
-  bool                                      ok = false;
-  double                                    msTRE = 0; // mean squared
-  double                                    msPredicted = 0;
+  bool                                          ok = false;
+  double                                        msTRE = 0; // mean squared
+  double                                        msPredicted = 0;
   itk::CurveFiducialRegistrationFilter::Pointer registration;
 };
 
@@ -98,8 +99,8 @@ Register(const ImageType * image, const cfr::FiducialPattern & pattern, const cf
 
 /** Several random poses (tilt up to 20°, any roll) of the paper's frame; the RMS TRE. */
 double
-EndToEnd(Modality modality, const cfr::Vector3 & spacing, const std::array<unsigned, 3> & size, int poses, unsigned seed,
-         double * rmsPredicted = nullptr)
+EndToEnd(Modality modality, const cfr::Vector3 & spacing, const std::array<unsigned, 3> & size, int poses,
+         unsigned seed, double * rmsPredicted = nullptr)
 {
   const cfr::FiducialPattern pattern = cfr::FiducialPattern::Paper();
   std::mt19937_64            rng(seed);
@@ -152,12 +153,12 @@ TEST(CurveFiducialRegistration, MRPhantomRegistersToAThirdOfAMillimetre)
 
 TEST(CurveFiducialRegistration, SingleObliqueSliceRegistersAndPredictsItsError)
 {
-  const cfr::FiducialPattern pattern = cfr::FiducialPattern::Paper();
-  std::mt19937_64            rng(303);
+  const cfr::FiducialPattern             pattern = cfr::FiducialPattern::Paper();
+  std::mt19937_64                        rng(303);
   std::uniform_real_distribution<double> U(0, 1);
-  double                     sum = 0, predicted = 0;
-  int                        registered = 0, underHalf = 0;
-  const int                  poses = 24;
+  double                                 sum = 0, predicted = 0;
+  int                                    registered = 0, underHalf = 0;
+  const int                              poses = 24;
   for (int i = 0; i < poses; ++i)
   {
     auto                phantom = itk::CurveFiducialPhantomGenerator::New();
@@ -236,12 +237,12 @@ TEST(CurveFiducialRegistration, ResamplingIntoRobotCoordinatesPutsTheFiducialsOn
     ASSERT_TRUE(registration->GetResult().Succeeded()) << registration->GetResult().message;
     imageFromRobot = registration->GetImageFromRobot();
     // The decorated output is that transform, and its inverse is robot_from_image.
-    const auto * t = registration->GetTransform();
+    const auto *          t = registration->GetTransform();
     itk::Point<double, 3> x;
     x[0] = 1;
     x[1] = 2;
     x[2] = 3;
-    const auto y = t->TransformPoint(x);
+    const auto         y = t->TransformPoint(x);
     const cfr::Vector3 expected = imageFromRobot(cfr::Vector3(1, 2, 3));
     for (unsigned i = 0; i < 3; ++i)
     {
@@ -253,8 +254,12 @@ TEST(CurveFiducialRegistration, ResamplingIntoRobotCoordinatesPutsTheFiducialsOn
       EXPECT_NEAR(back[i], x[i], 1e-9);
     }
   }
-  ImageType::Pointer robot = itk::ResampleIntoRobotFrame<ImageType>(image, itk::MakeRigidTransform(imageFromRobot), 0.5, -1000,
-                                                                    itk::ResampleIntoRobotFrameImageFilterEnums::GridAxes::Robot);
+  ImageType::Pointer robot =
+    itk::ResampleIntoRobotFrame<ImageType>(image,
+                                           itk::MakeRigidTransform(imageFromRobot),
+                                           0.5,
+                                           -1000,
+                                           itk::ResampleIntoRobotFrameImageFilterEnums::GridAxes::Robot);
   // The output grid covers the input: its eight corners map inside the robot-frame grid.
   EXPECT_TRUE(itk::testing::CornersOutside<ImageType>(image, robot, imageFromRobot.Inverse()).empty());
   // Each fiducial, at points along its length inside the input, is centred on its pattern
@@ -266,10 +271,10 @@ TEST(CurveFiducialRegistration, ResamplingIntoRobotCoordinatesPutsTheFiducialsOn
     const cfr::FiducialCurve & c = pattern.Curve(f);
     for (int k = 1; k < 6; ++k)
     {
-      const double       s = c.GetS0() + (c.GetS1() - c.GetS0()) * k / 6.0;
-      const cfr::Vector3 xDevice = c.Position(s);
-      const cfr::Vector3 xRobot = robotFromDevice(xDevice);
-      const cfr::Vector3 xImage = imageFromDevice(xDevice);
+      const double         s = c.GetS0() + (c.GetS1() - c.GetS0()) * k / 6.0;
+      const cfr::Vector3   xDevice = c.Position(s);
+      const cfr::Vector3   xRobot = robotFromDevice(xDevice);
+      const cfr::Vector3   xImage = imageFromDevice(xDevice);
       ImageType::PointType pi;
       for (unsigned d = 0; d < 3; ++d)
       {
@@ -295,7 +300,7 @@ TEST(CurveFiducialRegistration, ResamplingIntoRobotCoordinatesPutsTheFiducialsOn
       {
         for (double j = -4; j <= 4; j += 0.25)
         {
-          const cfr::Vector3 q = xRobot + i * a + j * b;
+          const cfr::Vector3   q = xRobot + i * a + j * b;
           ImageType::PointType p;
           for (unsigned d = 0; d < 3; ++d)
           {
@@ -339,8 +344,8 @@ protected:
     registration->SetPattern(pattern);
   }
 
-  const cfr::FiducialPattern                     pattern = cfr::FiducialPattern::ZFrame();
-  DetectorType::Pointer                          detector = DetectorType::New();
+  const cfr::FiducialPattern                    pattern = cfr::FiducialPattern::ZFrame();
+  DetectorType::Pointer                         detector = DetectorType::New();
   itk::CurveFiducialRegistrationFilter::Pointer registration = itk::CurveFiducialRegistrationFilter::New();
 };
 
@@ -365,7 +370,8 @@ TEST_F(RealZFrame, GivesSmallPerSliceResiduals)
     for (std::size_t i = 0; i < s.residuals.size(); ++i)
     {
       const auto & c = detector->GetOutput()->GetSlices()[s.index].candidates[i];
-      std::cout << " rod" << s.labels[i] + 1 << " " << s.residuals[i] << " (area " << c.area << ", round " << c.roundness << ")";
+      std::cout << " rod" << s.labels[i] + 1 << " " << s.residuals[i] << " (area " << c.area << ", round "
+                << c.roundness << ")";
     }
     std::cout << "\n";
     EXPECT_EQ(s.pointsUsed, 7) << "slice " << s.index;

@@ -29,7 +29,8 @@ inline cfr::Matrix3
 TiltRoll(double tilt, double roll, double tiltAxisAngle)
 {
   const cfr::Vector3 axis(std::cos(tiltAxisAngle), std::sin(tiltAxisAngle), 0);
-  return Eigen::AngleAxisd(tilt, axis).toRotationMatrix() * Eigen::AngleAxisd(roll, cfr::Vector3::UnitZ()).toRotationMatrix();
+  return Eigen::AngleAxisd(tilt, axis).toRotationMatrix() *
+         Eigen::AngleAxisd(roll, cfr::Vector3::UnitZ()).toRotationMatrix();
 }
 
 /** A random image_from_device: tilt up to maxTilt (rad), any roll, a few mm of shift. */
@@ -49,7 +50,8 @@ RandomPose(std::mt19937_64 & rng, double maxTilt)
 
 /** For each candidate, the in-plane distance to the nearest true crossing of its slice. */
 inline std::vector<double>
-CandidateErrors(const FiducialCandidateSet & set, const cfr::FiducialPattern & pattern, const cfr::RigidTransform & imageFromDevice)
+CandidateErrors(const FiducialCandidateSet & set, const cfr::FiducialPattern & pattern,
+                const cfr::RigidTransform & imageFromDevice)
 {
   std::vector<double> errors;
   for (const FiducialCandidateSlice & s : set.GetSlices())

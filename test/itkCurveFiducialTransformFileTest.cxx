@@ -17,7 +17,8 @@ namespace fs = std::filesystem;
 TEST(CurveFiducialTransformFile, RigidTransformFilesRoundTripInEveryFormat)
 {
   cfr::RigidTransform imageFromRobot;
-  imageFromRobot.R = cfr::NearestRotation(Eigen::AngleAxisd(1.1, cfr::Vector3(0.3, -0.5, 0.8).normalized()).toRotationMatrix());
+  imageFromRobot.R =
+    cfr::NearestRotation(Eigen::AngleAxisd(1.1, cfr::Vector3(0.3, -0.5, 0.8).normalized()).toRotationMatrix());
   imageFromRobot.b = cfr::Vector3(12.5, -40.25, 101.0);
   for (const std::string ext : { ".tfm", ".txt", ".h5", ".mat" })
   {

@@ -124,46 +124,88 @@ TEST(DicomHeaderCheck, AGoodSliceGivesItsOwnGeometry)
 TEST(DicomHeaderCheck, ObjectsThatAreNoImagesAreLeftOut)
 {
   // An RT Dose object aborted the process inside GDCMImageIO::CanReadFile.
-  ExpectFault(Damaged("rtdose", [](gdcm::DataSet & ds) { SetText(ds, 0x0008, 0x0016, "1.2.840.10008.5.1.4.1.1.481.2", gdcm::VR::UI); }),
-              Effect::LeaveOut, "SOP Class UID (0008,0016)", "RT Dose Storage) is not a CT, MR or PET image");
-  ExpectFault(Damaged("nosop", [](gdcm::DataSet & ds) { Remove(ds, 0x0008, 0x0016); }), Effect::LeaveOut, "SOP Class UID", "missing");
-  ExpectFault(Damaged("enhanced", [](gdcm::DataSet & ds) { SetText(ds, 0x0008, 0x0016, "1.2.840.10008.5.1.4.1.1.2.1", gdcm::VR::UI); }),
-              Effect::LeaveOut, "SOP Class UID", "multi-frame");
+  ExpectFault(
+    Damaged("rtdose",
+            [](gdcm::DataSet & ds) { SetText(ds, 0x0008, 0x0016, "1.2.840.10008.5.1.4.1.1.481.2", gdcm::VR::UI); }),
+    Effect::LeaveOut,
+    "SOP Class UID (0008,0016)",
+    "RT Dose Storage) is not a CT, MR or PET image");
+  ExpectFault(Damaged("nosop", [](gdcm::DataSet & ds) { Remove(ds, 0x0008, 0x0016); }),
+              Effect::LeaveOut,
+              "SOP Class UID",
+              "missing");
+  ExpectFault(
+    Damaged("enhanced",
+            [](gdcm::DataSet & ds) { SetText(ds, 0x0008, 0x0016, "1.2.840.10008.5.1.4.1.1.2.1", gdcm::VR::UI); }),
+    Effect::LeaveOut,
+    "SOP Class UID",
+    "multi-frame");
 }
 
 TEST(DicomHeaderCheck, PixelModuleFaultsLeaveTheFileOut)
 {
   // BitsAllocated 32 with 16 bits stored aborted inside GDCM's DoOverlayCleanup.
-  ExpectFault(Damaged("bits32-16", [](gdcm::DataSet & ds) {
-                SetUS(ds, 0x0028, 0x0100, 32);
-                SetPixelData(ds, std::string(40 * 36 * 4, '\0'));
-              }),
-              Effect::LeaveOut, "Bits Stored (0028,0101)", "32-bit pixels must store 32 bits");
-  ExpectFault(Damaged("bits32-short", [](gdcm::DataSet & ds) {
-                SetUS(ds, 0x0028, 0x0100, 32);
-                SetUS(ds, 0x0028, 0x0101, 32);
-                SetUS(ds, 0x0028, 0x0102, 31);
-              }),
-              Effect::LeaveOut, "Pixel Data (7FE0,0010)", "holds 2880 bytes, but Rows × Columns × Bits Allocated / 8 = 36 × 40 × 4 declare 5760");
+  ExpectFault(Damaged("bits32-16",
+                      [](gdcm::DataSet & ds) {
+                        SetUS(ds, 0x0028, 0x0100, 32);
+                        SetPixelData(ds, std::string(40 * 36 * 4, '\0'));
+                      }),
+              Effect::LeaveOut,
+              "Bits Stored (0028,0101)",
+              "32-bit pixels must store 32 bits");
+  ExpectFault(Damaged("bits32-short",
+                      [](gdcm::DataSet & ds) {
+                        SetUS(ds, 0x0028, 0x0100, 32);
+                        SetUS(ds, 0x0028, 0x0101, 32);
+                        SetUS(ds, 0x0028, 0x0102, 31);
+                      }),
+              Effect::LeaveOut,
+              "Pixel Data (7FE0,0010)",
+              "holds 2880 bytes, but Rows × Columns × Bits Allocated / 8 = 36 × 40 × 4 declare 5760");
   // 65535 × 65535 declared (8 GiB): refused from the header, nothing allocated.
-  ExpectFault(Damaged("huge", [](gdcm::DataSet & ds) {
-                SetUS(ds, 0x0028, 0x0010, 65535);
-                SetUS(ds, 0x0028, 0x0011, 65535);
-              }),
-              Effect::LeaveOut, "Pixel Data (7FE0,0010)", "declare 8589672450");
-  ExpectFault(Damaged("rows0", [](gdcm::DataSet & ds) { SetUS(ds, 0x0028, 0x0010, 0); }), Effect::LeaveOut, "Rows (0028,0010)", "0: no pixels");
-  ExpectFault(Damaged("bits12", [](gdcm::DataSet & ds) { SetUS(ds, 0x0028, 0x0100, 12); }), Effect::LeaveOut, "Bits Allocated", "8, 16 or 32");
-  ExpectFault(Damaged("highbit", [](gdcm::DataSet & ds) { SetUS(ds, 0x0028, 0x0102, 16); }), Effect::LeaveOut, "High Bit (0028,0102)",
+  ExpectFault(Damaged("huge",
+                      [](gdcm::DataSet & ds) {
+                        SetUS(ds, 0x0028, 0x0010, 65535);
+                        SetUS(ds, 0x0028, 0x0011, 65535);
+                      }),
+              Effect::LeaveOut,
+              "Pixel Data (7FE0,0010)",
+              "declare 8589672450");
+  ExpectFault(Damaged("rows0", [](gdcm::DataSet & ds) { SetUS(ds, 0x0028, 0x0010, 0); }),
+              Effect::LeaveOut,
+              "Rows (0028,0010)",
+              "0: no pixels");
+  ExpectFault(Damaged("bits12", [](gdcm::DataSet & ds) { SetUS(ds, 0x0028, 0x0100, 12); }),
+              Effect::LeaveOut,
+              "Bits Allocated",
+              "8, 16 or 32");
+  ExpectFault(Damaged("highbit", [](gdcm::DataSet & ds) { SetUS(ds, 0x0028, 0x0102, 16); }),
+              Effect::LeaveOut,
+              "High Bit (0028,0102)",
               "Bits Stored − 1");
-  ExpectFault(Damaged("rgb", [](gdcm::DataSet & ds) { SetUS(ds, 0x0028, 0x0002, 3); }), Effect::LeaveOut, "Samples per Pixel", "colour");
-  ExpectFault(Damaged("frames", [](gdcm::DataSet & ds) { SetText(ds, 0x0028, 0x0008, "2", gdcm::VR::IS); }), Effect::LeaveOut,
-              "Number of Frames (0028,0008)", "single-frame");
-  ExpectFault(Damaged("nopixels", [](gdcm::DataSet & ds) { Remove(ds, 0x7FE0, 0x0010); }), Effect::LeaveOut, "Pixel Data", "missing");
-  ExpectFault(Damaged("slope", [](gdcm::DataSet & ds) { SetText(ds, 0x0028, 0x1053, "0"); }), Effect::LeaveOut, "Rescale Slope (0028,1053)",
+  ExpectFault(Damaged("rgb", [](gdcm::DataSet & ds) { SetUS(ds, 0x0028, 0x0002, 3); }),
+              Effect::LeaveOut,
+              "Samples per Pixel",
+              "colour");
+  ExpectFault(Damaged("frames", [](gdcm::DataSet & ds) { SetText(ds, 0x0028, 0x0008, "2", gdcm::VR::IS); }),
+              Effect::LeaveOut,
+              "Number of Frames (0028,0008)",
+              "single-frame");
+  ExpectFault(Damaged("nopixels", [](gdcm::DataSet & ds) { Remove(ds, 0x7FE0, 0x0010); }),
+              Effect::LeaveOut,
+              "Pixel Data",
+              "missing");
+  ExpectFault(Damaged("slope", [](gdcm::DataSet & ds) { SetText(ds, 0x0028, 0x1053, "0"); }),
+              Effect::LeaveOut,
+              "Rescale Slope (0028,1053)",
               "not 0");
-  ExpectFault(Damaged("photometric", [](gdcm::DataSet & ds) { SetText(ds, 0x0028, 0x0004, "RGB", gdcm::VR::CS); }), Effect::LeaveOut,
-              "Photometric Interpretation", "MONOCHROME");
-  ExpectFault(Damaged("noseries", [](gdcm::DataSet & ds) { Remove(ds, 0x0020, 0x000E); }), Effect::LeaveOut, "Series Instance UID",
+  ExpectFault(Damaged("photometric", [](gdcm::DataSet & ds) { SetText(ds, 0x0028, 0x0004, "RGB", gdcm::VR::CS); }),
+              Effect::LeaveOut,
+              "Photometric Interpretation",
+              "MONOCHROME");
+  ExpectFault(Damaged("noseries", [](gdcm::DataSet & ds) { Remove(ds, 0x0020, 0x000E); }),
+              Effect::LeaveOut,
+              "Series Instance UID",
               "missing");
 }
 
@@ -191,22 +233,30 @@ TEST(DicomHeaderCheck, HeadersGdcmAbortsOnAreLeftOutAndThisProcessGoesOn)
 {
   // Each aborted the whole process inside GDCM's PixmapReader (the fuzzer found them): GDCM now
   // reads every header first in a child process, and the slice is left out naming the assertion.
-  ExpectFault(Damaged("recognition-code", [](gdcm::DataSet & ds) { SetText(ds, 0x0008, 0x0010, "NOT-ACR", gdcm::VR::SH); }),
-              Effect::LeaveOut, "", "GDCM dies reading its header (signal 6");
-  const itk::DicomSliceHeader compressed = Damaged("overlay-compressed", [](gdcm::DataSet & ds) { AddOverlay(ds, "LZW"); });
+  ExpectFault(
+    Damaged("recognition-code", [](gdcm::DataSet & ds) { SetText(ds, 0x0008, 0x0010, "NOT-ACR", gdcm::VR::SH); }),
+    Effect::LeaveOut,
+    "",
+    "GDCM dies reading its header (signal 6");
+  const itk::DicomSliceHeader compressed =
+    Damaged("overlay-compressed", [](gdcm::DataSet & ds) { AddOverlay(ds, "LZW"); });
   ExpectFault(compressed, Effect::LeaveOut, "", "GDCM dies reading its header");
   EXPECT_NE(compressed.FirstFault().find("gdcmOverlay.cxx"), std::string::npos) << compressed.FirstFault();
   EXPECT_NE(compressed.FirstFault().find("Assertion"), std::string::npos) << compressed.FirstFault();
-  ExpectFault(Damaged("overlay-unknown-element", [](gdcm::DataSet & ds) {
-                AddOverlay(ds, "");
-                SetUS(ds, 0x6000, 0x0099, 1); // no element GDCM's Overlay knows
-              }),
-              Effect::LeaveOut, "", "GDCM dies reading its header");
+  ExpectFault(Damaged("overlay-unknown-element",
+                      [](gdcm::DataSet & ds) {
+                        AddOverlay(ds, "");
+                        SetUS(ds, 0x6000, 0x0099, 1); // no element GDCM's Overlay knows
+                      }),
+              Effect::LeaveOut,
+              "",
+              "GDCM dies reading its header");
   // What GDCM reads survives the probe: an overlay as scanners write it, and Recognition Codes
   // of the ACR-NEMA files GDCM names.
   const itk::DicomSliceHeader overlay = Damaged("overlay", [](gdcm::DataSet & ds) { AddOverlay(ds, "NONE"); });
   EXPECT_TRUE(overlay.Usable()) << overlay.FirstFault();
-  const itk::DicomSliceHeader acrNema = Damaged("acr-nema", [](gdcm::DataSet & ds) { SetText(ds, 0x0008, 0x0010, "ACR-NEMA 2.0", gdcm::VR::SH); });
+  const itk::DicomSliceHeader acrNema =
+    Damaged("acr-nema", [](gdcm::DataSet & ds) { SetText(ds, 0x0008, 0x0010, "ACR-NEMA 2.0", gdcm::VR::SH); });
   EXPECT_TRUE(acrNema.Usable()) << acrNema.FirstFault();
   auto io = itk::GDCMImageIO::New();
   io->SetFileName(overlay.file);
@@ -255,7 +305,8 @@ TEST(DicomHeaderCheck, AConsistent32BitSliceIsUsableAndGdcmReadsIt)
     std::string       wide;
     for (std::size_t i = 0; i + 1 < pixels.size(); i += 2)
     {
-      const std::int32_t v = static_cast<std::int16_t>(static_cast<unsigned char>(pixels[i]) | (static_cast<unsigned char>(pixels[i + 1]) << 8));
+      const std::int32_t v = static_cast<std::int16_t>(static_cast<unsigned char>(pixels[i]) |
+                                                       (static_cast<unsigned char>(pixels[i + 1]) << 8));
       wide.append(reinterpret_cast<const char *>(&v), 4);
     }
     SetPixelData(ds, wide);
@@ -275,7 +326,8 @@ TEST(DicomHeaderCheck, AConsistent32BitSliceIsUsableAndGdcmReadsIt)
   const std::size_t n = 40 * 36;
   for (std::size_t i = 0; i < n; ++i)
   {
-    ASSERT_EQ(reader->GetOutput()->GetBufferPointer()[i], original->GetOutput()->GetBufferPointer()[i]) << "pixel " << i;
+    ASSERT_EQ(reader->GetOutput()->GetBufferPointer()[i], original->GetOutput()->GetBufferPointer()[i])
+      << "pixel " << i;
   }
 }
 
@@ -303,36 +355,50 @@ TEST(DicomHeaderCheck, RescaleSlopeAndInterceptAreKeptAsGdcmAppliesThem)
   EXPECT_EQ(plain.rescaleSlope, 1.0);
   EXPECT_EQ(plain.rescaleIntercept, 0.0);
   // Refused values are not kept: the file is left out, its fields stay the identity.
-  const itk::DicomSliceHeader bad = Damaged("intercept", [](gdcm::DataSet & ds) { SetText(ds, 0x0028, 0x1052, "1e300"); });
+  const itk::DicomSliceHeader bad =
+    Damaged("intercept", [](gdcm::DataSet & ds) { SetText(ds, 0x0028, 0x1052, "1e300"); });
   ExpectFault(bad, Effect::LeaveOut, "Rescale Intercept (0028,1052)", "within ±1e6");
   EXPECT_EQ(bad.rescaleIntercept, 0.0);
 }
 
 TEST(DicomHeaderCheck, GeometryFaultsRefuseTheSeries)
 {
-  ExpectFault(Damaged("spacing0", [](gdcm::DataSet & ds) { SetText(ds, 0x0028, 0x0030, "0\\0"); }), Effect::RefuseSeries,
-              "Pixel Spacing (0028,0030)", "\"0\\0\": the spacings must be positive");
-  ExpectFault(Damaged("spacing1", [](gdcm::DataSet & ds) { SetText(ds, 0x0028, 0x0030, "0.8"); }), Effect::RefuseSeries,
-              "Pixel Spacing (0028,0030)", "not 2 numbers");
-  ExpectFault(Damaged("noipp", [](gdcm::DataSet & ds) { Remove(ds, 0x0020, 0x0032); }), Effect::RefuseSeries,
-              "Image Position Patient (0020,0032)", "missing: the slice's place is unknown");
-  ExpectFault(Damaged("ippnan", [](gdcm::DataSet & ds) { SetText(ds, 0x0020, 0x0032, "1\\nan\\3"); }), Effect::RefuseSeries,
-              "Image Position Patient (0020,0032)", "not 3 numbers");
-  ExpectFault(Damaged("iopskew", [](gdcm::DataSet & ds) { SetText(ds, 0x0020, 0x0037, "1\\0\\0\\0.1\\1\\0"); }), Effect::RefuseSeries,
-              "Image Orientation Patient (0020,0037)", "not two unit vectors at right angles");
-  ExpectFault(Damaged("noiop", [](gdcm::DataSet & ds) { Remove(ds, 0x0020, 0x0037); }), Effect::RefuseSeries,
-              "Image Orientation Patient (0020,0037)", "missing");
+  ExpectFault(Damaged("spacing0", [](gdcm::DataSet & ds) { SetText(ds, 0x0028, 0x0030, "0\\0"); }),
+              Effect::RefuseSeries,
+              "Pixel Spacing (0028,0030)",
+              "\"0\\0\": the spacings must be positive");
+  ExpectFault(Damaged("spacing1", [](gdcm::DataSet & ds) { SetText(ds, 0x0028, 0x0030, "0.8"); }),
+              Effect::RefuseSeries,
+              "Pixel Spacing (0028,0030)",
+              "not 2 numbers");
+  ExpectFault(Damaged("noipp", [](gdcm::DataSet & ds) { Remove(ds, 0x0020, 0x0032); }),
+              Effect::RefuseSeries,
+              "Image Position Patient (0020,0032)",
+              "missing: the slice's place is unknown");
+  ExpectFault(Damaged("ippnan", [](gdcm::DataSet & ds) { SetText(ds, 0x0020, 0x0032, "1\\nan\\3"); }),
+              Effect::RefuseSeries,
+              "Image Position Patient (0020,0032)",
+              "not 3 numbers");
+  ExpectFault(Damaged("iopskew", [](gdcm::DataSet & ds) { SetText(ds, 0x0020, 0x0037, "1\\0\\0\\0.1\\1\\0"); }),
+              Effect::RefuseSeries,
+              "Image Orientation Patient (0020,0037)",
+              "not two unit vectors at right angles");
+  ExpectFault(Damaged("noiop", [](gdcm::DataSet & ds) { Remove(ds, 0x0020, 0x0037); }),
+              Effect::RefuseSeries,
+              "Image Orientation Patient (0020,0037)",
+              "missing");
 }
 
 TEST(DicomHeaderCheck, FilesThatAreNoDicomAreNamed)
 {
   const std::string dir = TempPath("dicom-files");
   fs::create_directories(dir);
-  const std::string empty = dir + "/empty.dcm", text = dir + "/notes.txt", cut = dir + "/cut.dcm", garbage = dir + "/garbage.dcm",
-                    dangling = dir + "/dangling.dcm";
+  const std::string empty = dir + "/empty.dcm", text = dir + "/notes.txt", cut = dir + "/cut.dcm",
+                    garbage = dir + "/garbage.dcm", dangling = dir + "/dangling.dcm";
   WriteBytes(empty, "");
-  WriteBytes(text, "not a DICOM file at all, but long enough to have 132 bytes of preamble and more text after it: "
-                   "lorem ipsum dolor sit amet, consectetur adipiscing elit");
+  WriteBytes(text,
+             "not a DICOM file at all, but long enough to have 132 bytes of preamble and more text after it: "
+             "lorem ipsum dolor sit amet, consectetur adipiscing elit");
   const std::string slice = ReadBytes(FilesIn(PhantomSeries())[0]);
   WriteBytes(cut, slice.substr(0, slice.size() - 100));
   // This file meta element (VR UI, length 0xFFFF) aborted the process inside GDCM's parser.
@@ -354,7 +420,8 @@ TEST(DicomHeaderCheck, ExplicitVRFilesReadTheSame)
   const std::string file = dir + "/explicit.dcm";
   fs::copy_file(FilesIn(PhantomSeries())[2], file, fs::copy_options::overwrite_existing);
   MakeExplicit(file);
-  const itk::DicomSliceHeader e = itk::ReadDicomSliceHeader(file), i = itk::ReadDicomSliceHeader(FilesIn(PhantomSeries())[2]);
+  const itk::DicomSliceHeader e = itk::ReadDicomSliceHeader(file),
+                              i = itk::ReadDicomSliceHeader(FilesIn(PhantomSeries())[2]);
   ASSERT_TRUE(e.Usable()) << e.FirstFault();
   EXPECT_EQ(e.transferSyntax, "1.2.840.10008.1.2.1");
   EXPECT_EQ(e.rows, i.rows);
@@ -363,7 +430,8 @@ TEST(DicomHeaderCheck, ExplicitVRFilesReadTheSame)
   EXPECT_EQ(e.pixelDataLength, i.pixelDataLength);
   // A US field of another VR is named (in explicit VR the VR is in the file).
   EditDicom(file, [](gdcm::DataSet & ds) { SetText(ds, 0x0028, 0x0010, "36", gdcm::VR::IS); });
-  ExpectFault(itk::ReadDicomSliceHeader(file), Effect::LeaveOut, "Rows (0028,0010)", "is not one unsigned 16-bit value (VR US)");
+  ExpectFault(
+    itk::ReadDicomSliceHeader(file), Effect::LeaveOut, "Rows (0028,0010)", "is not one unsigned 16-bit value (VR US)");
 }
 
 class DicomFileStructurePrefixes : public ::testing::TestWithParam<bool>
@@ -379,8 +447,8 @@ TEST_P(DicomFileStructurePrefixes, TheWalkNeverReadsBeyondItsBuffer)
     fs::copy_file(FilesIn(PhantomSeries())[0], file, fs::copy_options::overwrite_existing);
     MakeExplicit(file);
   }
-  const std::string slice = ReadBytes(file);
-  const auto *      bytes = reinterpret_cast<const unsigned char *>(slice.data());
+  const std::string             slice = ReadBytes(file);
+  const auto *                  bytes = reinterpret_cast<const unsigned char *>(slice.data());
   const itk::DicomFileStructure whole = itk::WalkDicomFile(bytes, slice.size(), slice.size());
   ASSERT_TRUE(whole.WellFormed()) << whole.fault;
   EXPECT_EQ(whole.pixelDataLength, 40u * 36u * 2u);
@@ -443,10 +511,12 @@ TEST(DicomSeriesScan, ACopiedSliceIsCollapsedTwoSlicesAtOnePlaceRefuse)
   fs::copy_file(files[4], dir + "/copy-of-4.dcm");
   const itk::DicomSeriesSlices s = SeriesOf(dir);
   EXPECT_EQ(s.slices.size(), 8u);
-  EXPECT_TRUE(Warned(s, files[4], "a copy of " + dir + "/copy-of-4.dcm") || Warned(s, dir + "/copy-of-4.dcm", "a copy of " + files[4]))
+  EXPECT_TRUE(Warned(s, files[4], "a copy of " + dir + "/copy-of-4.dcm") ||
+              Warned(s, dir + "/copy-of-4.dcm", "a copy of " + files[4]))
     << AllWarnings(s);
   // Another instance at the position of slice 4: two echoes in one series?
-  EditDicom(dir + "/copy-of-4.dcm", [](gdcm::DataSet & ds) { SetText(ds, 0x0008, 0x0018, "1.2.3.4.5.6.7", gdcm::VR::UI); });
+  EditDicom(dir + "/copy-of-4.dcm",
+            [](gdcm::DataSet & ds) { SetText(ds, 0x0008, 0x0018, "1.2.3.4.5.6.7", gdcm::VR::UI); });
   const std::string m = RefusalOf(dir);
   EXPECT_NE(m.find("Image Position Patient (0020,0032)"), std::string::npos) << m;
   EXPECT_NE(m.find("two slices at one position"), std::string::npos) << m;
@@ -479,7 +549,8 @@ TEST(DicomSeriesScan, ASliceOfAnotherOrientationSpacingOrSizeRefusesTheSeriesNam
   EXPECT_EQ(m.rfind(files[5] + ": Image Orientation Patient (0020,0037)", 0), 0u) << m;
   EXPECT_NE(m.find("where 7 of the 8 slices have"), std::string::npos) << m;
 
-  fs::copy_file(PhantomSeries() + "/" + fs::path(files[5]).filename().string(), files[5], fs::copy_options::overwrite_existing);
+  fs::copy_file(
+    PhantomSeries() + "/" + fs::path(files[5]).filename().string(), files[5], fs::copy_options::overwrite_existing);
   EditDicom(files[2], [](gdcm::DataSet & ds) { SetText(ds, 0x0028, 0x0030, "0.7\\0.9"); });
   m = RefusalOf(dir);
   EXPECT_EQ(m.rfind(files[2] + ": Pixel Spacing (0028,0030): 0.7\\0.9", 0), 0u) << m;
@@ -488,9 +559,12 @@ TEST(DicomSeriesScan, ASliceOfAnotherOrientationSpacingOrSizeRefusesTheSeriesNam
 TEST(DicomSeriesScan, ZeroPixelSpacingOrMissingPositionRefusesNamingTheFileAndField)
 {
   for (const auto & [name, edit, field] :
-       { std::make_tuple("series-spacing0", std::function<void(gdcm::DataSet &)>([](gdcm::DataSet & ds) { SetText(ds, 0x0028, 0x0030, "0\\0"); }),
-                         "Pixel Spacing (0028,0030)"),
-         std::make_tuple("series-noipp", std::function<void(gdcm::DataSet &)>([](gdcm::DataSet & ds) { Remove(ds, 0x0020, 0x0032); }),
+       { std::make_tuple(
+           "series-spacing0",
+           std::function<void(gdcm::DataSet &)>([](gdcm::DataSet & ds) { SetText(ds, 0x0028, 0x0030, "0\\0"); }),
+           "Pixel Spacing (0028,0030)"),
+         std::make_tuple("series-noipp",
+                         std::function<void(gdcm::DataSet &)>([](gdcm::DataSet & ds) { Remove(ds, 0x0020, 0x0032); }),
                          "Image Position Patient (0020,0032)") })
   {
     const std::string dir = CopyOf(PhantomSeries(), name);
@@ -516,7 +590,10 @@ TEST(DicomSeriesScan, NoImageObjectsInTheDirectoryAreWarningsNotSeries)
   const itk::DicomSeriesSlices s = SeriesOf(dir);
   EXPECT_EQ(s.slices.size(), 8u);
   EXPECT_TRUE(Warned(s, dir + "/rtdose.dcm", "in no image series")) << AllWarnings(s);
-  EXPECT_TRUE(Warned(s, dir + "/README.txt", "README.txt: left out, in no image series: is not a well-formed DICOM file: not a DICOM Part 10 file (23 bytes"))
+  EXPECT_TRUE(Warned(
+    s,
+    dir + "/README.txt",
+    "README.txt: left out, in no image series: is not a well-formed DICOM file: not a DICOM Part 10 file (23 bytes"))
     << AllWarnings(s);
 }
 
@@ -540,7 +617,8 @@ TEST(DicomSeriesScan, TheVolumeMustFitInMemory)
   itk::DicomReadLimits limits;
   limits.availableMemory = 40 * 36 * 8 * 4; // the volume would take all of it
   const std::string m = MessageOf([&] { SeriesOf(PhantomSeries(), limits); });
-  EXPECT_NE(m.find("Rows (0028,0010) × Columns (0028,0011): 36 × 40 × 8 slices as float need 45 KiB, more than 50% of the 45 KiB available"),
+  EXPECT_NE(m.find("Rows (0028,0010) × Columns (0028,0011): 36 × 40 × 8 slices as float need 45 KiB, more than 50% of "
+                   "the 45 KiB available"),
             std::string::npos)
     << m;
   limits.availableMemory = 2 * 40 * 36 * 8 * 4;
@@ -550,13 +628,14 @@ TEST(DicomSeriesScan, TheVolumeMustFitInMemory)
 
 TEST(DicomSeriesScan, UnevenStepsAndGantryTiltAreWarnedAndKeptExact)
 {
-  const std::string dir = CopyOf(PhantomSeries(), "series-tilt");
-  const auto        files = FilesIn(dir);
+  const std::string            dir = CopyOf(PhantomSeries(), "series-tilt");
+  const auto                   files = FilesIn(dir);
   const itk::DicomSeriesSlices clean = SeriesOf(PhantomSeries());
   // Each origin moved 0.5 mm per slice along the row direction: a sheared (tilted) stack; slice 6 0.4 mm off.
   for (std::size_t k = 0; k < files.size(); ++k)
   {
-    const cfr::Vector3 p = clean.slices[k].position + 0.5 * k * clean.slices[k].rowDirection + (k == 6 ? 0.4 : 0.0) * clean.normal;
+    const cfr::Vector3 p =
+      clean.slices[k].position + 0.5 * k * clean.slices[k].rowDirection + (k == 6 ? 0.4 : 0.0) * clean.normal;
     std::ostringstream text;
     text << std::setprecision(12) << p.x() << "\\" << p.y() << "\\" << p.z();
     EditDicom(files[k], [&](gdcm::DataSet & ds) { SetText(ds, 0x0020, 0x0032, text.str()); });
@@ -569,7 +648,9 @@ TEST(DicomSeriesScan, UnevenStepsAndGantryTiltAreWarnedAndKeptExact)
   EXPECT_TRUE(Warned(s, files[7], "uneven spacing")) << AllWarnings(s);
   for (std::size_t k = 0; k < files.size(); ++k)
   {
-    EXPECT_LT((s.Planes()[k].origin - (clean.slices[k].position + 0.5 * k * clean.slices[k].rowDirection + (k == 6 ? 0.4 : 0.0) * clean.normal)).norm(),
+    EXPECT_LT((s.Planes()[k].origin - (clean.slices[k].position + 0.5 * k * clean.slices[k].rowDirection +
+                                       (k == 6 ? 0.4 : 0.0) * clean.normal))
+                .norm(),
               1e-6);
   }
 }
@@ -581,7 +662,7 @@ std::vector<unsigned char>
 RleFrame(std::uint32_t declared, const std::vector<std::vector<unsigned char>> & segments)
 {
   std::vector<unsigned char> frame(64, 0);
-  const auto put = [&frame](std::size_t at, std::uint32_t v) {
+  const auto                 put = [&frame](std::size_t at, std::uint32_t v) {
     for (int b = 0; b < 4; ++b)
     {
       frame[at + b] = static_cast<unsigned char>(v >> (8 * b));
@@ -641,7 +722,8 @@ TEST(DicomFileStructure, AnRleFrameIsDryRunBeforeGdcmDecodesIt)
 // ITK read the header) is left out by the header check, with the reason, before GDCM decodes it.
 TEST(DicomHeaderCheck, AnRleSliceGdcmWouldDivideByZeroOnIsLeftOutNamingItsHeader)
 {
-  const std::string file = std::string(CFR_SOURCE_DIR) + "/test/fuzz/regressions/dicom/rle-zero-segments-divides-by-zero-in-gdcm.dcm";
+  const std::string file =
+    std::string(CFR_SOURCE_DIR) + "/test/fuzz/regressions/dicom/rle-zero-segments-divides-by-zero-in-gdcm.dcm";
   const itk::DicomSliceHeader header = itk::ReadDicomSliceHeader(file);
   EXPECT_FALSE(header.Usable());
   bool named = false;

@@ -81,9 +81,9 @@ public:
   }
 
   itk::ImageBase<3>::Pointer grid;
-  std::size_t          slicePixels = 0;
-  std::vector<float>   values;
-  std::vector<int>     times; // how often each slice came
+  std::size_t                slicePixels = 0;
+  std::vector<float>         values;
+  std::vector<int>           times; // how often each slice came
 
 private:
   template <typename TPixel>
@@ -92,7 +92,9 @@ private:
   {
     std::lock_guard<std::mutex> lock(m_Mutex);
     ++times.at(std::size_t(k));
-    std::transform(pixels, pixels + slicePixels, values.begin() + std::ptrdiff_t(std::size_t(k) * slicePixels),
+    std::transform(pixels,
+                   pixels + slicePixels,
+                   values.begin() + std::ptrdiff_t(std::size_t(k) * slicePixels),
                    [](TPixel v) { return static_cast<float>(v); });
   }
   std::mutex m_Mutex;
@@ -178,7 +180,8 @@ ExpectKeptSameAsStored(const itk::DicomSeriesSlices & series, const itk::ImageBa
     ASSERT_NE(volume, nullptr);
     const std::size_t n = image->GetPixelContainer()->Size();
     ASSERT_EQ(volume->GetPixelContainer()->Size(), n);
-    EXPECT_EQ(std::memcmp(volume->GetBufferPointer(), image->GetBufferPointer(), n * sizeof(*image->GetBufferPointer())), 0)
+    EXPECT_EQ(
+      std::memcmp(volume->GetBufferPointer(), image->GetBufferPointer(), n * sizeof(*image->GetBufferPointer())), 0)
       << "the kept volume's voxels differ from the stored read's";
   });
 }
@@ -315,7 +318,8 @@ TEST(DicomSeriesPixels, ANegativeSlopeIsBoundedByTheStoredExtremesTheOtherWayRou
   itk::ImageBase<3>::Pointer image = ExpectSameAsFloatSeriesRead(dir);
   ASSERT_TRUE(Is<short>(image));
   const auto * pixels = dynamic_cast<const itk::Image<short, 3> *>(image.GetPointer());
-  const auto   range = std::minmax_element(pixels->GetBufferPointer(), pixels->GetBufferPointer() + pixels->GetPixelContainer()->Size());
+  const auto   range =
+    std::minmax_element(pixels->GetBufferPointer(), pixels->GetBufferPointer() + pixels->GetPixelContainer()->Size());
   EXPECT_LE(*range.second, 0) << "slope −1 of stored values ≥ 0";
   EXPECT_LT(*range.first, -1000) << "the stored maximum gives the smallest value";
 }

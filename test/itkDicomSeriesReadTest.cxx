@@ -48,8 +48,8 @@ ShearedSeries(const std::string & name, double shear)
 {
   const std::string dir = TempPath(name);
   fs::remove_all(dir);
-  auto               reference = Phantom();
-  const cfr::Vector3 origin = reference->GetOrigin();
+  auto                   reference = Phantom();
+  const cfr::Vector3     origin = reference->GetOrigin();
   itk::DicomWriteOptions options;
   options.seriesInstanceUID = "1.2.826.0.1.3680043.2.1143.11.1";
   options.studyInstanceUID = "1.2.826.0.1.3680043.2.1143.11.2";
@@ -200,7 +200,8 @@ ExpectSameCandidates(const itk::FiducialCandidateSet & a, const itk::FiducialCan
 bool
 AnyContains(const std::vector<std::string> & lines, const std::string & words)
 {
-  return std::any_of(lines.begin(), lines.end(), [&](const std::string & l) { return l.find(words) != std::string::npos; });
+  return std::any_of(
+    lines.begin(), lines.end(), [&](const std::string & l) { return l.find(words) != std::string::npos; });
 }
 } // namespace
 
@@ -258,7 +259,8 @@ TEST(DicomSeriesRead, ATiltedGantryIsExactWithEachSlicesOwnPosition)
   // The same pixels on the volume's even grid alone are 0.3 mm × k off: the registration moves.
   itk::AttachSlicePlanes(image, {});
   const double gridded = RegistrationError(image);
-  std::cout << "largest error: " << placed << " mm with each slice's own plane, " << gridded << " mm on the even grid\n";
+  std::cout << "largest error: " << placed << " mm with each slice's own plane, " << gridded
+            << " mm on the even grid\n";
   EXPECT_GT(gridded, 1.0);
 }
 
@@ -271,27 +273,32 @@ TEST(DicomSeriesRead, GapsAndUnevenStepsAreExact)
   {
     fs::remove(files[k]);
   }
-  ImageType::Pointer image = itk::ReadCurveFiducialImage(dir);
+  ImageType::Pointer             image = itk::ReadCurveFiducialImage(dir);
   const std::vector<std::string> warnings = itk::ReadWarnings(image);
-  EXPECT_TRUE(AnyContains(warnings, files[6] + ": Image Position Patient (0020,0032): a step of 3.000 mm")) << warnings.size();
+  EXPECT_TRUE(AnyContains(warnings, files[6] + ": Image Position Patient (0020,0032): a step of 3.000 mm"))
+    << warnings.size();
   EXPECT_TRUE(AnyContains(warnings, files[19] + ": Image Position Patient (0020,0032): a step of 4.500 mm"));
   EXPECT_TRUE(AnyContains(warnings, "the volume's grid spaces the slices evenly"));
   const std::vector<cfr::ImagePlane> planes = itk::AttachedSlicePlanes(image);
   ASSERT_EQ(planes.size(), Slices - 4);
-  EXPECT_NEAR((planes[5].origin - planes[4].origin).dot(planes[4].Normal()), 3.0, 1e-4) << "slice 6 follows slice 4 at its own position";
+  EXPECT_NEAR((planes[5].origin - planes[4].origin).dot(planes[4].Normal()), 3.0, 1e-4)
+    << "slice 6 follows slice 4 at its own position";
   EXPECT_LT(RegistrationError(image), 0.1);
 }
 
 TEST(DicomSeriesRead, ASingleFileIsCheckedAsASeriesOfOne)
 {
-  const std::string dir = CopyOf(PhantomSeries(), "single-files");
-  const auto        files = FilesIn(dir);
+  const std::string  dir = CopyOf(PhantomSeries(), "single-files");
+  const auto         files = FilesIn(dir);
   ImageType::Pointer image = itk::ReadCurveFiducialImage(files[3]);
   ASSERT_EQ(itk::AttachedSlicePlanes(image).size(), 1u);
   EXPECT_EQ(itk::SliceFiles(image), std::vector<std::string>{ files[3] });
   // An RT Dose object aborted the process in GDCMImageIO::CanReadFile: now refused, named.
-  EditDicom(files[2], [](gdcm::DataSet & ds) { SetText(ds, 0x0008, 0x0016, "1.2.840.10008.5.1.4.1.1.481.2", gdcm::VR::UI); });
-  EXPECT_EQ(RefusalOf(files[2]).rfind(files[2] + ": SOP Class UID (0008,0016): 1.2.840.10008.5.1.4.1.1.481.2 (RT Dose Storage)", 0), 0u)
+  EditDicom(files[2],
+            [](gdcm::DataSet & ds) { SetText(ds, 0x0008, 0x0016, "1.2.840.10008.5.1.4.1.1.481.2", gdcm::VR::UI); });
+  EXPECT_EQ(RefusalOf(files[2]).rfind(
+              files[2] + ": SOP Class UID (0008,0016): 1.2.840.10008.5.1.4.1.1.481.2 (RT Dose Storage)", 0),
+            0u)
     << RefusalOf(files[2]);
   EditDicom(files[4], [](gdcm::DataSet & ds) { SetText(ds, 0x0028, 0x0030, "0\\0"); });
   EXPECT_NE(RefusalOf(files[4]).find("Pixel Spacing (0028,0030)"), std::string::npos) << RefusalOf(files[4]);
@@ -308,7 +315,8 @@ TEST(DicomSeriesRead, VolumeFilesAreSizedBeforeAllocationAndReadByTheirExtension
   const std::string m = RefusalOf(dir + "/huge.nhdr");
   EXPECT_NE(m.find("huge.nhdr: 100000 × 100000 × 100000 voxels as float need"), std::string::npos) << m;
   std::ofstream(dir + "/notes.txt") << "not an image";
-  EXPECT_NE(RefusalOf(dir + "/notes.txt").find("is neither a DICOM file nor a volume file named .nrrd"), std::string::npos);
+  EXPECT_NE(RefusalOf(dir + "/notes.txt").find("is neither a DICOM file nor a volume file named .nrrd"),
+            std::string::npos);
   // A DICOM slice under a volume's name goes to the NRRD reader alone, which says no.
   fs::copy_file(FilesIn(PhantomSeries())[0], dir + "/slice.nrrd", fs::copy_options::overwrite_existing);
   EXPECT_EQ(RefusalOf(dir + "/slice.nrrd"), "read") << "a DICOM file is recognised by its DICM marker, not its name";

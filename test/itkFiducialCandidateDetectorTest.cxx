@@ -41,20 +41,21 @@ struct Stats
 
 /** Counts the crossings that are well inside the volume and the candidates that match one. */
 Stats
-Evaluate(const itk::FiducialCandidateSet & set, const cfr::FiducialPattern & pattern, const cfr::RigidTransform & imageFromDevice,
-         const ImageType * image, double tolerance)
+Evaluate(const itk::FiducialCandidateSet & set, const cfr::FiducialPattern & pattern,
+         const cfr::RigidTransform & imageFromDevice, const ImageType * image, double tolerance)
 {
-  Stats       st;
-  double      sum = 0;
-  const auto  size = image->GetLargestPossibleRegion().GetSize();
-  const auto  spacing = image->GetSpacing();
+  Stats      st;
+  double     sum = 0;
+  const auto size = image->GetLargestPossibleRegion().GetSize();
+  const auto spacing = image->GetSpacing();
   for (const itk::FiducialCandidateSlice & s : set.GetSlices())
   {
     for (const cfr::Crossing & x : cfr::ComputeCrossings(pattern, imageFromDevice.Inverse(), s.plane))
     {
       const cfr::Vector2 q = s.plane.ToPlane(x.imagePoint);
       const double       margin = 3 * pattern.GetTubeDiameter();
-      if (q.x() > margin && q.y() > margin && q.x() < size[0] * spacing[0] - margin && q.y() < size[1] * spacing[1] - margin)
+      if (q.x() > margin && q.y() > margin && q.x() < size[0] * spacing[0] - margin &&
+          q.y() < size[1] * spacing[1] - margin)
       {
         ++st.expected;
       }
@@ -177,7 +178,7 @@ TEST(FiducialCandidateDetector, RegionOfInterestAndMaskDropCandidates)
   const std::size_t all = detector->GetOutput()->GetNumberOfCandidates();
   ASSERT_EQ(all, 4u * 5u);
   // The device axis is at the grid centre; x > centre keeps the line and some helices.
-  const auto         centre = phantom->GetImageFromDevice()(phantom->DeviceCenter());
+  const auto centre = phantom->GetImageFromDevice()(phantom->DeviceCenter());
   detector->SetRegionOfInterest(centre + cfr::Vector3(0, -100, -100), centre + cfr::Vector3(100, 100, 100));
   detector->Update();
   const std::size_t half = detector->GetOutput()->GetNumberOfCandidates();
@@ -241,7 +242,7 @@ TEST(FiducialCandidateDetector, RegionOfInterestAndMaskDropCandidates)
 
 TEST(FiducialCandidateDetector, RefusesWithoutATubeDiameter)
 {
-  auto image = ImageType::New();
+  auto                  image = ImageType::New();
   ImageType::RegionType region;
   region.SetSize({ { 8, 8, 2 } });
   image->SetRegions(region);
@@ -282,7 +283,8 @@ TEST(FiducialCandidateDetector, FindsTheSevenRodsInEverySliceOfTheRealZFrameImag
   }
   ASSERT_GT(count, 10);
   EXPECT_NEAR(widthSum / count, pattern.GetTubeDiameter(), 0.75);
-  std::cout << "z001 rods seen end-on: equivalent diameter " << widthSum / count << " mm over " << count << " sections\n";
+  std::cout << "z001 rods seen end-on: equivalent diameter " << widthSum / count << " mm over " << count
+            << " sections\n";
 }
 
 namespace
@@ -351,8 +353,10 @@ ConvertImage(const ImageType * image)
   converted->CopyInformation(image);
   converted->SetRegions(image->GetBufferedRegion());
   converted->Allocate();
-  std::transform(image->GetBufferPointer(), image->GetBufferPointer() + image->GetBufferedRegion().GetNumberOfPixels(),
-                 converted->GetBufferPointer(), [](float v) { return TPixel(v); });
+  std::transform(image->GetBufferPointer(),
+                 image->GetBufferPointer() + image->GetBufferedRegion().GetNumberOfPixels(),
+                 converted->GetBufferPointer(),
+                 [](float v) { return TPixel(v); });
   return converted;
 }
 
@@ -438,8 +442,10 @@ TEST(FiducialCandidateDetector, IntegerPixelTypesGiveTheFloatImagesCandidates)
     converted->CopyInformation(image);
     converted->SetRegions(image->GetBufferedRegion());
     converted->Allocate();
-    std::transform(image->GetBufferPointer(), image->GetBufferPointer() + image->GetBufferedRegion().GetNumberOfPixels(),
-                   converted->GetBufferPointer(), [offset](float v) { return decltype(pixel)(v + offset); });
+    std::transform(image->GetBufferPointer(),
+                   image->GetBufferPointer() + image->GetBufferedRegion().GetNumberOfPixels(),
+                   converted->GetBufferPointer(),
+                   [offset](float v) { return decltype(pixel)(v + offset); });
     auto detector = itk::FiducialCandidateDetector<IntegerImage>::New();
     detector->SetInput(converted);
     detector->SetPattern(pattern);
@@ -470,8 +476,8 @@ TEST(FiducialCandidateDetector, IntegerPixelTypesGiveTheFloatImagesCandidates)
 TEST(FiducialCandidateDetector, OneThreadOrManyGiveTheSameCandidates)
 {
   // Each thread reuses its own buffers from slice to slice: nothing may leak between slices.
-  ImageType::Pointer         image = CTPhantom(128, 128, 16, 9);
-  const cfr::FiducialPattern pattern = cfr::FiducialPattern::Paper();
+  ImageType::Pointer                              image = CTPhantom(128, 128, 16, 9);
+  const cfr::FiducialPattern                      pattern = cfr::FiducialPattern::Paper();
   std::vector<itk::FiducialCandidateSet::Pointer> sets;
   for (int units : { 1, 3, 8 })
   {
@@ -487,7 +493,7 @@ TEST(FiducialCandidateDetector, OneThreadOrManyGiveTheSameCandidates)
   ExpectSameCandidates(*sets[0], *sets[1], "3 work units");
   ExpectSameCandidates(*sets[0], *sets[2], "8 work units");
   // A detection of one slice alone is that slice's detection within the volume.
-  auto single = ImageType::New();
+  auto                  single = ImageType::New();
   ImageType::RegionType region = image->GetBufferedRegion();
   region.SetIndex(2, 7);
   region.SetSize(2, 1);
@@ -522,15 +528,17 @@ TEST(FiducialCandidateDetector, ARegionOfInterestBoundsTheWorkNotTheCandidatesIn
   ImageType::PointType       first, last;
   image->TransformIndexToPhysicalPoint({ { 0, 0, 0 } }, first);
   image->TransformIndexToPhysicalPoint({ { 199, 199, 23 } }, last);
-  const cfr::Vector3 lo(first[0], first[1], first[2]), hi(last[0], last[1], last[2]);
-  const cfr::Vector3 centre = 0.5 * (lo + hi);
+  const cfr::Vector3            lo(first[0], first[1], first[2]), hi(last[0], last[1], last[2]);
+  const cfr::Vector3            centre = 0.5 * (lo + hi);
   std::vector<cfr::OrientedBox> regions(4);
-  regions[0] = cfr::OrientedBox::FromCorners(centre - cfr::Vector3(30, 30, 5), centre + cfr::Vector3(30, 0, 5)); // a few slices
-  regions[1] = cfr::OrientedBox::FromCorners(lo - cfr::Vector3(5, 5, 5), centre + cfr::Vector3(0, 10, 20));      // at a corner
-  regions[2].center = centre;                                                                                      // turned
+  regions[0] =
+    cfr::OrientedBox::FromCorners(centre - cfr::Vector3(30, 30, 5), centre + cfr::Vector3(30, 0, 5)); // a few slices
+  regions[1] =
+    cfr::OrientedBox::FromCorners(lo - cfr::Vector3(5, 5, 5), centre + cfr::Vector3(0, 10, 20)); // at a corner
+  regions[2].center = centre;                                                                    // turned
   regions[2].radius = cfr::Vector3(35, 12, 40);
   regions[2].axes = Eigen::AngleAxisd(0.6, cfr::Vector3(1, 2, 3).normalized()).toRotationMatrix();
-  regions[3] = cfr::OrientedBox::FromCorners(hi + cfr::Vector3(50, 50, 50), hi + cfr::Vector3(60, 60, 60));    // outside
+  regions[3] = cfr::OrientedBox::FromCorners(hi + cfr::Vector3(50, 50, 50), hi + cfr::Vector3(60, 60, 60)); // outside
   // A face 0.3 mm past a candidate's centroid: its blob reaches well beyond the region.
   ASSERT_GT(whole->GetSlices()[12].candidates.size(), 0u);
   const cfr::Vector3 edge = whole->GetSlices()[12].candidates[0].position;
@@ -600,12 +608,15 @@ ExpectRunningExtremesMeetTheirDefinition(const char * type)
       std::vector<TPixel> src(std::size_t(nx) * ny), dst(src.size());
       for (std::size_t i = 0; i < src.size(); ++i)
       {
-        src[i] = i % 5 == 0 ? std::numeric_limits<TPixel>::max() : i % 7 == 0 ? std::numeric_limits<TPixel>::lowest() : TPixel(value(rng));
+        src[i] = i % 5 == 0   ? std::numeric_limits<TPixel>::max()
+                 : i % 7 == 0 ? std::numeric_limits<TPixel>::lowest()
+                              : TPixel(value(rng));
       }
       const std::vector<float> reference(src.begin(), src.end()); // exact: 16-bit values
       for (int w : { 1, 3, 5, 7, 9, 15, 17, 31, 41, 101 })
       {
-        const std::string where = std::string(type) + " " + std::to_string(nx) + "x" + std::to_string(ny) + ", w " + std::to_string(w);
+        const std::string where =
+          std::string(type) + " " + std::to_string(nx) + "x" + std::to_string(ny) + ", w " + std::to_string(w);
         for (bool maximum : { false, true })
         {
           if (maximum)
@@ -652,7 +663,8 @@ ExpectRunningExtremesMeetTheirDefinition(const char * type)
 /** SignalField by its definition: the box of the pixels above the slice's minimum. */
 template <typename TPixel>
 void
-BruteSignalField(const std::vector<TPixel> & slice, std::size_t nx, std::size_t ny, cfr::Vector2 & lo, cfr::Vector2 & hi)
+BruteSignalField(const std::vector<TPixel> & slice, std::size_t nx, std::size_t ny, cfr::Vector2 & lo,
+                 cfr::Vector2 & hi)
 {
   const TPixel lowest = *std::min_element(slice.begin(), slice.end());
   long         i0 = long(nx), i1 = -1, j0 = long(ny), j1 = -1;
@@ -695,8 +707,15 @@ ExpectSignalFieldMeetsItsDefinition(const char * type)
       // inside; a row; a column; two opposite pixels; sparse random pixels; every pixel but
       // one above the floor (the floor itself at a corner or inside).
       std::vector<std::vector<std::size_t>> cases = { {} };
-      for (std::size_t p : { std::size_t(0), nx - 1, (ny - 1) * nx, ny * nx - 1, nx / 2, (ny - 1) * nx + nx / 2, (ny / 2) * nx,
-                             (ny / 2) * nx + nx - 1, (ny / 2) * nx + nx / 2 })
+      for (std::size_t p : { std::size_t(0),
+                             nx - 1,
+                             (ny - 1) * nx,
+                             ny * nx - 1,
+                             nx / 2,
+                             (ny - 1) * nx + nx / 2,
+                             (ny / 2) * nx,
+                             (ny / 2) * nx + nx - 1,
+                             (ny / 2) * nx + nx / 2 })
       {
         cases.push_back({ p });
       }
@@ -860,8 +879,8 @@ TEST(FiducialCandidateDetector, EdgeFaintSmallAndFramelessSlicesGiveTheSameCandi
   // limits allow; a slice of noise alone, a constant slice, a slice of zeros (masked). Each
   // pixel type finds the float image's candidates and fields, bit for bit, and the sections
   // that should be found are.
-  const double d = 4.0; // tube diameter (mm); spacing 0.5 mm
-  auto         image = ImageType::New();
+  const double          d = 4.0; // tube diameter (mm); spacing 0.5 mm
+  auto                  image = ImageType::New();
   ImageType::RegionType region({ { 0, 0, 0 } }, { { 120, 100, 5 } });
   image->SetRegions(region);
   const double spacing[3] = { 0.5, 0.5, 1.0 };
@@ -874,13 +893,13 @@ TEST(FiducialCandidateDetector, EdgeFaintSmallAndFramelessSlicesGiveTheSameCandi
     double x, y, radius, contrast; // pixels, pixels, mm, HU
     bool   found;
   };
-  const double      r = 0.5 * d / 0.5; // the radius in pixels
-  std::vector<Disc> discs = { { 3 + r, 50, 0.5 * d, 600, true },           // its edge 3 pixels from the border
-                              { 60, 99 - r - 4, 0.5 * d, 600, true },      // 4 pixels from the far edge
-                              { 119 - r - 8, 20, 0.5 * d, 600, true },     // 8 pixels from the right
-                              { 60, 1, 0.5 * d, 600, false },              // cut by the border
-                              { 40, 30, 0.5 * d, 300, true },              // faint: half the contrast
-                              { 80, 70, 0.55 * 0.5 * d, 600, true } };     // small: 0.3 of a section's area (floor 0.25)
+  const double      r = 0.5 * d / 0.5;                                 // the radius in pixels
+  std::vector<Disc> discs = { { 3 + r, 50, 0.5 * d, 600, true },       // its edge 3 pixels from the border
+                              { 60, 99 - r - 4, 0.5 * d, 600, true },  // 4 pixels from the far edge
+                              { 119 - r - 8, 20, 0.5 * d, 600, true }, // 8 pixels from the right
+                              { 60, 1, 0.5 * d, 600, false },          // cut by the border
+                              { 40, 30, 0.5 * d, 300, true },          // faint: half the contrast
+                              { 80, 70, 0.55 * 0.5 * d, 600, true } }; // small: 0.3 of a section's area (floor 0.25)
   for (std::size_t k = 0; k < 5; ++k)
   {
     for (int y = 0; y < 100; ++y)

@@ -202,9 +202,9 @@ private:
 itk::VersorRigid3DTransform<double>::Pointer
 ImageFromRobot()
 {
-  auto                                              t = itk::VersorRigid3DTransform<double>::New();
-  itk::VersorRigid3DTransform<double>::VersorType   v;
-  itk::VersorRigid3DTransform<double>::AxisType     axis;
+  auto                                            t = itk::VersorRigid3DTransform<double>::New();
+  itk::VersorRigid3DTransform<double>::VersorType v;
+  itk::VersorRigid3DTransform<double>::AxisType   axis;
   axis[0] = 0.3;
   axis[1] = -0.5;
   axis[2] = 0.8;
@@ -247,7 +247,8 @@ TEST(OpenIGTLinkSender, TheRobotReceivesImageFromRobotInRASThenTheVerdict)
   EXPECT_EQ(got.statusName, "Converged");
   EXPECT_EQ(got.statusText, "rms 0.12 mm, 96 points in 30 slices");
   // The matrix maps robot points to the image's RAS: x_RAS = diag(-1,-1,1) image_from_robot(x).
-  for (const std::array<double, 3> & coordinates : { std::array<double, 3>{ 0, 0, 0 }, { 30, -20, 55 }, { -7, 3, -90 } })
+  for (const std::array<double, 3> & coordinates :
+       { std::array<double, 3>{ 0, 0, 0 }, { 30, -20, 55 }, { -7, 3, -90 } })
   {
     const itk::Point<double, 3> robot(coordinates.data());
     const itk::Point<double, 3> image = imageFromRobot->TransformPoint(robot);

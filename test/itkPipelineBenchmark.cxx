@@ -110,8 +110,8 @@ namespace fs = std::filesystem;
 double
 LiveChildrenCpuSeconds()
 {
-  const long ticks = ::sysconf(_SC_CLK_TCK);
-  double     seconds = 0;
+  const long      ticks = ::sysconf(_SC_CLK_TCK);
+  double          seconds = 0;
   std::error_code error;
   for (const auto & entry : fs::directory_iterator("/proc", error))
   {
@@ -160,7 +160,8 @@ CpuSeconds()
 {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
-  return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec) + LiveChildrenCpuSeconds();
+  return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec) +
+         LiveChildrenCpuSeconds();
 }
 
 /** A field of /proc/self/status in KiB (VmHWM, VmRSS). */
@@ -195,7 +196,8 @@ public:
   Stop(const std::string & name) const
   {
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - m_Wall).count();
-    std::cout << "stage " << name << " " << CpuSeconds() - m_Cpu << " " << wall << " " << StatusKiB("VmHWM") << std::endl;
+    std::cout << "stage " << name << " " << CpuSeconds() - m_Cpu << " " << wall << " " << StatusKiB("VmHWM")
+              << std::endl;
   }
 
 private:
@@ -237,7 +239,8 @@ BareRead(const std::string & directory)
     {
       sliceBytes = image.GetBufferLength();
       volume.resize(sliceBytes * files.size()); // every page touched by the copies below
-      std::cout << "info stored " << image.GetPixelFormat().GetScalarTypeAsString() << " " << volume.size() << std::endl;
+      std::cout << "info stored " << image.GetPixelFormat().GetScalarTypeAsString() << " " << volume.size()
+                << std::endl;
     }
     if (image.GetBufferLength() != sliceBytes || !image.GetBuffer(volume.data() + k * sliceBytes))
     {
@@ -286,8 +289,8 @@ SolveAndWrite(const itk::FiducialCandidateSet * candidates, const std::string & 
   cfr::RegistrationContext context;
   context.input = directory;
   context.inputKind = "dicom-directory";
-  cfr::WriteRegistrationReport(pattern, candidates->ToObservations(), registration->GetResult(), context,
-                               out + "/report" + suffix + ".json");
+  cfr::WriteRegistrationReport(
+    pattern, candidates->ToObservations(), registration->GetResult(), context, out + "/report" + suffix + ".json");
   meter.Stop("write" + suffix);
   return registration;
 }
@@ -358,9 +361,10 @@ Pipeline(const std::string & directory, const std::string & out)
   std::cout << "info read-children-cpu " << LiveChildrenCpuSeconds() << std::endl; // in the read row too
   itk::VisitCurveFiducialImage(image, [&](const auto * typed) {
     using PixelType = typename std::remove_pointer_t<decltype(typed)>::PixelType;
-    std::cout << "info read-as " << (std::is_same<PixelType, short>::value            ? "short"
-                                     : std::is_same<PixelType, unsigned short>::value ? "unsigned-short"
-                                                                                      : "float")
+    std::cout << "info read-as "
+              << (std::is_same<PixelType, short>::value            ? "short"
+                  : std::is_same<PixelType, unsigned short>::value ? "unsigned-short"
+                                                                   : "float")
               << std::endl;
     PipelineStages(typed, directory, out, meter);
   });
@@ -375,8 +379,14 @@ DumpCandidates(const itk::FiducialCandidateSet * candidates)
   {
     for (const itk::FiducialCandidate & c : s.candidates)
     {
-      std::printf("%d %.17g %.17g %.17g %.17g %.17g %.17g\n", s.sliceIndex, c.position[0], c.position[1], c.position[2], c.area,
-                  c.roundness, c.meanIntensity);
+      std::printf("%d %.17g %.17g %.17g %.17g %.17g %.17g\n",
+                  s.sliceIndex,
+                  c.position[0],
+                  c.position[1],
+                  c.position[2],
+                  c.area,
+                  c.roundness,
+                  c.meanIntensity);
     }
   }
 }
@@ -558,19 +568,19 @@ Coverage(const std::string & file)
   auto cast = itk::CastImageFilter<itk::CurveFiducialImageType, ShortImage>::New();
   cast->SetInput(itk::ReadCurveFiducialImage(file));
   cast->Update();
-  const ShortImage * image = cast->GetOutput();
-  const auto         size = image->GetBufferedRegion().GetSize();
-  const auto         spacing = image->GetSpacing();
-  const std::size_t  nx = size[0], ny = size[1], n = nx * ny;
-  const double       d = cfr::FiducialPattern::Paper().GetTubeDiameter(), tilt = 60 * M_PI / 180;
+  const ShortImage *    image = cast->GetOutput();
+  const auto            size = image->GetBufferedRegion().GetSize();
+  const auto            spacing = image->GetSpacing();
+  const std::size_t     nx = size[0], ny = size[1], n = nx * ny;
+  const double          d = cfr::FiducialPattern::Paper().GetTubeDiameter(), tilt = 60 * M_PI / 180;
   const DetectionLimits l = MakeDetectionLimits(spacing[0], spacing[1], d, spacing[2], 60.0);
-  const double marginMm = 2 * (1.75 * d + l.s) + d / std::cos(tilt) + spacing[2] * std::tan(tilt) + 2 * l.s;
-  const int    margin = int(std::ceil(marginMm / l.s));
-  TopHatBuffers<short> buffers;
-  std::vector<float>   top(n), rectTop(n);
-  std::vector<short>   erosion(n), scratch(n), opening(n), mask(n), grown(n), g, h;
-  cfr::RankSelector    ranks;
-  double               covered[3] = { 0, 0, 0 }, dm = 0, ds = 0;
+  const double          marginMm = 2 * (1.75 * d + l.s) + d / std::cos(tilt) + spacing[2] * std::tan(tilt) + 2 * l.s;
+  const int             margin = int(std::ceil(marginMm / l.s));
+  TopHatBuffers<short>  buffers;
+  std::vector<float>    top(n), rectTop(n);
+  std::vector<short>    erosion(n), scratch(n), opening(n), mask(n), grown(n), g, h;
+  cfr::RankSelector     ranks;
+  double                covered[3] = { 0, 0, 0 }, dm = 0, ds = 0;
   for (std::size_t k = 0; k < size[2]; ++k)
   {
     const short * slice = image->GetBufferPointer() + k * n;
@@ -608,11 +618,21 @@ Coverage(const std::string & file)
     }
   }
   const double nz = double(size[2]);
-  std::printf("%zu slices, windows %d/%d/%d px, margin %d px (%.2f mm)\n", std::size_t(size[2]), l.wx, l.wy, l.wd, margin, marginMm);
+  std::printf("%zu slices, windows %d/%d/%d px, margin %d px (%.2f mm)\n",
+              std::size_t(size[2]),
+              l.wx,
+              l.wy,
+              l.wd,
+              margin,
+              marginMm);
   std::printf("share of the slice the exact search would still cover: ideal (true seeds) %.3f, "
               "slice - rectangle opening %.3f, slice - erosion %.3f\n",
-              covered[0] / nz, covered[1] / nz, covered[2] / nz);
-  std::printf("noise of slice - rectangle opening minus the exact: median %+.2f, sigma %+.2f (mean over slices)\n", dm / nz, ds / nz);
+              covered[0] / nz,
+              covered[1] / nz,
+              covered[2] / nz);
+  std::printf("noise of slice - rectangle opening minus the exact: median %+.2f, sigma %+.2f (mean over slices)\n",
+              dm / nz,
+              ds / nz);
   return EXIT_SUCCESS;
 }
 
@@ -717,7 +737,8 @@ Machine()
   std::string   load1;
   load >> load1;
   return model + ", " + std::to_string(sysconf(_SC_NPROCESSORS_ONLN)) + " cores, " +
-         std::to_string(sysconf(_SC_PHYS_PAGES) * (sysconf(_SC_PAGESIZE) / 1024) / (1024 * 1024)) + " GiB, load " + load1;
+         std::to_string(sysconf(_SC_PHYS_PAGES) * (sysconf(_SC_PAGESIZE) / 1024) / (1024 * 1024)) + " GiB, load " +
+         load1;
 }
 
 struct Options
@@ -737,7 +758,8 @@ PhantomPose()
 {
   cfr::RigidTransform imageFromDevice;
   imageFromDevice.R =
-    (Eigen::AngleAxisd(0.3, cfr::Vector3(0.6, 0.8, 0)) * Eigen::AngleAxisd(2.0, cfr::Vector3::UnitZ())).toRotationMatrix();
+    (Eigen::AngleAxisd(0.3, cfr::Vector3(0.6, 0.8, 0)) * Eigen::AngleAxisd(2.0, cfr::Vector3::UnitZ()))
+      .toRotationMatrix();
   imageFromDevice.b = cfr::Vector3(3, -4, 5);
   return imageFromDevice;
 }
@@ -826,14 +848,20 @@ Benchmark(const std::string & self, const Options & o)
     bare = RunChild({ self, "--bare", o.work + "/dicom" });
     const ChildReport itkShort = RunChild({ self, "--itk-short", o.work + "/dicom" });
     last = RunChild({ self, "--pipeline", o.work + "/dicom", o.work + "/out" });
-    const ChildReport streamed = RunChild({ self, "--streamed", o.work + "/dicom", o.work + "/out" });
-    const ChildReport kept = RunChild({ self, "--streamed-kept", o.work + "/dicom", o.work + "/out" });
-    const std::vector<std::string> tool = { CFR_TOOL_PATH, "--input", o.work + "/dicom", "--outputTransform",
-                                            o.work + "/out/tool.tfm", "--report", o.work + "/out/tool.json",
-                                            "--progress", "none" };
-    std::vector<std::string> toolVolume = tool;
+    const ChildReport              streamed = RunChild({ self, "--streamed", o.work + "/dicom", o.work + "/out" });
+    const ChildReport              kept = RunChild({ self, "--streamed-kept", o.work + "/dicom", o.work + "/out" });
+    const std::vector<std::string> tool = { CFR_TOOL_PATH,
+                                            "--input",
+                                            o.work + "/dicom",
+                                            "--outputTransform",
+                                            o.work + "/out/tool.tfm",
+                                            "--report",
+                                            o.work + "/out/tool.json",
+                                            "--progress",
+                                            "none" };
+    std::vector<std::string>       toolVolume = tool;
     toolVolume.insert(toolVolume.end(), { "--outputVolume", o.work + "/out/tool.nrrd" });
-    const ChildReport registration = RunChild(tool), withVolume = RunChild(toolVolume);
+    const ChildReport                          registration = RunChild(tool), withVolume = RunChild(toolVolume);
     std::map<std::string, std::vector<double>> s = last.stages;
     s["tool"] = { registration.cpu, registration.wall, double(registration.maxRssKiB) };
     s["tool-volume"] = { withVolume.cpu, withVolume.wall, double(withVolume.maxRssKiB) };
@@ -878,29 +906,49 @@ Benchmark(const std::string & self, const Options & o)
   const double      MiB = 1024.0 * 1024.0;
   std::printf("CT phantom %ux%ux%u voxels of %g x %g x %g mm as a DICOM series; stored as %s (%.0f MiB); "
               "ITK threads %s; medians of %d runs\n",
-              o.size[0], o.size[1], o.size[2], o.spacing[0], o.spacing[1], o.spacing[2],
-              stored.substr(0, stored.find(' ')).c_str(), volumeBytes / MiB,
-              o.threads > 0 ? std::to_string(o.threads).c_str() : "default", o.runs);
-  std::printf("machine: %s (before), load %s (after)\n\n", machineBefore.c_str(),
+              o.size[0],
+              o.size[1],
+              o.size[2],
+              o.spacing[0],
+              o.spacing[1],
+              o.spacing[2],
+              stored.substr(0, stored.find(' ')).c_str(),
+              volumeBytes / MiB,
+              o.threads > 0 ? std::to_string(o.threads).c_str() : "default",
+              o.runs);
+  std::printf("machine: %s (before), load %s (after)\n\n",
+              machineBefore.c_str(),
               Machine().substr(Machine().rfind(' ') + 1).c_str());
   std::printf("| stage | CPU s | wall s | CPU / bare read | CPU / ITK read | peak RSS MiB | peak / volume |\n");
   std::printf("|---|---|---|---|---|---|---|\n");
   for (const auto & [key, label] : rows)
   {
-    std::printf("| %s | %.3f | %.3f | %.2f | %.2f | %.0f | %.2f |\n", label.c_str(), Median(cpu[key]), Median(wall[key]),
-                Median(ratio[key]), Median(ratioItk[key]), Median(peak[key]) / 1024.0,
+    std::printf("| %s | %.3f | %.3f | %.2f | %.2f | %.0f | %.2f |\n",
+                label.c_str(),
+                Median(cpu[key]),
+                Median(wall[key]),
+                Median(ratio[key]),
+                Median(ratioItk[key]),
+                Median(peak[key]) / 1024.0,
                 Median(peak[key]) * 1024.0 / volumeBytes);
   }
   std::printf("\nwhole pipeline process: peak RSS %.0f MiB (%.2f x the volume); read as %s; %s candidates (%s inside "
               "the frame's region), %s; resampled %s (--resampleGrid robot: %s)\n",
-              Median(processPeak) / 1024.0, Median(processPeak) * 1024.0 / volumeBytes, last.info["read-as"].c_str(),
-              last.info["candidates"].c_str(), last.info["roi-candidates"].c_str(), last.info["status"].c_str(),
-              last.info["resampled"].c_str(), last.info["resampled-robot"].c_str());
+              Median(processPeak) / 1024.0,
+              Median(processPeak) * 1024.0 / volumeBytes,
+              last.info["read-as"].c_str(),
+              last.info["candidates"].c_str(),
+              last.info["roi-candidates"].c_str(),
+              last.info["status"].c_str(),
+              last.info["resampled"].c_str(),
+              last.info["resampled-robot"].c_str());
   std::printf("the read row includes the header check's GDCM worker process: %s s of CPU (clock ticks)\n",
               last.info["read-children-cpu"].c_str());
   const cfr::RigidTransform imageFromRobot = itk::ReadRigidTransformFile(o.work + "/out/image_from_robot.tfm");
-  std::printf("RMS TRE %.4f mm (targets within 60 mm of the axis, z 0..75 mm)\n", RmsTre(imageFromRobot, imageFromDevice));
-  const cfr::RigidTransform streamedFromRobot = itk::ReadRigidTransformFile(o.work + "/out/image_from_robot-stream.tfm");
+  std::printf("RMS TRE %.4f mm (targets within 60 mm of the axis, z 0..75 mm)\n",
+              RmsTre(imageFromRobot, imageFromDevice));
+  const cfr::RigidTransform streamedFromRobot =
+    itk::ReadRigidTransformFile(o.work + "/out/image_from_robot-stream.tfm");
   std::printf("slice by slice: the same pose bit for bit: %s\n",
               streamedFromRobot.R == imageFromRobot.R && streamedFromRobot.b == imageFromRobot.b ? "yes" : "NO");
   const cfr::RigidTransform keptFromRobot = itk::ReadRigidTransformFile(o.work + "/out/image_from_robot-keep.tfm");
@@ -908,9 +956,10 @@ Benchmark(const std::string & self, const Options & o)
     std::ifstream f(path, std::ios::binary);
     return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
   };
-  std::printf("the volume kept as it streams: the same pose bit for bit: %s; the same resampled volume, byte for byte: %s\n",
-              keptFromRobot.R == imageFromRobot.R && keptFromRobot.b == imageFromRobot.b ? "yes" : "NO",
-              bytes(o.work + "/out/resampled-keep.nrrd") == bytes(o.work + "/out/resampled.nrrd") ? "yes" : "NO");
+  std::printf(
+    "the volume kept as it streams: the same pose bit for bit: %s; the same resampled volume, byte for byte: %s\n",
+    keptFromRobot.R == imageFromRobot.R && keptFromRobot.b == imageFromRobot.b ? "yes" : "NO",
+    bytes(o.work + "/out/resampled-keep.nrrd") == bytes(o.work + "/out/resampled.nrrd") ? "yes" : "NO");
   if (!o.keep)
   {
     fs::remove_all(o.work);
@@ -1007,12 +1056,13 @@ main(int argc, char * argv[])
       }
       else
       {
-        std::cerr << "usage: " << a[0]
-                  << " [--size nx ny nz] [--spacing sx sy sz] [--runs n] [--threads t] [--work dir] [--keep | --reuse]\n"
-                     "       "
-                  << a[0] << " --detect FILE [--short] [--dump]   (detection alone, for callgrind)\n"
-                  << "       " << a[0] << " --stream-detect DIR   (each slice detected as decoded; its candidates dumped)\n"
-                  << "       " << a[0] << " --coverage FILE   (what a provable coarse pass would leave to the exact search)\n";
+        std::cerr
+          << "usage: " << a[0]
+          << " [--size nx ny nz] [--spacing sx sy sz] [--runs n] [--threads t] [--work dir] [--keep | --reuse]\n"
+             "       "
+          << a[0] << " --detect FILE [--short] [--dump]   (detection alone, for callgrind)\n"
+          << "       " << a[0] << " --stream-detect DIR   (each slice detected as decoded; its candidates dumped)\n"
+          << "       " << a[0] << " --coverage FILE   (what a provable coarse pass would leave to the exact search)\n";
         return 2;
       }
     }

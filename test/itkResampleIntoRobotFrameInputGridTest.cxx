@@ -57,7 +57,8 @@ Volume(typename TImage::SizeType size, const cfr::Matrix3 & R, double flip = 1)
   }
   image->SetDirection(direction);
   std::size_t k = 0;
-  for (auto * p = image->GetBufferPointer(); p != image->GetBufferPointer() + image->GetLargestPossibleRegion().GetNumberOfPixels();
+  for (auto * p = image->GetBufferPointer();
+       p != image->GetBufferPointer() + image->GetLargestPossibleRegion().GetNumberOfPixels();
        ++p, ++k)
   {
     *p = static_cast<typename TImage::PixelType>(int(k * 7919 % 4001) - 1000);
@@ -105,7 +106,9 @@ ExpectTheInputsVoxels(const ShortImage * image, const cfr::RigidTransform & imag
   const auto         region = image->GetLargestPossibleRegion();
   ASSERT_EQ(out->GetLargestPossibleRegion().GetSize(), region.GetSize()) << what;
   EXPECT_EQ(out->GetSpacing(), image->GetSpacing()) << what;
-  EXPECT_EQ(0, std::memcmp(out->GetBufferPointer(), image->GetBufferPointer(), region.GetNumberOfPixels() * sizeof(short))) << what;
+  EXPECT_EQ(0,
+            std::memcmp(out->GetBufferPointer(), image->GetBufferPointer(), region.GetNumberOfPixels() * sizeof(short)))
+    << what;
   // Orthonormal, of the input's handedness.
   const auto & D = out->GetDirection().GetVnlMatrix();
   const auto   I = (D.transpose() * D - vnl_matrix_fixed<double, 3, 3>().set_identity()).absolute_value_max();
@@ -134,7 +137,8 @@ TEST(ResampleIntoRobotFrameInputGrid, IsTheInputsVoxelsInRobotCoordinates)
 {
   const cfr::Matrix3 oblique = itk::testing::TiltRoll(0.2, 0.4, 1.0);
   ExpectTheInputsVoxels(Volume<ShortImage>(Size(40, 30, 12), oblique), SomeImageFromRobot(), "oblique");
-  ExpectTheInputsVoxels(Volume<ShortImage>(Size(40, 30, 12), oblique), SomeImageFromRobot(), "oblique, 7 work units", 7);
+  ExpectTheInputsVoxels(
+    Volume<ShortImage>(Size(40, 30, 12), oblique), SomeImageFromRobot(), "oblique, 7 work units", 7);
   // A quarter turn: the grid's axes exactly permuted robot axes.
   cfr::RigidTransform quarter;
   quarter.R = Eigen::AngleAxisd(M_PI / 2, cfr::Vector3::UnitX()).toRotationMatrix();
@@ -184,7 +188,8 @@ TEST(ResampleIntoRobotFrameInputGrid, AClipBoxKeepsTheSubBlockOfVoxelsCoveringIt
   resampler->Update();
   const ShortImage * out = resampler->GetOutput();
   const auto         size = out->GetLargestPossibleRegion().GetSize();
-  EXPECT_LT(out->GetLargestPossibleRegion().GetNumberOfPixels(), image->GetLargestPossibleRegion().GetNumberOfPixels() / 3);
+  EXPECT_LT(out->GetLargestPossibleRegion().GetNumberOfPixels(),
+            image->GetLargestPossibleRegion().GetNumberOfPixels() / 3);
   // The block's first voxel is an input voxel: its index there, an integer.
   itk::ContinuousIndex<double, 3> first;
   ShortImage::PointType           p;
@@ -199,7 +204,8 @@ TEST(ResampleIntoRobotFrameInputGrid, AClipBoxKeepsTheSubBlockOfVoxelsCoveringIt
     start[d] = itk::Math::Round<itk::IndexValueType>(first[d]);
     EXPECT_NEAR(first[d], double(start[d]), 1e-6) << d;
     EXPECT_GE(start[d], 0);
-    EXPECT_LE(start[d] + itk::IndexValueType(size[d]), itk::IndexValueType(image->GetLargestPossibleRegion().GetSize()[d]));
+    EXPECT_LE(start[d] + itk::IndexValueType(size[d]),
+              itk::IndexValueType(image->GetLargestPossibleRegion().GetSize()[d]));
   }
   EXPECT_EQ(out->GetSpacing(), image->GetSpacing());
   EXPECT_EQ(out->GetDirection(), resampler->GetOutputDirection());
@@ -212,7 +218,8 @@ TEST(ResampleIntoRobotFrameInputGrid, AClipBoxKeepsTheSubBlockOfVoxelsCoveringIt
   }
   EXPECT_EQ(differ, 0u);
   // Every input voxel whose centre lies in the box is in the block.
-  for (itk::ImageRegionConstIteratorWithIndex<ShortImage> i(image, image->GetLargestPossibleRegion()); !i.IsAtEnd(); ++i)
+  for (itk::ImageRegionConstIteratorWithIndex<ShortImage> i(image, image->GetLargestPossibleRegion()); !i.IsAtEnd();
+       ++i)
   {
     image->TransformIndexToPhysicalPoint(i.GetIndex(), p);
     const cfr::Vector3 q = imageFromRobot.Inverse()(ToVector(p));
@@ -233,7 +240,8 @@ TEST(ResampleIntoRobotFrameInputGrid, AClipBoxKeepsTheSubBlockOfVoxelsCoveringIt
   }
   catch (const itk::ExceptionObject & e)
   {
-    EXPECT_NE(std::string(e.GetDescription()).find("does not overlap the image"), std::string::npos) << e.GetDescription();
+    EXPECT_NE(std::string(e.GetDescription()).find("does not overlap the image"), std::string::npos)
+      << e.GetDescription();
   }
 }
 
@@ -241,8 +249,9 @@ TEST(ResampleIntoRobotFrameInputGrid, AnIsotropicSpacingKeepsTheInputsAxesAndInt
 {
   auto                      image = Volume<FloatImage>(Size(40, 30, 12), itk::testing::TiltRoll(0.2, 0.4, 1.0));
   const cfr::RigidTransform imageFromRobot = SomeImageFromRobot();
-  FloatImage::Pointer       copy = itk::ResampleIntoRobotFrame<FloatImage>(image, itk::MakeRigidTransform(imageFromRobot));
-  FloatImage::Pointer       iso = itk::ResampleIntoRobotFrame<FloatImage>(image, itk::MakeRigidTransform(imageFromRobot), 0.5, -7);
+  FloatImage::Pointer copy = itk::ResampleIntoRobotFrame<FloatImage>(image, itk::MakeRigidTransform(imageFromRobot));
+  FloatImage::Pointer iso =
+    itk::ResampleIntoRobotFrame<FloatImage>(image, itk::MakeRigidTransform(imageFromRobot), 0.5, -7);
   EXPECT_EQ(iso->GetDirection(), copy->GetDirection());
   // The footprint at 0.5 mm: 24 / 0.5, 21 / 0.5, 24 / 0.5 voxels.
   EXPECT_EQ(iso->GetLargestPossibleRegion().GetSize(), Size(48, 42, 48));
@@ -299,7 +308,7 @@ TEST(ResampleIntoRobotFrameInputGrid, ATransformThatIsNotRigidIsRefusedWithTheRo
   EXPECT_NE(scaling.find("rigid"), std::string::npos) << scaling;
   EXPECT_NE(scaling.find("GridAxes Robot"), std::string::npos) << scaling;
   // Not linear: a B-spline.
-  auto bspline = itk::BSplineTransform<double, 3, 3>::New();
+  auto              bspline = itk::BSplineTransform<double, 3, 3>::New();
   const std::string bent = refusal(bspline);
   EXPECT_NE(bent.find("not linear"), std::string::npos) << bent;
   EXPECT_NE(bent.find("GridAxes Robot"), std::string::npos) << bent;

@@ -43,10 +43,10 @@ TEST(SliceGeometry, PlanesTravelWithTheImageWhenTheyFitIt)
 
 TEST(SliceGeometry, CandidatesKeepTheirInPlaneCoordinatesOnTheirOwnPlane)
 {
-  auto                               image = Grid(3);
-  auto                               set = itk::FiducialCandidateSet::New();
+  auto                                      image = Grid(3);
+  auto                                      set = itk::FiducialCandidateSet::New();
   itk::FiducialCandidateSet::SliceContainer slices;
-  std::vector<cfr::ImagePlane>       own;
+  std::vector<cfr::ImagePlane>              own;
   for (int k = 0; k < 3; ++k)
   {
     itk::FiducialCandidateSlice s;

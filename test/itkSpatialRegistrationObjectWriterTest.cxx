@@ -29,8 +29,8 @@ using Writer = SpatialRegistrationObjectWriter;
 /** A small DICOM series of a phantom, with known UIDs. */
 struct Series
 {
-  std::string         directory;
-  DicomWriteOptions   options;
+  std::string       directory;
+  DicomWriteOptions options;
 };
 
 Series
@@ -192,7 +192,8 @@ TEST(DicomSeriesReference, RefusesAmbiguousOrForeignFiles)
   }
   // Named, each series is found whole; the text file is skipped.
   EXPECT_EQ(ReadDicomSeriesReference(one.directory, two.options.seriesInstanceUID).instances.size(), 4u);
-  EXPECT_EQ(ReadDicomSeriesReference(one.directory, one.options.seriesInstanceUID).seriesInstanceUID, one.options.seriesInstanceUID);
+  EXPECT_EQ(ReadDicomSeriesReference(one.directory, one.options.seriesInstanceUID).seriesInstanceUID,
+            one.options.seriesInstanceUID);
   EXPECT_THROW(ReadDicomSeriesReference(one.directory, "1.2.3.4"), ExceptionObject);
   // A list of files must be of one series, and DICOM.
   std::vector<std::string> files;
@@ -214,7 +215,8 @@ TEST(DicomSeriesReference, ADirectoryWithAFileGdcmsScannerAbortsOnIsReadWithoutI
   // gdcm::Scanner asserts on this file (a file meta group, then the end of the file): the
   // directory's series is found from the header check's scan, which leaves the file out.
   const Series s = WriteSeries("sro-broken-file");
-  std::filesystem::copy_file(std::string(CFR_SOURCE_DIR) + "/test/fuzz/regressions/dicom/meta-group-then-end-of-file.dcm",
+  std::filesystem::copy_file(std::string(CFR_SOURCE_DIR) +
+                               "/test/fuzz/regressions/dicom/meta-group-then-end-of-file.dcm",
                              s.directory + "/broken.dcm");
   const DicomSeriesReference r = ReadDicomSeriesReference(s.directory, "");
   EXPECT_EQ(r.instances.size(), 4u);
@@ -379,7 +381,7 @@ TEST(SpatialRegistrationObject, WritesNothingForWhatWouldBeAWrongObject)
     "not a rigid motion");
   refused(
     [](Writer * w) {
-      auto mirrored = AffineTransform<double, 3>::New();
+      auto                                   mirrored = AffineTransform<double, 3>::New();
       AffineTransform<double, 3>::MatrixType flip;
       flip.SetIdentity();
       flip(0, 0) = -1;
@@ -397,7 +399,8 @@ TEST(SpatialRegistrationObject, WritesNothingForWhatWouldBeAWrongObject)
     "not a valid UID");
   refused([](Writer * w) { w->SetRobotFrameOfReferenceUID("1.2.3.x"); }, "not a valid UID");
   refused([](Writer * w) { w->SetRobotFrameOfReferenceUID("1." + std::string(64, '2')); }, "not a valid UID");
-  refused([&](Writer * w) { w->SetRobotFrameOfReferenceUID(reference.frameOfReferenceUID); }, "cannot be the image's own");
+  refused([&](Writer * w) { w->SetRobotFrameOfReferenceUID(reference.frameOfReferenceUID); },
+          "cannot be the image's own");
   refused([&](Writer * w) { w->SetFileName(directory + "/no/such/dir/reg.dcm"); }, "cannot write");
 }
 

@@ -33,8 +33,8 @@ template <typename TImage>
 typename TImage::Pointer
 TestVolume()
 {
-  auto                       image = TImage::New();
-  typename TImage::SizeType  size = { { 40, 30, 12 } };
+  auto                        image = TImage::New();
+  typename TImage::SizeType   size = { { 40, 30, 12 } };
   typename TImage::RegionType region(size);
   image->SetRegions(region);
   image->Allocate();
@@ -93,7 +93,7 @@ ExpectSameImage(const TImage * a, const TImage * b, const std::string & what)
   ASSERT_EQ(a->GetLargestPossibleRegion().GetSize(), b->GetLargestPossibleRegion().GetSize()) << what;
   for (unsigned d = 0; d < 3; ++d)
   {
-    EXPECT_NEAR(a->GetOrigin()[d], b->GetOrigin()[d], 1e-5) << what;  // NIfTI keeps 32-bit floats
+    EXPECT_NEAR(a->GetOrigin()[d], b->GetOrigin()[d], 1e-5) << what; // NIfTI keeps 32-bit floats
     EXPECT_NEAR(a->GetSpacing()[d], b->GetSpacing()[d], 1e-6) << what;
     for (unsigned e = 0; e < 3; ++e)
     {
@@ -130,21 +130,24 @@ struct PieceCounter
 TEST(ResampleIntoRobotFrame, KeepsTheInputsSpacingAlongTheNearestAxes)
 {
   // Robot axes a quarter turn about x from the image's: image z (2 mm) lies along robot y.
-  auto                image = TestVolume<ShortImage>();
+  auto                      image = TestVolume<ShortImage>();
   ShortImage::DirectionType identity;
   identity.SetIdentity();
   image->SetDirection(identity);
   cfr::RigidTransform imageFromRobot;
   imageFromRobot.R = Eigen::AngleAxisd(M_PI / 2, cfr::Vector3::UnitX()).toRotationMatrix();
-  ShortImage::Pointer robot = itk::ResampleIntoRobotFrame<ShortImage>(image, itk::MakeRigidTransform(imageFromRobot), 0, 0, GridAxes::Robot);
+  ShortImage::Pointer robot =
+    itk::ResampleIntoRobotFrame<ShortImage>(image, itk::MakeRigidTransform(imageFromRobot), 0, 0, GridAxes::Robot);
   EXPECT_NEAR(robot->GetSpacing()[0], 0.6, 1e-12);
   EXPECT_NEAR(robot->GetSpacing()[1], 2.0, 1e-12);
   EXPECT_NEAR(robot->GetSpacing()[2], 0.7, 1e-12);
   // Aligned this way the footprint is the input's own box: the same number of voxels.
-  EXPECT_EQ(robot->GetLargestPossibleRegion().GetNumberOfPixels(), image->GetLargestPossibleRegion().GetNumberOfPixels());
+  EXPECT_EQ(robot->GetLargestPossibleRegion().GetNumberOfPixels(),
+            image->GetLargestPossibleRegion().GetNumberOfPixels());
   EXPECT_TRUE(itk::testing::CornersOutside<ShortImage>(image, robot, imageFromRobot.Inverse()).empty());
   // The output keeps the input's pixel type (short here) and the isotropic option still works.
-  ShortImage::Pointer iso = itk::ResampleIntoRobotFrame<ShortImage>(image, itk::MakeRigidTransform(imageFromRobot), 1.5, 0, GridAxes::Robot);
+  ShortImage::Pointer iso =
+    itk::ResampleIntoRobotFrame<ShortImage>(image, itk::MakeRigidTransform(imageFromRobot), 1.5, 0, GridAxes::Robot);
   EXPECT_EQ(iso->GetSpacing()[0], 1.5);
   EXPECT_EQ(iso->GetSpacing()[1], 1.5);
 }
@@ -160,7 +163,7 @@ TEST(ResampleIntoRobotFrame, AClipBoxLimitsTheGridAndOneOutsideTheImageIsRefused
   resampler->UpdateOutputInformation();
   const auto whole = resampler->GetOutput()->GetLargestPossibleRegion();
   // A box around the centre of the footprint.
-  Resampler::PointType lower, upper, centre;
+  Resampler::PointType  lower, upper, centre;
   FloatImage::IndexType middle = whole.GetIndex();
   for (unsigned d = 0; d < 3; ++d)
   {
@@ -203,9 +206,9 @@ TEST(ResampleIntoRobotFrame, NoPoseBuildsAGridLargerThanTheBoundJudgedBeforeTheR
   // grid the filter builds must never exceed it, whatever the pose, spacing or clip box.
   auto image = TestVolume<FloatImage>();
   using Resampler = itk::ResampleIntoRobotFrameImageFilter<FloatImage>;
-  const double          unbounded = std::numeric_limits<double>::infinity();
+  const double                unbounded = std::numeric_limits<double>::infinity();
   const std::array<double, 3> noClip = { unbounded, unbounded, unbounded }, clip = { 9, 40, 13 };
-  double                closest[2] = { 0, 0 }; // per grid, the largest actual / bound seen without a clip box
+  double                      closest[2] = { 0, 0 }; // per grid, the largest actual / bound seen without a clip box
   for (int k = 0; k < 60; ++k)
   {
     for (const GridAxes grid : { GridAxes::Input, GridAxes::Robot })
@@ -232,7 +235,7 @@ TEST(ResampleIntoRobotFrame, NoPoseBuildsAGridLargerThanTheBoundJudgedBeforeTheR
               middle[d] = 0.5 * double(image->GetLargestPossibleRegion().GetSize()[d] - 1);
             }
             image->TransformContinuousIndexToPhysicalPoint(middle, p);
-            const cfr::Vector3 centre = imageFromRobot.Inverse()(cfr::Vector3(p[0], p[1], p[2]));
+            const cfr::Vector3   centre = imageFromRobot.Inverse()(cfr::Vector3(p[0], p[1], p[2]));
             Resampler::PointType lower, upper;
             for (unsigned d = 0; d < 3; ++d)
             {
@@ -261,7 +264,8 @@ TEST(ResampleIntoRobotFrame, NoPoseBuildsAGridLargerThanTheBoundJudgedBeforeTheR
   // A spacing too fine for any pose: more than the filter builds.
   for (const GridAxes grid : { GridAxes::Input, GridAxes::Robot })
   {
-    EXPECT_GT(itk::MostRobotFrameGridVoxels<FloatImage>(image, grid, 1e-3, noClip), Resampler::MaximumNumberOfVoxels) << grid;
+    EXPECT_GT(itk::MostRobotFrameGridVoxels<FloatImage>(image, grid, 1e-3, noClip), Resampler::MaximumNumberOfVoxels)
+      << grid;
     EXPECT_FALSE(std::isfinite(itk::MostRobotFrameGridVoxels<FloatImage>(image, grid, 1e-300, noClip))) << grid;
   }
   // The input's own voxels: exactly its size, whatever the clip box's extent beyond it.
@@ -345,16 +349,17 @@ TEST(WriteImageStreamed, WritesTheVoxelsTheResamplerComputesInMemoryInEveryCompr
       clipped->SetClipBox(lower, upper);
       clipped->Update();
       inMemory = clipped->GetOutput();
-      ASSERT_LT(inMemory->GetLargestPossibleRegion().GetNumberOfPixels(), whole->GetLargestPossibleRegion().GetNumberOfPixels());
+      ASSERT_LT(inMemory->GetLargestPossibleRegion().GetNumberOfPixels(),
+                whole->GetLargestPossibleRegion().GetNumberOfPixels());
       ASSERT_GT(inMemory->GetLargestPossibleRegion().GetSize()[2], 3u); // more than one slab
     }
     const std::size_t sliceBytes = inMemory->GetLargestPossibleRegion().GetSize()[0] *
                                    inMemory->GetLargestPossibleRegion().GetSize()[1] * sizeof(short);
     for (const std::string name : { "none.nrrd", "fast.nrrd", "small.nrrd", "none.mha", "fast.nii.gz" })
     {
-      const std::string         path = itk::testing::TempPath("streamed-" + name);
+      const std::string            path = itk::testing::TempPath("streamed-" + name);
       const itk::VolumeCompression compression = itk::VolumeCompressionFromString(name.substr(0, name.find('.')));
-      auto                      resampler = Resampler::New();
+      auto                         resampler = Resampler::New();
       resampler->SetInput(image);
       resampler->SetTransform(itk::MakeRigidTransform(SomeImageFromRobot()));
       resampler->SetGridAxes(grid);
@@ -365,7 +370,9 @@ TEST(WriteImageStreamed, WritesTheVoxelsTheResamplerComputesInMemoryInEveryCompr
       PieceCounter pieces(resampler.GetPointer());
       // Three slices a slab: the last slab is a partial one.
       itk::WriteImageStreamed(resampler.GetPointer(), path, compression, 3 * sliceBytes);
-      const std::string what = name + (c == Case::ExactCopy ? " (exact copy)" : c == Case::ClippedCopy ? " (clipped copy)" : " (robot grid)");
+      const std::string what = name + (c == Case::ExactCopy     ? " (exact copy)"
+                                       : c == Case::ClippedCopy ? " (clipped copy)"
+                                                                : " (robot grid)");
       ExpectSameImage<ShortImage>(inMemory, ReadBack<ShortImage>(path), what);
       EXPECT_EQ(resampler->IsExactCopy(), c == Case::ExactCopy) << what;
       const std::size_t nz = inMemory->GetLargestPossibleRegion().GetSize()[2];
@@ -399,7 +406,8 @@ TEST(WriteImageStreamed, WritesTheVoxelsTheResamplerComputesInMemoryInEveryCompr
       {
         EXPECT_NE(header.find("encoding: raw"), std::string::npos);
         EXPECT_NE(header.find("type: short"), std::string::npos);
-        EXPECT_EQ(std::filesystem::file_size(path), header.find("\n\n") + 2 + inMemory->GetLargestPossibleRegion().GetNumberOfPixels() * 2);
+        EXPECT_EQ(std::filesystem::file_size(path),
+                  header.find("\n\n") + 2 + inMemory->GetLargestPossibleRegion().GetNumberOfPixels() * 2);
       }
     }
     EXPECT_LT(std::filesystem::file_size(itk::testing::TempPath("streamed-small.nrrd")),
@@ -410,8 +418,9 @@ TEST(WriteImageStreamed, WritesTheVoxelsTheResamplerComputesInMemoryInEveryCompr
 
 TEST(WriteImageStreamed, TheExactCopyWritesTheInputsPixelsAndLeavesTheInputAsItWas)
 {
-  auto image = TestVolume<ShortImage>();
-  const std::vector<short> before(image->GetBufferPointer(), image->GetBufferPointer() + image->GetPixelContainer()->Size());
+  auto                     image = TestVolume<ShortImage>();
+  const std::vector<short> before(image->GetBufferPointer(),
+                                  image->GetBufferPointer() + image->GetPixelContainer()->Size());
   using Resampler = itk::ResampleIntoRobotFrameImageFilter<ShortImage>;
   for (const std::string name : { "copy.nrrd", "copy.mha" })
   {
@@ -426,13 +435,14 @@ TEST(WriteImageStreamed, TheExactCopyWritesTheInputsPixelsAndLeavesTheInputAsItW
     ASSERT_EQ(back->GetPixelContainer()->Size(), before.size()) << name;
     EXPECT_TRUE(std::equal(before.begin(), before.end(), back->GetBufferPointer())) << name;
     EXPECT_LT((back->GetSpacing() - image->GetSpacing()).GetNorm(), 1e-9) << name; // as the text header rounds
-    EXPECT_GT((back->GetOrigin() - image->GetOrigin()).GetNorm(), 1.0) << name; // moved into robot coordinates
+    EXPECT_GT((back->GetOrigin() - image->GetOrigin()).GetNorm(), 1.0) << name;    // moved into robot coordinates
     // Writing changed nothing of the input, and the output is its buffer, not a second volume.
     EXPECT_TRUE(std::equal(before.begin(), before.end(), image->GetBufferPointer())) << name;
     EXPECT_EQ(resampler->GetOutput()->GetPixelContainer(), image->GetPixelContainer()) << name;
   }
   // ResampleIntoRobotFrame() returns an image of its own: changing it leaves the input alone.
-  ShortImage::Pointer copy = itk::ResampleIntoRobotFrame<ShortImage>(image, itk::MakeRigidTransform(SomeImageFromRobot()));
+  ShortImage::Pointer copy =
+    itk::ResampleIntoRobotFrame<ShortImage>(image, itk::MakeRigidTransform(SomeImageFromRobot()));
   ASSERT_NE(copy->GetBufferPointer(), image->GetBufferPointer());
   EXPECT_TRUE(std::equal(before.begin(), before.end(), copy->GetBufferPointer()));
   copy->FillBuffer(-7);
@@ -441,8 +451,9 @@ TEST(WriteImageStreamed, TheExactCopyWritesTheInputsPixelsAndLeavesTheInputAsItW
 
 TEST(WriteImageStreamed, FloatImagesToo)
 {
-  auto image = TestVolume<FloatImage>();
-  FloatImage::Pointer inMemory = itk::ResampleIntoRobotFrame<FloatImage>(image, itk::MakeRigidTransform(SomeImageFromRobot()));
+  auto                image = TestVolume<FloatImage>();
+  FloatImage::Pointer inMemory =
+    itk::ResampleIntoRobotFrame<FloatImage>(image, itk::MakeRigidTransform(SomeImageFromRobot()));
   auto resampler = itk::ResampleIntoRobotFrameImageFilter<FloatImage>::New();
   resampler->SetInput(image);
   resampler->SetTransform(itk::MakeRigidTransform(SomeImageFromRobot()));
@@ -458,7 +469,8 @@ TEST(WriteImageStreamed, AFailedWriteLeavesNoFile)
   resampler->SetInput(image);
   resampler->SetTransform(itk::MakeRigidTransform(SomeImageFromRobot()));
   const std::string missing = itk::testing::TempPath("no-such-directory") + "/volume.nrrd";
-  EXPECT_THROW(itk::WriteImageStreamed(resampler.GetPointer(), missing, itk::VolumeCompression::None), itk::ExceptionObject);
+  EXPECT_THROW(itk::WriteImageStreamed(resampler.GetPointer(), missing, itk::VolumeCompression::None),
+               itk::ExceptionObject);
   EXPECT_FALSE(std::filesystem::exists(std::filesystem::path(missing).parent_path()));
   // The upstream cannot run (a clip box beside the image): nothing written, no temporary left.
   const std::string path = itk::testing::TempPath("streamed-failed.nrrd");
@@ -521,10 +533,13 @@ ExpectTheInlinedLoopIsResampleImageFiltersOwn(const cfr::RigidTransform & imageF
     split->SetDefaultPixelValue(-7);
     split->GetMultiThreader()->SetNumberOfWorkUnits(units);
     split->Update();
-    ExpectSameImage<TImage>(split->GetOutput(), reference->GetOutput(), what + ", " + std::to_string(units) + " work units");
+    ExpectSameImage<TImage>(
+      split->GetOutput(), reference->GetOutput(), what + ", " + std::to_string(units) + " work units");
   }
   std::size_t inside = 0;
-  for (itk::ImageRegionConstIterator<TImage> i(fast->GetOutput(), fast->GetOutput()->GetLargestPossibleRegion()); !i.IsAtEnd(); ++i)
+  for (itk::ImageRegionConstIterator<TImage> i(fast->GetOutput(), fast->GetOutput()->GetLargestPossibleRegion());
+       !i.IsAtEnd();
+       ++i)
   {
     inside += i.Get() != -7;
   }

@@ -13,7 +13,7 @@ main()
   deviceFromImage.R = cfr::RotationFromVector(cfr::Vector3(0.1, -0.2, 1.0));
   deviceFromImage.b = cfr::Vector3(2, -3, 30);
 
-  auto                                     candidates = itk::FiducialCandidateSet::New();
+  auto                                      candidates = itk::FiducialCandidateSet::New();
   itk::FiducialCandidateSet::SliceContainer slices;
   for (int k = 0; k < 4; ++k)
   {
@@ -35,7 +35,7 @@ main()
   registration->SetPattern(pattern);
   registration->Update();
   // With no calibration robot = device, so image_from_robot is the inverse of deviceFromImage.
-  const cfr::Vector3 device(10, 20, 30), image = deviceFromImage.Inverse()(device);
+  const cfr::Vector3    device(10, 20, 30), image = deviceFromImage.Inverse()(device);
   itk::Point<double, 3> x;
   for (unsigned i = 0; i < 3; ++i)
   {

@@ -30,7 +30,8 @@ LLVMFuzzerTestOneInput(const std::uint8_t * data, std::size_t size)
       std::abort(); // an accepted slice has a finite origin and a unit normal
     }
   }
-  const cfr::PointsFile again = cfr::ParsePointsFile(cfr::PointsFileToCsv(file.slices, pattern, file.sliceIds), "again.csv", pattern, 1.0);
+  const cfr::PointsFile again =
+    cfr::ParsePointsFile(cfr::PointsFileToCsv(file.slices, pattern, file.sliceIds), "again.csv", pattern, 1.0);
   if (again.slices.size() != file.slices.size())
   {
     std::abort();

@@ -88,7 +88,8 @@ ListElements(const std::uint8_t * data, std::size_t size)
     if (explicitVR)
     {
       const std::string vr(reinterpret_cast<const char *>(data + pos + 4), 2);
-      e.longLength = vr == "OB" || vr == "OW" || vr == "SQ" || vr == "UN" || vr == "UT" || vr == "OF" || vr == "UC" || vr == "UR";
+      e.longLength =
+        vr == "OB" || vr == "OW" || vr == "SQ" || vr == "UN" || vr == "UT" || vr == "OF" || vr == "UC" || vr == "UR";
       if (e.longLength)
       {
         if (pos + 12 > size)
@@ -136,25 +137,54 @@ SetLength(std::vector<std::uint8_t> & bytes, const Element & e, std::size_t leng
 std::string
 InterestingValue(std::mt19937 & rng, std::size_t oldLength)
 {
-  static const std::uint16_t shorts[] = { 0, 1, 2, 3, 7, 8, 12, 15, 16, 17, 24, 31, 32, 33, 64, 255, 256, 4096, 32767, 32768, 65535 };
-  static const char * const  texts[] = {
-    "0",         "1",          "-1",        "0\\0",          "1\\1",       "0.5\\0.5",        "-0.5\\0.5",    "1e308\\1e308",
-    "nan\\nan",  "inf",        "1e-320",    "",              "1\\0\\0\\0\\1\\0", "1\\0\\0\\1\\0\\0", "0\\0\\0\\0\\0\\0", "2\\0\\0\\0\\2\\0",
-    "1\\0\\0",   "0\\0\\0",    "1e7\\0\\0", "x\\y\\z",       "MONOCHROME2", "RGB",             "PALETTE COLOR", "YBR_FULL",
-    "1.2.840.10008.5.1.4.1.1.2", "1.2.840.10008.5.1.4.1.1.4", "1.2.840.10008.5.1.4.1.1.481.2", "1.2.840.10008.5.1.4.1.1.2.1",
-    "1.2.840.10008.5.1.4.1.1.7", "1.2.840.10008.1.2",          "1.2.840.10008.1.2.1",            "1.2.840.10008.1.2.2",
-    "1.2.840.10008.1.2.4.70",    "1.2.840.10008.1.2.5",        "2",         "100000",     "1e6",        "-1e6"
-  };
+  static const std::uint16_t         shorts[] = { 0,  1,  2,  3,  7,   8,   12,   15,    16,    17,   24,
+                                                  31, 32, 33, 64, 255, 256, 4096, 32767, 32768, 65535 };
+  static const char * const          texts[] = { "0",
+                                                 "1",
+                                                 "-1",
+                                                 "0\\0",
+                                                 "1\\1",
+                                                 "0.5\\0.5",
+                                                 "-0.5\\0.5",
+                                                 "1e308\\1e308",
+                                                 "nan\\nan",
+                                                 "inf",
+                                                 "1e-320",
+                                                 "",
+                                                 "1\\0\\0\\0\\1\\0",
+                                                 "1\\0\\0\\1\\0\\0",
+                                                 "0\\0\\0\\0\\0\\0",
+                                                 "2\\0\\0\\0\\2\\0",
+                                                 "1\\0\\0",
+                                                 "0\\0\\0",
+                                                 "1e7\\0\\0",
+                                                 "x\\y\\z",
+                                                 "MONOCHROME2",
+                                                 "RGB",
+                                                 "PALETTE COLOR",
+                                                 "YBR_FULL",
+                                                 "1.2.840.10008.5.1.4.1.1.2",
+                                                 "1.2.840.10008.5.1.4.1.1.4",
+                                                 "1.2.840.10008.5.1.4.1.1.481.2",
+                                                 "1.2.840.10008.5.1.4.1.1.2.1",
+                                                 "1.2.840.10008.5.1.4.1.1.7",
+                                                 "1.2.840.10008.1.2",
+                                                 "1.2.840.10008.1.2.1",
+                                                 "1.2.840.10008.1.2.2",
+                                                 "1.2.840.10008.1.2.4.70",
+                                                 "1.2.840.10008.1.2.5",
+                                                 "2",
+                                                 "100000",
+                                                 "1e6",
+                                                 "-1e6" };
   std::uniform_int_distribution<int> pick(0, 3);
   switch (pick(rng))
   {
-    case 0:
-    {
+    case 0: {
       const std::uint16_t v = shorts[std::uniform_int_distribution<std::size_t>(0, std::size(shorts) - 1)(rng)];
       return std::string{ static_cast<char>(v & 0xFF), static_cast<char>(v >> 8) };
     }
-    case 1:
-    {
+    case 1: {
       std::string t = texts[std::uniform_int_distribution<std::size_t>(0, std::size(texts) - 1)(rng)];
       if (t.size() % 2)
       {
@@ -162,8 +192,7 @@ InterestingValue(std::mt19937 & rng, std::size_t oldLength)
       }
       return t;
     }
-    case 2:
-    {
+    case 2: {
       // The old value's length, random bytes.
       std::string r(oldLength < 64 ? oldLength : 64, '\0');
       for (char & c : r)
@@ -172,8 +201,7 @@ InterestingValue(std::mt19937 & rng, std::size_t oldLength)
       }
       return r;
     }
-    default:
-    {
+    default: {
       const std::uint32_t v = static_cast<std::uint32_t>(rng());
       return std::string(reinterpret_cast<const char *>(&v), 4);
     }
@@ -181,9 +209,10 @@ InterestingValue(std::mt19937 & rng, std::size_t oldLength)
 }
 
 // Tags the phantom slices lack, which GDCM's image reader interprets.
-const std::uint32_t InsertedTags[] = { 0x00280006, 0x00280008, 0x00280034, 0x00281101, 0x00281201, 0x00283000, 0x00283010, 0x00282110,
-                                       0x00280120, 0x00281050, 0x00281051, 0x60000010, 0x60000011, 0x60000100, 0x60000102, 0x60003000,
-                                       0x00180088, 0x00200013, 0x00280009, 0x00281052, 0x00281053, 0x00080008, 0x00880200 };
+const std::uint32_t InsertedTags[] = { 0x00280006, 0x00280008, 0x00280034, 0x00281101, 0x00281201, 0x00283000,
+                                       0x00283010, 0x00282110, 0x00280120, 0x00281050, 0x00281051, 0x60000010,
+                                       0x60000011, 0x60000100, 0x60000102, 0x60003000, 0x00180088, 0x00200013,
+                                       0x00280009, 0x00281052, 0x00281053, 0x00080008, 0x00880200 };
 
 std::vector<std::uint8_t>
 MutateAsDicom(const std::uint8_t * data, std::size_t size, unsigned seed)
@@ -205,7 +234,7 @@ MutateAsDicom(const std::uint8_t * data, std::size_t size, unsigned seed)
     case 1: // damage its length field
     {
       static const std::size_t lengths[] = { 0, 1, 2, 3, 4, 6, 13, 0xFFFF, 0xFFFFFFFFu, 0x7FFFFFFF };
-      std::size_t              length = lengths[std::uniform_int_distribution<std::size_t>(0, std::size(lengths) - 1)(rng)];
+      std::size_t length = lengths[std::uniform_int_distribution<std::size_t>(0, std::size(lengths) - 1)(rng)];
       if (!e.longLength && e.header == 8 && explicitVR)
       {
         length &= 0xFFFF;
@@ -230,7 +259,8 @@ MutateAsDicom(const std::uint8_t * data, std::size_t size, unsigned seed)
     }
     case 3: // insert a tag the seed lacks, in tag order, with an interesting value
     {
-      const std::uint32_t tag = InsertedTags[std::uniform_int_distribution<std::size_t>(0, std::size(InsertedTags) - 1)(rng)];
+      const std::uint32_t tag =
+        InsertedTags[std::uniform_int_distribution<std::size_t>(0, std::size(InsertedTags) - 1)(rng)];
       const std::uint16_t g = static_cast<std::uint16_t>(tag >> 16), el = static_cast<std::uint16_t>(tag);
       std::string         value = InterestingValue(rng, 2);
       if (value.size() % 2)
@@ -246,11 +276,15 @@ MutateAsDicom(const std::uint8_t * data, std::size_t size, unsigned seed)
           break;
         }
       }
-      std::vector<std::uint8_t> item = { static_cast<std::uint8_t>(g), static_cast<std::uint8_t>(g >> 8), static_cast<std::uint8_t>(el),
+      std::vector<std::uint8_t> item = { static_cast<std::uint8_t>(g),
+                                         static_cast<std::uint8_t>(g >> 8),
+                                         static_cast<std::uint8_t>(el),
                                          static_cast<std::uint8_t>(el >> 8) };
       if (explicitVR)
       {
-        const char * vr = (g == 0x6000 && el == 0x3000) || el == 0x1201 ? "OW" : (el == 0x0200 || el == 0x3000 || el == 0x3010) ? "SQ" : "US";
+        const char * vr = (g == 0x6000 && el == 0x3000) || el == 0x1201    ? "OW"
+                          : (el == 0x0200 || el == 0x3000 || el == 0x3010) ? "SQ"
+                                                                           : "US";
         item.insert(item.end(), { static_cast<std::uint8_t>(vr[0]), static_cast<std::uint8_t>(vr[1]) });
         if (vr[0] == 'O' || vr[0] == 'S')
         {
@@ -262,7 +296,8 @@ MutateAsDicom(const std::uint8_t * data, std::size_t size, unsigned seed)
         }
         else
         {
-          item.insert(item.end(), { static_cast<std::uint8_t>(value.size()), static_cast<std::uint8_t>(value.size() >> 8) });
+          item.insert(item.end(),
+                      { static_cast<std::uint8_t>(value.size()), static_cast<std::uint8_t>(value.size() >> 8) });
         }
       }
       else
@@ -285,7 +320,7 @@ MutateAsDicom(const std::uint8_t * data, std::size_t size, unsigned seed)
       {
         break; // the pixel data's length matters, not their values: the length mutation covers it
       }
-      const std::string value = InterestingValue(rng, e.length);
+      const std::string         value = InterestingValue(rng, e.length);
       std::vector<std::uint8_t> out(bytes.begin(), bytes.begin() + e.start + e.header);
       out.insert(out.end(), value.begin(), value.end());
       out.insert(out.end(), bytes.begin() + e.start + e.header + e.length, bytes.end());

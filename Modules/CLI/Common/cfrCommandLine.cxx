@@ -126,7 +126,7 @@ Number(double v)
 std::string
 PlainNumber(double v)
 {
-  char buffer[400];
+  char       buffer[400];
   const auto r = std::to_chars(buffer, buffer + sizeof buffer, v, std::chars_format::fixed);
   return std::string(buffer, r.ptr);
 }
@@ -168,8 +168,7 @@ CheckValue(const Parameter & p, const std::string & value)
   {
     switch (p.type)
     {
-      case ParameterType::Integer:
-      {
+      case ParameterType::Integer: {
         long long v = 0;
         if (!IsInteger(value, v))
         {
@@ -177,13 +176,12 @@ CheckValue(const Parameter & p, const std::string & value)
         }
         if ((HasBounds(p) && (v < EffectiveMinimum(p) || v > EffectiveMaximum(p))) || v < INT_MIN || v > INT_MAX)
         {
-          Bad(flag + " = " + value + " is outside [" + XmlNumber(p, HasBounds(p) ? EffectiveMinimum(p) : INT_MIN) + ", " +
-              XmlNumber(p, HasBounds(p) ? EffectiveMaximum(p) : INT_MAX) + "]");
+          Bad(flag + " = " + value + " is outside [" + XmlNumber(p, HasBounds(p) ? EffectiveMinimum(p) : INT_MIN) +
+              ", " + XmlNumber(p, HasBounds(p) ? EffectiveMaximum(p) : INT_MAX) + "]");
         }
         break;
       }
-      case ParameterType::Float:
-      {
+      case ParameterType::Float: {
         const std::vector<double> v = ParseNumberList(value);
         if (v.size() != 1)
         {
@@ -191,7 +189,8 @@ CheckValue(const Parameter & p, const std::string & value)
         }
         if (HasBounds(p) && (v[0] < EffectiveMinimum(p) || v[0] > EffectiveMaximum(p)))
         {
-          Bad(flag + " = " + value + " is outside [" + XmlNumber(p, EffectiveMinimum(p)) + ", " + XmlNumber(p, EffectiveMaximum(p)) + "]");
+          Bad(flag + " = " + value + " is outside [" + XmlNumber(p, EffectiveMinimum(p)) + ", " +
+              XmlNumber(p, EffectiveMaximum(p)) + "]");
         }
         break;
       }
@@ -460,7 +459,8 @@ CheckRow(const Parameter & p)
   }
   if (p.longFlag.empty())
   {
-    throw std::logic_error(row + "needs a long flag (only an output of a simple type may go without: a return parameter)");
+    throw std::logic_error(row +
+                           "needs a long flag (only an output of a simple type may go without: a return parameter)");
   }
   if (p.type != ParameterType::Integer && p.type != ParameterType::Float)
   {
@@ -487,11 +487,11 @@ CheckRow(const Parameter & p)
       v = ParseNumberList(p.defaultValue);
     }
     catch (const std::invalid_argument &)
-    {
-    }
+    {}
     if (v.size() != 1 || (integer && !IsInteger(p.defaultValue, i)))
     {
-      throw std::logic_error(row + "the default \"" + p.defaultValue + "\" is not " + (integer ? "an integer" : "a number"));
+      throw std::logic_error(row + "the default \"" + p.defaultValue + "\" is not " +
+                             (integer ? "an integer" : "a number"));
     }
     if (HasBounds(p) && (v[0] < EffectiveMinimum(p) || v[0] > EffectiveMaximum(p)))
     {
@@ -856,11 +856,8 @@ WriteReturnValues(const ParameterTable & table, const Arguments & args, const Re
 } // namespace
 
 int
-RunTool(const ParameterTable &                                        table,
-        int                                                           argc,
-        const char * const *                                          argv,
-        const std::function<int(const Arguments &, ReturnValues &)> & body,
-        bool                                                          usageWhenEmpty)
+RunTool(const ParameterTable & table, int argc, const char * const * argv,
+        const std::function<int(const Arguments &, ReturnValues &)> & body, bool usageWhenEmpty)
 {
   // ITK's warnings (e.g. GDCM's "No Series were found") repeat what our messages say better.
   itk::Object::GlobalWarningDisplayOff();
@@ -906,11 +903,8 @@ RunTool(const ParameterTable &                                        table,
 }
 
 int
-RunTool(const ParameterTable &                        table,
-        int                                           argc,
-        const char * const *                          argv,
-        const std::function<int(const Arguments &)> & body,
-        bool                                          usageWhenEmpty)
+RunTool(const ParameterTable & table, int argc, const char * const * argv,
+        const std::function<int(const Arguments &)> & body, bool usageWhenEmpty)
 {
   return RunTool(
     table, argc, argv, [&body](const Arguments & args, ReturnValues &) { return body(args); }, usageWhenEmpty);

@@ -23,11 +23,11 @@ namespace cli
 enum ExitCode : int
 {
   ExitSuccess = 0,
-  ExitInternalError = 1,         ///< a bug: please report it
-  ExitBadArguments = 2,          ///< unknown flag, bad value, missing or conflicting options
-  ExitUnreadableInput = 3,       ///< an input file (image, points, pattern, transform) cannot be read
-  ExitNoFiducials = 4,           ///< no frame found: no fiducial cross-section, or none the pattern explains beyond chance
-  ExitRegistrationFailed = 5,    ///< the pattern does not fit, or no pose (failed, not converged, under-determined)
+  ExitInternalError = 1,      ///< a bug: please report it
+  ExitBadArguments = 2,       ///< unknown flag, bad value, missing or conflicting options
+  ExitUnreadableInput = 3,    ///< an input file (image, points, pattern, transform) cannot be read
+  ExitNoFiducials = 4,        ///< no frame found: no fiducial cross-section, or none the pattern explains beyond chance
+  ExitRegistrationFailed = 5, ///< the pattern does not fit, or no pose (failed, not converged, under-determined)
   ExitRegistrationAmbiguous = 6, ///< several poses fit about equally well (report and QC written, no transform)
   ExitOutputFailed = 7,          ///< an output file cannot be written
   ExitSearchSpent = 8,           ///< the search's budget or --timeLimit ran out before it could end
@@ -89,7 +89,7 @@ struct Parameter
   std::string              longFlag; ///< without the dashes; empty for a return parameter
   char                     flag = 0; ///< one-letter flag, 0 for none
   ParameterType            type = ParameterType::String;
-  std::string              channel;  ///< "input", "output" or "" for plain values
+  std::string              channel; ///< "input", "output" or "" for plain values
   std::string              label;
   std::string              description;
   std::string              defaultValue;
@@ -129,9 +129,9 @@ public:
   std::vector<double>
   GetNumbers(const std::string & name) const; ///< the numbers of one Point/Region/FloatVector value
   std::vector<Vector3>
-  GetPoints(const std::string & name) const;  ///< every value of a (multiple) Point parameter
+  GetPoints(const std::string & name) const; ///< every value of a (multiple) Point parameter
   OrientedBox
-  GetRegion(const std::string & name) const;  ///< a Region parameter's box (call only when Has(name))
+  GetRegion(const std::string & name) const; ///< a Region parameter's box (call only when Has(name))
 
   bool        helpRequested = false;
   bool        xmlRequested = false;
@@ -258,18 +258,12 @@ EffectiveMaximum(const Parameter & p);
  * the body has returned or thrown (atomically); a file that cannot be written turns a
  * success into ExitOutputFailed. */
 int
-RunTool(const ParameterTable &                                        table,
-        int                                                           argc,
-        const char * const *                                          argv,
-        const std::function<int(const Arguments &, ReturnValues &)> & body,
-        bool                                                          usageWhenEmpty = false);
+RunTool(const ParameterTable & table, int argc, const char * const * argv,
+        const std::function<int(const Arguments &, ReturnValues &)> & body, bool usageWhenEmpty = false);
 /** The same for a tool without return parameters. */
 int
-RunTool(const ParameterTable &                        table,
-        int                                           argc,
-        const char * const *                          argv,
-        const std::function<int(const Arguments &)> & body,
-        bool                                          usageWhenEmpty = false);
+RunTool(const ParameterTable & table, int argc, const char * const * argv,
+        const std::function<int(const Arguments &)> & body, bool usageWhenEmpty = false);
 
 } // namespace cli
 } // namespace cfr

@@ -40,7 +40,8 @@ HasVolumeExtension(const std::string & path)
 Matrix3
 RotationFromDegrees(const std::vector<double> & angles)
 {
-  return (Eigen::AngleAxisd(angles[2] * Pi / 180, Vector3::UnitZ()) * Eigen::AngleAxisd(angles[1] * Pi / 180, Vector3::UnitY()) *
+  return (Eigen::AngleAxisd(angles[2] * Pi / 180, Vector3::UnitZ()) *
+          Eigen::AngleAxisd(angles[1] * Pi / 180, Vector3::UnitY()) *
           Eigen::AngleAxisd(angles[0] * Pi / 180, Vector3::UnitX()))
     .toRotationMatrix();
 }
@@ -51,8 +52,9 @@ Numbers(const Arguments & args, const std::string & name, std::size_t count, con
   const std::vector<double> v = args.GetNumbers(name);
   if (v.size() != count)
   {
-    throw ToolError(ExitBadArguments, "--" + flag + " needs " + std::to_string(count) + " numbers separated by commas, not \"" +
-                                        args.GetString(name) + "\"");
+    throw ToolError(ExitBadArguments,
+                    "--" + flag + " needs " + std::to_string(count) + " numbers separated by commas, not \"" +
+                      args.GetString(name) + "\"");
   }
   return v;
 }
@@ -104,7 +106,8 @@ MakeGenerator(const Arguments & args, const FiducialPattern & pattern, const Rig
   generator->SetImageFromDevice(imageFromDevice);
   generator->SetModality(args.GetString("modality") == "MR" ? itk::CurveFiducialPhantomGenerator::Modality::MR
                                                             : itk::CurveFiducialPhantomGenerator::Modality::CT);
-  generator->SetSize({ { static_cast<unsigned int>(size[0]), static_cast<unsigned int>(size[1]), static_cast<unsigned int>(size[2]) } });
+  generator->SetSize(
+    { { static_cast<unsigned int>(size[0]), static_cast<unsigned int>(size[1]), static_cast<unsigned int>(size[2]) } });
   generator->SetSpacing(Vector3(spacing[0], spacing[1], spacing[2]));
   generator->SetDirection(Eigen::AngleAxisd(args.GetDouble("tilt") * Pi / 180, Vector3::UnitX()).toRotationMatrix());
   generator->SetSliceThickness(args.GetDouble("sliceThickness"));
@@ -131,7 +134,7 @@ TruthPoints(const Arguments & args, const itk::CurveFiducialImageType * image, c
   std::normal_distribution<double> gauss(0.0, 1.0);
   const double                     sigma = args.GetDouble("pointsNoise");
   std::vector<SliceObservation>    slices;
-  const auto                       depth = static_cast<itk::IndexValueType>(image->GetLargestPossibleRegion().GetSize()[2]);
+  const auto depth = static_cast<itk::IndexValueType>(image->GetLargestPossibleRegion().GetSize()[2]);
   for (itk::IndexValueType k = 0; k < depth; ++k)
   {
     SliceObservation slice;
@@ -156,7 +159,8 @@ TruthPoints(const Arguments & args, const itk::CurveFiducialImageType * image, c
 
 // The volume (a volume file or a DICOM series, by the name) and the truth files asked for.
 void
-WritePhantom(const Arguments & args, const itk::CurveFiducialImageType * image, const itk::CurveFiducialPhantomGenerator * generator)
+WritePhantom(const Arguments & args, const itk::CurveFiducialImageType * image,
+             const itk::CurveFiducialPhantomGenerator * generator)
 {
   const std::string output = args.GetString("output");
   const std::string volume = args.GetString("outputVolume"); // 3D Slicer's image node
@@ -178,13 +182,15 @@ WritePhantom(const Arguments & args, const itk::CurveFiducialImageType * image, 
     }
     if (args.Has("truthJson") || args.Has("truthTransform"))
     {
-      const std::string json = args.Has("truthJson") ? args.GetString("truthJson") : (output.empty() ? volume : output) + ".truth.json";
+      const std::string json =
+        args.Has("truthJson") ? args.GetString("truthJson") : (output.empty() ? volume : output) + ".truth.json";
       generator->WriteTruth(json, args.GetString("truthTransform"));
     }
     if (args.Has("truthPoints"))
     {
       WritePointsFile(TruthPoints(args, image, generator->GetPattern(), generator->GetImageFromDevice()),
-                      generator->GetPattern(), args.GetString("truthPoints"));
+                      generator->GetPattern(),
+                      args.GetString("truthPoints"));
     }
   }
   catch (const itk::ExceptionObject & e)
@@ -226,19 +232,38 @@ PhantomParameters()
   t.acknowledgements = "Test data for CurveFiducialRegistration.";
   Parameter p;
   t.AddGroup("Frame", "The pattern and its true pose: x_image = R x_device + b.");
-  p = { "pattern", "pattern", 'p', ParameterType::String, "", "Pattern", "A built-in name (" + FiducialPattern::BuiltInNamesText() + ") or a pattern file." };
+  p = { "pattern",
+        "pattern",
+        'p',
+        ParameterType::String,
+        "",
+        "Pattern",
+        "A built-in name (" + FiducialPattern::BuiltInNamesText() + ") or a pattern file." };
   p.defaultValue = "paper";
   t.Add(p);
-  p = { "rotation", "rotation", 0, ParameterType::FloatVector, "", "Rotation (degrees)",
+  p = { "rotation",
+        "rotation",
+        0,
+        ParameterType::FloatVector,
+        "",
+        "Rotation (degrees)",
         "image_from_device's rotation: angles about x, y, z in degrees, R = Rz Ry Rx." };
   p.defaultValue = "10,0,30";
   t.Add(p);
-  p = { "translation", "translation", 0, ParameterType::FloatVector, "", "Translation (mm)", "image_from_device's translation b, LPS mm." };
+  p = { "translation",
+        "translation",
+        0,
+        ParameterType::FloatVector,
+        "",
+        "Translation (mm)",
+        "image_from_device's translation b, LPS mm." };
   p.defaultValue = "0,0,0";
   t.Add(p);
 
   t.AddGroup("Image", "The scanner's grid and contrast.");
-  p = { "modality", "modality", 'm', ParameterType::StringEnumeration, "", "Modality", "CT (Hounsfield units) or MR-like." };
+  p = {
+    "modality", "modality", 'm', ParameterType::StringEnumeration, "", "Modality", "CT (Hounsfield units) or MR-like."
+  };
   p.defaultValue = "CT";
   p.elements = { "CT", "MR" };
   t.Add(p);
@@ -248,24 +273,47 @@ PhantomParameters()
   p = { "spacing", "spacing", 0, ParameterType::FloatVector, "", "Spacing (mm)", "Voxel spacing along i,j,k." };
   p.defaultValue = "0.7,0.7,1.5";
   t.Add(p);
-  p = { "tilt", "tilt", 0, ParameterType::Float, "", "Oblique tilt (degrees)", "Tilt of the slices about the image's i axis (an oblique acquisition)." };
+  p = { "tilt",
+        "tilt",
+        0,
+        ParameterType::Float,
+        "",
+        "Oblique tilt (degrees)",
+        "Tilt of the slices about the image's i axis (an oblique acquisition)." };
   p.defaultValue = "0";
   p.hasMinimum = p.hasMaximum = true;
   p.minimum = -60;
   p.maximum = 60;
   t.Add(p);
-  p = { "sliceThickness", "sliceThickness", 0, ParameterType::Float, "", "Slice thickness (mm)", "0: the spacing along k." };
+  p = { "sliceThickness",       "sliceThickness",         0, ParameterType::Float, "",
+        "Slice thickness (mm)", "0: the spacing along k." };
   p.defaultValue = "0";
   p.hasMinimum = true;
   t.Add(p);
-  p = { "noise", "noise", 'n', ParameterType::Float, "", "Noise", "Gaussian image noise (HU for CT); a negative value keeps the modality's default." };
+  p = { "noise",
+        "noise",
+        'n',
+        ParameterType::Float,
+        "",
+        "Noise",
+        "Gaussian image noise (HU for CT); a negative value keeps the modality's default." };
   p.defaultValue = "-1";
   t.Add(p);
-  t.Add({ "tissue", "tissue", 0, ParameterType::Boolean, "", "Body and distractors",
+  t.Add({ "tissue",
+          "tissue",
+          0,
+          ParameterType::Boolean,
+          "",
+          "Body and distractors",
           "Add a soft-tissue body with bone-like, calcification and air distractors." });
   for (const char * kind : { "bones", "calcifications", "airBubbles" })
   {
-    p = { kind, kind, 0, ParameterType::Integer, "", std::string("Number of ") + kind,
+    p = { kind,
+          kind,
+          0,
+          ParameterType::Integer,
+          "",
+          std::string("Number of ") + kind,
           std::string("With --tissue: how many ") + kind + " (bright or dark blobs that are not fiducials)." };
     p.defaultValue = std::string(kind) == "bones" ? "3" : (std::string(kind) == "calcifications" ? "2" : "3");
     p.hasMinimum = p.hasMaximum = true;
@@ -273,7 +321,12 @@ PhantomParameters()
     p.maximum = 50;
     t.Add(p);
   }
-  p = { "streaks", "streaks", 0, ParameterType::Integer, "", "Metal streak sources",
+  p = { "streaks",
+        "streaks",
+        0,
+        ParameterType::Integer,
+        "",
+        "Metal streak sources",
         "CT: how many small metal pieces (dental fillings, pins) in the first third of the slices, each casting bright "
         "and dark streaks across its slices; with or without --tissue. MR: voids without streaks." };
   p.defaultValue = "0";
@@ -281,7 +334,12 @@ PhantomParameters()
   p.minimum = 0;
   p.maximum = 20;
   t.Add(p);
-  t.Add({ "noFiducials", "noFiducials", 0, ParameterType::Boolean, "", "Without the fiducials",
+  t.Add({ "noFiducials",
+          "noFiducials",
+          0,
+          ParameterType::Boolean,
+          "",
+          "Without the fiducials",
           "Leave the fiducial tubes out and render the rest as it would be (device body, tissue, distractors, streaks, "
           "noise): a scene without the frame's markers, to which a registration must answer \"no frame found\"." });
   p = { "seed", "seed", 0, ParameterType::Integer, "", "Seed", "The noise and distractors' random seed." };
@@ -290,29 +348,62 @@ PhantomParameters()
   t.Add(p);
 
   t.AddGroup("Output", "The phantom and its truth.");
-  t.Add({ "output", "output", 'o', ParameterType::Directory, "output", "Output",
+  t.Add({ "output",
+          "output",
+          'o',
+          ParameterType::Directory,
+          "output",
+          "Output",
           "A DICOM directory (created; must not exist), or a volume file (.nrrd, .nii, .nii.gz, .mha)." });
-  t.Add({ "outputVolume", "outputVolume", 0, ParameterType::Image, "output", "Phantom volume",
+  t.Add({ "outputVolume",
+          "outputVolume",
+          0,
+          ParameterType::Image,
+          "output",
+          "Phantom volume",
           "The phantom as a volume file (.nrrd, .nii, .nii.gz, .mha): in 3D Slicer, the volume node it loads into the "
           "scene." });
-  p = { "truthTransform", "truthTransform", 0, ParameterType::Transform, "output", "True transform",
+  p = { "truthTransform",
+        "truthTransform",
+        0,
+        ParameterType::Transform,
+        "output",
+        "True transform",
         "image_from_device as an ITK transform file (= image_from_robot without a calibration): in 3D Slicer, the "
         "transform node to compare a registration with." };
   p.fileExtensions = ".tfm,.h5,.mat,.txt";
   t.Add(p);
-  p = { "truthJson", "truthJson", 0, ParameterType::File, "output", "Truth (JSON)", "The pattern, grid and pose as JSON." };
+  p = {
+    "truthJson", "truthJson", 0, ParameterType::File, "output", "Truth (JSON)", "The pattern, grid and pose as JSON."
+  };
   p.fileExtensions = ".json";
   t.Add(p);
-  p = { "truthPoints", "truthPoints", 0, ParameterType::File, "output", "True crossings",
+  p = { "truthPoints",
+        "truthPoints",
+        0,
+        ParameterType::File,
+        "output",
+        "True crossings",
         "The exact crossings of every slice with the frame, as a points file (CSV, labelled)." };
   p.fileExtensions = ".csv";
   t.Add(p);
-  p = { "pointsNoise", "pointsNoise", 0, ParameterType::Float, "", "Crossing noise (mm)", "Gaussian noise added to --truthPoints, per axis in the slice plane." };
+  p = { "pointsNoise",
+        "pointsNoise",
+        0,
+        ParameterType::Float,
+        "",
+        "Crossing noise (mm)",
+        "Gaussian noise added to --truthPoints, per axis in the slice plane." };
   p.defaultValue = "0";
   p.hasMinimum = true;
   t.Add(p);
   t.AddGroup("Advanced", "Progress reporting.", true);
-  p = { "progress", "progress", 0, ParameterType::StringEnumeration, "", "Progress",
+  p = { "progress",
+        "progress",
+        0,
+        ParameterType::StringEnumeration,
+        "",
+        "Progress",
         "auto: 3D Slicer's filter-progress lines when run by Slicer or when standard output is not a terminal, "
         "else a progress bar on standard error; slicer, bar or none to choose." };
   p.defaultValue = "auto";
@@ -325,23 +416,28 @@ int
 RunPhantomTool(int argc, const char * const * argv)
 {
   return RunTool(
-    PhantomParameters(), argc, argv,
+    PhantomParameters(),
+    argc,
+    argv,
     [](const Arguments & args) -> int {
       if (args.GetString("output").empty() && args.GetString("outputVolume").empty())
       {
-        throw ToolError(ExitBadArguments, "--output is required: a DICOM directory to create or a volume file (or "
-                                          "--outputVolume, a volume file)");
+        throw ToolError(ExitBadArguments,
+                        "--output is required: a DICOM directory to create or a volume file (or "
+                        "--outputVolume, a volume file)");
       }
       if (args.Has("outputVolume") && !HasVolumeExtension(args.GetString("outputVolume")))
       {
-        throw ToolError(ExitBadArguments, "--outputVolume " + args.GetString("outputVolume") +
-                                            ": the file name must end in .nrrd, .nhdr, .nii, .nii.gz, .mha or .mhd");
+        throw ToolError(ExitBadArguments,
+                        "--outputVolume " + args.GetString("outputVolume") +
+                          ": the file name must end in .nrrd, .nhdr, .nii, .nii.gz, .mha or .mhd");
       }
       const FiducialPattern pattern = PhantomPattern(args);
       const RigidTransform  imageFromDevice = PhantomPose(args);
       auto                  generator = MakeGenerator(args, pattern, imageFromDevice);
 
-      ProgressReporter progress(ProgressReporter::ModeFromString(args.GetString("progress")), { { "Phantom", 4 }, { "Writing", 1 } });
+      ProgressReporter progress(ProgressReporter::ModeFromString(args.GetString("progress")),
+                                { { "Phantom", 4 }, { "Writing", 1 } });
       progress.StartStage("Phantom", "Rendering the phantom");
       itk::CurveFiducialImageType::Pointer image = generator->Generate();
       progress.EndStage();

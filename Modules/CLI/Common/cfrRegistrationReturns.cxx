@@ -12,31 +12,69 @@ void
 AddRegistrationReturnParameters(ParameterTable & t)
 {
   t.AddGroup("Results", "What the run found (filled in by the module after it has run).");
-  t.Add({ "status", "", 0, ParameterType::String, "output", "Status",
+  t.Add({ "status",
+          "",
+          0,
+          ParameterType::String,
+          "output",
+          "Status",
           "converged; else why there is no transform or it did not reach the robot: ambiguous, not-converged, "
-          "under-determined, no-frame, does-not-fit, budget-spent, failed, no-fiducials, unreadable-input, bad-arguments, output-failed, robot-unreachable, "
+          "under-determined, no-frame, does-not-fit, budget-spent, failed, no-fiducials, unreadable-input, "
+          "bad-arguments, output-failed, robot-unreachable, "
           "robot-send-failed." });
-  t.Add({ "pointsUsed", "", 0, ParameterType::Integer, "output", "Points used",
+  t.Add({ "pointsUsed",
+          "",
+          0,
+          ParameterType::Integer,
+          "output",
+          "Points used",
           "Fiducial cross-sections matched to the frame and used for the pose." });
-  t.Add({ "pointsFound", "", 0, ParameterType::Integer, "output", "Points found",
+  t.Add({ "pointsFound",
+          "",
+          0,
+          ParameterType::Integer,
+          "output",
+          "Points found",
           "Candidate cross-sections found in the image (or read from the points file)." });
-  t.Add({ "slicesUsed", "", 0, ParameterType::Integer, "output", "Slices used", "Image slices that contributed points." });
-  t.Add({ "rmsResidual", "", 0, ParameterType::Float, "output", "RMS residual (mm)",
+  t.Add(
+    { "slicesUsed", "", 0, ParameterType::Integer, "output", "Slices used", "Image slices that contributed points." });
+  t.Add({ "rmsResidual",
+          "",
+          0,
+          ParameterType::Float,
+          "output",
+          "RMS residual (mm)",
           "The in-plane distance from the points used to the registered frame's crossings, root mean square." });
-  t.Add({ "predictedTRE", "", 0, ParameterType::FloatVector, "output", "Predicted TRE at the targets (mm)",
+  t.Add({ "predictedTRE",
+          "",
+          0,
+          ParameterType::FloatVector,
+          "output",
+          "Predicted TRE at the targets (mm)",
           "Per target, in the order given: the RMS target registration error expected there from the pose's "
           "covariance (nan where it cannot be predicted)." });
-  t.Add({ "scaleCheck", "", 0, ParameterType::String, "output", "Scale check",
+  t.Add({ "scaleCheck",
+          "",
+          0,
+          ParameterType::String,
+          "output",
+          "Scale check",
           "The image's scale against the frame's known dimensions, with its sigma (in-plane and through-plane apart "
           "where the slices allow), and a warning naming the calibration to check when it departs from 1." });
-  t.Add({ "robotFrameUID", "", 0, ParameterType::String, "output", "Robot Frame of Reference UID used",
-          "The robot's Frame of Reference UID in the DICOM registration object (given or generated), when one was written." });
+  t.Add({ "robotFrameUID",
+          "",
+          0,
+          ParameterType::String,
+          "output",
+          "Robot Frame of Reference UID used",
+          "The robot's Frame of Reference UID in the DICOM registration object (given or generated), when one was "
+          "written." });
   t.Add({ "message", "", 0, ParameterType::String, "output", "Message", "The solver's or the error's message." });
 }
 
 void
-SetRegistrationReturnValues(ReturnValues & values, const std::vector<SliceObservation> & slices, const PoseResult & result,
-                            const RegistrationContext & context)
+SetRegistrationReturnValues(ReturnValues & values, const std::vector<SliceObservation> & slices,
+                            const PoseResult & result, const RegistrationContext & context)
 {
   const FitCounts counts = CountFit(slices, result);
   values.SetString("status", ToString(result.status));

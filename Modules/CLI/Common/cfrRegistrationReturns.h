@@ -20,8 +20,8 @@ AddRegistrationReturnParameters(ParameterTable & table);
 /** The figures of a run that produced a pose result, converged or not: status, counts, RMS
  * residual, predicted TRE at each target, the solver's message. */
 void
-SetRegistrationReturnValues(ReturnValues & values, const std::vector<SliceObservation> & slices, const PoseResult & result,
-                            const RegistrationContext & context);
+SetRegistrationReturnValues(ReturnValues & values, const std::vector<SliceObservation> & slices,
+                            const PoseResult & result, const RegistrationContext & context);
 
 /** A run that ended with `error`: its status (from the exit code) and its message. */
 void

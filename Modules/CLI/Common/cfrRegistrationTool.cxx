@@ -53,7 +53,8 @@ EndsWith(const std::string & s, const std::string & tail)
   {
     return false;
   }
-  return std::equal(tail.rbegin(), tail.rend(), s.rbegin(), [](char a, char b) { return std::tolower(a) == std::tolower(b); });
+  return std::equal(
+    tail.rbegin(), tail.rend(), s.rbegin(), [](char a, char b) { return std::tolower(a) == std::tolower(b); });
 }
 
 bool
@@ -111,7 +112,9 @@ CheckOutput(const std::string & flag, const std::string & path, const std::vecto
   const std::string dir = Directory(path);
   if (!IsDirectory(dir) || access(dir.c_str(), W_OK) != 0)
   {
-    throw ToolError(ExitOutputFailed, flag + " " + path + ": the directory " + dir + " does not exist or is not writable; create it or choose another path");
+    throw ToolError(ExitOutputFailed,
+                    flag + " " + path + ": the directory " + dir +
+                      " does not exist or is not writable; create it or choose another path");
   }
 }
 
@@ -149,13 +152,13 @@ using CandidateRegistration = itk::CurveFiducialRegistrationFilter;
 /** What a successful run produced. */
 struct Outcome
 {
-  FiducialPattern                                      pattern;
-  std::vector<SliceObservation>                        slices;
-  PoseResult                                           result;
-  RegistrationContext                                  context;
-  ImagePointer                                         image;        // null for a points input
-  itk::ProcessObject::Pointer                          registration; // the resampling is its pipeline's next stage
-  RigidTransform                                       imageFromRobot;
+  FiducialPattern                                        pattern;
+  std::vector<SliceObservation>                          slices;
+  PoseResult                                             result;
+  RegistrationContext                                    context;
+  ImagePointer                                           image;        // null for a points input
+  itk::ProcessObject::Pointer                            registration; // the resampling is its pipeline's next stage
+  RigidTransform                                         imageFromRobot;
   CandidateRegistration::DecoratedTransformType::Pointer transformOutput; // the same, decorated
 };
 
@@ -205,7 +208,8 @@ InputFiles(const Request & request)
     inputs.emplace_back("--input", request.input);
   }
   for (const auto & [flag, path] : { std::pair<const char *, std::string>{ "--points", request.points },
-                                     { "--pattern", request.patternSource }, { "--robotFromDevice", request.robotFromDeviceFile } })
+                                     { "--pattern", request.patternSource },
+                                     { "--robotFromDevice", request.robotFromDeviceFile } })
   {
     if (!path.empty() && Exists(path))
     {
@@ -238,17 +242,19 @@ CheckOutputsAreNotInputs(const Request & request)
                                                            { "--report", request.outputReport },
                                                            { "--outputVolume", request.outputVolume },
                                                            { "--qcPicture", request.qcPicture },
-                                                           { "--outputRegistrationObject", request.robot.registrationObject } };
-  const auto inputs = InputFiles(request);
+                                                           { "--outputRegistrationObject",
+                                                             request.robot.registrationObject } };
+  const auto                                 inputs = InputFiles(request);
   for (const auto & [flag, output] : outputs)
   {
     for (const auto & [inputFlag, input] : inputs)
     {
       if (!output.empty() && SameFile(output, input))
       {
-        throw ToolError(ExitBadArguments, std::string(flag) + " " + output + " is the input " + inputFlag + " " + input +
-                                            (output == input ? "" : " (a link to it, or it under another name)") +
-                                            ": writing it would destroy the input; choose another output name");
+        throw ToolError(ExitBadArguments,
+                        std::string(flag) + " " + output + " is the input " + inputFlag + " " + input +
+                          (output == input ? "" : " (a link to it, or it under another name)") +
+                          ": writing it would destroy the input; choose another output name");
       }
     }
   }
@@ -270,7 +276,7 @@ CheckResampledGrid(const Request & request, const Outcome & outcome, const itk::
     return;
   }
   using Resampler = itk::ResampleIntoRobotFrameImageFilter<itk::CurveFiducialImageType>; // its limit, whatever the type
-  const auto            grid = request.resampleGrid == "robot" ? Resampler::GridAxesEnum::Robot : Resampler::GridAxesEnum::Input;
+  const auto grid = request.resampleGrid == "robot" ? Resampler::GridAxesEnum::Robot : Resampler::GridAxesEnum::Input;
   constexpr double      unbounded = std::numeric_limits<double>::infinity();
   std::array<double, 3> clip = { unbounded, unbounded, unbounded };
   if (request.resampleRegion == "frame")
@@ -285,8 +291,8 @@ CheckResampledGrid(const Request & request, const Outcome & outcome, const itk::
   {
     clip.fill(2 * request.region.radius.norm()); // the box's diagonal, however it is turned
   }
-  double      pixelBytes = 0;
-  const auto  voxels = [&](double spacing) {
+  double     pixelBytes = 0;
+  const auto voxels = [&](double spacing) {
     double n = 0;
     itk::VisitCurveFiducialImage(input, [&](const auto * image) {
       n = itk::MostRobotFrameGridVoxels(image, grid, spacing, clip);
@@ -296,7 +302,7 @@ CheckResampledGrid(const Request & request, const Outcome & outcome, const itk::
   };
   const std::string & path = request.outputVolume;
   const bool          wholeInMemory = path.size() < 5 || path.compare(path.size() - 5, 5, ".nrrd") != 0;
-  const auto        fits = [&](double spacing) {
+  const auto          fits = [&](double spacing) {
     const double n = voxels(spacing);
     return n <= Resampler::MaximumNumberOfVoxels &&
            (!wholeInMemory || itk::MemoryShortfall(static_cast<std::uint64_t>(n * pixelBytes)).empty());
@@ -319,8 +325,8 @@ CheckResampledGrid(const Request & request, const Outcome & outcome, const itk::
   {
     what << " (the input's spacing)";
   }
-  what << ": the volume resampled into robot coordinates (--resampleGrid " << request.resampleGrid << ", --resampleRegion "
-       << request.resampleRegion << ") could need ";
+  what << ": the volume resampled into robot coordinates (--resampleGrid " << request.resampleGrid
+       << ", --resampleRegion " << request.resampleRegion << ") could need ";
   if (std::isfinite(voxels(request.resampleSpacing)))
   {
     what << std::setprecision(3) << voxels(request.resampleSpacing) << " voxels, whatever the pose; ";
@@ -354,7 +360,8 @@ LoadRequestedPattern(const Request & request)
   catch (const PatternError & e)
   {
     throw ToolError(Exists(request.patternSource) ? ExitUnreadableInput : ExitBadArguments,
-                    std::string("--pattern: ") + e.what() + "; give a built-in name or a pattern file (docs/pattern-format.md)");
+                    std::string("--pattern: ") + e.what() +
+                      "; give a built-in name or a pattern file (docs/pattern-format.md)");
   }
 }
 
@@ -394,8 +401,9 @@ ContextFromRequest(const Request & request)
     }
     catch (const itk::ExceptionObject & e)
     {
-      throw ToolError(ExitUnreadableInput, "--robotFromDevice " + request.robotFromDeviceFile + ": " + e.GetDescription() +
-                                             "; give an ITK transform file (.tfm, .h5, .mat) holding one rigid transform");
+      throw ToolError(ExitUnreadableInput,
+                      "--robotFromDevice " + request.robotFromDeviceFile + ": " + e.GetDescription() +
+                        "; give an ITK transform file (.tfm, .h5, .mat) holding one rigid transform");
     }
     context.hasRobotFromDevice = true;
     context.robotFromDeviceFile = request.robotFromDeviceFile;
@@ -411,9 +419,14 @@ ReadInputImage(const Request & request, ProgressReporter & progress, Registratio
 {
   if (!Exists(request.input))
   {
-    throw ToolError(ExitUnreadableInput, "--input " + request.input + " does not exist; give a DICOM directory, a DICOM file or a volume file (NRRD, NIfTI, MetaImage)");
+    throw ToolError(
+      ExitUnreadableInput,
+      "--input " + request.input +
+        " does not exist; give a DICOM directory, a DICOM file or a volume file (NRRD, NIfTI, MetaImage)");
   }
-  progress.StartStage("Reading", "Reading " + request.input + (consumer ? " and detecting the fiducial cross-sections slice by slice" : ""));
+  progress.StartStage("Reading",
+                      "Reading " + request.input +
+                        (consumer ? " and detecting the fiducial cross-sections slice by slice" : ""));
   ImagePointer image;
   try
   {
@@ -428,8 +441,9 @@ ReadInputImage(const Request & request, ProgressReporter & progress, Registratio
   catch (const itk::ExceptionObject & e)
   {
     const std::string what = e.GetDescription();
-    throw ToolError(ExitUnreadableInput, "--input " + request.input + ": " + what +
-                                           (what.find("Series Instance UID") != std::string::npos ? "(give it with --seriesUID)" : ""));
+    throw ToolError(ExitUnreadableInput,
+                    "--input " + request.input + ": " + what +
+                      (what.find("Series Instance UID") != std::string::npos ? "(give it with --seriesUID)" : ""));
   }
   catch (const std::exception & e)
   {
@@ -448,7 +462,8 @@ ReadInputImage(const Request & request, ProgressReporter & progress, Registratio
   }
   context.input = request.input;
   context.seriesUID = request.seriesUID;
-  context.inputKind = IsDirectory(request.input) ? "dicom-directory" : (IsDicomFile(request.input) ? "dicom-file" : "volume");
+  context.inputKind =
+    IsDirectory(request.input) ? "dicom-directory" : (IsDicomFile(request.input) ? "dicom-file" : "volume");
   return image;
 }
 
@@ -547,26 +562,32 @@ RunRegistration(TRegistration * registration, const Request & request, const Fid
     const std::size_t                 found = candidates->GetNumberOfCandidates();
     if (found == 0)
     {
-      throw ToolError(ExitNoFiducials, context.input + ": no fiducial cross-sections found" +
-                                         std::string(request.hasRegion ? " inside the region of interest" : "") +
-                                         RegionHint(request, pattern));
+      throw ToolError(ExitNoFiducials,
+                      context.input + ": no fiducial cross-sections found" +
+                        std::string(request.hasRegion ? " inside the region of interest" : "") +
+                        RegionHint(request, pattern));
     }
     const PoseResult & result = registration->GetResult();
-    const std::string  counts = " (" + std::to_string(found) + " candidates in " + std::to_string(candidates->GetSlices().size()) + " slices)";
+    const std::string  counts =
+      " (" + std::to_string(found) + " candidates in " + std::to_string(candidates->GetSlices().size()) + " slices)";
     switch (result.status)
     {
       case PoseStatus::NoFrame:
-        throw ToolError(ExitNoFiducials, context.input + ": " + result.message + counts +
-                                           "; check that the frame is in the slices given (and inside --roi) and that --pattern " +
-                                           pattern.GetName() + " is the frame imaged");
+        throw ToolError(ExitNoFiducials,
+                        context.input + ": " + result.message + counts +
+                          "; check that the frame is in the slices given (and inside --roi) and that --pattern " +
+                          pattern.GetName() + " is the frame imaged");
       case PoseStatus::PatternMismatch:
-        throw ToolError(ExitRegistrationFailed, context.input + ": " + result.message + counts + " Check --pattern (" +
-                                                  pattern.GetName() + "), and --noise if given");
+        throw ToolError(ExitRegistrationFailed,
+                        context.input + ": " + result.message + counts + " Check --pattern (" + pattern.GetName() +
+                          "), and --noise if given");
       case PoseStatus::BudgetSpent:
-        throw ToolError(ExitSearchSpent, context.input + ": " + result.message + counts + BudgetAdvice(request, result.search));
+        throw ToolError(ExitSearchSpent,
+                        context.input + ": " + result.message + counts + BudgetAdvice(request, result.search));
       default:
-        throw ToolError(ExitRegistrationFailed, context.input + ": the registration " + ToString(result.status) + ": " +
-                                                  result.message + counts + "; check --pattern, --roi and that the whole frame is imaged");
+        throw ToolError(ExitRegistrationFailed,
+                        context.input + ": the registration " + ToString(result.status) + ": " + result.message +
+                          counts + "; check --pattern, --roi and that the whole frame is imaged");
     }
   }
   catch (const itk::ExceptionObject & e)
@@ -584,12 +605,13 @@ RefuseDoubtfulPose(const Outcome & outcome)
   const PoseResult & result = outcome.result;
   if (result.status == PoseStatus::Ambiguous)
   {
-    throw ToolError(ExitRegistrationAmbiguous,
-                    outcome.context.input + ": the registration is ambiguous: " + result.message + " (" +
-                      std::to_string(result.alternatives.size() + 1) +
-                      " poses fit about equally well; the report lists them, no transform is written); if the frame is "
-                      "symmetric, say which way its +z axis faces with --frameAxis (e.g. superior); else image more of the "
-                      "frame or restrict --roi");
+    throw ToolError(
+      ExitRegistrationAmbiguous,
+      outcome.context.input + ": the registration is ambiguous: " + result.message + " (" +
+        std::to_string(result.alternatives.size() + 1) +
+        " poses fit about equally well; the report lists them, no transform is written); if the frame is "
+        "symmetric, say which way its +z axis faces with --frameAxis (e.g. superior); else image more of the "
+        "frame or restrict --roi");
   }
   if (!result.Succeeded())
   {
@@ -598,10 +620,10 @@ RefuseDoubtfulPose(const Outcome & outcome)
     {
       found += s.points.size();
     }
-    throw ToolError(ExitRegistrationFailed, outcome.context.input + ": the registration " + ToString(result.status) + ": " +
-                                              result.message + " (" + std::to_string(found) + " candidates in " +
-                                              std::to_string(outcome.slices.size()) +
-                                              " slices); check --pattern, --roi and that the whole frame is imaged");
+    throw ToolError(ExitRegistrationFailed,
+                    outcome.context.input + ": the registration " + ToString(result.status) + ": " + result.message +
+                      " (" + std::to_string(found) + " candidates in " + std::to_string(outcome.slices.size()) +
+                      " slices); check --pattern, --roi and that the whole frame is imaged");
   }
 }
 
@@ -696,7 +718,10 @@ public:
   Solve(ProgressReporter & progress, Outcome & outcome)
   {
     itk::VisitCurveFiducialImage(outcome.image, [&](const auto * image) {
-      SolveImageRegistration(this->Filter(image).GetPointer(), m_Request, progress, outcome,
+      SolveImageRegistration(this->Filter(image).GetPointer(),
+                             m_Request,
+                             progress,
+                             outcome,
                              "Solving for the pose (" + m_Request.algorithm + ")");
     });
   }
@@ -721,11 +746,11 @@ private:
     return m_Float;
   }
 
-  const Request &                   m_Request;
-  const Outcome &                   m_Outcome;
-  Filter3<short>::Pointer           m_Short;
-  Filter3<unsigned short>::Pointer  m_UnsignedShort;
-  Filter3<float>::Pointer           m_Float;
+  const Request &                  m_Request;
+  const Outcome &                  m_Outcome;
+  Filter3<short>::Pointer          m_Short;
+  Filter3<unsigned short>::Pointer m_UnsignedShort;
+  Filter3<float>::Pointer          m_Float;
 };
 
 void
@@ -737,10 +762,11 @@ RegisterImage(const Request & request, ProgressReporter & progress, Outcome & ou
   // volume as they stream (the stored read's volume, read once; session 7).
   if (IsDirectory(request.input) || IsDicomFile(request.input))
   {
-    StreamedRegistration          streamed(request, outcome);
-    itk::DicomSeriesVolumeKeeper  keeper(streamed);
-    const bool                    keep = !request.outputVolume.empty() || !request.qcPicture.empty();
-    outcome.image = ReadInputImage(request, progress, outcome.context, keep ? static_cast<itk::DicomSeriesSliceConsumer *>(&keeper) : &streamed);
+    StreamedRegistration         streamed(request, outcome);
+    itk::DicomSeriesVolumeKeeper keeper(streamed);
+    const bool                   keep = !request.outputVolume.empty() || !request.qcPicture.empty();
+    outcome.image = ReadInputImage(
+      request, progress, outcome.context, keep ? static_cast<itk::DicomSeriesSliceConsumer *>(&keeper) : &streamed);
     if (outcome.image)
     {
       streamed.Solve(progress, outcome);
@@ -751,8 +777,12 @@ RegisterImage(const Request & request, ProgressReporter & progress, Outcome & ou
   CheckResampledGrid(request, outcome, outcome.image);
   itk::VisitCurveFiducialImage(outcome.image, [&](const auto * image) {
     auto registration = MakeImageRegistration(image, request, outcome);
-    SolveImageRegistration(registration.GetPointer(), request, progress, outcome,
-                           "Detecting the fiducial cross-sections and solving for the pose (" + request.algorithm + ")");
+    SolveImageRegistration(registration.GetPointer(),
+                           request,
+                           progress,
+                           outcome,
+                           "Detecting the fiducial cross-sections and solving for the pose (" + request.algorithm +
+                             ")");
   });
 }
 
@@ -760,11 +790,16 @@ RegisterImage(const Request & request, ProgressReporter & progress, Outcome & ou
 void
 RegisterPoints(const Request & request, ProgressReporter & progress, Outcome & outcome)
 {
-  itk::FiducialCandidateSet::Pointer candidates = ReadPointsAsCandidates(request, outcome.pattern, progress, outcome.context);
-  auto                               registration = CandidateRegistration::New();
+  itk::FiducialCandidateSet::Pointer candidates =
+    ReadPointsAsCandidates(request, outcome.pattern, progress, outcome.context);
+  auto registration = CandidateRegistration::New();
   registration->SetCandidates(candidates);
   Configure(registration.GetPointer(), request, outcome.pattern, outcome.context);
-  RunRegistration(registration.GetPointer(), request, outcome.pattern, outcome.context, progress,
+  RunRegistration(registration.GetPointer(),
+                  request,
+                  outcome.pattern,
+                  outcome.context,
+                  progress,
                   "Solving for the pose (" + request.algorithm + ")");
   KeepResults(registration.GetPointer(), outcome);
 }
@@ -809,17 +844,20 @@ public:
     auto resampler = Resampler::New();
     resampler->SetInput(image);
     resampler->SetTransformInput(m_Outcome.transformOutput);
-    resampler->SetGridAxes(m_Request.resampleGrid == "robot" ? Resampler::GridAxesEnum::Robot : Resampler::GridAxesEnum::Input);
+    resampler->SetGridAxes(m_Request.resampleGrid == "robot" ? Resampler::GridAxesEnum::Robot
+                                                             : Resampler::GridAxesEnum::Input);
     resampler->SetIsotropicSpacing(m_Request.resampleSpacing);
     if (m_Request.resampleRegion != "input")
     {
       const auto box = m_Request.resampleRegion == "frame"
                          ? itk::FrameBoxInRobot(m_Outcome.pattern, m_Outcome.context.robotFromDevice)
                          : itk::BoxInRobot(m_Request.region, m_Outcome.imageFromRobot.Inverse());
-      resampler->SetClipBox(typename Resampler::PointType(box.first.data()), typename Resampler::PointType(box.second.data()));
+      resampler->SetClipBox(typename Resampler::PointType(box.first.data()),
+                            typename Resampler::PointType(box.second.data()));
     }
     // Slab by slab: memory holds the input and one slab of the grid, never the whole grid.
-    itk::WriteImageStreamed(resampler.GetPointer(), this->Temporary(m_Request.outputVolume),
+    itk::WriteImageStreamed(resampler.GetPointer(),
+                            this->Temporary(m_Request.outputVolume),
                             itk::VolumeCompressionFromString(m_Request.volumeCompression));
     m_Outcome.context.outputs.emplace_back("resampled_volume", m_Request.outputVolume);
   }
@@ -831,10 +869,12 @@ public:
     itk::CurveFiducialQCOptions qc;
     for (std::size_t k = 0; k < m_Outcome.slices.size(); ++k)
     {
-      qc.sliceNames.push_back(k < context.sliceIds.size() ? context.sliceIds[k]
-                                                          : std::to_string(k < context.sliceIndices.size() ? context.sliceIndices[k] : int(k)));
+      qc.sliceNames.push_back(k < context.sliceIds.size()
+                                ? context.sliceIds[k]
+                                : std::to_string(k < context.sliceIndices.size() ? context.sliceIndices[k] : int(k)));
     }
-    auto picture = itk::RenderCurveFiducialQCPicture(m_Outcome.image, m_Outcome.pattern, m_Outcome.slices, m_Outcome.result, qc);
+    auto picture =
+      itk::RenderCurveFiducialQCPicture(m_Outcome.image, m_Outcome.pattern, m_Outcome.slices, m_Outcome.result, qc);
     itk::WriteCurveFiducialQCPicture(picture, this->Temporary(m_Request.qcPicture));
     m_Outcome.context.qcPictures.push_back(m_Request.qcPicture);
   }
@@ -844,9 +884,13 @@ public:
   RegistrationObject()
   {
     const RobotOutputs & robot = m_Request.robot;
-    const std::string    uid = WriteRegistrationObject(robot, m_Request.input, m_Request.seriesUID, m_Outcome.imageFromRobot,
-                                                       this->Temporary(robot.registrationObject),
-                                                       m_Outcome.image ? itk::SliceFiles(m_Outcome.image) : std::vector<std::string>());
+    const std::string    uid =
+      WriteRegistrationObject(robot,
+                              m_Request.input,
+                              m_Request.seriesUID,
+                              m_Outcome.imageFromRobot,
+                              this->Temporary(robot.registrationObject),
+                              m_Outcome.image ? itk::SliceFiles(m_Outcome.image) : std::vector<std::string>());
     m_Outcome.context.outputs.emplace_back("registration_object", robot.registrationObject);
     m_Outcome.context.outputs.emplace_back("robot_frame_of_reference_uid", uid);
   }
@@ -856,7 +900,10 @@ public:
   {
     m_Outcome.context.outputs.emplace_back("report", m_Request.outputReport);
     m_Outcome.context.elapsedSeconds = elapsedSeconds;
-    WriteRegistrationReport(m_Outcome.pattern, m_Outcome.slices, m_Outcome.result, m_Outcome.context,
+    WriteRegistrationReport(m_Outcome.pattern,
+                            m_Outcome.slices,
+                            m_Outcome.result,
+                            m_Outcome.context,
                             this->Temporary(m_Request.outputReport));
   }
 
@@ -962,10 +1009,10 @@ Run(const Request & request, ProgressReporter & progress, Outcome & outcome)
   // Last: the robot gets only a registration that converged and whose files are written.
   if (!request.robot.igtlServer.empty() && outcome.result.Succeeded())
   {
-    const FitCounts counts = CountFit(outcome.slices, outcome.result);
+    const FitCounts    counts = CountFit(outcome.slices, outcome.result);
     std::ostringstream status;
-    status << "converged: rms " << outcome.result.rmsResidual << " mm, " << counts.pointsUsed << " of " << counts.pointsFound
-           << " points in " << counts.slicesUsed << " slices";
+    status << "converged: rms " << outcome.result.rmsResidual << " mm, " << counts.pointsUsed << " of "
+           << counts.pointsFound << " points in " << counts.slicesUsed << " slices";
     SendToRobot(request.robot, outcome.imageFromRobot, status.str());
     outcome.context.outputs.emplace_back("igtl_server", request.robot.igtlServer);
   }
@@ -1000,7 +1047,8 @@ RequestFromArguments(const Arguments & args)
   r.volumeCompression = args.GetString("volumeCompression");
   if (r.resampleRegion == "roi" && !r.hasRegion)
   {
-    throw ToolError(ExitBadArguments, "--resampleRegion roi needs --roi (the region of interest to clip the volume to)");
+    throw ToolError(ExitBadArguments,
+                    "--resampleRegion roi needs --roi (the region of interest to clip the volume to)");
   }
   if (!r.input.empty() && !r.points.empty())
   {
@@ -1028,7 +1076,9 @@ DemoDirectory()
   std::string  pattern = std::string(tmp && *tmp ? tmp : "/tmp") + "/CurveFiducialDemo-XXXXXX";
   if (!mkdtemp(&pattern[0]))
   {
-    throw ToolError(ExitOutputFailed, "cannot create a temporary directory in " + Directory(pattern) + "; set TMPDIR to a writable directory");
+    throw ToolError(ExitOutputFailed,
+                    "cannot create a temporary directory in " + Directory(pattern) +
+                      "; set TMPDIR to a writable directory");
   }
   return pattern;
 }
@@ -1038,14 +1088,17 @@ RigidTransform
 DemoImageFromDevice()
 {
   RigidTransform imageFromDevice;
-  imageFromDevice.R = (Eigen::AngleAxisd(35 * Pi / 180, Vector3::UnitZ()) * Eigen::AngleAxisd(12 * Pi / 180, Vector3::UnitX())).toRotationMatrix();
+  imageFromDevice.R =
+    (Eigen::AngleAxisd(35 * Pi / 180, Vector3::UnitZ()) * Eigen::AngleAxisd(12 * Pi / 180, Vector3::UnitX()))
+      .toRotationMatrix();
   imageFromDevice.b = Vector3(12.0, -8.0, 40.0);
   return imageFromDevice;
 }
 
 // The demo's phantom as a DICOM series and its truth in `directory`; returns the series' directory.
 std::string
-WriteDemoPhantom(const std::string & directory, itk::CurveFiducialPhantomGenerator * generator, ProgressReporter & progress)
+WriteDemoPhantom(const std::string & directory, itk::CurveFiducialPhantomGenerator * generator,
+                 ProgressReporter & progress)
 {
   progress.StartStage("Phantom", "Rendering a CT phantom of pattern " + generator->GetPattern().GetName());
   generator->SetModality(itk::CurveFiducialPhantomGenerator::Modality::CT);
@@ -1055,7 +1108,7 @@ WriteDemoPhantom(const std::string & directory, itk::CurveFiducialPhantomGenerat
   generator->SetSeed(2026);
   itk::CurveFiducialImageType::Pointer phantom = generator->Generate();
   progress.Update(0.7);
-  const std::string dicom = directory + "/dicom";
+  const std::string      dicom = directory + "/dicom";
   itk::DicomWriteOptions dicomOptions;
   dicomOptions.seriesDescription = "CurveFiducialRegistration demo phantom";
   itk::WriteDicomSeries(phantom, dicom, dicomOptions);
@@ -1173,44 +1226,87 @@ RegistrationParameters()
   t.executable = "CurveFiducialRegistration";
   t.title = "Curve Fiducial Registration";
   t.category = "Registration";
-  t.description = "Registers a CT or MR image (or fiducial centroids measured elsewhere) to a surgical robot through the "
-                  "line and helix fiducials of a frame fixed to it. Writes image_from_robot as an ITK transform file "
-                  "(load it in 3D Slicer), a JSON report and optional QC pictures. With no arguments: a demo on a phantom.";
-  t.acknowledgements = "After Lee, Shin, An and Joo, Numerical Algorithms of Image Registration for Intra-Cavity Surgical Robots.";
+  t.description =
+    "Registers a CT or MR image (or fiducial centroids measured elsewhere) to a surgical robot through the "
+    "line and helix fiducials of a frame fixed to it. Writes image_from_robot as an ITK transform file "
+    "(load it in 3D Slicer), a JSON report and optional QC pictures. With no arguments: a demo on a phantom.";
+  t.acknowledgements =
+    "After Lee, Shin, An and Joo, Numerical Algorithms of Image Registration for Intra-Cavity Surgical Robots.";
 
   Parameter p;
   t.AddGroup("Input", "The image with the frame, or a points file instead of an image.");
-  t.Add({ "inputVolume", "input", 'i', ParameterType::Image, "input", "Input volume",
+  t.Add({ "inputVolume",
+          "input",
+          'i',
+          ParameterType::Image,
+          "input",
+          "Input volume",
           "A DICOM directory, one DICOM file, or a volume file (NRRD, NIfTI, MetaImage)." });
-  t.Add({ "seriesUID", "seriesUID", 0, ParameterType::String, "", "DICOM series UID",
+  t.Add({ "seriesUID",
+          "seriesUID",
+          0,
+          ParameterType::String,
+          "",
+          "DICOM series UID",
           "The Series Instance UID to read when the DICOM directory holds several series." });
-  p = { "pointsFile", "points", 0, ParameterType::File, "input", "Points file",
+  p = { "pointsFile",
+        "points",
+        0,
+        ParameterType::File,
+        "input",
+        "Points file",
         "Instead of an image: a CSV file with the header slice,x,y,z (LPS mm, one slice id per image plane), optional "
         "fiducial (pattern names) and nx,ny,nz (plane normal)." };
   p.fileExtensions = ".csv";
   t.Add(p);
-  p = { "pattern", "pattern", 'p', ParameterType::String, "", "Pattern",
-        "The fiducial pattern: a built-in name (" + FiducialPattern::BuiltInNamesText() + ") or a pattern file (.json)." };
+  p = { "pattern",
+        "pattern",
+        'p',
+        ParameterType::String,
+        "",
+        "Pattern",
+        "The fiducial pattern: a built-in name (" + FiducialPattern::BuiltInNamesText() +
+          ") or a pattern file (.json)." };
   p.defaultValue = "paper";
   t.Add(p);
-  t.Add({ "regionOfInterest", "roi", 0, ParameterType::Region, "", "Region of interest",
+  t.Add({ "regionOfInterest",
+          "roi",
+          0,
+          ParameterType::Region,
+          "",
+          "Region of interest",
           "Only look for fiducials inside this box: centre and half-widths, LPS mm." });
 
   t.AddGroup("Registration", "How the pose is found.");
-  p = { "algorithm", "algorithm", 'a', ParameterType::StringEnumeration, "", "Algorithm",
+  p = { "algorithm",
+        "algorithm",
+        'a',
+        ParameterType::StringEnumeration,
+        "",
+        "Algorithm",
         "robust: needs no labels or start, rejects stray blobs, uses every slice (default); paper1, paper2: the seed "
         "paper's algorithms 1 and 2 (local: started by Horn on the given labels, or else from the robust solver's "
         "labels and pose)." };
   p.defaultValue = "robust";
   p.elements = { "robust", "paper1", "paper2" };
   t.Add(p);
-  p = { "frameAxis", "frameAxis", 0, ParameterType::StringEnumeration, "", "Frame axis faces",
+  p = { "frameAxis",
+        "frameAxis",
+        0,
+        ParameterType::StringEnumeration,
+        "",
+        "Frame axis faces",
         "Which way the frame's +z axis faces in the patient (LPS: superior = +z, left = +x, posterior = +y). Decides "
         "between the poses a symmetric frame (e.g. the Z-frame) cannot tell apart; none: report them as ambiguous." };
   p.defaultValue = "none";
   p.elements = { "none", "superior", "inferior", "anterior", "posterior", "left", "right" };
   t.Add(p);
-  p = { "noiseSigma", "noise", 0, ParameterType::Float, "", "Centroid noise (mm)",
+  p = { "noiseSigma",
+        "noise",
+        0,
+        ParameterType::Float,
+        "",
+        "Centroid noise (mm)",
         "The centroid noise per in-plane axis, if known; 0 estimates it from the residuals." };
   p.defaultValue = "0";
   p.hasMinimum = true;
@@ -1219,9 +1315,16 @@ RegistrationParameters()
   p.maximum = 10;
   p.step = 0.05;
   t.Add(p);
-  p = { "timeLimit", "timeLimit", 0, ParameterType::Float, "", "Time limit (s)",
-        "How long the search for the frame may run before it gives up (exit 8); 0: no limit. It also ends after a fixed "
-        "number of hypotheses, the same on every machine." };
+  p = {
+    "timeLimit",
+    "timeLimit",
+    0,
+    ParameterType::Float,
+    "",
+    "Time limit (s)",
+    "How long the search for the frame may run before it gives up (exit 8); 0: no limit. It also ends after a fixed "
+    "number of hypotheses, the same on every machine."
+  };
   p.defaultValue = std::to_string(static_cast<int>(DefaultTimeLimit));
   p.hasMinimum = true;
   p.minimum = 0;
@@ -1229,32 +1332,63 @@ RegistrationParameters()
   p.maximum = 3600;
   p.step = 10;
   t.Add(p);
-  p = { "robotFromDevice", "robotFromDevice", 0, ParameterType::Transform, "input", "Robot from device",
+  p = { "robotFromDevice",
+        "robotFromDevice",
+        0,
+        ParameterType::Transform,
+        "input",
+        "Robot from device",
         "The calibration robot_from_device (ITK transform file); without it the robot frame is the device frame." };
   p.fileExtensions = ".tfm,.h5,.mat,.txt";
   t.Add(p);
-  p = { "targets", "target", 't', ParameterType::Point, "", "Targets",
+  p = { "targets",
+        "target",
+        't',
+        ParameterType::Point,
+        "",
+        "Targets",
         "Points in the image (LPS mm) where the report predicts the target registration error." };
   p.multiple = true;
   t.Add(p);
 
-  t.AddGroup("Output", "What is written; nothing is written when the registration fails, only the report and the QC "
-                       "picture when it is ambiguous.");
-  p = { "outputTransform", "outputTransform", 'o', ParameterType::Transform, "output", "Output transform",
+  t.AddGroup("Output",
+             "What is written; nothing is written when the registration fails, only the report and the QC "
+             "picture when it is ambiguous.");
+  p = { "outputTransform",
+        "outputTransform",
+        'o',
+        ParameterType::Transform,
+        "output",
+        "Output transform",
         "image_from_robot as an ITK transform file (.tfm, .h5, .mat): resamples the image into robot coordinates, "
         "and is what 3D Slicer expects." };
   p.fileExtensions = ".tfm,.h5,.mat,.txt";
   p.reference = "inputVolume";
   t.Add(p);
-  p = { "outputReport", "report", 'r', ParameterType::File, "output", "Report",
+  p = { "outputReport",
+        "report",
+        'r',
+        ParameterType::File,
+        "output",
+        "Report",
         "The JSON report (schema curve-fiducial-registration-report/1, docs/report-schema.md)." };
   p.fileExtensions = ".json";
   t.Add(p);
-  p = { "outputVolume", "outputVolume", 0, ParameterType::Image, "output", "Volume in robot coordinates",
+  p = { "outputVolume",
+        "outputVolume",
+        0,
+        ParameterType::Image,
+        "output",
+        "Volume in robot coordinates",
         "The input resampled onto a grid in robot coordinates." };
   p.reference = "inputVolume";
   t.Add(p);
-  p = { "resampleSpacing", "resampleSpacing", 0, ParameterType::Float, "", "Resampled spacing (mm)",
+  p = { "resampleSpacing",
+        "resampleSpacing",
+        0,
+        ParameterType::Float,
+        "",
+        "Resampled spacing (mm)",
         "An isotropic spacing for --outputVolume (interpolated); 0 keeps the input's spacing (--resampleGrid input: "
         "the input's own voxels, copied; robot: each robot axis that of the image axis nearest it)." };
   p.defaultValue = "0";
@@ -1264,13 +1398,23 @@ RegistrationParameters()
   p.maximum = 10;
   p.step = 0.1;
   t.Add(p);
-  p = { "resampleRegion", "resampleRegion", 0, ParameterType::StringEnumeration, "", "Resampled region",
+  p = { "resampleRegion",
+        "resampleRegion",
+        0,
+        ParameterType::StringEnumeration,
+        "",
+        "Resampled region",
         "What --outputVolume covers: input, the whole input (its footprint in robot coordinates); frame, the box "
         "of the frame's fiducials and 10 mm around them; roi, the --roi box." };
   p.defaultValue = "input";
   p.elements = { "input", "frame", "roi" };
   t.Add(p);
-  p = { "resampleGrid", "resampleGrid", 0, ParameterType::StringEnumeration, "", "Resampled grid",
+  p = { "resampleGrid",
+        "resampleGrid",
+        0,
+        ParameterType::StringEnumeration,
+        "",
+        "Resampled grid",
         "The grid of --outputVolume: input (the default), the input's own voxels placed in robot coordinates, "
         "copied without interpolation: the same size, spacing and values, its axes turned with the frame (what "
         "3D Slicer does when it hardens a transform); robot, a grid along the robot's axes (index axes = robot "
@@ -1279,14 +1423,24 @@ RegistrationParameters()
   p.defaultValue = "input";
   p.elements = { "input", "robot" };
   t.Add(p);
-  p = { "volumeCompression", "volumeCompression", 0, ParameterType::StringEnumeration, "", "Volume compression",
+  p = { "volumeCompression",
+        "volumeCompression",
+        0,
+        ParameterType::StringEnumeration,
+        "",
+        "Volume compression",
         "How --outputVolume is compressed: none (fastest, the default), fast (gzip level 1: a fraction of the "
         "resampling's time), small (gzip level 6: several times the resampling's time for a few per cent "
         "less on noisy CT)." };
   p.defaultValue = "none";
   p.elements = { "none", "fast", "small" };
   t.Add(p);
-  p = { "qcPicture", "qcPicture", 'q', ParameterType::File, "output", "QC picture",
+  p = { "qcPicture",
+        "qcPicture",
+        'q',
+        ParameterType::File,
+        "output",
+        "QC picture",
         "A PNG montage of the slices used: the image, the detected centroids, the registered frame's predicted "
         "crossings, labelled, and the rejected blobs. Check it before trusting the transform." };
   p.fileExtensions = ".png";
@@ -1296,7 +1450,12 @@ RegistrationParameters()
   AddRegistrationReturnParameters(t);
 
   t.AddGroup("Advanced", "Progress reporting.", true);
-  p = { "progress", "progress", 0, ParameterType::StringEnumeration, "", "Progress",
+  p = { "progress",
+        "progress",
+        0,
+        ParameterType::StringEnumeration,
+        "",
+        "Progress",
         "auto: 3D Slicer's filter-progress lines when run by Slicer or when standard output is not a terminal, "
         "else a progress bar on standard error; slicer, bar or none to choose." };
   p.defaultValue = "auto";
@@ -1309,7 +1468,9 @@ int
 RunRegistrationTool(int argc, const char * const * argv)
 {
   return RunTool(
-    RegistrationParameters(), argc, argv,
+    RegistrationParameters(),
+    argc,
+    argv,
     [](const Arguments & args, ReturnValues & values) -> int {
       const ProgressReporter::Mode mode = ProgressReporter::ModeFromString(args.GetString("progress"));
       // Only a bare call is the demo: 3D Slicer always passes the defaults, and must never get
@@ -1323,8 +1484,9 @@ RunRegistrationTool(int argc, const char * const * argv)
       {
         if (!args.Has("inputVolume") && !args.Has("pointsFile"))
         {
-          throw ToolError(ExitBadArguments, "no input: give --input (a DICOM directory, a DICOM file or a volume file) or "
-                                            "--points (a points file); the demo runs only without any argument");
+          throw ToolError(ExitBadArguments,
+                          "no input: give --input (a DICOM directory, a DICOM file or a volume file) or "
+                          "--points (a points file); the demo runs only without any argument");
         }
         const Request    request = RequestFromArguments(args);
         ProgressReporter progress(mode, { { "Reading", 2 }, { "Registering", 4 }, { "Writing", 1 } });

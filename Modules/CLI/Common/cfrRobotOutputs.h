@@ -23,7 +23,7 @@ struct RobotOutputs
 {
   std::string igtlServer; ///< host:port; empty: nothing sent
   std::string igtlDeviceName = "image_from_robot";
-  std::string registrationObject; ///< .dcm path; empty: none written
+  std::string registrationObject;       ///< .dcm path; empty: none written
   std::string robotFrameOfReferenceUID; ///< empty: generated
 };
 

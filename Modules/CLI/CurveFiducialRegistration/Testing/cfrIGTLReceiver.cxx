@@ -58,7 +58,7 @@ main(int argc, char * argv[])
       break;
     }
     header->Unpack();
-    const std::string type = header->GetDeviceType();
+    const std::string          type = header->GetDeviceType();
     igtl::MessageBase::Pointer message;
     if (type == "TRANSFORM")
     {
@@ -98,7 +98,8 @@ main(int argc, char * argv[])
     }
     if (auto * s = dynamic_cast<igtl::StatusMessage *>(message.GetPointer()))
     {
-      out << "STATUS " << s->GetDeviceName() << " " << s->GetCode() << " " << s->GetErrorName() << "|" << s->GetStatusString() << "\n";
+      out << "STATUS " << s->GetDeviceName() << " " << s->GetCode() << " " << s->GetErrorName() << "|"
+          << s->GetStatusString() << "\n";
     }
   }
   return 0;
