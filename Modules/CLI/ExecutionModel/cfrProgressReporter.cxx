@@ -4,12 +4,15 @@
  *=========================================================================*/
 #include "cfrProgressReporter.h"
 
+#include "cfrEnumNames.h"
+
 #include "itkProcessObject.h"
 
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
+#include <optional>
 #include <stdexcept>
 #include <unistd.h>
 
@@ -19,6 +22,10 @@ namespace cli
 {
 namespace
 {
+constexpr EnumNames<ProgressReporter::Mode, 3> ModeNames{ { { ProgressReporter::Mode::Slicer, "slicer" },
+                                                            { ProgressReporter::Mode::Bar, "bar" },
+                                                            { ProgressReporter::Mode::None, "none" } } };
+
 class ProgressCommand : public itk::Command
 {
 public:
@@ -53,21 +60,13 @@ private:
 ProgressReporter::Mode
 ProgressReporter::ModeFromString(const std::string & mode)
 {
-  if (mode == "slicer")
+  if (const std::optional<Mode> named = ValueOf(ModeNames, mode))
   {
-    return Mode::Slicer;
-  }
-  if (mode == "bar")
-  {
-    return Mode::Bar;
-  }
-  if (mode == "none")
-  {
-    return Mode::None;
+    return *named;
   }
   if (mode != "auto")
   {
-    throw std::invalid_argument("unknown progress mode \"" + mode + "\"; choose auto, slicer, bar or none");
+    throw std::invalid_argument("unknown progress mode \"" + mode + "\"; choose auto, " + NamesOf(ModeNames));
   }
   if (std::getenv("SLICER_HOME") || !isatty(STDOUT_FILENO))
   {
