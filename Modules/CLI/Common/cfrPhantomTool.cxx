@@ -217,19 +217,12 @@ PrintPhantomSummary(const Arguments & args, const FiducialPattern & pattern, con
   }
   std::cout << std::endl;
 }
-} // namespace
 
-ParameterTable
-PhantomParameters()
+// The table's groups, one function each, in the order --help and Slicer show them.
+// Frame: the pattern and its true pose.
+void
+AddFrameGroup(ParameterTable & t)
 {
-  ParameterTable t;
-  t.executable = "CurveFiducialPhantom";
-  t.title = "Curve Fiducial Phantom";
-  t.category = "Registration.Curve Fiducial Registration";
-  t.description = "Renders a CT or MR phantom of a fiducial frame at a known pose, writes it as a DICOM series or a "
-                  "volume file, and writes the truth (JSON, the image_from_device ITK transform, the exact crossings "
-                  "as a points file).";
-  t.acknowledgements = "Test data for CurveFiducialRegistration.";
   Parameter p;
   t.AddGroup("Frame", "The pattern and its true pose: x_image = R x_device + b.");
   p = { "pattern",
@@ -259,8 +252,13 @@ PhantomParameters()
         "image_from_device's translation b, LPS mm." };
   p.defaultValue = "0,0,0";
   t.Add(p);
+}
 
-  t.AddGroup("Image", "The scanner's grid and contrast.");
+// Image, the scanner's part: the grid, the slices and the noise.
+void
+AddScannerRows(ParameterTable & t)
+{
+  Parameter p;
   p = {
     "modality", "modality", 'm', ParameterType::StringEnumeration, "", "Modality", "CT (Hounsfield units) or MR-like."
   };
@@ -299,6 +297,13 @@ PhantomParameters()
         "Gaussian image noise (HU for CT); a negative value keeps the modality's default." };
   p.defaultValue = "-1";
   t.Add(p);
+}
+
+// Image, the scene's part: what it holds besides the frame (tissue, distractors, metal), its seed.
+void
+AddSceneRows(ParameterTable & t)
+{
+  Parameter p;
   t.Add({ "tissue",
           "tissue",
           0,
@@ -346,7 +351,22 @@ PhantomParameters()
   p.defaultValue = "1";
   p.hasMinimum = true;
   t.Add(p);
+}
 
+// Image: the scanner's grid and contrast, and the scene.
+void
+AddImageGroup(ParameterTable & t)
+{
+  t.AddGroup("Image", "The scanner's grid and contrast.");
+  AddScannerRows(t);
+  AddSceneRows(t);
+}
+
+// Output: the phantom and its truth.
+void
+AddOutputGroup(ParameterTable & t)
+{
+  Parameter p;
   t.AddGroup("Output", "The phantom and its truth.");
   t.Add({ "output",
           "output",
@@ -397,6 +417,13 @@ PhantomParameters()
   p.defaultValue = "0";
   p.hasMinimum = true;
   t.Add(p);
+}
+
+// Advanced: how progress is reported.
+void
+AddAdvancedGroup(ParameterTable & t)
+{
+  Parameter p;
   t.AddGroup("Advanced", "Progress reporting.", true);
   p = { "progress",
         "progress",
@@ -409,6 +436,24 @@ PhantomParameters()
   p.defaultValue = "auto";
   p.elements = { "auto", "slicer", "bar", "none" };
   t.Add(p);
+}
+} // namespace
+
+ParameterTable
+PhantomParameters()
+{
+  ParameterTable t;
+  t.executable = "CurveFiducialPhantom";
+  t.title = "Curve Fiducial Phantom";
+  t.category = "Registration.Curve Fiducial Registration";
+  t.description = "Renders a CT or MR phantom of a fiducial frame at a known pose, writes it as a DICOM series or a "
+                  "volume file, and writes the truth (JSON, the image_from_device ITK transform, the exact crossings "
+                  "as a points file).";
+  t.acknowledgements = "Test data for CurveFiducialRegistration.";
+  AddFrameGroup(t);
+  AddImageGroup(t);
+  AddOutputGroup(t);
+  AddAdvancedGroup(t);
   return t;
 }
 
