@@ -16,7 +16,9 @@ namespace
 {
 using detail::Bad;
 
-/** The command line as the parser walks it, one token after another. */
+/** \class Tokens
+ * \brief The command line as the parser walks it, one token after another.
+ * \ingroup CurveFiducialRegistration */
 struct Tokens
 {
   int                  argc;
@@ -35,7 +37,9 @@ struct Tokens
   }
 };
 
-/** One option as written: "--flag value", "--flag=value" or "-f value". */
+/** \class Option
+ * \brief One option as written: "--flag value", "--flag=value" or "-f value".
+ * \ingroup CurveFiducialRegistration */
 struct Option
 {
   std::string token; ///< the flag, without "=value"
