@@ -145,6 +145,78 @@ SendWhole(igtl::Socket * socket, igtl::MessageBase * message, const std::string 
       ITK_LOCATION);
   }
 }
+
+/** The message's matrix must be finite and its linear part a rotation (a rigid motion). */
+void
+CheckRigidMotion(const OpenIGTLinkTransformSender::MatrixType & m, const std::string & server)
+{
+  vnl_matrix<double> rotation(3, 3);
+  for (unsigned int r = 0; r < 3; ++r)
+  {
+    for (unsigned int c = 0; c < 4; ++c)
+    {
+      if (!std::isfinite(m(r, c)))
+      {
+        Fail("the transform for " + server + " is not finite");
+      }
+      if (c < 3)
+      {
+        rotation(r, c) = m(r, c);
+      }
+    }
+  }
+  const double deviation =
+    (rotation.transpose() * rotation - vnl_matrix<double>(3, 3).set_identity()).absolute_value_max();
+  if (deviation > 1e-6)
+  {
+    Fail("the transform for " + server + " is not rigid (R^T R is off the identity by " + std::to_string(deviation) +
+         ")");
+  }
+}
+
+/** A socket connected to host:port, a second attempt after `retryDelay` seconds if the first fails. */
+TimedClientSocket::Pointer
+ConnectTwice(const std::string & host, int port, int milliseconds, double retryDelay, const std::string & server)
+{
+  TimedClientSocket::Pointer socket = TimedClientSocket::New();
+  std::string                why = socket->ConnectWithin(host, port, milliseconds);
+  if (!why.empty())
+  {
+    std::this_thread::sleep_for(std::chrono::duration<double>(retryDelay));
+    why = socket->ConnectWithin(host, port, milliseconds);
+  }
+  if (!why.empty())
+  {
+    throw OpenIGTLinkConnectionError(
+      __FILE__,
+      __LINE__,
+      "cannot reach " + server + ": " + why +
+        " (tried twice); check that the robot's controller is listening there and that no "
+        "firewall is in the way",
+      ITK_LOCATION);
+  }
+  return socket;
+}
+
+/** The TRANSFORM message of the matrix (its values as OpenIGTLink's floats). */
+igtl::TransformMessage::Pointer
+TransformMessage(const OpenIGTLinkTransformSender::MatrixType & m, const std::string & deviceName,
+                 igtl::TimeStamp::Pointer & now)
+{
+  igtl::TransformMessage::Pointer transform = igtl::TransformMessage::New();
+  transform->SetDeviceName(deviceName.c_str());
+  transform->SetTimeStamp(now);
+  igtl::Matrix4x4 values;
+  for (unsigned int r = 0; r < 4; ++r)
+  {
+    for (unsigned int c = 0; c < 4; ++c)
+    {
+      values[r][c] = float(m(r, c));
+    }
+  }
+  transform->SetMatrix(values);
+  return transform;
+}
 } // namespace
 
 void
@@ -215,29 +287,8 @@ OpenIGTLinkTransformSender::Send()
   {
     Fail("no transform to send to " + server);
   }
-  const MatrixType   m = MessageMatrix(m_Transform);
-  vnl_matrix<double> rotation(3, 3);
-  for (unsigned int r = 0; r < 3; ++r)
-  {
-    for (unsigned int c = 0; c < 4; ++c)
-    {
-      if (!std::isfinite(m(r, c)))
-      {
-        Fail("the transform for " + server + " is not finite");
-      }
-      if (c < 3)
-      {
-        rotation(r, c) = m(r, c);
-      }
-    }
-  }
-  const double deviation =
-    (rotation.transpose() * rotation - vnl_matrix<double>(3, 3).set_identity()).absolute_value_max();
-  if (deviation > 1e-6)
-  {
-    Fail("the transform for " + server + " is not rigid (R^T R is off the identity by " + std::to_string(deviation) +
-         ")");
-  }
+  const MatrixType m = MessageMatrix(m_Transform);
+  CheckRigidMotion(m, server);
   for (const std::string * name : { &m_DeviceName, &m_StatusName })
   {
     if (!IsValidName(*name))
@@ -252,40 +303,12 @@ OpenIGTLinkTransformSender::Send()
   }
 
   const int                  milliseconds = int(std::ceil(m_ConnectTimeout * 1000));
-  TimedClientSocket::Pointer socket = TimedClientSocket::New();
-  std::string                why = socket->ConnectWithin(m_Hostname, m_Port, milliseconds);
-  if (!why.empty())
-  {
-    std::this_thread::sleep_for(std::chrono::duration<double>(m_RetryDelay));
-    why = socket->ConnectWithin(m_Hostname, m_Port, milliseconds);
-  }
-  if (!why.empty())
-  {
-    throw OpenIGTLinkConnectionError(
-      __FILE__,
-      __LINE__,
-      "cannot reach " + server + ": " + why +
-        " (tried twice); check that the robot's controller is listening there and that no "
-        "firewall is in the way",
-      ITK_LOCATION);
-  }
+  TimedClientSocket::Pointer socket = ConnectTwice(m_Hostname, m_Port, milliseconds, m_RetryDelay, server);
   socket->SetSendTimeout(milliseconds);
 
   igtl::TimeStamp::Pointer now = igtl::TimeStamp::New();
   now->GetTime();
-  igtl::TransformMessage::Pointer transform = igtl::TransformMessage::New();
-  transform->SetDeviceName(m_DeviceName.c_str());
-  transform->SetTimeStamp(now);
-  igtl::Matrix4x4 values;
-  for (unsigned int r = 0; r < 4; ++r)
-  {
-    for (unsigned int c = 0; c < 4; ++c)
-    {
-      values[r][c] = float(m(r, c));
-    }
-  }
-  transform->SetMatrix(values);
-  SendWhole(socket, transform, "TRANSFORM", server);
+  SendWhole(socket, TransformMessage(m, m_DeviceName, now), "TRANSFORM", server);
 
   igtl::StatusMessage::Pointer status = igtl::StatusMessage::New();
   status->SetDeviceName(m_DeviceName.c_str());
