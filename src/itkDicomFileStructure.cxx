@@ -272,6 +272,27 @@ private:
     return pos;
   }
 
+  // A data element's tag, VR (explicit VR only) and value length as its header declares them.
+  struct ElementHeader
+  {
+    std::uint16_t  group, element;
+    std::string    tag;
+    char           vr[2];
+    const VRInfo * info; // explicit VR only
+    std::uint64_t  size, length;
+
+    bool
+    IsPixelData() const
+    {
+      return group == 0x7FE0 && element == 0x0010;
+    }
+    bool
+    HasVR(const char * name) const
+    {
+      return std::memcmp(vr, name, 2) == 0;
+    }
+  };
+
   // Data elements from `pos`: to `end`, or (delimited) to an item delimiter, or (top) to the pixel
   // data or the end of the file. Returns the position after them.
   std::uint64_t
@@ -288,57 +309,21 @@ private:
         return pos;
       }
       Need(pos, 8, "a data element");
-      const std::uint16_t group = U16(pos), element = U16(pos + 2);
-      const std::string   tag = TagText(group, element);
-      if (group == 0xFFFE)
+      if (U16(pos) == 0xFFFE)
       {
-        if (delimited && element == 0xE00D)
+        if (delimited && U16(pos + 2) == 0xE00D)
         {
           return pos + 8;
         }
-        throw Malformed{ "item tag " + tag + " where a data element belongs, at byte " + std::to_string(pos) };
+        throw Malformed{ "item tag " + TagText(U16(pos), U16(pos + 2)) + " where a data element belongs, at byte " +
+                         std::to_string(pos) };
       }
-      if (group == 0x00FF && element == 0x4AA5)
-      {
-        throw Malformed{ "element " + tag + " (GDCM reads it as pixel data of a broken writer)" };
-      }
-      char           vr[2] = { 0, 0 };
-      const VRInfo * info = nullptr;
-      std::uint64_t  header = 8, length = 0;
-      if (explicitVR)
-      {
-        std::memcpy(vr, m_Data + pos + 4, 2);
-        info = FindVR(vr);
-        if (!info)
-        {
-          throw Malformed{ "element " + tag + " at byte " + std::to_string(pos) + " has no valid VR" };
-        }
-        if (const std::string expected = top ? WrongImageAttributeVR(group, element, vr) : std::string();
-            !expected.empty())
-        {
-          throw Malformed{ "element " + tag + " has VR " + std::string(vr, 2) + " where " + expected +
-                           " belongs (GDCM asserts on it)" };
-        }
-        if (info->longForm)
-        {
-          Need(pos, 12, "a data element");
-          header = 12;
-          length = U32(pos + 8);
-        }
-        else
-        {
-          length = U16(pos + 6);
-        }
-      }
-      else
-      {
-        length = U32(pos + 4);
-      }
-      const std::uint64_t value = pos + header;
-      if (top && group == 0x7FE0 && element == 0x0010)
+      const ElementHeader h = Header(pos, explicitVR, top);
+      const std::uint64_t value = pos + h.size;
+      if (top && h.IsPixelData())
       {
         // GDCM reads the elements after the pixel data too: walk them as well.
-        const std::uint64_t after = PixelData(value, length, explicitVR ? std::string(vr, 2) : std::string());
+        const std::uint64_t after = PixelData(value, h.length, explicitVR ? std::string(h.vr, 2) : std::string());
         if (after >= m_FileSize)
         {
           return value;
@@ -346,47 +331,102 @@ private:
         pos = after;
         continue;
       }
-      if (length == Undefined && group == 0x7FE0 && element == 0x0010)
+      if (h.length == Undefined)
       {
-        pos = Fragments(value, nullptr); // an icon's compressed pixel data, inside an item
+        pos = UndefinedLengthValue(h, value, explicitVR, depth);
         continue;
       }
-      if (length == Undefined)
+      CheckDefinedLength(h, pos, value, !top && !delimited ? end : m_FileSize);
+      if (explicitVR && h.HasVR("SQ"))
       {
-        const bool sequence = !explicitVR || std::memcmp(vr, "SQ", 2) == 0;
-        const bool unknown = explicitVR && std::memcmp(vr, "UN", 2) == 0;
-        if (!sequence && !unknown)
-        {
-          throw Malformed{ "element " + tag + " of VR " + std::string(vr, 2) + " has an undefined length" };
-        }
-        // A UN of undefined length holds implicit VR items (CP 246).
-        pos = Sequence(value, 0, true, unknown ? false : explicitVR, depth + 1);
-        continue;
+        Sequence(value, value + h.length, false, explicitVR, depth + 1);
       }
-      if (length % 2 != 0)
+      pos = value + h.length;
+    }
+  }
+
+  // The header of the data element at `pos` (not an item tag), its VR checked in explicit VR.
+  ElementHeader
+  Header(std::uint64_t pos, bool explicitVR, bool top)
+  {
+    ElementHeader h{ U16(pos), U16(pos + 2), TagText(U16(pos), U16(pos + 2)), { 0, 0 }, nullptr, 8, 0 };
+    if (h.group == 0x00FF && h.element == 0x4AA5)
+    {
+      throw Malformed{ "element " + h.tag + " (GDCM reads it as pixel data of a broken writer)" };
+    }
+    if (!explicitVR)
+    {
+      h.length = U32(pos + 4);
+      return h;
+    }
+    std::memcpy(h.vr, m_Data + pos + 4, 2);
+    h.info = FindVR(h.vr);
+    if (!h.info)
+    {
+      throw Malformed{ "element " + h.tag + " at byte " + std::to_string(pos) + " has no valid VR" };
+    }
+    if (const std::string expected = top ? WrongImageAttributeVR(h.group, h.element, h.vr) : std::string();
+        !expected.empty())
+    {
+      throw Malformed{ "element " + h.tag + " has VR " + std::string(h.vr, 2) + " where " + expected +
+                       " belongs (GDCM asserts on it)" };
+    }
+    if (h.info->longForm)
+    {
+      Need(pos, 12, "a data element");
+      h.size = 12;
+      h.length = U32(pos + 8);
+    }
+    else
+    {
+      h.length = U16(pos + 6);
+    }
+    return h;
+  }
+
+  // A value of undefined length below the top: an icon's fragments or a delimited sequence.
+  // Returns the position after it.
+  std::uint64_t
+  UndefinedLengthValue(const ElementHeader & h, std::uint64_t value, bool explicitVR, int depth)
+  {
+    if (h.IsPixelData())
+    {
+      return Fragments(value, nullptr); // an icon's compressed pixel data, inside an item
+    }
+    const bool sequence = !explicitVR || h.HasVR("SQ");
+    const bool unknown = explicitVR && h.HasVR("UN");
+    if (!sequence && !unknown)
+    {
+      throw Malformed{ "element " + h.tag + " of VR " + std::string(h.vr, 2) + " has an undefined length" };
+    }
+    // A UN of undefined length holds implicit VR items (CP 246).
+    return Sequence(value, 0, true, unknown ? false : explicitVR, depth + 1);
+  }
+
+  // A defined length must be even, a multiple of the VR's value size and end within `limit`
+  // (the enclosing item's end, else the file's).
+  void
+  CheckDefinedLength(const ElementHeader & h, std::uint64_t pos, std::uint64_t value, std::uint64_t limit) const
+  {
+    const std::uint64_t length = h.length;
+    if (length % 2 != 0)
+    {
+      throw Malformed{ "element " + h.tag + " has an odd length (" + std::to_string(length) +
+                       "); DICOM values have even lengths" };
+    }
+    if (const unsigned size = h.info ? h.info->valueSize : 0)
+    {
+      if (length % size != 0)
       {
-        throw Malformed{ "element " + tag + " has an odd length (" + std::to_string(length) +
-                         "); DICOM values have even lengths" };
+        throw Malformed{ "element " + h.tag + " of VR " + std::string(h.vr, 2) + " has " + std::to_string(length) +
+                         " bytes, not a multiple of " + std::to_string(size) };
       }
-      if (const unsigned size = info ? info->valueSize : 0)
-      {
-        if (length % size != 0)
-        {
-          throw Malformed{ "element " + tag + " of VR " + std::string(vr, 2) + " has " + std::to_string(length) +
-                           " bytes, not a multiple of " + std::to_string(size) };
-        }
-      }
-      if ((!top && !delimited && value + length > end) || value + length > m_FileSize)
-      {
-        throw Malformed{ "element " + tag + " at byte " + std::to_string(pos) + " declares " + std::to_string(length) +
-                         " bytes, more than " +
-                         (value + length > m_FileSize ? std::string("the file") : std::string("its item")) + " holds" };
-      }
-      if (explicitVR && std::memcmp(vr, "SQ", 2) == 0)
-      {
-        Sequence(value, value + length, false, explicitVR, depth + 1);
-      }
-      pos = value + length;
+    }
+    if (value + length > limit || value + length > m_FileSize)
+    {
+      throw Malformed{ "element " + h.tag + " at byte " + std::to_string(pos) + " declares " + std::to_string(length) +
+                       " bytes, more than " +
+                       (value + length > m_FileSize ? std::string("the file") : std::string("its item")) + " holds" };
     }
   }
 
