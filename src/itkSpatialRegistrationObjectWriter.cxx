@@ -104,6 +104,217 @@ Fail(const std::string & message)
 {
   throw ExceptionObject(__FILE__, __LINE__, message, ITK_LOCATION);
 }
+/** The identity of the object written: its UIDs, the robot's frame and when it was made. */
+struct ObjectIdentity
+{
+  std::string robotFrame, sopInstanceUID, seriesInstanceUID, date, time;
+};
+
+/** A RIGID registration matrix must be finite, a rotation (no reflection) and a translation. */
+void
+CheckRigid(const SpatialRegistrationObjectWriter::TransformType & transform, const std::string & where)
+{
+  const auto &       m = transform.GetMatrix();
+  vnl_matrix<double> rotation = m.GetVnlMatrix().as_matrix();
+  bool               finite = true;
+  for (unsigned int r = 0; r < 3; ++r)
+  {
+    finite = finite && std::isfinite(transform.GetOffset()[r]);
+    for (unsigned int c = 0; c < 3; ++c)
+    {
+      finite = finite && std::isfinite(m(r, c));
+    }
+  }
+  const double deviation =
+    (rotation.transpose() * rotation - vnl_matrix<double>(3, 3).set_identity()).absolute_value_max();
+  if (!finite || !(deviation <= 1e-6) || vnl_det(m.GetVnlMatrix()) < 0)
+  {
+    Fail(where + ": the transform is not a rigid motion (a RIGID matrix must be a rotation and a translation)");
+  }
+}
+
+/** The registered series must be given with valid UIDs, and the robot's frame (if set) be a
+ * valid UID other than the image's own frame. */
+void
+CheckSeries(const DicomSeriesReference & s, const std::string & robotFrame, const std::string & where)
+{
+  if (s.seriesInstanceUID.empty() || s.studyInstanceUID.empty() || s.instances.empty())
+  {
+    Fail(where + ": the registered series is not given (its study and series UIDs and instances)");
+  }
+  for (const std::string & uid : { s.seriesInstanceUID, s.studyInstanceUID })
+  {
+    if (!gdcm::UIDGenerator::IsValid(uid.c_str()))
+    {
+      Fail(where + ": \"" + uid + "\" of the registered series is not a valid UID");
+    }
+  }
+  if (!robotFrame.empty() && !gdcm::UIDGenerator::IsValid(robotFrame.c_str()))
+  {
+    Fail(where + ": \"" + robotFrame + "\" is not a valid UID (digits and dots, at most 64 characters)");
+  }
+  if (!robotFrame.empty() && robotFrame == s.frameOfReferenceUID)
+  {
+    Fail(where + ": the robot's frame of reference cannot be the image's own (" + s.frameOfReferenceUID + ")");
+  }
+}
+
+/** The SOP Common module. */
+void
+PutSopCommon(gdcm::DataSet & ds, const DicomSeriesReference & s, const ObjectIdentity & id)
+{
+  if (!s.specificCharacterSet.empty())
+  {
+    Put(ds, 0x0008, 0x0005, gdcm::VR::CS, s.specificCharacterSet);
+  }
+  Put(ds, 0x0008, 0x0012, gdcm::VR::DA, id.date);
+  Put(ds, 0x0008, 0x0013, gdcm::VR::TM, id.time);
+  Put(ds, 0x0008, 0x0016, gdcm::VR::UI, SpatialRegistrationStorage);
+  Put(ds, 0x0008, 0x0018, gdcm::VR::UI, id.sopInstanceUID);
+}
+
+/** The Patient and General Study modules: the registered series' own. */
+void
+PutPatientAndStudy(gdcm::DataSet & ds, const DicomSeriesReference & s)
+{
+  Put(ds, 0x0010, 0x0010, gdcm::VR::PN, s.patientName);
+  Put(ds, 0x0010, 0x0020, gdcm::VR::LO, s.patientID);
+  Put(ds, 0x0010, 0x0030, gdcm::VR::DA, s.patientBirthDate);
+  Put(ds, 0x0010, 0x0040, gdcm::VR::CS, s.patientSex);
+  Put(ds, 0x0020, 0x000d, gdcm::VR::UI, s.studyInstanceUID);
+  Put(ds, 0x0008, 0x0020, gdcm::VR::DA, s.studyDate);
+  Put(ds, 0x0008, 0x0030, gdcm::VR::TM, s.studyTime);
+  Put(ds, 0x0008, 0x0090, gdcm::VR::PN, s.referringPhysicianName);
+  Put(ds, 0x0020, 0x0010, gdcm::VR::SH, s.studyID);
+  Put(ds, 0x0008, 0x0050, gdcm::VR::SH, s.accessionNumber);
+}
+
+/** The General Series and Spatial Registration Series modules. */
+void
+PutSeries(gdcm::DataSet & ds, const DicomSeriesReference & s, const ObjectIdentity & id,
+          const std::string & description)
+{
+  Put(ds, 0x0008, 0x0060, gdcm::VR::CS, "REG");
+  Put(ds, 0x0020, 0x000e, gdcm::VR::UI, id.seriesInstanceUID);
+  Put(ds, 0x0020, 0x0011, gdcm::VR::IS, "");
+  Put(ds, 0x0020, 0x0060, gdcm::VR::CS, s.laterality); // type 2C: the series' own, empty when unknown
+  Put(ds, 0x0008, 0x103e, gdcm::VR::LO, description);
+}
+
+/** The Frame of Reference module (the robot's, the Registered RCS) and General Equipment. */
+void
+PutFrameOfReferenceAndEquipment(gdcm::DataSet & ds, const ObjectIdentity & id, const std::string & softwareVersions)
+{
+  Put(ds, 0x0020, 0x0052, gdcm::VR::UI, id.robotFrame);
+  Put(ds, 0x0020, 0x1040, gdcm::VR::LO, "");
+  Put(ds, 0x0008, 0x0070, gdcm::VR::LO, "CurveFiducialRegistration");
+  if (!softwareVersions.empty())
+  {
+    Put(ds, 0x0018, 0x1020, gdcm::VR::LO, softwareVersions);
+  }
+}
+
+/** The Referenced Image Sequence's items: every instance of the registered series. */
+std::vector<gdcm::DataSet>
+ReferencedImages(const DicomSeriesReference & s)
+{
+  std::vector<gdcm::DataSet> images;
+  for (const DicomSeriesReference::Instance & instance : s.instances)
+  {
+    images.push_back(InstanceReference(instance));
+  }
+  return images;
+}
+
+/** A Matrix Registration Sequence item: robot_from_image as a RIGID matrix, by fiducial alignment. */
+gdcm::DataSet
+MatrixRegistration(const SpatialRegistrationObjectWriter::MatrixType & robotFromImage)
+{
+  gdcm::DataSet matrix;
+  std::string   values;
+  for (unsigned int r = 0; r < 4; ++r)
+  {
+    for (unsigned int c = 0; c < 4; ++c)
+    {
+      values += (values.empty() ? "" : "\\") + DecimalString(robotFromImage(r, c));
+    }
+  }
+  Put(matrix, 0x3006, 0x00c6, gdcm::VR::DS, values);
+  Put(matrix, 0x0070, 0x030c, gdcm::VR::CS, "RIGID");
+  gdcm::DataSet method;
+  Put(method, 0x0008, 0x0100, gdcm::VR::SH, "125022");
+  Put(method, 0x0008, 0x0102, gdcm::VR::SH, "DCM");
+  Put(method, 0x0008, 0x0104, gdcm::VR::LO, "Fiducial Alignment");
+  gdcm::DataSet registration;
+  Put(registration, 0x3006, 0x00c8, gdcm::VR::LO, "robot_from_image: patient LPS mm to robot mm");
+  PutSequence(registration, 0x0070, 0x030d, { method });
+  PutSequence(registration, 0x0070, 0x030a, { matrix });
+  return registration;
+}
+
+/** The Spatial Registration module, with the Content Identification macro: one registration of
+ * the series' images (in their frame of reference) to the robot's. */
+void
+PutSpatialRegistration(gdcm::DataSet & ds, const DicomSeriesReference & s, const ObjectIdentity & id,
+                       const SpatialRegistrationObjectWriter::MatrixType & robotFromImage,
+                       const std::vector<gdcm::DataSet> &                  images)
+{
+  Put(ds, 0x0008, 0x0023, gdcm::VR::DA, id.date);
+  Put(ds, 0x0008, 0x0033, gdcm::VR::TM, id.time);
+  Put(ds, 0x0020, 0x0013, gdcm::VR::IS, "1");
+  Put(ds, 0x0070, 0x0080, gdcm::VR::CS, "ROBOT_REG");
+  Put(ds, 0x0070, 0x0081, gdcm::VR::LO, "Image series registered to the robot through its fiducial frame");
+  Put(ds, 0x0070, 0x0084, gdcm::VR::PN, "");
+  gdcm::DataSet item;
+  if (!s.frameOfReferenceUID.empty())
+  {
+    Put(item, 0x0020, 0x0052, gdcm::VR::UI, s.frameOfReferenceUID);
+  }
+  PutSequence(item, 0x0008, 0x1140, images);
+  PutSequence(item, 0x0070, 0x0309, { MatrixRegistration(robotFromImage) });
+  PutSequence(ds, 0x0070, 0x0308, { item });
+}
+
+/** The Common Instance Reference module: the series the images are of (same study as this object). */
+void
+PutCommonInstanceReference(gdcm::DataSet & ds, const DicomSeriesReference & s,
+                           const std::vector<gdcm::DataSet> & images)
+{
+  gdcm::DataSet series;
+  Put(series, 0x0020, 0x000e, gdcm::VR::UI, s.seriesInstanceUID);
+  PutSequence(series, 0x0008, 0x114a, images);
+  PutSequence(ds, 0x0008, 0x1115, { series });
+}
+
+/** Writes the file through a temporary sibling, renamed into place once whole. */
+void
+WriteAtomically(gdcm::Writer & writer, const std::string & fileName, const std::string & where)
+{
+  // Through our own stream: GDCM's SetFileName asserts (aborts) when the file cannot be opened.
+  const std::string temporary = cfr::TemporarySibling(fileName);
+  std::ofstream     out(temporary, std::ios::binary);
+  bool              written = false;
+  if (out)
+  {
+    writer.SetStream(out);
+    written = writer.Write();
+    out.close();
+    written = written && !out.fail();
+  }
+  if (!written)
+  {
+    std::remove(temporary.c_str());
+    Fail("cannot write " + where + ": check that its directory exists and is writable");
+  }
+  try
+  {
+    cfr::CommitTemporary(temporary, fileName);
+  }
+  catch (const std::exception & e)
+  {
+    Fail(e.what());
+  }
+}
 } // namespace
 
 void
@@ -152,161 +363,30 @@ SpatialRegistrationObjectWriter::Write()
   {
     Fail(where + ": no transform");
   }
-  const auto &       m = m_Transform->GetMatrix();
-  vnl_matrix<double> rotation = m.GetVnlMatrix().as_matrix();
-  bool               finite = true;
-  for (unsigned int r = 0; r < 3; ++r)
-  {
-    finite = finite && std::isfinite(m_Transform->GetOffset()[r]);
-    for (unsigned int c = 0; c < 3; ++c)
-    {
-      finite = finite && std::isfinite(m(r, c));
-    }
-  }
-  const double deviation =
-    (rotation.transpose() * rotation - vnl_matrix<double>(3, 3).set_identity()).absolute_value_max();
-  if (!finite || !(deviation <= 1e-6) || vnl_det(m.GetVnlMatrix()) < 0)
-  {
-    Fail(where + ": the transform is not a rigid motion (a RIGID matrix must be a rotation and a translation)");
-  }
-  const DicomSeriesReference & s = m_Series;
-  if (s.seriesInstanceUID.empty() || s.studyInstanceUID.empty() || s.instances.empty())
-  {
-    Fail(where + ": the registered series is not given (its study and series UIDs and instances)");
-  }
-  for (const std::string & uid : { s.seriesInstanceUID, s.studyInstanceUID })
-  {
-    if (!gdcm::UIDGenerator::IsValid(uid.c_str()))
-    {
-      Fail(where + ": \"" + uid + "\" of the registered series is not a valid UID");
-    }
-  }
-  if (!m_RobotFrameOfReferenceUID.empty() && !gdcm::UIDGenerator::IsValid(m_RobotFrameOfReferenceUID.c_str()))
-  {
-    Fail(where + ": \"" + m_RobotFrameOfReferenceUID +
-         "\" is not a valid UID (digits and dots, at most 64 characters)");
-  }
-  if (!m_RobotFrameOfReferenceUID.empty() && m_RobotFrameOfReferenceUID == s.frameOfReferenceUID)
-  {
-    Fail(where + ": the robot's frame of reference cannot be the image's own (" + s.frameOfReferenceUID + ")");
-  }
-  const std::string robotFrame = m_RobotFrameOfReferenceUID.empty() ? NewUID() : m_RobotFrameOfReferenceUID;
-  const std::string sopInstanceUID = NewUID(), seriesInstanceUID = NewUID();
-  const std::string date = Now("%Y%m%d"), time = Now("%H%M%S");
+  CheckRigid(*m_Transform, where);
+  CheckSeries(m_Series, m_RobotFrameOfReferenceUID, where);
+  ObjectIdentity id;
+  id.robotFrame = m_RobotFrameOfReferenceUID.empty() ? NewUID() : m_RobotFrameOfReferenceUID;
+  id.sopInstanceUID = NewUID();
+  id.seriesInstanceUID = NewUID();
+  id.date = Now("%Y%m%d");
+  id.time = Now("%H%M%S");
 
   gdcm::Writer writer; // owns the file it writes (it keeps a smart pointer to it)
   gdcm::File & file = writer.GetFile();
   file.GetHeader().SetDataSetTransferSyntax(gdcm::TransferSyntax::ExplicitVRLittleEndian);
-  gdcm::DataSet & ds = file.GetDataSet();
-  // SOP Common
-  if (!s.specificCharacterSet.empty())
-  {
-    Put(ds, 0x0008, 0x0005, gdcm::VR::CS, s.specificCharacterSet);
-  }
-  Put(ds, 0x0008, 0x0012, gdcm::VR::DA, date);
-  Put(ds, 0x0008, 0x0013, gdcm::VR::TM, time);
-  Put(ds, 0x0008, 0x0016, gdcm::VR::UI, SpatialRegistrationStorage);
-  Put(ds, 0x0008, 0x0018, gdcm::VR::UI, sopInstanceUID);
-  // Patient and General Study: the registered series' own.
-  Put(ds, 0x0010, 0x0010, gdcm::VR::PN, s.patientName);
-  Put(ds, 0x0010, 0x0020, gdcm::VR::LO, s.patientID);
-  Put(ds, 0x0010, 0x0030, gdcm::VR::DA, s.patientBirthDate);
-  Put(ds, 0x0010, 0x0040, gdcm::VR::CS, s.patientSex);
-  Put(ds, 0x0020, 0x000d, gdcm::VR::UI, s.studyInstanceUID);
-  Put(ds, 0x0008, 0x0020, gdcm::VR::DA, s.studyDate);
-  Put(ds, 0x0008, 0x0030, gdcm::VR::TM, s.studyTime);
-  Put(ds, 0x0008, 0x0090, gdcm::VR::PN, s.referringPhysicianName);
-  Put(ds, 0x0020, 0x0010, gdcm::VR::SH, s.studyID);
-  Put(ds, 0x0008, 0x0050, gdcm::VR::SH, s.accessionNumber);
-  // General Series, Spatial Registration Series
-  Put(ds, 0x0008, 0x0060, gdcm::VR::CS, "REG");
-  Put(ds, 0x0020, 0x000e, gdcm::VR::UI, seriesInstanceUID);
-  Put(ds, 0x0020, 0x0011, gdcm::VR::IS, "");
-  Put(ds, 0x0020, 0x0060, gdcm::VR::CS, s.laterality); // type 2C: the series' own, empty when unknown
-  Put(ds, 0x0008, 0x103e, gdcm::VR::LO, m_SeriesDescription);
-  // Frame of Reference: the robot's, the Registered RCS.
-  Put(ds, 0x0020, 0x0052, gdcm::VR::UI, robotFrame);
-  Put(ds, 0x0020, 0x1040, gdcm::VR::LO, "");
-  // General Equipment
-  Put(ds, 0x0008, 0x0070, gdcm::VR::LO, "CurveFiducialRegistration");
-  if (!m_SoftwareVersions.empty())
-  {
-    Put(ds, 0x0018, 0x1020, gdcm::VR::LO, m_SoftwareVersions);
-  }
-  // Spatial Registration, with the Content Identification macro
-  Put(ds, 0x0008, 0x0023, gdcm::VR::DA, date);
-  Put(ds, 0x0008, 0x0033, gdcm::VR::TM, time);
-  Put(ds, 0x0020, 0x0013, gdcm::VR::IS, "1");
-  Put(ds, 0x0070, 0x0080, gdcm::VR::CS, "ROBOT_REG");
-  Put(ds, 0x0070, 0x0081, gdcm::VR::LO, "Image series registered to the robot through its fiducial frame");
-  Put(ds, 0x0070, 0x0084, gdcm::VR::PN, "");
-
-  gdcm::DataSet    matrix;
-  const MatrixType robotFromImage = RobotFromImage(m_Transform);
-  std::string      values;
-  for (unsigned int r = 0; r < 4; ++r)
-  {
-    for (unsigned int c = 0; c < 4; ++c)
-    {
-      values += (values.empty() ? "" : "\\") + DecimalString(robotFromImage(r, c));
-    }
-  }
-  Put(matrix, 0x3006, 0x00c6, gdcm::VR::DS, values);
-  Put(matrix, 0x0070, 0x030c, gdcm::VR::CS, "RIGID");
-  gdcm::DataSet method;
-  Put(method, 0x0008, 0x0100, gdcm::VR::SH, "125022");
-  Put(method, 0x0008, 0x0102, gdcm::VR::SH, "DCM");
-  Put(method, 0x0008, 0x0104, gdcm::VR::LO, "Fiducial Alignment");
-  gdcm::DataSet registration;
-  Put(registration, 0x3006, 0x00c8, gdcm::VR::LO, "robot_from_image: patient LPS mm to robot mm");
-  PutSequence(registration, 0x0070, 0x030d, { method });
-  PutSequence(registration, 0x0070, 0x030a, { matrix });
-  std::vector<gdcm::DataSet> images;
-  for (const DicomSeriesReference::Instance & instance : s.instances)
-  {
-    images.push_back(InstanceReference(instance));
-  }
-  gdcm::DataSet item;
-  if (!s.frameOfReferenceUID.empty())
-  {
-    Put(item, 0x0020, 0x0052, gdcm::VR::UI, s.frameOfReferenceUID);
-  }
-  PutSequence(item, 0x0008, 0x1140, images);
-  PutSequence(item, 0x0070, 0x0309, { registration });
-  PutSequence(ds, 0x0070, 0x0308, { item });
-  // Common Instance Reference: the series the images are of (same study as this object).
-  gdcm::DataSet series;
-  Put(series, 0x0020, 0x000e, gdcm::VR::UI, s.seriesInstanceUID);
-  PutSequence(series, 0x0008, 0x114a, images);
-  PutSequence(ds, 0x0008, 0x1115, { series });
-
-  // Through our own stream: GDCM's SetFileName asserts (aborts) when the file cannot be opened.
-  const std::string temporary = cfr::TemporarySibling(m_FileName);
-  std::ofstream     out(temporary, std::ios::binary);
-  bool              written = false;
-  if (out)
-  {
-    writer.SetStream(out);
-    written = writer.Write();
-    out.close();
-    written = written && !out.fail();
-  }
-  if (!written)
-  {
-    std::remove(temporary.c_str());
-    Fail("cannot write " + where + ": check that its directory exists and is writable");
-  }
-  try
-  {
-    cfr::CommitTemporary(temporary, m_FileName);
-  }
-  catch (const std::exception & e)
-  {
-    Fail(e.what());
-  }
-  m_RobotFrameOfReferenceUID = robotFrame;
-  m_SOPInstanceUID = sopInstanceUID;
-  m_SeriesInstanceUID = seriesInstanceUID;
+  gdcm::DataSet &                  ds = file.GetDataSet();
+  const std::vector<gdcm::DataSet> images = ReferencedImages(m_Series);
+  PutSopCommon(ds, m_Series, id);
+  PutPatientAndStudy(ds, m_Series);
+  PutSeries(ds, m_Series, id, m_SeriesDescription);
+  PutFrameOfReferenceAndEquipment(ds, id, m_SoftwareVersions);
+  PutSpatialRegistration(ds, m_Series, id, RobotFromImage(m_Transform), images);
+  PutCommonInstanceReference(ds, m_Series, images);
+  WriteAtomically(writer, m_FileName, where);
+  m_RobotFrameOfReferenceUID = id.robotFrame;
+  m_SOPInstanceUID = id.sopInstanceUID;
+  m_SeriesInstanceUID = id.seriesInstanceUID;
 }
 
 void
