@@ -61,6 +61,12 @@ namespace itk
  *
  * Write the volume with WriteDicomSeries or WriteCurveFiducialImage
  * (itkCurveFiducialImageFile.h), the truth with WriteTruth.
+ *
+ * Its parts, private to the library (src/, namespace CurveFiducialPhantomDetail): the scene
+ * (itkCurveFiducialPhantomScene: grid, sampled curves, device body, solids), the distractors
+ * (itkCurveFiducialPhantomDistractors: bones, calcifications, air bubbles, metal streaks), the
+ * slice renderer (itkCurveFiducialPhantomSliceRenderer: tubes, partial volume, noise) and the
+ * truth file (itkCurveFiducialPhantomTruth).
  * \ingroup CurveFiducialRegistration
  */
 class CurveFiducialPhantomGenerator : public Object

@@ -54,6 +54,10 @@ set(CurveFiducialRegistration_SRCS
   itkFiducialCandidateSet.cxx
   itkCurveFiducialRegistrationFilter.cxx
   itkCurveFiducialPhantomGenerator.cxx
+  itkCurveFiducialPhantomScene.cxx
+  itkCurveFiducialPhantomDistractors.cxx
+  itkCurveFiducialPhantomSliceRenderer.cxx
+  itkCurveFiducialPhantomTruth.cxx
   itkCurveFiducialQCPicture.cxx
   itkStreamedImageFileWriter.cxx
   itkDicomSeriesReference.cxx
