@@ -173,6 +173,17 @@ private:
   void
   InputAxesGrid(const TransformType & robotFromImage, typename OutputImageType::SizeType & size, PointType & origin,
                 typename OutputImageType::SpacingType & spacing, typename OutputImageType::DirectionType & axes);
+  /** The linear part R of robot_from_image (a linear transform), checked to be a rotation. */
+  vnl_matrix_fixed<double, 3, 3>
+  RigidLinearPart(const TransformType & robotFromImage) const;
+  /** The Input grid's cells [first, last] per image axis (of `step` input voxels) cut to the
+   * clip box; throws if they do not overlap. */
+  void
+  ClipCells(const double step[3], IndexValueType first[3], IndexValueType last[3]) const;
+  /** True if LinearThreadedGenerateData inlines the interpolation: ITK's own linear
+   * interpolator, no extrapolator, arithmetic pixels. */
+  bool
+  InterpolatesInline() const;
 
   GridAxesEnum m_GridAxes = GridAxesEnum::Input;
   double       m_IsotropicSpacing = 0.0;

@@ -131,13 +131,11 @@ ResampleIntoRobotFrameImageFilter<TInputImage, TOutputImage>::RobotAxesGrid(
 }
 
 template <typename TInputImage, typename TOutputImage>
-void
-ResampleIntoRobotFrameImageFilter<TInputImage, TOutputImage>::InputAxesGrid(
-  const TransformType & robotFromImage, typename OutputImageType::SizeType & size, PointType & origin,
-  typename OutputImageType::SpacingType & outSpacing, typename OutputImageType::DirectionType & axes)
+vnl_matrix_fixed<double, 3, 3>
+ResampleIntoRobotFrameImageFilter<TInputImage, TOutputImage>::RigidLinearPart(
+  const TransformType & robotFromImage) const
 {
   const InputImageType * image = this->GetInput();
-  const TransformType *  imageFromRobot = this->GetTransform();
   // R, the linear part of robot_from_image (the transform is linear: checked before).
   const auto                     base = image->GetOrigin();
   const auto                     moved = robotFromImage.TransformPoint(base);
@@ -157,10 +155,68 @@ ResampleIntoRobotFrameImageFilter<TInputImage, TOutputImage>::InputAxesGrid(
   {
     itkExceptionMacro("the Input grid (the input's voxels placed in robot coordinates) needs a rigid image_from_robot "
                       "transform; this "
-                      << imageFromRobot->GetNameOfClass() << " scales or shears (|RᵀR − I| = " << notRigid
+                      << this->GetTransform()->GetNameOfClass() << " scales or shears (|RᵀR − I| = " << notRigid
                       << "): use GridAxes Robot (interpolated)");
   }
-  axes = typename OutputImageType::DirectionType(R * image->GetDirection().GetVnlMatrix());
+  return R;
+}
+
+template <typename TInputImage, typename TOutputImage>
+void
+ResampleIntoRobotFrameImageFilter<TInputImage, TOutputImage>::ClipCells(const double step[3], IndexValueType first[3],
+                                                                        IndexValueType last[3]) const
+{
+  const InputImageType * image = this->GetInput();
+  const auto             region = image->GetLargestPossibleRegion();
+  // The box's corners in the grid's cells (a cell k spans [k, k + 1)), bounded, intersected.
+  double lo[3], hi[3];
+  std::fill(lo, lo + 3, std::numeric_limits<double>::infinity());
+  std::fill(hi, hi + 3, -std::numeric_limits<double>::infinity());
+  for (int corner = 0; corner < 8; ++corner)
+  {
+    PointType q;
+    for (unsigned d = 0; d < 3; ++d)
+    {
+      q[d] = (corner >> d) & 1 ? m_ClipUpper[d] : m_ClipLower[d];
+    }
+    ContinuousIndex<double, 3> ci;
+    image->TransformPhysicalPointToContinuousIndex(this->GetTransform()->TransformPoint(q), ci);
+    for (unsigned d = 0; d < 3; ++d)
+    {
+      const double cell = (ci[d] - (double(region.GetIndex()[d]) - 0.5)) / step[d];
+      lo[d] = std::min(lo[d], cell);
+      hi[d] = std::max(hi[d], cell);
+    }
+  }
+  bool overlap = true;
+  for (unsigned d = 0; d < 3; ++d)
+  {
+    // (less a rounding error: a box edge on a cell boundary does not take the next cell)
+    const double from = std::max(double(first[d]), std::floor(lo[d] + 1e-9));
+    const double to = std::min(double(last[d]), std::ceil(hi[d] - 1e-9) - 1);
+    overlap = overlap && from <= to;
+    if (overlap)
+    {
+      first[d] = static_cast<IndexValueType>(from);
+      last[d] = static_cast<IndexValueType>(to);
+    }
+  }
+  if (!overlap)
+  {
+    itkExceptionMacro("the clip box [" << m_ClipLower << ", " << m_ClipUpper
+                                       << "] (robot coordinates, mm) does not overlap the image");
+  }
+}
+
+template <typename TInputImage, typename TOutputImage>
+void
+ResampleIntoRobotFrameImageFilter<TInputImage, TOutputImage>::InputAxesGrid(
+  const TransformType & robotFromImage, typename OutputImageType::SizeType & size, PointType & origin,
+  typename OutputImageType::SpacingType & outSpacing, typename OutputImageType::DirectionType & axes)
+{
+  const InputImageType * image = this->GetInput();
+  axes = typename OutputImageType::DirectionType(this->RigidLinearPart(robotFromImage) *
+                                                 image->GetDirection().GetVnlMatrix());
   // The grid's cells along each image axis, from the footprint's corner (index start − 0.5):
   // at the input's spacing exactly its voxels.
   const auto     region = image->GetLargestPossibleRegion();
@@ -178,44 +234,7 @@ ResampleIntoRobotFrameImageFilter<TInputImage, TOutputImage>::InputAxesGrid(
   }
   if (m_UseClipBox)
   {
-    // The box's corners in the grid's cells (a cell k spans [k, k + 1)), bounded, intersected.
-    double lo[3], hi[3];
-    std::fill(lo, lo + 3, std::numeric_limits<double>::infinity());
-    std::fill(hi, hi + 3, -std::numeric_limits<double>::infinity());
-    for (int corner = 0; corner < 8; ++corner)
-    {
-      PointType q;
-      for (unsigned d = 0; d < 3; ++d)
-      {
-        q[d] = (corner >> d) & 1 ? m_ClipUpper[d] : m_ClipLower[d];
-      }
-      ContinuousIndex<double, 3> ci;
-      image->TransformPhysicalPointToContinuousIndex(imageFromRobot->TransformPoint(q), ci);
-      for (unsigned d = 0; d < 3; ++d)
-      {
-        const double cell = (ci[d] - (double(region.GetIndex()[d]) - 0.5)) / step[d];
-        lo[d] = std::min(lo[d], cell);
-        hi[d] = std::max(hi[d], cell);
-      }
-    }
-    bool overlap = true;
-    for (unsigned d = 0; d < 3; ++d)
-    {
-      // (less a rounding error: a box edge on a cell boundary does not take the next cell)
-      const double from = std::max(double(first[d]), std::floor(lo[d] + 1e-9));
-      const double to = std::min(double(last[d]), std::ceil(hi[d] - 1e-9) - 1);
-      overlap = overlap && from <= to;
-      if (overlap)
-      {
-        first[d] = static_cast<IndexValueType>(from);
-        last[d] = static_cast<IndexValueType>(to);
-      }
-    }
-    if (!overlap)
-    {
-      itkExceptionMacro("the clip box [" << m_ClipLower << ", " << m_ClipUpper
-                                         << "] (robot coordinates, mm) does not overlap the image");
-    }
+    this->ClipCells(step, first, last);
   }
   ContinuousIndex<double, 3> corner; // the first cell's centre, in input indices
   for (unsigned d = 0; d < 3; ++d)
@@ -275,94 +294,130 @@ ClampToPixel(double value)
          : value >= static_cast<double>(high) ? high
                                               : static_cast<TPixel>(value);
 }
+/** The input's buffer as the inlined interpolation reads it: its index range, its strides,
+ * and ITK's inside test [start − 0.5, end + 0.5). */
+struct BufferBounds
+{
+  IndexValueType start[3], end[3];
+  SizeValueType  stride[3];
+  double         low[3], high[3];
+};
+
+template <typename TRegion>
+BufferBounds
+BoundsOfBuffer(const TRegion & buffered)
+{
+  BufferBounds b{};
+  b.stride[0] = 1;
+  b.stride[1] = buffered.GetSize()[0];
+  b.stride[2] = buffered.GetSize()[0] * buffered.GetSize()[1];
+  for (unsigned j = 0; j < 3; ++j)
+  {
+    b.start[j] = buffered.GetIndex()[j];
+    b.end[j] = b.start[j] + static_cast<IndexValueType>(buffered.GetSize()[j]) - 1;
+    b.low[j] = static_cast<double>(b.start[j] - 0.5);
+    b.high[j] = static_cast<double>(b.end[j] + 0.5);
+  }
+  return b;
+}
+
+/** An output scan line: its ends (x at the largest region's start and one past its end) in
+ * input continuous indices, the stretch of x where it can be inside the input, its row. */
+template <typename TPixel>
+struct ScanLine
+{
+  ContinuousIndex<double, 3> a, b;
+  IndexValueType             inFirst, inLast;
+  TPixel *                   row; // indexed by the output's x index
+};
+
+/** The line's ends and the stretch of [first, first + count) where it can be inside, as
+ * ResampleImageFilter computes them (independent of threading and streaming): each axis's
+ * bounds solved for the pixel, a pixel wider each side (the exact test per pixel decides). */
+template <typename TOutputImage, typename TInputImage, typename TTransform>
+ScanLine<typename TOutputImage::PixelType>
+MakeScanLine(TOutputImage * output, const TInputImage * input, const TTransform * transform,
+             const BufferBounds & bounds, IndexValueType y, IndexValueType z, IndexValueType first,
+             IndexValueType count)
+{
+  const auto &                               largest = output->GetLargestPossibleRegion();
+  const double                               n = static_cast<double>(largest.GetSize(0));
+  ScanLine<typename TOutputImage::PixelType> line;
+  typename TOutputImage::IndexType           index = { { largest.GetIndex(0), y, z } };
+  typename TOutputImage::PointType           point;
+  output->TransformIndexToPhysicalPoint(index, point);
+  input->TransformPhysicalPointToContinuousIndex(transform->TransformPoint(point), line.a);
+  index[0] += largest.GetSize(0);
+  output->TransformIndexToPhysicalPoint(index, point);
+  input->TransformPhysicalPointToContinuousIndex(transform->TransformPoint(point), line.b);
+  double from = -std::numeric_limits<double>::infinity(), to = std::numeric_limits<double>::infinity();
+  for (unsigned j = 0; j < 3; ++j)
+  {
+    const double slope = (line.b[j] - line.a[j]) / n;
+    if (slope == 0)
+    {
+      if (!(line.a[j] >= bounds.low[j] && line.a[j] < bounds.high[j]))
+      {
+        from = std::numeric_limits<double>::infinity();
+      }
+      continue;
+    }
+    const double t0 = (bounds.low[j] - line.a[j]) / slope, t1 = (bounds.high[j] - line.a[j]) / slope;
+    from = std::max(from, std::min(t0, t1));
+    to = std::min(to, std::max(t0, t1));
+  }
+  const double origin = static_cast<double>(largest.GetIndex(0));
+  line.inFirst = line.inLast = first + count; // empty
+  if (from <= to)
+  {
+    line.inFirst =
+      static_cast<IndexValueType>(std::clamp(std::floor(origin + from) - 1, double(first), double(first + count)));
+    line.inLast =
+      static_cast<IndexValueType>(std::clamp(std::ceil(origin + to) + 2, double(first), double(first + count)));
+  }
+  index[0] = first;
+  line.row = output->GetBufferPointer() + output->ComputeOffset(index) - first;
+  return line;
+}
 } // namespace CurveFiducialDetail
+
+template <typename TInputImage, typename TOutputImage>
+bool
+ResampleIntoRobotFrameImageFilter<TInputImage, TOutputImage>::InterpolatesInline() const
+{
+  using LinearType = LinearInterpolateImageFunction<InputImageType, double>;
+  const auto * interpolator = dynamic_cast<const LinearType *>(this->GetInterpolator());
+  return interpolator && typeid(*interpolator) == typeid(LinearType) && !this->GetExtrapolator() &&
+         std::is_arithmetic<typename OutputImageType::PixelType>::value &&
+         std::is_arithmetic<typename InputImageType::PixelType>::value;
+}
 
 template <typename TInputImage, typename TOutputImage>
 void
 ResampleIntoRobotFrameImageFilter<TInputImage, TOutputImage>::LinearThreadedGenerateData(
   const typename Superclass::OutputImageRegionType & outputRegionForThread)
 {
-  using LinearType = LinearInterpolateImageFunction<InputImageType, double>;
   using OutputPixel = typename OutputImageType::PixelType;
-  const auto * interpolator = dynamic_cast<const LinearType *>(this->GetInterpolator());
-  if (!interpolator || typeid(*interpolator) != typeid(LinearType) || this->GetExtrapolator() ||
-      !std::is_arithmetic<OutputPixel>::value || !std::is_arithmetic<typename InputImageType::PixelType>::value)
+  if (!this->InterpolatesInline())
   {
     Superclass::LinearThreadedGenerateData(outputRegionForThread);
     return;
   }
-  OutputImageType *      output = this->GetOutput();
-  const InputImageType * input = this->GetInput();
-  const TransformType *  transform = this->GetTransform();
-  const auto             largest = output->GetLargestPossibleRegion();
-  const auto             buffered = input->GetBufferedRegion();
-  const OutputPixel      fill = this->GetDefaultPixelValue();
-  IndexValueType         start[3], end[3];
-  SizeValueType          stride[3] = { 1, buffered.GetSize()[0], buffered.GetSize()[0] * buffered.GetSize()[1] };
-  double                 low[3], high[3]; // ITK's inside test: [start − 0.5, end + 0.5)
-  for (unsigned j = 0; j < 3; ++j)
-  {
-    start[j] = buffered.GetIndex()[j];
-    end[j] = start[j] + static_cast<IndexValueType>(buffered.GetSize()[j]) - 1;
-    low[j] = static_cast<double>(start[j] - 0.5);
-    high[j] = static_cast<double>(end[j] + 0.5);
-  }
-  const auto *          buffer = input->GetBufferPointer();
-  TotalProgressReporter progress(this, output->GetRequestedRegion().GetNumberOfPixels());
-  const double          n = static_cast<double>(largest.GetSize(0));
-  const IndexValueType  first = outputRegionForThread.GetIndex(0);
-  const IndexValueType  count = static_cast<IndexValueType>(outputRegionForThread.GetSize(0));
-  // Each scan line's ends and the stretch where it can be inside the input, as
-  // ResampleImageFilter computes them (independent of threading and streaming).
-  struct Line
-  {
-    ContinuousIndex<double, 3> a, b;
-    IndexValueType             inFirst, inLast;
-    OutputPixel *              row; // indexed by the output's x index
-  };
-  const auto scanLine = [&](IndexValueType y, IndexValueType z) {
-    Line                                 line;
-    typename OutputImageType::IndexType  index = { { largest.GetIndex(0), y, z } };
-    typename Superclass::OutputPointType point;
-    output->TransformIndexToPhysicalPoint(index, point);
-    input->TransformPhysicalPointToContinuousIndex(transform->TransformPoint(point), line.a);
-    index[0] += largest.GetSize(0);
-    output->TransformIndexToPhysicalPoint(index, point);
-    input->TransformPhysicalPointToContinuousIndex(transform->TransformPoint(point), line.b);
-    // Where the line can be inside: each axis's bounds solved for the pixel, a pixel wider
-    // each side (the exact test below still decides every pixel in between).
-    double from = -std::numeric_limits<double>::infinity(), to = std::numeric_limits<double>::infinity();
-    for (unsigned j = 0; j < 3; ++j)
-    {
-      const double slope = (line.b[j] - line.a[j]) / n;
-      if (slope == 0)
-      {
-        if (!(line.a[j] >= low[j] && line.a[j] < high[j]))
-        {
-          from = std::numeric_limits<double>::infinity();
-        }
-        continue;
-      }
-      const double t0 = (low[j] - line.a[j]) / slope, t1 = (high[j] - line.a[j]) / slope;
-      from = std::max(from, std::min(t0, t1));
-      to = std::min(to, std::max(t0, t1));
-    }
-    const double origin = static_cast<double>(largest.GetIndex(0));
-    line.inFirst = line.inLast = first + count; // empty
-    if (from <= to)
-    {
-      line.inFirst =
-        static_cast<IndexValueType>(std::clamp(std::floor(origin + from) - 1, double(first), double(first + count)));
-      line.inLast =
-        static_cast<IndexValueType>(std::clamp(std::ceil(origin + to) + 2, double(first), double(first + count)));
-    }
-    index[0] = first;
-    line.row = output->GetBufferPointer() + output->ComputeOffset(index) - first;
-    return line;
-  };
+  OutputImageType *                       output = this->GetOutput();
+  const InputImageType *                  input = this->GetInput();
+  const TransformType *                   transform = this->GetTransform();
+  const auto                              largest = output->GetLargestPossibleRegion();
+  const OutputPixel                       fill = this->GetDefaultPixelValue();
+  const CurveFiducialDetail::BufferBounds bounds = CurveFiducialDetail::BoundsOfBuffer(input->GetBufferedRegion());
+  const auto *                            buffer = input->GetBufferPointer();
+  TotalProgressReporter                   progress(this, output->GetRequestedRegion().GetNumberOfPixels());
+  const double                            n = static_cast<double>(largest.GetSize(0));
+  const IndexValueType                    first = outputRegionForThread.GetIndex(0);
+  const IndexValueType                    count = static_cast<IndexValueType>(outputRegionForThread.GetSize(0));
+  using Line = CurveFiducialDetail::ScanLine<OutputPixel>;
   // Tiles of lines neighbouring in y and z, done a stretch of x at a time: the lines of a
   // tile read the same input rows, which then stay in cache. Each pixel's value is computed
-  // exactly as before; only the order of the pixels changes.
+  // exactly as ResampleImageFilter's; only the order of the pixels differs.
   constexpr IndexValueType tileY = 8, tileZ = 4, stretch = 64;
   const IndexValueType     y0 = outputRegionForThread.GetIndex(1), y1 = outputRegionForThread.GetUpperIndex()[1] + 1;
   const IndexValueType     z0 = outputRegionForThread.GetIndex(2), z1 = outputRegionForThread.GetUpperIndex()[2] + 1;
@@ -376,7 +431,7 @@ ResampleIntoRobotFrameImageFilter<TInputImage, TOutputImage>::LinearThreadedGene
       {
         for (IndexValueType y = ty; y < std::min(y1, ty + tileY); ++y)
         {
-          lines.push_back(scanLine(y, z));
+          lines.push_back(CurveFiducialDetail::MakeScanLine(output, input, transform, bounds, y, z, first, count));
           const Line & line = lines.back();
           std::fill(line.row + first, line.row + line.inFirst, fill);
           std::fill(line.row + std::max(line.inFirst, line.inLast), line.row + first + count, fill);
@@ -395,10 +450,10 @@ ResampleIntoRobotFrameImageFilter<TInputImage, TOutputImage>::LinearThreadedGene
             for (unsigned j = 0; j < 3; ++j)
             {
               ci[j] = line.a[j] + alpha * (line.b[j] - line.a[j]);
-              inside = inside && ci[j] >= low[j] && ci[j] < high[j];
+              inside = inside && ci[j] >= bounds.low[j] && ci[j] < bounds.high[j];
             }
-            line.row[x] = inside ? CurveFiducialDetail::ClampToPixel<OutputPixel>(
-                                     CurveFiducialDetail::ClampedTrilinear(buffer, start, end, stride, ci))
+            line.row[x] = inside ? CurveFiducialDetail::ClampToPixel<OutputPixel>(CurveFiducialDetail::ClampedTrilinear(
+                                     buffer, bounds.start, bounds.end, bounds.stride, ci))
                                  : fill;
           }
         }
