@@ -60,6 +60,169 @@ MonotoneRoot(const ValueAndDerivative & fd, double lo, double hi)
   fd(lo, flo, unused);
   return MonotoneRoot(fd, lo, hi, flo);
 }
+
+// f(s) = (x(s) − q)·n, the side of the plane {x : (x − q)·n = 0} the curve's point x(s) is on.
+struct PlaneOffset
+{
+  const FiducialCurve & curve;
+  const Vector3 &       q;
+  const Vector3 &       n;
+
+  double
+  Value(double s) const
+  {
+    return (curve.Position(s) - q).dot(n);
+  }
+  void
+  ValueAndSlope(double s, double & value, double & slope) const
+  {
+    Vector3 p, t;
+    curve.PositionAndTangent(s, p, t);
+    value = (p - q).dot(n);
+    slope = t.dot(n);
+  }
+  void
+  SlopeAndCurvature(double s, double & slope, double & curvature) const
+  {
+    Vector3 t, a;
+    curve.TangentAndSecondDerivative(s, t, a);
+    slope = t.dot(n);
+    curvature = a.dot(n);
+  }
+};
+
+// A line's crossing: (p + s a − q)·n = 0 directly; none when the line runs parallel to the plane.
+void
+LineCrossing(const FiducialCurve & line, const Vector3 & q, const Vector3 & n, std::vector<double> & roots)
+{
+  const double an = line.GetDirection().dot(n);
+  if (std::abs(an) < 1e-12 * n.norm())
+  {
+    return;
+  }
+  const double s = (q - line.GetPoint()).dot(n) / an;
+  if (s >= line.GetS0() && s <= line.GetS1())
+  {
+    roots.push_back(s);
+  }
+}
+
+// The root in a piece [a, b] on which f is monotone (f(a) == 0: a itself); `atCut`: fa is
+// ValueAndSlope's value at a, which the root search need not compute again.
+void
+AddMonotoneRoot(const PlaneOffset & f, double a, double b, double fa, double fb, bool atCut,
+                std::vector<double> & roots)
+{
+  const auto ffp = [&f](double s, double & value, double & slope) { f.ValueAndSlope(s, value, slope); };
+  if (fa == 0.0)
+  {
+    roots.push_back(a);
+  }
+  else if (b > a && fb != 0.0 && (fa < 0) != (fb < 0))
+  {
+    roots.push_back(atCut ? MonotoneRoot(ffp, a, b, fa) : MonotoneRoot(ffp, a, b));
+  }
+}
+
+// The cuts that split the helix's [s0, s1] into pieces on which f' is monotone: f'' ∝
+// cos(ω s − β − ψ), ψ = atan2(B, A), vanishes every π/ω.
+std::vector<double>
+MonotoneSlopeCuts(const FiducialCurve & helix, double A, double B)
+{
+  std::vector<double> cuts{ helix.GetS0(), helix.GetS1() };
+  const double        psi = std::atan2(B, A);
+  const double        step = Pi / helix.GetAngularRate();
+  const double        first = (psi + 0.5 * Pi + helix.GetPhase()) / helix.GetAngularRate();
+  for (double s = first + std::ceil((helix.GetS0() - first) / step) * step; s < helix.GetS1(); s += step)
+  {
+    cuts.push_back(s);
+  }
+  std::sort(cuts.begin(), cuts.end());
+  return cuts;
+}
+
+// Where |L| exceeds r (|A| + |B|) at both ends of a piece, with one sign, f has that sign all
+// over it (no root, f nowhere 0), so its cuts need no evaluation and its extremum no search.
+struct FarFromPlane
+{
+  double base, rate, reach, rounding;
+
+  FarFromPlane(const FiducialCurve & helix, const Vector3 & q, const Vector3 & n, double A, double B)
+    : base((helix.GetPoint() - q).dot(n))
+    , rate(helix.GetAxialPitch() * helix.GetDirection().dot(n))
+    , reach(std::abs(helix.GetRadius()) * (std::abs(A) + std::abs(B)))
+    , rounding(1e-9 * n.norm() *
+               (helix.GetPoint().norm() + q.norm() + 2 * std::abs(helix.GetRadius()) +
+                std::abs(helix.GetAxialPitch()) * std::max(std::abs(helix.GetS0()), std::abs(helix.GetS1()))))
+  {}
+  bool
+  operator()(double a, double b) const
+  {
+    const double la = base + rate * a, lb = base + rate * b;
+    return (la < 0) == (lb < 0) && std::min(std::abs(la), std::abs(lb)) > reach + rounding;
+  }
+};
+
+// The roots in the piece [a, b] between two cuts, from f and f' at its ends: where f' changes
+// sign, its root (an extremum of f) splits the piece in two on which f is monotone.
+void
+PieceCrossings(const PlaneOffset & f, double a, double b, double fa, double fb, double slopeA, double slopeB,
+               std::vector<double> & roots)
+{
+  if (b > a && (slopeA < 0) != (slopeB < 0))
+  {
+    const auto fpfpp = [&f](double s, double & slope, double & curvature) { f.SlopeAndCurvature(s, slope, curvature); };
+    const double e = MonotoneRoot(fpfpp, a, b), fe = f.Value(e);
+    AddMonotoneRoot(f, a, e, fa, fe, true, roots);
+    AddMonotoneRoot(f, e, b, fe, fb, false, roots);
+  }
+  else
+  {
+    AddMonotoneRoot(f, a, b, fa, fb, true, roots);
+  }
+}
+
+// A helix's crossings, piece by piece, each piece holding at most one root; the pieces far from
+// the plane skipped (the same roots, for the pieces near the plane only).
+void
+HelixCrossings(const PlaneOffset & f, double A, double B, std::vector<double> & roots)
+{
+  const std::vector<double> cuts = MonotoneSlopeCuts(f.curve, A, B);
+  const FarFromPlane        farFromPlane(f.curve, f.q, f.n, A, B);
+  // f and f' at each cut, kept: each cut ends one piece and starts the next.
+  std::vector<double> values(cuts.size()), slopes(cuts.size());
+  std::vector<char>   known(cuts.size(), 0);
+  for (std::size_t i = 0; i + 1 < cuts.size(); ++i)
+  {
+    const double a = cuts[i], b = cuts[i + 1];
+    if (farFromPlane(a, b))
+    {
+      continue;
+    }
+    for (const std::size_t j : { i, i + 1 })
+    {
+      if (!known[j])
+      {
+        f.ValueAndSlope(cuts[j], values[j], slopes[j]);
+        known[j] = 1;
+      }
+    }
+    PieceCrossings(f, a, b, values[i], values[i + 1], slopes[i], slopes[i + 1], roots);
+  }
+  if (known.back() && values.back() == 0.0)
+  {
+    roots.push_back(f.curve.GetS1());
+  }
+}
+
+// Sorted, and the roots found twice (at a cut shared by two pieces) once.
+void
+SortDistinct(std::vector<double> & roots)
+{
+  std::sort(roots.begin(), roots.end());
+  roots.erase(std::unique(roots.begin(), roots.end(), [](double x, double y) { return std::abs(x - y) < 1e-12; }),
+              roots.end());
+}
 } // namespace
 
 FiducialCurve
@@ -194,119 +357,27 @@ FiducialCurve::PlaneCrossings(const Vector3 & q, const Vector3 & n) const
   std::vector<double> roots;
   if (m_Kind == Kind::Line)
   {
-    // (p + s a − q)·n = 0 directly; none when the line runs parallel to the plane.
-    const double an = m_Axis.dot(n);
-    if (std::abs(an) < 1e-12 * n.norm())
-    {
-      return roots;
-    }
-    const double s = (q - m_Point).dot(n) / an;
-    if (s >= m_S0 && s <= m_S1)
-    {
-      roots.push_back(s);
-    }
+    LineCrossing(*this, q, n, roots);
     return roots;
   }
-  const auto f = [&](double s) { return (Position(s) - q).dot(n); };
-  const auto ffp = [&](double s, double & value, double & slope) {
-    Vector3 p, t;
-    PositionAndTangent(s, p, t);
-    value = (p - q).dot(n);
-    slope = t.dot(n);
-  };
-  const auto fpfpp = [&](double s, double & slope, double & curvature) {
-    Vector3 t, a;
-    TangentAndSecondDerivative(s, t, a);
-    slope = t.dot(n);
-    curvature = a.dot(n);
-  };
-
-  // A root in each piece [a, b] on which f is monotone (f(a) == 0: a itself); `atCut`: fa is
-  // ffp's value at a, which the root search need not compute again.
-  const auto monotonePiece = [&](double a, double b, double fa, double fb, bool atCut) {
-    if (fa == 0.0)
-    {
-      roots.push_back(a);
-    }
-    else if (b > a && fb != 0.0 && (fa < 0) != (fb < 0))
-    {
-      roots.push_back(atCut ? MonotoneRoot(ffp, a, b, fa) : MonotoneRoot(ffp, a, b));
-    }
-  };
+  const PlaneOffset f{ *this, q, n };
   if (m_Kind == Kind::Helix && m_AngularRate > 0.0)
   {
-    // Split [s0, s1] into pieces on which f' is monotone: f'' ∝ cos(ω s − β − ψ) vanishes every
-    // π/ω. Where f' changes sign in a piece, its root (an extremum of f) splits the piece in two
-    // on which f is monotone: each then holds at most one root.
-    std::vector<double> cuts{ m_S0, m_S1 };
-    const double        h = static_cast<double>(m_Handedness);
-    const double        A = m_Reference.dot(n), B = h * m_Binormal.dot(n);
-    const double        psi = std::atan2(B, A);
-    const double        step = Pi / m_AngularRate;
-    const double        first = (psi + 0.5 * Pi + m_Phase) / m_AngularRate;
-    for (double s = first + std::ceil((m_S0 - first) / step) * step; s < m_S1; s += step)
-    {
-      cuts.push_back(s);
-    }
-    std::sort(cuts.begin(), cuts.end());
-    // f = L(s) + r (A cos φ + B sin φ), L linear: where |L| exceeds r (|A| + |B|) at both ends of
-    // a piece, with one sign, f has that sign all over it (no root, f nowhere 0), so its cuts need
-    // no evaluation and its extremum no search. The same roots, for the pieces near the plane only.
-    const double base = (m_Point - q).dot(n), rate = m_AxialPitch * m_Axis.dot(n);
-    const double reach = std::abs(m_Radius) * (std::abs(A) + std::abs(B));
-    const double rounding = 1e-9 * n.norm() *
-                            (m_Point.norm() + q.norm() + 2 * std::abs(m_Radius) +
-                             std::abs(m_AxialPitch) * std::max(std::abs(m_S0), std::abs(m_S1)));
-    const auto farFromPlane = [&](double a, double b) {
-      const double la = base + rate * a, lb = base + rate * b;
-      return (la < 0) == (lb < 0) && std::min(std::abs(la), std::abs(lb)) > reach + rounding;
-    };
-    // f and f' at each cut, kept: each cut ends one piece and starts the next.
-    std::vector<double> values(cuts.size()), slopes(cuts.size());
-    std::vector<char>   known(cuts.size(), 0);
-    for (std::size_t i = 0; i + 1 < cuts.size(); ++i)
-    {
-      const double a = cuts[i], b = cuts[i + 1];
-      if (farFromPlane(a, b))
-      {
-        continue;
-      }
-      for (const std::size_t j : { i, i + 1 })
-      {
-        if (!known[j])
-        {
-          ffp(cuts[j], values[j], slopes[j]);
-          known[j] = 1;
-        }
-      }
-      if (b > a && (slopes[i] < 0) != (slopes[i + 1] < 0))
-      {
-        const double e = MonotoneRoot(fpfpp, a, b), fe = f(e);
-        monotonePiece(a, e, values[i], fe, true);
-        monotonePiece(e, b, fe, values[i + 1], false);
-      }
-      else
-      {
-        monotonePiece(a, b, values[i], values[i + 1], true);
-      }
-    }
-    if (known.back() && values.back() == 0.0)
-    {
-      roots.push_back(m_S1);
-    }
+    // f = L(s) + r (A cos φ + B sin φ), L linear, φ = ω s − β.
+    const double h = static_cast<double>(m_Handedness);
+    const double A = m_Reference.dot(n), B = h * m_Binormal.dot(n);
+    HelixCrossings(f, A, B, roots);
   }
   else
   {
-    const double f0 = f(m_S0), f1 = f(m_S1);
-    monotonePiece(m_S0, m_S1, f0, f1, false);
+    const double f0 = f.Value(m_S0), f1 = f.Value(m_S1);
+    AddMonotoneRoot(f, m_S0, m_S1, f0, f1, false, roots);
     if (f1 == 0.0)
     {
       roots.push_back(m_S1);
     }
   }
-  std::sort(roots.begin(), roots.end());
-  roots.erase(std::unique(roots.begin(), roots.end(), [](double x, double y) { return std::abs(x - y) < 1e-12; }),
-              roots.end());
+  SortDistinct(roots);
   return roots;
 }
 
