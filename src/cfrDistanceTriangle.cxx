@@ -119,17 +119,17 @@ DistanceRoots(const FiducialCurve & curve, const CurveSamples & samples, const V
   return roots;
 }
 
-// Least squares on the three distance equations (Levenberg–Marquardt: at a near miss there is
-// no exact solution and the Jacobian folds); true if it settles near the ranges with every
-// distance within `tolerance` (mm; exact solutions to 1e-9 when 0).
-bool
-PolishTriangle(const FiducialPattern & pattern, const int (&fid)[3], const double (&d)[3], double tolerance,
-               double (&s)[3])
+// The three distance equations ‖x_a − x_b‖ − d_e = 0 of a triangle, e = (0,1), (0,2), (1,2).
+struct TriangleEquations
 {
-  const FiducialCurve * c[3] = { &pattern.Curve(fid[0]), &pattern.Curve(fid[1]), &pattern.Curve(fid[2]) };
-  // Equations (0,1), (0,2), (1,2).
-  static const int pairs[3][2] = { { 0, 1 }, { 0, 2 }, { 1, 2 } };
-  const auto       evaluate = [&](const double(&t)[3], Vector3 & g, Matrix3 * J) {
+  const FiducialCurve * c[3];
+  const double (&d)[3];
+
+  // g and, given J, its Jacobian at t; false where two points coincide (no direction).
+  bool
+  Evaluate(const double (&t)[3], Vector3 & g, Matrix3 * J) const
+  {
+    static const int pairs[3][2] = { { 0, 1 }, { 0, 2 }, { 1, 2 } };
     // Each curve's point and tangent from one sine and cosine (the values of Position and Tangent).
     Vector3 x[3], tangent[3];
     for (int a = 0; a < 3; ++a)
@@ -161,13 +161,14 @@ PolishTriangle(const FiducialPattern & pattern, const int (&fid)[3], const doubl
       }
     }
     return true;
-  };
-  Vector3 g;
-  Matrix3 J;
-  if (!evaluate(s, g, &J))
-  {
-    return false;
   }
+};
+
+// Levenberg–Marquardt from s (with g and J there), each step clamped to a tenth of the ranges;
+// false if a step is not finite.
+bool
+DampedLeastSquares(const TriangleEquations & equations, double (&s)[3], Vector3 & g, Matrix3 & J)
+{
   // The damping starts negligible, so that exact solutions converge as fast as by Newton;
   // on slices nearly perpendicular to parallel fiducials (a line frame's rods) J is nearly
   // singular, yet the solution exists and the slice's other points settle what it leaves loose.
@@ -184,13 +185,13 @@ PolishTriangle(const FiducialPattern & pattern, const int (&fid)[3], const doubl
     double trial[3], biggest = 0.0;
     for (int a = 0; a < 3; ++a)
     {
-      const double range = c[a]->GetS1() - c[a]->GetS0();
+      const double range = equations.c[a]->GetS1() - equations.c[a]->GetS0();
       trial[a] = s[a] + std::clamp(step(a), -0.1 * range, 0.1 * range);
       biggest = std::max(biggest, std::abs(trial[a] - s[a]) / range);
     }
     Vector3 gTrial;
     Matrix3 JTrial;
-    if (evaluate(trial, gTrial, &JTrial) && gTrial.squaredNorm() <= g.squaredNorm())
+    if (equations.Evaluate(trial, gTrial, &JTrial) && gTrial.squaredNorm() <= g.squaredNorm())
     {
       std::copy(std::begin(trial), std::end(trial), std::begin(s));
       g = gTrial;
@@ -206,21 +207,46 @@ PolishTriangle(const FiducialPattern & pattern, const int (&fid)[3], const doubl
       break;
     }
   }
+  return true;
+}
+
+// The polished triangle is kept if it lies on the fiducials (2% slack at the ends) and meets
+// every distance within `tolerance` (mm; exact solutions to 1e-9 when 0).
+bool
+SettledOnTheFiducials(const TriangleEquations & equations, const double (&s)[3], const Vector3 & g, double tolerance)
+{
   for (int a = 0; a < 3; ++a)
   {
-    if (!std::isfinite(s[a]) || !c[a]->Contains(s[a], 0.02))
+    if (!std::isfinite(s[a]) || !equations.c[a]->Contains(s[a], 0.02))
     {
       return false;
     }
   }
   for (int e = 0; e < 3; ++e)
   {
-    if (!(std::abs(g(e)) <= std::max(tolerance, 1e-9 * std::max(1.0, d[e]))))
+    if (!(std::abs(g(e)) <= std::max(tolerance, 1e-9 * std::max(1.0, equations.d[e]))))
     {
       return false;
     }
   }
   return true;
+}
+
+// Least squares on the three distance equations (Levenberg–Marquardt: at a near miss there is
+// no exact solution and the Jacobian folds); true if it settles near the ranges with every
+// distance within `tolerance` (mm; exact solutions to 1e-9 when 0).
+bool
+PolishTriangle(const FiducialPattern & pattern, const int (&fid)[3], const double (&d)[3], double tolerance,
+               double (&s)[3])
+{
+  const TriangleEquations equations{ { &pattern.Curve(fid[0]), &pattern.Curve(fid[1]), &pattern.Curve(fid[2]) }, d };
+  Vector3                 g;
+  Matrix3                 J;
+  if (!equations.Evaluate(s, g, &J) || !DampedLeastSquares(equations, s, g, J))
+  {
+    return false;
+  }
+  return SettledOnTheFiducials(equations, s, g, tolerance);
 }
 
 // The roots (and grazes) on fiducial j of the spheres of radius d about fiducial i's sweep
@@ -253,15 +279,18 @@ struct SweepPoint
   std::vector<double> error; // |T| × |U|, row-major
 };
 
-std::vector<std::array<double, 3>>
-SolveTriangleWithSamples(const FiducialPattern & pattern, const std::vector<CurveSamples> & samples, int i, int j,
-                         int k, double dij, double dik, double djk, double nearMiss, const SphereRoots & onJ,
-                         const SphereRoots & onK)
+// The triangle's solutions: each polished from a start of the sweep and kept once.
+struct TrianglePolisher
 {
+  const FiducialPattern &            pattern;
+  int                                fid[3];
+  double                             d[3];
+  double                             nearMiss;
   std::vector<std::array<double, 3>> solutions;
-  const int                          fid[3] = { i, j, k };
-  const double                       d[3] = { dij, dik, djk };
-  const auto                         polish = [&](double s0, double t0, double u0) {
+
+  void
+  Polish(double s0, double t0, double u0)
+  {
     double s[3] = { s0, t0, u0 };
     if (!PolishTriangle(pattern, fid, d, nearMiss, s))
     {
@@ -275,109 +304,157 @@ SolveTriangleWithSamples(const FiducialPattern & pattern, const std::vector<Curv
       }
     }
     solutions.push_back({ s[0], s[1], s[2] });
-  };
-  const FiducialCurve &   cj = pattern.Curve(j);
-  const FiducialCurve &   ck = pattern.Curve(k);
+  }
+};
+
+// A sphere about x_i(s) that grazes fiducial j or k: polish from it where the third distance is
+// (nearly) right too.
+void
+PolishGrazes(const FiducialCurve & cj, const FiducialCurve & ck, const SweepPoint & cur,
+             const std::vector<double> & tGrazes, const std::vector<double> & uGrazes, TrianglePolisher & polisher)
+{
+  const double djk = polisher.d[2], nearMiss = polisher.nearMiss;
+  for (const double t : tGrazes)
+  {
+    for (const double u : cur.u)
+    {
+      if (std::abs((cj.Position(t) - ck.Position(u)).norm() - djk) <= nearMiss)
+      {
+        polisher.Polish(cur.s, t, u);
+      }
+    }
+  }
+  for (const double u : uGrazes)
+  {
+    for (const double t : cur.t)
+    {
+      if (std::abs((cj.Position(t) - ck.Position(u)).norm() - djk) <= nearMiss)
+      {
+        polisher.Polish(cur.s, t, u);
+      }
+    }
+  }
+}
+
+// The third distance's error ‖x_j(t) − x_k(u)‖ − d_jk for every pair of roots (t, u).
+void
+ThirdDistanceErrors(const FiducialCurve & cj, const FiducialCurve & ck, double djk, SweepPoint & cur)
+{
+  std::vector<Vector3> xu;
+  for (double u : cur.u)
+  {
+    xu.push_back(ck.Position(u));
+  }
+  for (double t : cur.t)
+  {
+    const Vector3 xt = cj.Position(t);
+    for (const Vector3 & x : xu)
+    {
+      cur.error.push_back((xt - x).norm() - djk);
+    }
+  }
+}
+
+// The sweep along fiducial i's samples: the spheres' roots on j and k at each, and the third
+// distance's errors between them (polishing from grazes on the way).
+std::vector<SweepPoint>
+SweepTriangle(const std::vector<CurveSamples> & samples, const SphereRoots & onJ, const SphereRoots & onK,
+              TrianglePolisher & polisher)
+{
+  const FiducialCurve &   cj = polisher.pattern.Curve(polisher.fid[1]);
+  const FiducialCurve &   ck = polisher.pattern.Curve(polisher.fid[2]);
   std::vector<SweepPoint> sweep;
   for (int m = 0, n = 0; m < SamplesPerCurve; m += SweepStride, ++n)
   {
     SweepPoint cur;
-    cur.s = samples[i].s[m];
+    cur.s = samples[polisher.fid[0]].s[m];
     cur.t = onJ.roots[n];
     cur.u = onK.roots[n];
-    const std::vector<double> & tGrazes = onJ.grazes[n];
-    const std::vector<double> & uGrazes = onK.grazes[n];
-    // A sphere about x_i(s) that grazes fiducial j or k: polish from it where the third
-    // distance is (nearly) right too.
-    for (const double t : tGrazes)
-    {
-      for (const double u : cur.u)
-      {
-        if (std::abs((cj.Position(t) - ck.Position(u)).norm() - djk) <= nearMiss)
-        {
-          polish(cur.s, t, u);
-        }
-      }
-    }
-    for (const double u : uGrazes)
-    {
-      for (const double t : cur.t)
-      {
-        if (std::abs((cj.Position(t) - ck.Position(u)).norm() - djk) <= nearMiss)
-        {
-          polish(cur.s, t, u);
-        }
-      }
-    }
-    std::vector<Vector3> xu;
-    for (double u : cur.u)
-    {
-      xu.push_back(ck.Position(u));
-    }
-    for (double t : cur.t)
-    {
-      const Vector3 xt = cj.Position(t);
-      for (const Vector3 & x : xu)
-      {
-        cur.error.push_back((xt - x).norm() - djk);
-      }
-    }
+    PolishGrazes(cj, ck, cur, onJ.grazes[n], onK.grazes[n], polisher);
+    ThirdDistanceErrors(cj, ck, polisher.d[2], cur);
     sweep.push_back(std::move(cur));
   }
-  const auto sameBranches = [&](std::size_t m, std::size_t n) {
-    return sweep[m].t.size() == sweep[n].t.size() && sweep[m].u.size() == sweep[n].u.size();
-  };
-  for (std::size_t m = 1; m < sweep.size(); ++m)
+  return sweep;
+}
+
+bool
+SameBranches(const SweepPoint & a, const SweepPoint & b)
+{
+  return a.t.size() == b.t.size() && a.u.size() == b.u.size();
+}
+
+// The same branches on both sides of sweep step m: a sign change brackets a solution; with noisy
+// distances a solution may not exist, and a small local minimum of the error is a near miss.
+void
+PolishAlongBranches(const std::vector<SweepPoint> & sweep, std::size_t m, TrianglePolisher & polisher)
+{
+  const SweepPoint & prev = sweep[m - 1];
+  const SweepPoint & cur = sweep[m];
+  const std::size_t  nu = cur.u.size();
+  for (std::size_t a = 0; a < cur.t.size(); ++a)
   {
-    const SweepPoint & prev = sweep[m - 1];
-    const SweepPoint & cur = sweep[m];
-    const std::size_t  nu = cur.u.size();
-    if (sameBranches(m - 1, m))
+    for (std::size_t b = 0; b < nu; ++b)
     {
-      // The same branches on both sides: a sign change brackets a solution; with noisy
-      // distances a solution may not exist, and a small local minimum of the error is a near miss.
-      for (std::size_t a = 0; a < cur.t.size(); ++a)
+      const double e0 = prev.error[a * nu + b], e1 = cur.error[a * nu + b];
+      if ((e0 < 0) != (e1 < 0))
       {
-        for (std::size_t b = 0; b < nu; ++b)
+        const double w = e0 / (e0 - e1);
+        polisher.Polish(prev.s + w * (cur.s - prev.s),
+                        prev.t[a] + w * (cur.t[a] - prev.t[a]),
+                        prev.u[b] + w * (cur.u[b] - prev.u[b]));
+      }
+      else if (polisher.nearMiss > 0 && m + 1 < sweep.size() && SameBranches(cur, sweep[m + 1]) &&
+               std::abs(e1) <= polisher.nearMiss)
+      {
+        const double e2 = sweep[m + 1].error[a * nu + b];
+        if ((e1 < 0) == (e2 < 0) && std::abs(e1) <= std::abs(e0) && std::abs(e1) <= std::abs(e2))
         {
-          const double e0 = prev.error[a * nu + b], e1 = cur.error[a * nu + b];
-          if ((e0 < 0) != (e1 < 0))
-          {
-            const double w = e0 / (e0 - e1);
-            polish(prev.s + w * (cur.s - prev.s),
-                   prev.t[a] + w * (cur.t[a] - prev.t[a]),
-                   prev.u[b] + w * (cur.u[b] - prev.u[b]));
-          }
-          else if (nearMiss > 0 && m + 1 < sweep.size() && sameBranches(m, m + 1) && std::abs(e1) <= nearMiss)
-          {
-            const double e2 = sweep[m + 1].error[a * nu + b];
-            if ((e1 < 0) == (e2 < 0) && std::abs(e1) <= std::abs(e0) && std::abs(e1) <= std::abs(e2))
-            {
-              polish(cur.s, cur.t[a], cur.u[b]);
-            }
-          }
+          polisher.Polish(cur.s, cur.t[a], cur.u[b]);
         }
       }
+    }
+  }
+}
+
+// A branch appears or vanishes between two sweep steps (a tangency): try every near miss on
+// both sides.
+void
+PolishAtFold(const SweepPoint & prev, const SweepPoint & cur, TrianglePolisher & polisher)
+{
+  for (const SweepPoint * sp : { &prev, &cur })
+  {
+    for (std::size_t a = 0; a < sp->t.size(); ++a)
+    {
+      for (std::size_t b = 0; b < sp->u.size(); ++b)
+      {
+        if (std::abs(sp->error[a * sp->u.size() + b]) < FoldGate)
+        {
+          polisher.Polish(sp->s, sp->t[a], sp->u[b]);
+        }
+      }
+    }
+  }
+}
+
+std::vector<std::array<double, 3>>
+SolveTriangleWithSamples(const FiducialPattern & pattern, const std::vector<CurveSamples> & samples, int i, int j,
+                         int k, double dij, double dik, double djk, double nearMiss, const SphereRoots & onJ,
+                         const SphereRoots & onK)
+{
+  TrianglePolisher              polisher{ pattern, { i, j, k }, { dij, dik, djk }, nearMiss, {} };
+  const std::vector<SweepPoint> sweep = SweepTriangle(samples, onJ, onK, polisher);
+  for (std::size_t m = 1; m < sweep.size(); ++m)
+  {
+    if (SameBranches(sweep[m - 1], sweep[m]))
+    {
+      PolishAlongBranches(sweep, m, polisher);
     }
     else
     {
-      // A branch appears or vanishes (a tangency): try every near miss on both sides.
-      for (const SweepPoint * sp : { &prev, &cur })
-      {
-        for (std::size_t a = 0; a < sp->t.size(); ++a)
-        {
-          for (std::size_t b = 0; b < sp->u.size(); ++b)
-          {
-            if (std::abs(sp->error[a * sp->u.size() + b]) < FoldGate)
-            {
-              polish(sp->s, sp->t[a], sp->u[b]);
-            }
-          }
-        }
-      }
+      PolishAtFold(sweep[m - 1], sweep[m], polisher);
     }
   }
-  return solutions;
+  return std::move(polisher.solutions);
 }
 } // namespace
 
