@@ -113,6 +113,135 @@ AddJacobians(Evaluation & e)
     e.fits[i].jacobian = CrossingJacobian(e.planes[e.plane[i]], e.x[i], e.h[i]);
   }
 }
+
+// The spread of the points about their centre (at least 1 mm): it turns rotation steps into
+// millimetres.
+double
+PointSpread(const std::vector<CrossingFit> & fits)
+{
+  Vector3 centre = Vector3::Zero();
+  for (const CrossingFit & f : fits)
+  {
+    centre += f.imagePoint / static_cast<double>(fits.size());
+  }
+  double spread = 1.0;
+  for (const CrossingFit & f : fits)
+  {
+    spread = std::max(spread, (f.imagePoint - centre).norm());
+  }
+  return spread;
+}
+
+// The Gauss–Newton normal equations H = Σ w JᵀJ, g = Σ w Jᵀr at an evaluation, w the point's
+// weight times its IRLS weight.
+void
+NormalEquations(const Evaluation & e, const std::vector<SliceObservation> & slices,
+                const std::vector<LabelledPoint> & points, double k, Matrix6 & H, Vector6 & g)
+{
+  H = Matrix6::Zero();
+  g = Vector6::Zero();
+  for (std::size_t i = 0; i < points.size(); ++i)
+  {
+    const CrossingFit & f = e.fits[i];
+    const double        w = Weight(slices, points[i]) * IrlsWeight(f.residual.norm(), k);
+    H += w * f.jacobian.transpose() * f.jacobian;
+    g += w * f.jacobian.transpose() * f.residual;
+  }
+}
+
+// MINPACK's gtol: the residual is orthogonal to the columns of J (scaled by their norms).
+double
+GradientCosine(const Matrix6 & H, const Vector6 & g, double cost)
+{
+  double cosine = 0.0;
+  for (int c = 0; c < 6; ++c)
+  {
+    if (H(c, c) > 0)
+    {
+      cosine = std::max(cosine, std::abs(g(c)) / std::sqrt(H(c, c) * std::max(2 * cost, 1e-300)));
+    }
+  }
+  return cosine;
+}
+
+enum class StepOutcome
+{
+  Lowered,           ///< the cost went down: iterate on
+  LoweredToRounding, ///< the cost went down at its rounding level: the minimum is reached
+  NoLowerStep        ///< no step lowers the cost (or it would be below the step tolerance)
+};
+
+// The problem RefinePose works on and its Levenberg–Marquardt damping.
+struct RefinementProblem
+{
+  const FiducialPattern &               pattern;
+  const std::vector<SliceObservation> & slices;
+  std::vector<LabelledPoint> &          points;
+  const RefinementOptions &             options;
+  double                                spread;
+  double                                lambda;
+};
+
+// One Levenberg–Marquardt step from `current` at `pose`: the damping raised until a step lowers
+// the cost; a step taken moves `pose`, `current` (with its Jacobians) and the points' s.
+StepOutcome
+DampedStep(RefinementProblem & problem, const Matrix6 & H, const Vector6 & g, RigidTransform & pose,
+           Evaluation & current, Evaluation & next)
+{
+  const RefinementOptions & options = problem.options;
+  double &                  lambda = problem.lambda;
+  while (lambda < 1e16)
+  {
+    Matrix6 A = H;
+    A.diagonal() += lambda * H.diagonal().cwiseMax(1e-12 * H.diagonal().maxCoeff());
+    const Vector6 delta = A.ldlt().solve(-g);
+    const double  stepSize = delta.tail<3>().norm() + problem.spread * delta.head<3>().norm();
+    if (!delta.allFinite())
+    {
+      lambda *= 10;
+      continue;
+    }
+    if (stepSize <= options.stepTolerance * problem.spread)
+    {
+      return StepOutcome::NoLowerStep;
+    }
+    const RigidTransform trial = PerturbPose(pose, delta);
+    Evaluate(
+      problem.pattern, problem.slices, trial, problem.points, &current, options.huberThreshold, current.cost, next);
+    if (next.valid && next.cost < current.cost)
+    {
+      // A decrease at the rounding level of the cost: the minimum is reached.
+      const bool atRounding = current.cost - next.cost <= 1e-15 * current.cost;
+      pose = trial;
+      std::swap(current, next);
+      AddJacobians(current);
+      for (std::size_t i = 0; i < problem.points.size(); ++i)
+      {
+        problem.points[i].s = current.fits[i].s;
+      }
+      lambda = std::max(1e-12, lambda / 10);
+      return atRounding ? StepOutcome::LoweredToRounding : StepOutcome::Lowered;
+    }
+    lambda *= 10;
+  }
+  return StepOutcome::NoLowerStep;
+}
+
+// The result at the final evaluation: its cost, residuals and the information Σ w JᵀJ.
+void
+FillResult(const Evaluation & e, const std::vector<SliceObservation> & slices, std::vector<LabelledPoint> & points,
+           RefinementResult & out)
+{
+  out.cost = e.cost;
+  out.sumSquares = e.sumSquares;
+  for (std::size_t i = 0; i < points.size(); ++i)
+  {
+    const CrossingFit & f = e.fits[i];
+    out.residuals.push_back(f.residual);
+    out.information += Weight(slices, points[i]) * f.jacobian.transpose() * f.jacobian;
+    points[i].s = f.s;
+  }
+}
 } // namespace
 
 RefinementResult
@@ -130,84 +259,24 @@ RefinePose(const FiducialPattern & pattern, const std::vector<SliceObservation> 
   }
   AddJacobians(current);
   out.valid = true;
-  // The spread of the points turns rotation steps into millimetres.
-  Vector3 centre = Vector3::Zero();
-  for (const CrossingFit & f : current.fits)
-  {
-    centre += f.imagePoint / static_cast<double>(points.size());
-  }
-  double spread = 1.0;
-  for (const CrossingFit & f : current.fits)
-  {
-    spread = std::max(spread, (f.imagePoint - centre).norm());
-  }
-
-  double lambda = 1e-6;
-  int    it = 0;
+  RefinementProblem problem{ pattern, slices, points, options, PointSpread(current.fits), 1e-6 };
+  int               it = 0;
+  Matrix6           H;
+  Vector6           g;
   while (it < options.maxIterations)
   {
-    Matrix6 H = Matrix6::Zero();
-    Vector6 g = Vector6::Zero();
-    for (std::size_t i = 0; i < points.size(); ++i)
-    {
-      const CrossingFit & f = current.fits[i];
-      const double        w = Weight(slices, points[i]) * IrlsWeight(f.residual.norm(), k);
-      H += w * f.jacobian.transpose() * f.jacobian;
-      g += w * f.jacobian.transpose() * f.residual;
-    }
-    // MINPACK's gtol: the residual is orthogonal to the columns of J (scaled by their norms).
-    double cosine = 0.0;
-    for (int c = 0; c < 6; ++c)
-    {
-      if (H(c, c) > 0)
-      {
-        cosine = std::max(cosine, std::abs(g(c)) / std::sqrt(H(c, c) * std::max(2 * current.cost, 1e-300)));
-      }
-    }
-    if (cosine <= options.gradientTolerance || current.cost == 0.0)
+    NormalEquations(current, slices, points, k, H, g);
+    if (GradientCosine(H, g, current.cost) <= options.gradientTolerance || current.cost == 0.0)
     {
       out.converged = true;
       break;
     }
-    bool accepted = false;
-    bool tinyStep = false;
-    while (lambda < 1e16)
+    const StepOutcome step = DampedStep(problem, H, g, out.deviceFromImage, current, next);
+    if (step != StepOutcome::NoLowerStep)
     {
-      Matrix6 A = H;
-      A.diagonal() += lambda * H.diagonal().cwiseMax(1e-12 * H.diagonal().maxCoeff());
-      const Vector6 delta = A.ldlt().solve(-g);
-      const double  stepSize = delta.tail<3>().norm() + spread * delta.head<3>().norm();
-      if (!delta.allFinite())
-      {
-        lambda *= 10;
-        continue;
-      }
-      if (stepSize <= options.stepTolerance * spread)
-      {
-        tinyStep = true;
-        break;
-      }
-      const RigidTransform pose = PerturbPose(out.deviceFromImage, delta);
-      Evaluate(pattern, slices, pose, points, &current, k, current.cost, next);
-      if (next.valid && next.cost < current.cost)
-      {
-        // A decrease at the rounding level of the cost: the minimum is reached.
-        tinyStep = current.cost - next.cost <= 1e-15 * current.cost;
-        out.deviceFromImage = pose;
-        std::swap(current, next);
-        AddJacobians(current);
-        for (std::size_t i = 0; i < points.size(); ++i)
-        {
-          points[i].s = current.fits[i].s;
-        }
-        lambda = std::max(1e-12, lambda / 10);
-        accepted = true;
-        ++it;
-        break;
-      }
-      lambda *= 10;
+      ++it;
     }
-    if (tinyStep || !accepted)
+    if (step != StepOutcome::Lowered)
     {
       // No step can lower the cost any more: at the minimum to rounding.
       out.converged = true;
@@ -215,15 +284,7 @@ RefinePose(const FiducialPattern & pattern, const std::vector<SliceObservation> 
     }
   }
   out.iterations = it;
-  out.cost = current.cost;
-  out.sumSquares = current.sumSquares;
-  for (std::size_t i = 0; i < points.size(); ++i)
-  {
-    const CrossingFit & f = current.fits[i];
-    out.residuals.push_back(f.residual);
-    out.information += Weight(slices, points[i]) * f.jacobian.transpose() * f.jacobian;
-    points[i].s = f.s;
-  }
+  FillResult(current, slices, points, out);
   return out;
 }
 
