@@ -187,6 +187,221 @@ SolveJointStep(const Matrix3 & R, const std::vector<Vector3> & y, const std::vec
   }
   return pose.allFinite() && sDot.allFinite();
 }
+
+// Algorithm 1, stage 1, on one slice: the distance equations ‖x_i(s_i) − x_j(s_j)‖² = d_ij²,
+// i < j, d_ij = ‖y_i − y_j‖ (eq. 1), rows in the order (0,1), (0,2), …, (n−2,n−1).
+struct DistanceEquations
+{
+  const FiducialPattern & pattern;
+  const LabelledSlice &   ls;
+  int                     n, m;
+  VectorX                 d2;          // d_ij²
+  double                  scale = 0.0; // the largest d_ij²
+
+  DistanceEquations(const FiducialPattern & p, const LabelledSlice & slice)
+    : pattern(p)
+    , ls(slice)
+    , n(static_cast<int>(slice.y.size()))
+    , m(n * (n - 1) / 2)
+    , d2(m)
+  {
+    for (int i = 0, row = 0; i < n; ++i)
+    {
+      for (int j = i + 1; j < n; ++j, ++row)
+      {
+        d2(row) = (ls.y[i] - ls.y[j]).squaredNorm();
+        scale = std::max(scale, d2(row));
+      }
+    }
+  }
+  std::vector<Vector3>
+  Positions(const VectorX & s) const
+  {
+    std::vector<Vector3> x(n);
+    for (int i = 0; i < n; ++i)
+    {
+      x[i] = pattern.Curve(ls.fiducial[i]).Position(s(i));
+    }
+    return x;
+  }
+  // ‖x_i − x_j‖² − d_ij².
+  VectorX
+  Errors(const std::vector<Vector3> & x) const
+  {
+    VectorX e(m);
+    for (int i = 0, row = 0; i < n; ++i)
+    {
+      for (int j = i + 1; j < n; ++j, ++row)
+      {
+        e(row) = (x[i] - x[j]).squaredNorm() - d2(row);
+      }
+    }
+    return e;
+  }
+  // J(s) of eq. 2: row (i,j) holds (x_i − x_j)·h_i in column i and −(x_i − x_j)·h_j in column j.
+  MatrixX
+  Jacobian(const std::vector<Vector3> & x, const VectorX & s) const
+  {
+    MatrixX J = MatrixX::Zero(m, n);
+    for (int i = 0, row = 0; i < n; ++i)
+    {
+      for (int j = i + 1; j < n; ++j, ++row)
+      {
+        const Vector3 dx = x[i] - x[j];
+        J(row, i) = dx.dot(pattern.Curve(ls.fiducial[i]).Tangent(s(i)));
+        J(row, j) = -dx.dot(pattern.Curve(ls.fiducial[j]).Tangent(s(j)));
+      }
+    }
+    return J;
+  }
+};
+
+// Algorithm 1, stage 1: s(t+Δt) = s(t) + Δt (JᵀJ)⁻¹ Jᵀ w(t) (eq. 3), with w = −½ α e driving the
+// squared-distance errors to zero. True if it converged; `it` counts the iterations.
+bool
+IterateDistances(const DistanceEquations & equations, const SolverOptions & options, VectorX & s, int & it)
+{
+  for (it = 0; it < options.maxIterations; ++it)
+  {
+    const std::vector<Vector3> x = equations.Positions(s);
+    const VectorX              e = equations.Errors(x);
+    // Rounding floor of ‖x_i − x_j‖²: nothing smaller is a real error.
+    if (e.cwiseAbs().maxCoeff() <= 64 * Eps * equations.scale)
+    {
+      return true;
+    }
+    const MatrixX J = equations.Jacobian(x, s);
+    const VectorX w = -0.5 * options.gain * e;
+    const VectorX step = options.timeStep * J.completeOrthogonalDecomposition().solve(w);
+    s += step;
+    if (!step.allFinite())
+    {
+      return false;
+    }
+    if (step.cwiseAbs().maxCoeff() <= options.stepTolerance * std::max(1.0, s.cwiseAbs().maxCoeff()))
+    {
+      ++it;
+      return true;
+    }
+  }
+  return false;
+}
+
+// Algorithm 2's data: every used slice's labelled points y_i, with their fiducials and planes.
+struct JointPoints
+{
+  const FiducialPattern &         pattern;
+  std::vector<int>                fiducial;
+  std::vector<Vector3>            y;
+  std::vector<const ImagePlane *> plane;
+
+  std::vector<Vector3>
+  Positions(const VectorX & s) const
+  {
+    std::vector<Vector3> x(y.size());
+    for (int i = 0; i < static_cast<int>(y.size()); ++i)
+    {
+      x[i] = pattern.Curve(fiducial[i]).Position(s(i));
+    }
+    return x;
+  }
+};
+
+JointPoints
+GatherJointPoints(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices,
+                  const std::vector<LabelledSlice> & labelled)
+{
+  JointPoints points{ pattern, {}, {}, {} };
+  for (const LabelledSlice & ls : labelled)
+  {
+    for (std::size_t i = 0; i < ls.y.size(); ++i)
+    {
+      points.fiducial.push_back(ls.fiducial[i]);
+      points.y.push_back(ls.y[i]);
+      points.plane.push_back(&slices[ls.slice].plane);
+    }
+  }
+  return points;
+}
+
+// Algorithm 2's starting R and b: the given pose, or R = I (Horn's rotation with MidLengthHorn)
+// and b moving the centroid of the y_i onto that of the x_i(s_i).
+void
+StartingPose(const JointPoints & points, const VectorX & s, const SolverOptions & options, Matrix3 & R, Vector3 & b)
+{
+  R = Matrix3::Identity();
+  b = Vector3::Zero();
+  if (options.start == StartingPoint::Given)
+  {
+    R = options.initialDeviceFromImage.R;
+    b = options.initialDeviceFromImage.b;
+    return;
+  }
+  const int                  n = static_cast<int>(points.y.size());
+  const std::vector<Vector3> x = points.Positions(s);
+  Vector3                    cx = Vector3::Zero(), cy = Vector3::Zero();
+  for (int i = 0; i < n; ++i)
+  {
+    cx += x[i] / n;
+    cy += points.y[i] / n;
+  }
+  b = cx - cy; // R = I
+  if (options.start == StartingPoint::MidLengthHorn)
+  {
+    if (const std::optional<RigidTransform> T = AbsoluteOrientation(points.y, x))
+    {
+      R = T->R;
+      b = T->b;
+    }
+  }
+}
+
+// Algorithm 2's iteration: δ_i = x_i − (R y_i + b) (eq. 4) driven to zero by M r = −α δ (eq. 5),
+// then the updates of s, R and b. True if it converged; `it` counts the iterations.
+bool
+IterateJoint(const JointPoints & points, const SolverOptions & options, VectorX & s, Matrix3 & R, Vector3 & b, int & it)
+{
+  const int n = static_cast<int>(points.y.size());
+  double    scale = 1.0;
+  for (int i = 0; i < n; ++i)
+  {
+    scale = std::max(scale, points.y[i].norm());
+  }
+  VectorX sDot(n);
+  for (it = 0; it < options.maxIterations; ++it)
+  {
+    const std::vector<Vector3> x = points.Positions(s);
+    std::vector<Vector3>       delta(n), tangent(n);
+    double                     residual = 0.0;
+    for (int i = 0; i < n; ++i)
+    {
+      delta[i] = x[i] - (R * points.y[i] + b);
+      tangent[i] = points.pattern.Curve(points.fiducial[i]).Tangent(s(i));
+      residual = std::max(residual, delta[i].norm());
+    }
+    if (residual <= 64 * Eps * scale)
+    {
+      return true; // at the rounding floor of R y + b
+    }
+    Vector6 pose;
+    if (!SolveJointStep(R, points.y, tangent, delta, options.gain, sDot, pose))
+    {
+      return false;
+    }
+    sDot *= options.timeStep;
+    pose *= options.timeStep;
+    s += sDot;
+    R = RotationFromVector(pose.head<3>()) * R;
+    b += pose.tail<3>();
+    if (std::max(sDot.cwiseAbs().maxCoeff(), pose.cwiseAbs().maxCoeff()) <=
+        options.stepTolerance * std::max(1.0, s.cwiseAbs().maxCoeff()))
+    {
+      ++it;
+      return true;
+    }
+  }
+  return false;
+}
 } // namespace
 
 PoseResult
@@ -203,94 +418,31 @@ SolvePaperDistance(const FiducialPattern & pattern, const std::vector<SliceObser
     return result;
   }
 
+  // Stage 1, slice by slice: the parameters s_i from the distances alone.
   std::vector<Vector3> ys, xs;
   bool                 converged = true, onFiducials = true;
   for (const LabelledSlice & ls : labelled)
   {
-    const int n = static_cast<int>(ls.y.size());
-    const int m = n * (n - 1) / 2;
-    VectorX   s(n);
-    for (int i = 0; i < n; ++i)
+    const DistanceEquations equations(pattern, ls);
+    VectorX                 s(equations.n);
+    for (int i = 0; i < equations.n; ++i)
     {
       s(i) = StartParameter(pattern.Curve(ls.fiducial[i]), slices[ls.slice].plane, ls.y[i], options);
     }
-    VectorX d2(m);
-    double  scale = 0.0;
-    for (int i = 0, row = 0; i < n; ++i)
-    {
-      for (int j = i + 1; j < n; ++j, ++row)
-      {
-        d2(row) = (ls.y[i] - ls.y[j]).squaredNorm();
-        scale = std::max(scale, d2(row));
-      }
-    }
-    const auto positions = [&](const VectorX & sv) {
-      std::vector<Vector3> x(n);
-      for (int i = 0; i < n; ++i)
-      {
-        x[i] = pattern.Curve(ls.fiducial[i]).Position(sv(i));
-      }
-      return x;
-    };
-    const auto errors = [&](const std::vector<Vector3> & x) {
-      VectorX e(m);
-      for (int i = 0, row = 0; i < n; ++i)
-      {
-        for (int j = i + 1; j < n; ++j, ++row)
-        {
-          e(row) = (x[i] - x[j]).squaredNorm() - d2(row);
-        }
-      }
-      return e;
-    };
-
-    bool sliceConverged = false;
-    int  it = 0;
-    for (; it < options.maxIterations; ++it)
-    {
-      const std::vector<Vector3> x = positions(s);
-      const VectorX              e = errors(x);
-      // Rounding floor of ‖x_i − x_j‖²: nothing smaller is a real error.
-      if (e.cwiseAbs().maxCoeff() <= 64 * Eps * scale)
-      {
-        sliceConverged = true;
-        break;
-      }
-      MatrixX J = MatrixX::Zero(m, n);
-      for (int i = 0, row = 0; i < n; ++i)
-      {
-        for (int j = i + 1; j < n; ++j, ++row)
-        {
-          const Vector3 dx = x[i] - x[j];
-          J(row, i) = dx.dot(pattern.Curve(ls.fiducial[i]).Tangent(s(i)));
-          J(row, j) = -dx.dot(pattern.Curve(ls.fiducial[j]).Tangent(s(j)));
-        }
-      }
-      const VectorX w = -0.5 * options.gain * e;
-      const VectorX step = options.timeStep * J.completeOrthogonalDecomposition().solve(w);
-      s += step;
-      if (!step.allFinite())
-      {
-        break;
-      }
-      if (step.cwiseAbs().maxCoeff() <= options.stepTolerance * std::max(1.0, s.cwiseAbs().maxCoeff()))
-      {
-        sliceConverged = true;
-        ++it;
-        break;
-      }
-    }
+    int        it = 0;
+    const bool sliceConverged = IterateDistances(equations, options, s, it);
     result.iterations = std::max(result.iterations, it);
     converged = converged && sliceConverged;
     onFiducials = onFiducials && ParametersOnFiducials(pattern, ls.fiducial, s);
-    const std::vector<Vector3> x = positions(s);
-    for (int i = 0; i < n; ++i)
+    const std::vector<Vector3> x = equations.Positions(s);
+    for (int i = 0; i < equations.n; ++i)
     {
       ys.push_back(ls.y[i]);
       xs.push_back(x[i]);
     }
   }
 
+  // Stage 2: R and b from the points x_i(s_i) and y_i by Horn's absolute orientation.
   const std::optional<RigidTransform> T = AbsoluteOrientation(ys, xs);
   if (!T)
   {
@@ -308,20 +460,8 @@ SolvePaperJoint(const FiducialPattern & pattern, const std::vector<SliceObservat
 {
   PoseResult result;
   result.algorithm = Algorithm::PaperJoint;
-  const std::vector<LabelledSlice> labelled = CollectLabelled(pattern, slices, result);
-  std::vector<int>                 fiducial;
-  std::vector<Vector3>             y;
-  std::vector<const ImagePlane *>  plane;
-  for (const LabelledSlice & ls : labelled)
-  {
-    for (std::size_t i = 0; i < ls.y.size(); ++i)
-    {
-      fiducial.push_back(ls.fiducial[i]);
-      y.push_back(ls.y[i]);
-      plane.push_back(&slices[ls.slice].plane);
-    }
-  }
-  const int n = static_cast<int>(y.size());
+  const JointPoints points = GatherJointPoints(pattern, slices, CollectLabelled(pattern, slices, result));
+  const int         n = static_cast<int>(points.y.size());
   if (n < 3)
   {
     result.status = PoseStatus::UnderDetermined;
@@ -332,89 +472,18 @@ SolvePaperJoint(const FiducialPattern & pattern, const std::vector<SliceObservat
   VectorX s(n);
   for (int i = 0; i < n; ++i)
   {
-    s(i) = StartParameter(pattern.Curve(fiducial[i]), *plane[i], y[i], options);
+    s(i) = StartParameter(pattern.Curve(points.fiducial[i]), *points.plane[i], points.y[i], options);
   }
-  const auto positions = [&]() {
-    std::vector<Vector3> x(n);
-    for (int i = 0; i < n; ++i)
-    {
-      x[i] = pattern.Curve(fiducial[i]).Position(s(i));
-    }
-    return x;
-  };
-  Matrix3 R = Matrix3::Identity();
-  Vector3 b = Vector3::Zero();
-  if (options.start == StartingPoint::Given)
-  {
-    R = options.initialDeviceFromImage.R;
-    b = options.initialDeviceFromImage.b;
-  }
-  else
-  {
-    const std::vector<Vector3> x = positions();
-    Vector3                    cx = Vector3::Zero(), cy = Vector3::Zero();
-    for (int i = 0; i < n; ++i)
-    {
-      cx += x[i] / n;
-      cy += y[i] / n;
-    }
-    b = cx - cy; // R = I
-    if (options.start == StartingPoint::MidLengthHorn)
-    {
-      if (const std::optional<RigidTransform> T = AbsoluteOrientation(y, x))
-      {
-        R = T->R;
-        b = T->b;
-      }
-    }
-  }
-
-  double scale = 1.0;
-  for (int i = 0; i < n; ++i)
-  {
-    scale = std::max(scale, y[i].norm());
-  }
-  bool    converged = false;
-  int     it = 0;
-  VectorX sDot(n);
-  for (; it < options.maxIterations; ++it)
-  {
-    const std::vector<Vector3> x = positions();
-    std::vector<Vector3>       delta(n), tangent(n);
-    double                     residual = 0.0;
-    for (int i = 0; i < n; ++i)
-    {
-      delta[i] = x[i] - (R * y[i] + b);
-      tangent[i] = pattern.Curve(fiducial[i]).Tangent(s(i));
-      residual = std::max(residual, delta[i].norm());
-    }
-    if (residual <= 64 * Eps * scale)
-    {
-      converged = true; // at the rounding floor of R y + b
-      break;
-    }
-    Vector6 pose;
-    if (!SolveJointStep(R, y, tangent, delta, options.gain, sDot, pose))
-    {
-      break;
-    }
-    sDot *= options.timeStep;
-    pose *= options.timeStep;
-    s += sDot;
-    R = RotationFromVector(pose.head<3>()) * R;
-    b += pose.tail<3>();
-    if (std::max(sDot.cwiseAbs().maxCoeff(), pose.cwiseAbs().maxCoeff()) <=
-        options.stepTolerance * std::max(1.0, s.cwiseAbs().maxCoeff()))
-    {
-      converged = true;
-      ++it;
-      break;
-    }
-  }
+  Matrix3 R;
+  Vector3 b;
+  StartingPose(points, s, options, R, b);
+  int        it = 0;
+  const bool converged = IterateJoint(points, options, s, R, b, it);
   result.iterations = it;
   result.deviceFromImage.R = R;
   result.deviceFromImage.b = b;
-  return Finish(pattern, slices, std::move(result), converged, ParametersOnFiducials(pattern, fiducial, s), options);
+  return Finish(
+    pattern, slices, std::move(result), converged, ParametersOnFiducials(pattern, points.fiducial, s), options);
 }
 
 std::vector<PaperCase>
