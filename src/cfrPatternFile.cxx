@@ -215,72 +215,93 @@ ParseCurve(Reader & r)
   r.Fail(r.Field("type"), "must be \"line\" or \"helix\", not \"" + type + "\"");
 }
 
-} // namespace
-
-FiducialPattern
-ParsePattern(const std::string & jsonText, const std::string & source)
+// Where the parser is, so a number that overflows (1e999) can be named by its field.
+class ParsePosition
 {
-  // Track where the parser is, so a number that overflows (1e999) can be named by its field.
+public:
+  // The parser's callback: follows every object, array, key and array element.
+  bool
+  Follow(Json::parse_event_t event, Json & parsed)
+  {
+    using E = Json::parse_event_t;
+    if ((event == E::object_start || event == E::array_start || event == E::value) && !m_Path.empty() &&
+        m_Path.back().array)
+    {
+      ++m_Path.back().index;
+    }
+    if (event == E::object_start || event == E::array_start)
+    {
+      m_Path.push_back({ event == E::array_start, "", -1 });
+    }
+    else if ((event == E::object_end || event == E::array_end) && !m_Path.empty())
+    {
+      m_Path.pop_back();
+    }
+    else if (event == E::key && !m_Path.empty())
+    {
+      m_Path.back().key = parsed.get<std::string>();
+    }
+    return true;
+  }
+  // The field being read, as the Reader names it ("fiducials[2].radius").
+  std::string
+  Field() const
+  {
+    std::string field;
+    for (std::size_t i = 0; i < m_Path.size(); ++i)
+    {
+      if (m_Path[i].array && i + 1 < m_Path.size())
+      {
+        field += "[" + std::to_string(m_Path[i].index) + "]";
+      }
+      else if (!m_Path[i].array && !m_Path[i].key.empty())
+      {
+        field += (field.empty() ? "" : ".") + m_Path[i].key;
+      }
+    }
+    return field;
+  }
+
+private:
   struct Frame
   {
     bool        array;
     std::string key;
     int         index;
   };
-  std::vector<Frame> path;
-  const auto         callback = [&path](int, Json::parse_event_t event, Json & parsed) {
-    using E = Json::parse_event_t;
-    if ((event == E::object_start || event == E::array_start || event == E::value) && !path.empty() &&
-        path.back().array)
-    {
-      ++path.back().index;
-    }
-    if (event == E::object_start || event == E::array_start)
-    {
-      path.push_back({ event == E::array_start, "", -1 });
-    }
-    else if ((event == E::object_end || event == E::array_end) && !path.empty())
-    {
-      path.pop_back();
-    }
-    else if (event == E::key && !path.empty())
-    {
-      path.back().key = parsed.get<std::string>();
-    }
-    return true;
-  };
+  std::vector<Frame> m_Path;
+};
+
+// The file's JSON, its text checked first (cfrFileUtilities.h: PrepareTextInput).
+Json
+ParseJson(const std::string & jsonText, const std::string & source)
+{
+  ParsePosition     position;
   std::string       text = jsonText;
   const std::string problem = PrepareTextInput(text);
   if (!problem.empty())
   {
     throw PatternError(source + ": " + problem);
   }
-  Json root;
   try
   {
-    root = Json::parse(text, callback);
+    return Json::parse(
+      text, [&position](int, Json::parse_event_t event, Json & parsed) { return position.Follow(event, parsed); });
   }
   catch (const Json::out_of_range &)
   {
-    std::string field;
-    for (std::size_t i = 0; i < path.size(); ++i)
-    {
-      if (path[i].array && i + 1 < path.size())
-      {
-        field += "[" + std::to_string(path[i].index) + "]";
-      }
-      else if (!path[i].array && !path[i].key.empty())
-      {
-        field += (field.empty() ? "" : ".") + path[i].key;
-      }
-    }
-    throw PatternError(source + ": " + field + ": is out of range: it overflows a double");
+    throw PatternError(source + ": " + position.Field() + ": is out of range: it overflows a double");
   }
   catch (const Json::exception & e)
   {
     throw PatternError(source + ": not valid JSON: " + e.what());
   }
-  Reader top(root, source, "");
+}
+
+// The header: this format, its version, and millimetres if units are given.
+void
+CheckFormat(Reader & top)
+{
   if (top.String("format") != FormatName)
   {
     top.Fail("format", std::string("must be \"") + FormatName + "\"");
@@ -294,9 +315,12 @@ ParsePattern(const std::string & jsonText, const std::string & source)
   {
     top.Fail("units", "must be \"mm\"");
   }
-  const std::string name = top.String("name");
-  const double      tube = top.Number("tube_diameter_mm");
-  const Json &      list = top.Get("fiducials");
+}
+
+std::vector<Fiducial>
+ParseFiducials(Reader & top, const std::string & source)
+{
+  const Json & list = top.Get("fiducials");
   if (!list.is_array())
   {
     top.Fail("fiducials", "must be an array");
@@ -310,6 +334,19 @@ ParsePattern(const std::string & jsonText, const std::string & source)
     r.RefuseUnread();
     fiducials.push_back({ fname, curve });
   }
+  return fiducials;
+}
+} // namespace
+
+FiducialPattern
+ParsePattern(const std::string & jsonText, const std::string & source)
+{
+  const Json root = ParseJson(jsonText, source);
+  Reader     top(root, source, "");
+  CheckFormat(top);
+  const std::string     name = top.String("name");
+  const double          tube = top.Number("tube_diameter_mm");
+  std::vector<Fiducial> fiducials = ParseFiducials(top, source);
   top.RefuseUnread();
   FiducialPattern pattern(name, tube, std::move(fiducials));
   pattern.Validate(source);
