@@ -141,8 +141,9 @@ MonotoneSlopeCuts(const FiducialCurve & helix, double A, double B)
   return cuts;
 }
 
-// Where |L| exceeds r (|A| + |B|) at both ends of a piece, with one sign, f has that sign all
-// over it (no root, f nowhere 0), so its cuts need no evaluation and its extremum no search.
+// f = L(s) + r (A cos φ + B sin φ), L linear: where |L| exceeds r (|A| + |B|) at both ends of a
+// piece, with one sign, f has that sign all over it (no root, f nowhere 0), so its cuts need no
+// evaluation and its extremum no search.
 struct FarFromPlane
 {
   double base, rate, reach, rounding;

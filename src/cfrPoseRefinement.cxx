@@ -168,7 +168,7 @@ enum class StepOutcome
 {
   Lowered,           ///< the cost went down: iterate on
   LoweredToRounding, ///< the cost went down at its rounding level: the minimum is reached
-  NoLowerStep        ///< no step lowers the cost (or it would be below the step tolerance)
+  NoLowerStep        ///< no step lowers the cost, or the step is below the step tolerance
 };
 
 // The problem RefinePose works on and its Levenberg–Marquardt damping.
