@@ -158,6 +158,19 @@ struct AlternativePose
   Verdict             verdict;                      ///< its own absolute judgement, as PoseResult::verdict
 };
 
+/** What ended the robust search. */
+enum class SearchEnd
+{
+  NotRun,           ///< no search: the data were refused first (under 4 points, 3 fiducials), or another algorithm
+  Finished,         ///< the search ran to its own end
+  HypothesisBudget, ///< SearchLimits::maxHypotheses ran out
+  TimeLimit         ///< SearchLimits::timeLimit ran out
+};
+
+/** "not-run", "finished", "hypothesis-budget", "time-limit". */
+const char *
+ToString(SearchEnd end);
+
 /** \class SearchSummary
  * \brief What the robust search did.
  * \ingroup CurveFiducialRegistration
@@ -167,11 +180,12 @@ struct SearchSummary
   long long   hypotheses = 0; ///< correspondence hypotheses evaluated
   long long   budget = 0;     ///< SearchLimits::maxHypotheses
   double      seconds = 0.0;
-  bool        budgetSpent = false;
-  std::string spent;                ///< what ran out: "the budget of N hypotheses", "the time limit of T s"
-  int         tracks = 0;           ///< tracks linked across the slices (cfrTracks.h)
-  int         seeds = 0;            ///< slices searched on their own
-  bool        acrossSlices = false; ///< triangles across slices were searched
+  bool        budgetSpent = false;     ///< end is HypothesisBudget or TimeLimit
+  SearchEnd   end = SearchEnd::NotRun; ///< what ended the search
+  std::string spent;                   ///< what ran out: "the budget of N hypotheses", "the time limit of T s"
+  int         tracks = 0;              ///< tracks linked across the slices (cfrTracks.h)
+  int         seeds = 0;               ///< slices searched on their own
+  bool        acrossSlices = false;    ///< triangles across slices were searched
 };
 
 /** \class PoseResult

@@ -34,6 +34,12 @@ public:
   {
     return m_Spent;
   }
+  /** True if the time limit, not the count, spent the budget. */
+  bool
+  TimedOut() const
+  {
+    return m_TimedOut;
+  }
   long long
   Used() const
   {

@@ -18,6 +18,11 @@ set(CurveFiducialCore_SRCS
   cfrCorrespondenceSearch.cxx
   cfrVerdict.cxx
   cfrScaleCheck.cxx
+  cfrRobustExplanation.cxx
+  cfrRobustSearch.cxx
+  cfrRobustTwins.cxx
+  cfrRobustRanking.cxx
+  cfrRobustResult.cxx
   cfrRobustSolver.cxx
   cfrPoseSolver.cxx
   cfrPointsFile.cxx

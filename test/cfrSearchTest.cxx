@@ -332,6 +332,46 @@ TEST(Search, TheBudgetAndTheTimeLimitEndTheSearchWithTheirOwnStatus)
   EXPECT_LT(full.search.hypotheses, 20000);
 }
 
+TEST(Search, TheSummarySaysWhatEndedTheSearch)
+{
+  // The set of the test above: a tiny budget, a tiny time limit, no limit; and too few points.
+  const FiducialPattern               pattern = FiducialPattern::Paper();
+  std::mt19937_64                     rng(73);
+  const testing::SlicePose            pose = testing::RandomFullCut(pattern, rng, 40 * Pi / 180, 20, 55);
+  const std::vector<SliceObservation> slices =
+    testing::Observe(pattern, pose.deviceFromImage, testing::SliceStack(pose.plane, 12, 7.0), 0.0, rng, 3);
+  SolverOptions options;
+  options.limits.maxHypotheses = 50;
+  const SearchSummary budget = SolvePose(pattern, slices, options).search;
+  EXPECT_EQ(budget.end, SearchEnd::HypothesisBudget) << ToString(budget.end);
+  EXPECT_TRUE(budget.budgetSpent);
+  EXPECT_EQ(budget.spent, "the budget of 50 hypotheses");
+
+  options.limits.maxHypotheses = 0;
+  options.limits.timeLimit = 1e-9;
+  const SearchSummary late = SolvePose(pattern, slices, options).search;
+  EXPECT_EQ(late.end, SearchEnd::TimeLimit) << ToString(late.end);
+  EXPECT_TRUE(late.budgetSpent);
+  EXPECT_EQ(late.spent.rfind("the time limit of ", 0), 0u) << late.spent;
+
+  options.limits = SearchLimits();
+  const SearchSummary full = SolvePose(pattern, slices, options).search;
+  EXPECT_EQ(full.end, SearchEnd::Finished) << ToString(full.end);
+  EXPECT_FALSE(full.budgetSpent);
+  EXPECT_TRUE(full.spent.empty()) << full.spent;
+
+  SliceObservation few = slices.front(); // under 4 points in all: refused before any search
+  few.points.resize(std::min<std::size_t>(3, few.points.size()));
+  const PoseResult refused = SolvePose(pattern, { few }, options);
+  EXPECT_EQ(refused.status, PoseStatus::UnderDetermined) << refused.message;
+  EXPECT_EQ(refused.search.end, SearchEnd::NotRun) << ToString(refused.search.end);
+
+  EXPECT_STREQ(ToString(SearchEnd::NotRun), "not-run");
+  EXPECT_STREQ(ToString(SearchEnd::Finished), "finished");
+  EXPECT_STREQ(ToString(SearchEnd::HypothesisBudget), "hypothesis-budget");
+  EXPECT_STREQ(ToString(SearchEnd::TimeLimit), "time-limit");
+}
+
 // A head CT through a Leksell G frame: 400 slices 0.5 mm apart, the box's 120 mm in the middle,
 // 40 mm above and below it with a few blobs of tissue and no rods, and metal streaks (many bright
 // blobs) in the box's lowest 20 mm.
