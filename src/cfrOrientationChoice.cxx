@@ -36,17 +36,12 @@ AnatomicalDirection(const std::string & name)
                               "\"; choose left, right, anterior, posterior, superior or inferior");
 }
 
-PoseResult
-ChooseOrientation(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices,
-                  const PoseResult & result, const Vector3 & deviceAxis, const Vector3 & imageDirection,
-                  const SolverOptions & options)
+namespace
 {
-  if (result.status != PoseStatus::Ambiguous)
-  {
-    return result;
-  }
-  std::vector<RigidTransform> poses{ result.deviceFromImage };
-  poses.insert(poses.end(), result.alternatives.begin(), result.alternatives.end());
+// The poses whose device axis points within 60° of the image direction.
+std::vector<std::size_t>
+FacingPoses(const std::vector<RigidTransform> & poses, const Vector3 & deviceAxis, const Vector3 & imageDirection)
+{
   std::vector<std::size_t> facing;
   for (std::size_t i = 0; i < poses.size(); ++i)
   {
@@ -56,25 +51,15 @@ ChooseOrientation(const FiducialPattern & pattern, const std::vector<SliceObserv
       facing.push_back(i);
     }
   }
-  if (facing.size() != 1)
-  {
-    PoseResult unchanged = result;
-    unchanged.message += "; " + std::to_string(facing.size()) + " of the " + std::to_string(poses.size()) +
-                         " poses face the given direction, so it does not decide between them";
-    return unchanged;
-  }
-  if (facing.front() == 0)
-  {
-    PoseResult chosen = result;
-    chosen.status = PoseStatus::Converged;
-    chosen.alternatives.clear();
-    chosen.message += "; the other pose(s) face the other way and were set aside";
-    return chosen;
-  }
+  return facing;
+}
 
-  // The alternative: relabel the points the solver used by their nearest crossings there.
-  const RigidTransform start = poses[facing.front()];
-  const double gate = options.outlierDistance > 0 ? options.outlierDistance : std::max(1.0, pattern.GetTubeDiameter());
+// The points the solver used, relabelled by their nearest crossings at `pose` (one to one per
+// slice, within `gate`).
+std::vector<LabelledPoint>
+RelabelAtPose(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices, const PoseResult & result,
+              const RigidTransform & pose, double gate)
+{
   std::vector<LabelledPoint> points;
   for (std::size_t k = 0; k < slices.size() && k < result.slices.size(); ++k)
   {
@@ -82,7 +67,7 @@ ChooseOrientation(const FiducialPattern & pattern, const std::vector<SliceObserv
     {
       continue;
     }
-    const std::vector<Crossing> crossings = ComputeCrossings(pattern, start, slices[k].plane);
+    const std::vector<Crossing> crossings = ComputeCrossings(pattern, pose, slices[k].plane);
     std::vector<char>           taken(crossings.size(), 0);
     for (std::size_t p = 0; p < slices[k].points.size(); ++p)
     {
@@ -113,10 +98,16 @@ ChooseOrientation(const FiducialPattern & pattern, const std::vector<SliceObserv
       }
     }
   }
-  RefinementOptions refinementOptions;
-  refinementOptions.maxIterations = 100;
-  const RefinementResult refined = RefinePose(pattern, slices, start, points, refinementOptions);
+  return points;
+}
 
+// The refined pose over the relabelled points as a result: labels, residuals, noise, covariance
+// and predicted TRE (the status and message are the caller's).
+PoseResult
+ResultAtPose(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices, const PoseResult & result,
+             const RigidTransform & start, const std::vector<LabelledPoint> & points, const RefinementResult & refined,
+             const SolverOptions & options)
+{
   PoseResult chosen;
   chosen.algorithm = result.algorithm;
   chosen.iterations = result.iterations + refined.iterations;
@@ -145,6 +136,91 @@ ChooseOrientation(const FiducialPattern & pattern, const std::vector<SliceObserv
       chosen.predictedTRE.push_back(TargetErrorRMS(chosen.covariance, x));
     }
   }
+  return chosen;
+}
+
+// The pose facing the given way (poses[facing]) judged as the solver's own would be: it must
+// pass too, else PatternMismatch; its scale checked. Returns what the message adds.
+std::string
+JudgeChosen(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices, const PoseResult & result,
+            std::size_t facing, const std::vector<LabelledPoint> & points, const RefinementResult & refined,
+            const SolverOptions & options, PoseResult & chosen)
+{
+  const std::size_t alternative = facing - 1;
+  const Verdict &   before =
+    alternative < result.alternativeFits.size() && result.alternativeFits[alternative].verdict.judged
+        ? result.alternativeFits[alternative].verdict
+        : result.verdict;
+  const double verdictGate =
+    options.outlierDistance > 0 ? options.outlierDistance : std::max(pattern.GetTubeDiameter(), 6 * options.noiseSigma);
+  Verdict v = JudgePose(pattern,
+                        slices,
+                        chosen.deviceFromImage,
+                        points,
+                        refined.residuals,
+                        {},
+                        verdictGate,
+                        before.expectedSigma,
+                        before.expectedSigmaSource,
+                        options.verdict);
+  v.tracksSplit = before.tracksSplit; // the tracks are the solver's: as it judged them at this pose
+  v.tracksUnexplained = before.tracksUnexplained;
+  v.explainsFrame = v.explainsFrame && v.tracksSplit == 0;
+  chosen.verdict = v;
+  chosen.scale =
+    CheckScale(pattern, slices, chosen.deviceFromImage, points, options.noiseSigma, options.scaleTolerance);
+  std::ostringstream message;
+  if (!v.Passed())
+  {
+    chosen.status = PoseStatus::PatternMismatch;
+    message << "; but that pose does not fit: rms residual " << chosen.rmsResidual << " mm where "
+            << v.expectedSigma * std::sqrt(2.0) << " mm is expected, " << v.crossingsFound << " of "
+            << v.crossingsPredicted << " predicted crossings found"
+            << (v.significant ? "" : ", a match no better than chance")
+            << " — is the pattern, or the direction given for the frame, right?";
+  }
+  return message.str();
+}
+} // namespace
+
+PoseResult
+ChooseOrientation(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices,
+                  const PoseResult & result, const Vector3 & deviceAxis, const Vector3 & imageDirection,
+                  const SolverOptions & options)
+{
+  if (result.status != PoseStatus::Ambiguous)
+  {
+    return result;
+  }
+  std::vector<RigidTransform> poses{ result.deviceFromImage };
+  poses.insert(poses.end(), result.alternatives.begin(), result.alternatives.end());
+  const std::vector<std::size_t> facing = FacingPoses(poses, deviceAxis, imageDirection);
+  if (facing.size() != 1)
+  {
+    PoseResult unchanged = result;
+    unchanged.message += "; " + std::to_string(facing.size()) + " of the " + std::to_string(poses.size()) +
+                         " poses face the given direction, so it does not decide between them";
+    return unchanged;
+  }
+  if (facing.front() == 0)
+  {
+    PoseResult chosen = result;
+    chosen.status = PoseStatus::Converged;
+    chosen.alternatives.clear();
+    chosen.message += "; the other pose(s) face the other way and were set aside";
+    return chosen;
+  }
+
+  // The alternative: relabel the points the solver used by their nearest crossings there.
+  const RigidTransform start = poses[facing.front()];
+  const double gate = options.outlierDistance > 0 ? options.outlierDistance : std::max(1.0, pattern.GetTubeDiameter());
+  std::vector<LabelledPoint> points = RelabelAtPose(pattern, slices, result, start, gate);
+  RefinementOptions          refinementOptions;
+  refinementOptions.maxIterations = 100;
+  const RefinementResult refined = RefinePose(pattern, slices, start, points, refinementOptions);
+
+  PoseResult         chosen = ResultAtPose(pattern, slices, result, start, points, refined, options);
+  const int          n = static_cast<int>(points.size());
   std::ostringstream message;
   message << "the pose facing the given direction (of " << poses.size() << " that fit equally well), " << n
           << " points relabelled and refined; rms residual " << chosen.rmsResidual << " mm";
@@ -156,40 +232,7 @@ ChooseOrientation(const FiducialPattern & pattern, const std::vector<SliceObserv
   chosen.search = result.search;
   if (result.verdict.judged && chosen.status == PoseStatus::Converged)
   {
-    // The pose facing the given way is judged as the solver's own would be: it must pass too.
-    const std::size_t alternative = facing.front() - 1;
-    const Verdict &   before =
-      alternative < result.alternativeFits.size() && result.alternativeFits[alternative].verdict.judged
-          ? result.alternativeFits[alternative].verdict
-          : result.verdict;
-    const double verdictGate = options.outlierDistance > 0
-                                 ? options.outlierDistance
-                                 : std::max(pattern.GetTubeDiameter(), 6 * options.noiseSigma);
-    Verdict      v = JudgePose(pattern,
-                          slices,
-                          chosen.deviceFromImage,
-                          points,
-                          refined.residuals,
-                          {},
-                          verdictGate,
-                          before.expectedSigma,
-                          before.expectedSigmaSource,
-                          options.verdict);
-    v.tracksSplit = before.tracksSplit; // the tracks are the solver's: as it judged them at this pose
-    v.tracksUnexplained = before.tracksUnexplained;
-    v.explainsFrame = v.explainsFrame && v.tracksSplit == 0;
-    chosen.verdict = v;
-    chosen.scale =
-      CheckScale(pattern, slices, chosen.deviceFromImage, points, options.noiseSigma, options.scaleTolerance);
-    if (!v.Passed())
-    {
-      chosen.status = PoseStatus::PatternMismatch;
-      message << "; but that pose does not fit: rms residual " << chosen.rmsResidual << " mm where "
-              << v.expectedSigma * std::sqrt(2.0) << " mm is expected, " << v.crossingsFound << " of "
-              << v.crossingsPredicted << " predicted crossings found"
-              << (v.significant ? "" : ", a match no better than chance")
-              << " — is the pattern, or the direction given for the frame, right?";
-    }
+    message << JudgeChosen(pattern, slices, result, facing.front(), points, refined, options, chosen);
   }
   chosen.message = message.str();
   return chosen;

@@ -131,20 +131,12 @@ PatternRadius(const FiducialPattern & pattern)
   return radius;
 }
 
-Verdict
-JudgePose(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices,
-          const RigidTransform & deviceFromImage, const std::vector<LabelledPoint> & points,
-          const std::vector<Vector2> & residuals, const std::vector<Track> & tracks, double gate, double expectedSigma,
-          const std::string & expectedSigmaSource, const VerdictOptions & options)
+namespace
 {
-  Verdict v;
-  v.judged = true;
-  v.expectedSigma = expectedSigma;
-  v.expectedSigmaSource = expectedSigmaSource;
-  v.pointsExplained = static_cast<int>(points.size());
-  v.pointsTotal = CountPoints(slices);
-
-  // (a) The residual against the noise expected.
+// (a) The residual against the noise expected: its χ² within the quantile of false rejection.
+void
+JudgeResidual(const std::vector<Vector2> & residuals, double expectedSigma, const VerdictOptions & options, Verdict & v)
+{
   double sumSquares = 0.0;
   for (const Vector2 & r : residuals)
   {
@@ -154,8 +146,12 @@ JudgePose(const FiducialPattern & pattern, const std::vector<SliceObservation> &
   v.residualChiSquare = sumSquares / (expectedSigma * expectedSigma);
   v.residualBound = ChiSquareQuantile(v.residualDof, options.residualFalseRejection);
   v.residualConsistent = v.residualDof <= 0 || v.residualChiSquare <= v.residualBound;
+}
 
-  // (b) The crossings where a blob must show, found; no track split.
+// Per slice and point: its fiducial, or -1.
+std::vector<std::vector<int>>
+PointLabels(const std::vector<SliceObservation> & slices, const std::vector<LabelledPoint> & points)
+{
   std::vector<std::vector<int>> label(slices.size());
   for (std::size_t k = 0; k < slices.size(); ++k)
   {
@@ -165,7 +161,17 @@ JudgePose(const FiducialPattern & pattern, const std::vector<SliceObservation> &
   {
     label[p.slice][p.point] = p.fiducial;
   }
-  // Each slice's crossings at the pose, kept for the significance's count in (c).
+  return label;
+}
+
+// (b) The crossings where a blob must show (well inside a fiducial, in the field) and those a
+// point labelled with their fiducial lies within two gates of. Returns each slice's crossings
+// at the pose, kept for the significance's count in (c).
+std::vector<std::vector<Crossing>>
+CountCrossings(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices,
+               const RigidTransform & deviceFromImage, const std::vector<std::vector<int>> & label, double gate,
+               Verdict & v)
+{
   std::vector<std::vector<Crossing>> inRange(slices.size());
   for (std::size_t k = 0; k < slices.size(); ++k)
   {
@@ -188,6 +194,15 @@ JudgePose(const FiducialPattern & pattern, const std::vector<SliceObservation> &
       }
     }
   }
+  return inRange;
+}
+
+// (b) The tracks through the slices: frame-like ones none of whose points is explained, and
+// those explained only in part.
+void
+JudgeTracks(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices,
+            const std::vector<Track> & tracks, const std::vector<std::vector<int>> & label, Verdict & v)
+{
   for (const Track & t : tracks)
   {
     const int size = static_cast<int>(t.points.size());
@@ -203,9 +218,15 @@ JudgePose(const FiducialPattern & pattern, const std::vector<SliceObservation> &
     v.tracksUnexplained += explained == 0 && size >= 4 && rise > 4 * pattern.GetTubeDiameter();
     v.tracksSplit += explained > 0 && size - explained >= std::max(3, (size + 1) / 2);
   }
-  v.explainsFrame = v.crossingsFound >= options.minCrossingsFound * v.crossingsPredicted && v.tracksSplit == 0;
+}
 
-  // (c) Significance: how surprising so many points this close to the crossings are by chance.
+// (c) Significance: how surprising so many points this close to the crossings are by chance.
+void
+JudgeSignificance(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices,
+                  const RigidTransform & deviceFromImage, const std::vector<LabelledPoint> & points,
+                  const std::vector<Vector2> & residuals, const std::vector<std::vector<Crossing>> & inRange,
+                  const VerdictOptions & options, Verdict & v)
+{
   const double        radius = PatternRadius(pattern);
   std::vector<double> area(slices.size(), 0.0);
   std::vector<int>    crossings(slices.size(), -1);
@@ -224,6 +245,28 @@ JudgePose(const FiducialPattern & pattern, const std::vector<SliceObservation> &
   }
   v.log10FalseAlarms = Log10FalseAlarms(v.pointsTotal, v.pointsExplained, static_cast<int>(pattern.size()), t);
   v.significant = v.log10FalseAlarms < std::log10(options.maxFalseAlarms);
+}
+} // namespace
+
+Verdict
+JudgePose(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices,
+          const RigidTransform & deviceFromImage, const std::vector<LabelledPoint> & points,
+          const std::vector<Vector2> & residuals, const std::vector<Track> & tracks, double gate, double expectedSigma,
+          const std::string & expectedSigmaSource, const VerdictOptions & options)
+{
+  Verdict v;
+  v.judged = true;
+  v.expectedSigma = expectedSigma;
+  v.expectedSigmaSource = expectedSigmaSource;
+  v.pointsExplained = static_cast<int>(points.size());
+  v.pointsTotal = CountPoints(slices);
+  JudgeResidual(residuals, expectedSigma, options, v);
+  // (b) The crossings where a blob must show, found; no track split.
+  const std::vector<std::vector<int>>      label = PointLabels(slices, points);
+  const std::vector<std::vector<Crossing>> inRange = CountCrossings(pattern, slices, deviceFromImage, label, gate, v);
+  JudgeTracks(pattern, slices, tracks, label, v);
+  v.explainsFrame = v.crossingsFound >= options.minCrossingsFound * v.crossingsPredicted && v.tracksSplit == 0;
+  JudgeSignificance(pattern, slices, deviceFromImage, points, residuals, inRange, options, v);
   return v;
 }
 
