@@ -51,48 +51,35 @@ DemotedButBetter(const Explanation & best, const Explanation & other)
          !WithinUncertainty(best, other.deviceFromImage);
 }
 
-// The result's slices: each point's label and residual, each slice's use or why it was dropped.
-void
-FillSlices(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices, const Explanation & e,
-           double gate, PoseResult & result)
+// Why a slice none of whose points the pose explains was dropped.
+std::string
+DroppedBecause(const FiducialPattern & pattern, const SliceObservation & slice, const RigidTransform & pose,
+               double gate)
 {
-  result.slices.assign(slices.size(), SliceResult());
-  for (std::size_t k = 0; k < slices.size(); ++k)
+  std::ostringstream why;
+  if (slice.points.empty())
   {
-    result.slices[k].labels.assign(slices[k].points.size(), -1);
+    why << "dropped: the slice has no points";
   }
-  for (const LabelledPoint & p : e.points)
+  else if (ComputeCrossings(pattern, pose, slice.plane).empty())
   {
-    result.slices[p.slice].labels[p.point] = p.fiducial;
-    result.slices[p.slice].used = true;
+    why << "dropped: at the pose found no fiducial crosses this slice, yet it has " << slice.points.size()
+        << " point(s)";
   }
-  for (std::size_t k = 0; k < slices.size(); ++k)
+  else
   {
-    SliceResult & sr = result.slices[k];
-    if (sr.used)
-    {
-      sr.status = "used";
-      continue;
-    }
-    std::ostringstream why;
-    if (slices[k].points.empty())
-    {
-      why << "dropped: the slice has no points";
-    }
-    else if (ComputeCrossings(pattern, e.deviceFromImage, slices[k].plane).empty())
-    {
-      why << "dropped: at the pose found no fiducial crosses this slice, yet it has " << slices[k].points.size()
-          << " point(s)";
-    }
-    else
-    {
-      why << "dropped: none of its " << slices[k].points.size() << " point(s) lies within " << gate
-          << " mm of a predicted crossing (the slice fits no pose hypothesis)";
-    }
-    sr.status = why.str();
+    why << "dropped: none of its " << slice.points.size() << " point(s) lies within " << gate
+        << " mm of a predicted crossing (the slice fits no pose hypothesis)";
   }
-  // The residuals of the model that was fitted (a crossing continued past a fiducial's end
-  // included), in the meaning of ComputeResiduals: in-plane distance to the crossing.
+  return why.str();
+}
+
+// The residuals of the model that was fitted (a crossing continued past a fiducial's end
+// included), in the meaning of ComputeResiduals: in-plane distance to the crossing; per slice
+// and over all points used.
+void
+FillResiduals(const std::vector<SliceObservation> & slices, const Explanation & e, PoseResult & result)
+{
   double total = 0.0;
   for (std::size_t k = 0; k < slices.size(); ++k)
   {
@@ -117,6 +104,29 @@ FillSlices(const FiducialPattern & pattern, const std::vector<SliceObservation> 
     sr.rmsResidual = sr.pointsUsed ? std::sqrt(sliceTotal[k] / sr.pointsUsed) : 0.0;
   }
   result.rmsResidual = e.points.empty() ? 0.0 : std::sqrt(total / e.points.size());
+}
+
+// The result's slices: each point's label and residual, each slice's use or why it was dropped.
+void
+FillSlices(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices, const Explanation & e,
+           double gate, PoseResult & result)
+{
+  result.slices.assign(slices.size(), SliceResult());
+  for (std::size_t k = 0; k < slices.size(); ++k)
+  {
+    result.slices[k].labels.assign(slices[k].points.size(), -1);
+  }
+  for (const LabelledPoint & p : e.points)
+  {
+    result.slices[p.slice].labels[p.point] = p.fiducial;
+    result.slices[p.slice].used = true;
+  }
+  for (std::size_t k = 0; k < slices.size(); ++k)
+  {
+    SliceResult & sr = result.slices[k];
+    sr.status = sr.used ? std::string("used") : DroppedBecause(pattern, slices[k], e.deviceFromImage, gate);
+  }
+  FillResiduals(slices, e, result);
 }
 
 // The σ of the reported covariance and predicted TRE: the given one; or the estimate from ν
