@@ -4,12 +4,52 @@
  *=========================================================================*/
 #include "cfrRegistrationReturns.h"
 
+#include <algorithm>
+
 namespace cfr
 {
 namespace cli
 {
+namespace
+{
+// The failures before any output is written, by exit code; an exit code not named is "failed".
+constexpr EnumNames<ExitCode, 5> FailureNames{ { { ExitNoFiducials, "no-fiducials" },
+                                                 { ExitUnreadableInput, "unreadable-input" },
+                                                 { ExitBadArguments, "bad-arguments" },
+                                                 { ExitRegistrationAmbiguous, "ambiguous" },
+                                                 { ExitSearchSpent, "budget-spent" } } };
+
+// Every status a run may end with, each once: the pose's, the run's, then the outputs' failures.
+std::string
+StatusValues(const std::vector<EnumName<ExitCode>> & outputFailures)
+{
+  std::vector<std::string> names = { "ambiguous",    "not-converged", "under-determined", "no-frame", "does-not-fit",
+                                     "budget-spent", "failed" };
+  const auto               add = [&names](const char * name) {
+    if (std::find(names.begin(), names.end(), name) == names.end())
+    {
+      names.emplace_back(name);
+    }
+  };
+  for (const EnumName<ExitCode> & f : FailureNames)
+  {
+    add(f.name);
+  }
+  for (const EnumName<ExitCode> & f : outputFailures)
+  {
+    add(f.name);
+  }
+  std::string text;
+  for (const std::string & name : names)
+  {
+    text += (text.empty() ? "" : ", ") + name;
+  }
+  return text;
+}
+} // namespace
+
 void
-AddRegistrationReturnParameters(ParameterTable & t)
+AddRegistrationReturnParameters(ParameterTable & t, const std::vector<EnumName<ExitCode>> & outputFailures)
 {
   t.AddGroup("Results", "What the run found (filled in by the module after it has run).");
   t.Add({ "status",
@@ -18,10 +58,8 @@ AddRegistrationReturnParameters(ParameterTable & t)
           ParameterType::String,
           "output",
           "Status",
-          "converged; else why there is no transform or it did not reach the robot: ambiguous, not-converged, "
-          "under-determined, no-frame, does-not-fit, budget-spent, failed, no-fiducials, unreadable-input, "
-          "bad-arguments, output-failed, robot-unreachable, "
-          "robot-send-failed." });
+          "converged; else why there is no transform or it did not reach the robot: " + StatusValues(outputFailures) +
+            "." });
   t.Add({ "pointsUsed",
           "",
           0,
@@ -103,43 +141,18 @@ SetRegistrationReturnValues(ReturnValues & values, const std::vector<SliceObserv
 }
 
 void
-SetFailureReturnValues(ReturnValues & values, const ToolError & error)
+SetFailureReturnValues(ReturnValues & values, const ToolError & error,
+                       const std::vector<EnumName<ExitCode>> & outputFailures)
 {
-  const char * status = "failed";
-  switch (error.GetCode())
+  const auto byOutput = std::find_if(outputFailures.begin(), outputFailures.end(), [&](const EnumName<ExitCode> & f) {
+    return f.value == error.GetCode();
+  });
+  // A pose result's own status (e.g. "not converged") is more precise than the exit code's; an
+  // output's failure comes after the pose.
+  if (!values.Has("status") || byOutput != outputFailures.end())
   {
-    case ExitBadArguments:
-      status = "bad-arguments";
-      break;
-    case ExitUnreadableInput:
-      status = "unreadable-input";
-      break;
-    case ExitNoFiducials:
-      status = "no-fiducials";
-      break;
-    case ExitRegistrationAmbiguous:
-      status = "ambiguous";
-      break;
-    case ExitSearchSpent:
-      status = "budget-spent";
-      break;
-    case ExitOutputFailed:
-      status = "output-failed";
-      break;
-    case ExitRobotUnreachable:
-      status = "robot-unreachable";
-      break;
-    case ExitRobotSendFailed:
-      status = "robot-send-failed";
-      break;
-    default:
-      break;
-  }
-  // A pose result's own status (e.g. "not converged") is more precise than the exit code's.
-  if (!values.Has("status") || error.GetCode() == ExitRobotUnreachable || error.GetCode() == ExitRobotSendFailed ||
-      error.GetCode() == ExitOutputFailed)
-  {
-    values.SetString("status", status);
+    values.SetString(
+      "status", byOutput != outputFailures.end() ? byOutput->name : NameOf(FailureNames, error.GetCode(), "failed"));
   }
   values.SetString("message", error.what());
 }

@@ -7,6 +7,7 @@
 #include "cfrFileUtilities.h"
 
 #include "cfrOrientationChoice.h"
+#include "cfrFileOutputs.h"
 #include "cfrPatternFile.h"
 #include "cfrPointsFile.h"
 #include "cfrProgressReporter.h"
@@ -47,17 +48,6 @@ namespace
 constexpr double Pi = 3.14159265358979323846;
 
 bool
-EndsWith(const std::string & s, const std::string & tail)
-{
-  if (s.size() < tail.size())
-  {
-    return false;
-  }
-  return std::equal(
-    tail.rbegin(), tail.rend(), s.rbegin(), [](char a, char b) { return std::tolower(a) == std::tolower(b); });
-}
-
-bool
 IsDirectory(const std::string & path)
 {
   struct stat st;
@@ -87,40 +77,6 @@ Directory(const std::string & path)
   return slash == std::string::npos ? std::string(".") : (slash == 0 ? std::string("/") : path.substr(0, slash));
 }
 
-// Fails early, before the long stages, when an output cannot be written where asked.
-void
-CheckOutput(const std::string & flag, const std::string & path, const std::vector<std::string> & extensions)
-{
-  bool known = false;
-  for (const std::string & e : extensions)
-  {
-    known = known || EndsWith(path, e);
-  }
-  if (!known)
-  {
-    std::string list;
-    for (const std::string & e : extensions)
-    {
-      list += (list.empty() ? "" : ", ") + e;
-    }
-    throw ToolError(ExitBadArguments, flag + " " + path + ": the file name must end in " + list);
-  }
-  if (IsDirectory(path))
-  {
-    throw ToolError(ExitBadArguments, flag + " " + path + " is a directory; give a file name");
-  }
-  const std::string dir = Directory(path);
-  if (!IsDirectory(dir) || access(dir.c_str(), W_OK) != 0)
-  {
-    throw ToolError(ExitOutputFailed,
-                    flag + " " + path + ": the directory " + dir +
-                      " does not exist or is not writable; create it or choose another path");
-  }
-}
-
-const std::vector<std::string> TransformExtensions = { ".tfm", ".txt", ".h5", ".mat" };
-const std::vector<std::string> VolumeExtensions = { ".nrrd", ".nhdr", ".nii", ".nii.gz", ".mha", ".mhd" };
-
 // Seconds the search may take by default: long enough for a 400-slice CT without a region of
 // interest on a two-core machine, short enough that the procedure room is not kept waiting.
 constexpr double DefaultTimeLimit = 60;
@@ -138,131 +94,10 @@ struct Request
   double               timeLimit = DefaultTimeLimit; // seconds; 0: none
   std::string          robotFromDeviceFile;
   std::vector<Vector3> targets;
-  std::string          outputTransform, outputReport, outputVolume, qcPicture;
-  double               resampleSpacing = 0;
-  std::string          resampleRegion = "input", resampleGrid = "input", volumeCompression = "none";
-  RobotOutputs         robot; // OpenIGTLink and the DICOM registration object
-};
-
-// The image stays in the pixel type it was read in (short, unsigned short or float):
-// every image stage is instantiated for each (itkCurveFiducialPixelTypes.h).
-using ImagePointer = itk::ImageBase<3>::Pointer;
-using CandidateRegistration = itk::CurveFiducialRegistrationFilter;
-
-/** What a successful run produced. */
-struct Outcome
-{
-  FiducialPattern                                        pattern;
-  std::vector<SliceObservation>                          slices;
-  PoseResult                                             result;
-  RegistrationContext                                    context;
-  ImagePointer                                           image;        // null for a points input
-  itk::ProcessObject::Pointer                            registration; // the resampling is its pipeline's next stage
-  RigidTransform                                         imageFromRobot;
-  CandidateRegistration::DecoratedTransformType::Pointer transformOutput; // the same, decorated
+  RegistrationOutputs  outputs; // read and checked before the work, written after it
 };
 
 // ---- The steps of a run, in order -------------------------------------------------------
-
-// Outputs first: a typo in an output path should not cost a long detection.
-void
-CheckOutputs(const Request & request)
-{
-  if (!request.outputTransform.empty())
-  {
-    CheckOutput("--outputTransform", request.outputTransform, TransformExtensions);
-  }
-  if (!request.outputReport.empty())
-  {
-    CheckOutput("--report", request.outputReport, { ".json" });
-  }
-  if (!request.outputVolume.empty())
-  {
-    CheckOutput("--outputVolume", request.outputVolume, VolumeExtensions);
-  }
-  if (!request.qcPicture.empty())
-  {
-    CheckOutput("--qcPicture", request.qcPicture, { ".png" });
-  }
-  if (!request.robot.registrationObject.empty())
-  {
-    CheckOutput("--outputRegistrationObject", request.robot.registrationObject, { ".dcm" });
-  }
-}
-
-// Each input file as (flag, path): a DICOM directory's files each, the pattern when it is a file.
-std::vector<std::pair<std::string, std::string>>
-InputFiles(const Request & request)
-{
-  std::vector<std::pair<std::string, std::string>> inputs;
-  std::error_code                                  ec;
-  if (!request.input.empty() && std::filesystem::is_directory(request.input, ec))
-  {
-    for (std::filesystem::directory_iterator it(request.input, ec), end; !ec && it != end; it.increment(ec))
-    {
-      inputs.emplace_back("--input", it->path().string());
-    }
-  }
-  else if (!request.input.empty())
-  {
-    inputs.emplace_back("--input", request.input);
-  }
-  for (const auto & [flag, path] : { std::pair<const char *, std::string>{ "--points", request.points },
-                                     { "--pattern", request.patternSource },
-                                     { "--robotFromDevice", request.robotFromDeviceFile } })
-  {
-    if (!path.empty() && Exists(path))
-    {
-      inputs.emplace_back(flag, path);
-    }
-  }
-  return inputs;
-}
-
-// Whether two paths name one file: the same path once links are resolved, or the same inode (a
-// hard link).
-bool
-SameFile(const std::string & a, const std::string & b)
-{
-  struct stat sa, sb;
-  if (stat(a.c_str(), &sa) == 0 && stat(b.c_str(), &sb) == 0 && sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino)
-  {
-    return true;
-  }
-  std::error_code ec1, ec2;
-  const auto      ca = std::filesystem::weakly_canonical(a, ec1), cb = std::filesystem::weakly_canonical(b, ec2);
-  return !ec1 && !ec2 && ca == cb;
-}
-
-// An output that is (or, through a link, resolves to) an input would destroy it: refused first.
-void
-CheckOutputsAreNotInputs(const Request & request)
-{
-  const std::pair<const char *, std::string> outputs[] = { { "--outputTransform", request.outputTransform },
-                                                           { "--report", request.outputReport },
-                                                           { "--outputVolume", request.outputVolume },
-                                                           { "--qcPicture", request.qcPicture },
-                                                           { "--outputRegistrationObject",
-                                                             request.robot.registrationObject } };
-  const auto                                 inputs = InputFiles(request);
-  for (const auto & [flag, output] : outputs)
-  {
-    for (const auto & [inputFlag, input] : inputs)
-    {
-      if (!output.empty() && SameFile(output, input))
-      {
-        throw ToolError(ExitBadArguments,
-                        std::string(flag) + " " + output + " is the input " + inputFlag + " " + input +
-                          (output == input ? "" : " (a link to it, or it under another name)") +
-                          ": writing it would destroy the input; choose another output name");
-      }
-    }
-  }
-  if (!request.outputVolume.empty() && request.input.empty())
-  {
-    throw ToolError(ExitBadArguments, "--outputVolume needs an image input (--input), not a points file");
-  }
-}
 
 // The resampled volume's grid, before the registration: it depends on the pose, so it is
 // judged at its largest for any pose (MostRobotFrameGridVoxels), within the filter's limit.
@@ -271,15 +106,16 @@ CheckOutputsAreNotInputs(const Request & request)
 void
 CheckResampledGrid(const Request & request, const Outcome & outcome, const itk::ImageBase<3> * input)
 {
-  if (request.outputVolume.empty())
+  const ResampledVolumeOutput * volume = request.outputs.Find<ResampledVolumeOutput>();
+  if (!volume || !volume->IsRequested())
   {
     return;
   }
   using Resampler = itk::ResampleIntoRobotFrameImageFilter<itk::CurveFiducialImageType>; // its limit, whatever the type
-  const auto grid = request.resampleGrid == "robot" ? Resampler::GridAxesEnum::Robot : Resampler::GridAxesEnum::Input;
+  const auto            grid = volume->GetGridAxes();
   constexpr double      unbounded = std::numeric_limits<double>::infinity();
   std::array<double, 3> clip = { unbounded, unbounded, unbounded };
-  if (request.resampleRegion == "frame")
+  if (volume->GetRegion() == ResampleRegion::Frame)
   {
     const auto box = itk::FrameBoxInRobot(outcome.pattern, outcome.context.robotFromDevice);
     for (unsigned d = 0; d < 3; ++d)
@@ -287,7 +123,7 @@ CheckResampledGrid(const Request & request, const Outcome & outcome, const itk::
       clip[d] = box.second(d) - box.first(d);
     }
   }
-  else if (request.resampleRegion == "roi")
+  else if (volume->GetRegion() == ResampleRegion::Roi)
   {
     clip.fill(2 * request.region.radius.norm()); // the box's diagonal, however it is turned
   }
@@ -300,14 +136,14 @@ CheckResampledGrid(const Request & request, const Outcome & outcome, const itk::
     });
     return n;
   };
-  const std::string & path = request.outputVolume;
+  const std::string & path = volume->GetPath();
   const bool          wholeInMemory = path.size() < 5 || path.compare(path.size() - 5, 5, ".nrrd") != 0;
   const auto          fits = [&](double spacing) {
     const double n = voxels(spacing);
     return n <= Resampler::MaximumNumberOfVoxels &&
            (!wholeInMemory || itk::MemoryShortfall(static_cast<std::uint64_t>(n * pixelBytes)).empty());
   };
-  if (fits(request.resampleSpacing))
+  if (fits(volume->GetSpacing()))
   {
     return;
   }
@@ -320,32 +156,32 @@ CheckResampledGrid(const Request & request, const Outcome & outcome, const itk::
   }
   const double       unit = std::pow(10.0, std::floor(std::log10(hi)) - 1);
   std::ostringstream what;
-  what << "--resampleSpacing " << request.resampleSpacing << " mm";
-  if (request.resampleSpacing == 0)
+  what << "--resampleSpacing " << volume->GetSpacing() << " mm";
+  if (volume->GetSpacing() == 0)
   {
     what << " (the input's spacing)";
   }
-  what << ": the volume resampled into robot coordinates (--resampleGrid " << request.resampleGrid
-       << ", --resampleRegion " << request.resampleRegion << ") could need ";
-  if (std::isfinite(voxels(request.resampleSpacing)))
+  what << ": the volume resampled into robot coordinates (--resampleGrid " << volume->ToString(grid)
+       << ", --resampleRegion " << volume->ToString(volume->GetRegion()) << ") could need ";
+  if (std::isfinite(voxels(volume->GetSpacing())))
   {
-    what << std::setprecision(3) << voxels(request.resampleSpacing) << " voxels, whatever the pose; ";
+    what << std::setprecision(3) << voxels(volume->GetSpacing()) << " voxels, whatever the pose; ";
   }
   else
   {
     what << "more voxels than can be counted; ";
   }
-  if (voxels(request.resampleSpacing) > Resampler::MaximumNumberOfVoxels)
+  if (voxels(volume->GetSpacing()) > Resampler::MaximumNumberOfVoxels)
   {
     what << "more than " << Resampler::MaximumNumberOfVoxels << " are refused";
   }
   else
   {
-    what << request.outputVolume << " is not .nrrd, so the whole grid is held in memory: "
-         << itk::MemoryShortfall(static_cast<std::uint64_t>(voxels(request.resampleSpacing) * pixelBytes));
+    what << volume->GetPath() << " is not .nrrd, so the whole grid is held in memory: "
+         << itk::MemoryShortfall(static_cast<std::uint64_t>(voxels(volume->GetSpacing()) * pixelBytes));
   }
   what << "; give --resampleSpacing " << std::ceil(hi / unit) * unit << " or more"
-       << (request.resampleRegion == "input" ? ", or clip it with --resampleRegion frame" : "");
+       << (volume->GetRegion() == ResampleRegion::Input ? ", or clip it with --resampleRegion frame" : "");
   throw ToolError(ExitBadArguments, what.str());
 }
 
@@ -764,7 +600,7 @@ RegisterImage(const Request & request, ProgressReporter & progress, Outcome & ou
   {
     StreamedRegistration         streamed(request, outcome);
     itk::DicomSeriesVolumeKeeper keeper(streamed);
-    const bool                   keep = !request.outputVolume.empty() || !request.qcPicture.empty();
+    const bool                   keep = request.outputs.NeedImage();
     outcome.image = ReadInputImage(
       request, progress, outcome.context, keep ? static_cast<itk::DicomSeriesSliceConsumer *>(&keeper) : &streamed);
     if (outcome.image)
@@ -804,183 +640,11 @@ RegisterPoints(const Request & request, ProgressReporter & progress, Outcome & o
   KeepResults(registration.GetPointer(), outcome);
 }
 
-/** The outputs, each under a temporary name until all are written: no partial outputs. */
-class OutputWriter
+RunInputs
+InputsOf(const Request & request)
 {
-public:
-  OutputWriter(const Request & request, Outcome & outcome)
-    : m_Request(request)
-    , m_Outcome(outcome)
-  {}
-  ~OutputWriter()
-  {
-    for (const auto & f : m_Files)
-    {
-      DiscardTemporary(f.first); // left only when a later step failed
-    }
-  }
-
-  void
-  Transform()
-  {
-    itk::WriteRigidTransformFile(m_Outcome.imageFromRobot, this->Temporary(m_Request.outputTransform));
-    m_Outcome.context.outputs.emplace_back("transform", m_Request.outputTransform);
-    m_Outcome.context.outputs.emplace_back("transform_direction", "image_from_robot");
-  }
-
-  // The input put into robot coordinates, the filter's transform as it is, in the input's
-  // pixel type: by default its own voxels copied onto its own axes moved (--resampleGrid).
-  void
-  Volume()
-  {
-    itk::VisitCurveFiducialImage(m_Outcome.image, [this](const auto * image) { this->Volume(image); });
-  }
-
-  template <typename TImage>
-  void
-  Volume(const TImage * image)
-  {
-    using Resampler = itk::ResampleIntoRobotFrameImageFilter<TImage>;
-    auto resampler = Resampler::New();
-    resampler->SetInput(image);
-    resampler->SetTransformInput(m_Outcome.transformOutput);
-    resampler->SetGridAxes(m_Request.resampleGrid == "robot" ? Resampler::GridAxesEnum::Robot
-                                                             : Resampler::GridAxesEnum::Input);
-    resampler->SetIsotropicSpacing(m_Request.resampleSpacing);
-    if (m_Request.resampleRegion != "input")
-    {
-      const auto box = m_Request.resampleRegion == "frame"
-                         ? itk::FrameBoxInRobot(m_Outcome.pattern, m_Outcome.context.robotFromDevice)
-                         : itk::BoxInRobot(m_Request.region, m_Outcome.imageFromRobot.Inverse());
-      resampler->SetClipBox(typename Resampler::PointType(box.first.data()),
-                            typename Resampler::PointType(box.second.data()));
-    }
-    // Slab by slab: memory holds the input and one slab of the grid, never the whole grid.
-    itk::WriteImageStreamed(resampler.GetPointer(),
-                            this->Temporary(m_Request.outputVolume),
-                            itk::VolumeCompressionFromString(m_Request.volumeCompression));
-    m_Outcome.context.outputs.emplace_back("resampled_volume", m_Request.outputVolume);
-  }
-
-  void
-  QCPicture()
-  {
-    const RegistrationContext & context = m_Outcome.context;
-    itk::CurveFiducialQCOptions qc;
-    for (std::size_t k = 0; k < m_Outcome.slices.size(); ++k)
-    {
-      qc.sliceNames.push_back(k < context.sliceIds.size()
-                                ? context.sliceIds[k]
-                                : std::to_string(k < context.sliceIndices.size() ? context.sliceIndices[k] : int(k)));
-    }
-    auto picture =
-      itk::RenderCurveFiducialQCPicture(m_Outcome.image, m_Outcome.pattern, m_Outcome.slices, m_Outcome.result, qc);
-    itk::WriteCurveFiducialQCPicture(picture, this->Temporary(m_Request.qcPicture));
-    m_Outcome.context.qcPictures.push_back(m_Request.qcPicture);
-  }
-
-  // The DICOM spatial registration object, in the input series' study.
-  void
-  RegistrationObject()
-  {
-    const RobotOutputs & robot = m_Request.robot;
-    const std::string    uid =
-      WriteRegistrationObject(robot,
-                              m_Request.input,
-                              m_Request.seriesUID,
-                              m_Outcome.imageFromRobot,
-                              this->Temporary(robot.registrationObject),
-                              m_Outcome.image ? itk::SliceFiles(m_Outcome.image) : std::vector<std::string>());
-    m_Outcome.context.outputs.emplace_back("registration_object", robot.registrationObject);
-    m_Outcome.context.outputs.emplace_back("robot_frame_of_reference_uid", uid);
-  }
-
-  void
-  Report(double elapsedSeconds)
-  {
-    m_Outcome.context.outputs.emplace_back("report", m_Request.outputReport);
-    m_Outcome.context.elapsedSeconds = elapsedSeconds;
-    WriteRegistrationReport(m_Outcome.pattern,
-                            m_Outcome.slices,
-                            m_Outcome.result,
-                            m_Outcome.context,
-                            this->Temporary(m_Request.outputReport));
-  }
-
-  void
-  Commit()
-  {
-    CommitFiles(m_Files);
-    m_Files.clear();
-  }
-
-private:
-  std::string
-  Temporary(const std::string & path)
-  {
-    m_Files.emplace_back(TemporarySibling(path), path);
-    return m_Files.back().first;
-  }
-
-  const Request &                                  m_Request;
-  Outcome &                                        m_Outcome;
-  std::vector<std::pair<std::string, std::string>> m_Files;
-};
-
-double
-SecondsSince(std::chrono::steady_clock::time_point start)
-{
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
-// All the outputs asked for; with `diagnosticsOnly` (an ambiguous result) only the report and
-// the QC picture, never a transform or what is made with one.
-void
-WriteOutputs(const Request & request, Outcome & outcome, ProgressReporter & progress,
-             std::chrono::steady_clock::time_point start, bool diagnosticsOnly = false)
-{
-  progress.StartStage("Writing", diagnosticsOnly ? "Writing the report and the QC picture" : "Writing the outputs");
-  try
-  {
-    OutputWriter write(request, outcome);
-    if (!request.outputTransform.empty() && !diagnosticsOnly)
-    {
-      write.Transform();
-    }
-    progress.Update(0.2);
-    if (!request.outputVolume.empty() && !diagnosticsOnly)
-    {
-      write.Volume();
-    }
-    progress.Update(0.6);
-    if (!request.qcPicture.empty())
-    {
-      write.QCPicture();
-    }
-    if (!request.robot.registrationObject.empty() && !diagnosticsOnly)
-    {
-      write.RegistrationObject();
-    }
-    if (!request.outputReport.empty())
-    {
-      write.Report(SecondsSince(start));
-    }
-    write.Commit();
-  }
-  catch (const ToolError &)
-  {
-    throw;
-  }
-  catch (const itk::ExceptionObject & e)
-  {
-    throw ToolError(ExitOutputFailed, std::string("cannot write the outputs: ") + e.GetDescription());
-  }
-  catch (const std::exception & e)
-  {
-    throw ToolError(ExitOutputFailed, std::string("cannot write the outputs: ") + e.what());
-  }
-  outcome.context.elapsedSeconds = SecondsSince(start);
-  progress.EndStage();
+  return { request.input,     request.seriesUID, request.points, request.patternSource, request.robotFromDeviceFile,
+           request.hasRegion, request.region };
 }
 
 /** One registration run: check, read, register, write. */
@@ -988,8 +652,7 @@ void
 Run(const Request & request, ProgressReporter & progress, Outcome & outcome)
 {
   const auto start = std::chrono::steady_clock::now();
-  CheckOutputs(request);
-  CheckOutputsAreNotInputs(request);
+  request.outputs.Check(InputsOf(request)); // a typo in an output path should not cost a long detection
   outcome.pattern = LoadRequestedPattern(request);
   outcome.context = ContextFromRequest(request);
   if (!request.points.empty())
@@ -1002,24 +665,15 @@ Run(const Request & request, ProgressReporter & progress, Outcome & outcome)
   }
   if (outcome.result.status == PoseStatus::Ambiguous)
   {
-    WriteOutputs(request, outcome, progress, start, true);
+    request.outputs.Write(outcome, progress, start, true);
   }
   RefuseDoubtfulPose(outcome);
-  WriteOutputs(request, outcome, progress, start);
-  // Last: the robot gets only a registration that converged and whose files are written.
-  if (!request.robot.igtlServer.empty() && outcome.result.Succeeded())
-  {
-    const FitCounts    counts = CountFit(outcome.slices, outcome.result);
-    std::ostringstream status;
-    status << "converged: rms " << outcome.result.rmsResidual << " mm, " << counts.pointsUsed << " of "
-           << counts.pointsFound << " points in " << counts.slicesUsed << " slices";
-    SendToRobot(request.robot, outcome.imageFromRobot, status.str());
-    outcome.context.outputs.emplace_back("igtl_server", request.robot.igtlServer);
-  }
+  request.outputs.Write(outcome, progress, start, false);
+  request.outputs.HandOn(outcome);
 }
 
 Request
-RequestFromArguments(const Arguments & args)
+RequestFromArguments(const Arguments & args, RegistrationOutputs outputs)
 {
   Request r;
   r.input = args.GetString("inputVolume");
@@ -1037,19 +691,6 @@ RequestFromArguments(const Arguments & args)
   r.timeLimit = args.GetDouble("timeLimit");
   r.robotFromDeviceFile = args.GetString("robotFromDevice");
   r.targets = args.GetPoints("targets");
-  r.outputTransform = args.GetString("outputTransform");
-  r.outputReport = args.GetString("outputReport");
-  r.outputVolume = args.GetString("outputVolume");
-  r.qcPicture = args.GetString("qcPicture");
-  r.resampleSpacing = args.GetDouble("resampleSpacing");
-  r.resampleRegion = args.GetString("resampleRegion");
-  r.resampleGrid = args.GetString("resampleGrid");
-  r.volumeCompression = args.GetString("volumeCompression");
-  if (r.resampleRegion == "roi" && !r.hasRegion)
-  {
-    throw ToolError(ExitBadArguments,
-                    "--resampleRegion roi needs --roi (the region of interest to clip the volume to)");
-  }
   if (!r.input.empty() && !r.points.empty())
   {
     throw ToolError(ExitBadArguments, "give --input (an image) or --points (a points file), not both");
@@ -1058,7 +699,8 @@ RequestFromArguments(const Arguments & args)
   {
     throw ToolError(ExitBadArguments, "--seriesUID selects a series of a DICOM directory given with --input");
   }
-  r.robot = RobotOutputsFromArguments(args, r.input, r.points);
+  r.outputs = std::move(outputs);
+  r.outputs.Read(args, InputsOf(r));
   return r;
 }
 
@@ -1147,7 +789,7 @@ PrintDemoComparison(const RigidTransform & imageFromDevice, const Request & requ
 
 /** The demo: a phantom at a known pose, the whole chain on it, the pose against the truth. */
 int
-RunDemo(const Arguments & args, ProgressReporter::Mode mode)
+RunDemo(const Arguments & args, ProgressReporter::Mode mode, RegistrationOutputs outputs)
 {
   const std::string directory = DemoDirectory();
   std::cout << "CurveFiducialRegistration demo: no input given, so a phantom is made in " << directory << "\n"
@@ -1155,8 +797,18 @@ RunDemo(const Arguments & args, ProgressReporter::Mode mode)
             << std::endl;
 
   ProgressReporter progress(mode, { { "Phantom", 3 }, { "Reading", 1 }, { "Registering", 4 }, { "Writing", 1 } });
-  Request          request = RequestFromArguments(args);
-  FiducialPattern  pattern;
+  Arguments        withFiles = args; // the demo's files in its directory, unless given
+  for (const auto & [name, file] : { std::pair<std::string, std::string>{ "outputTransform", "/image_from_robot.tfm" },
+                                     { "outputReport", "/report.json" },
+                                     { "qcPicture", "/qc.png" } })
+  {
+    if (!args.Has(name))
+    {
+      withFiles.given[name] = { directory + file };
+    }
+  }
+  Request         request = RequestFromArguments(withFiles, std::move(outputs));
+  FiducialPattern pattern;
   try
   {
     pattern = LoadPattern(request.patternSource);
@@ -1182,18 +834,16 @@ RunDemo(const Arguments & args, ProgressReporter::Mode mode)
       request.targets.push_back(imageFromDevice(t));
     }
   }
-  request.outputTransform = args.Has("outputTransform") ? request.outputTransform : directory + "/image_from_robot.tfm";
-  request.outputReport = args.Has("outputReport") ? request.outputReport : directory + "/report.json";
-  request.qcPicture = args.Has("qcPicture") ? request.qcPicture : directory + "/qc.png";
   Outcome outcome;
   Run(request, progress, outcome);
 
   std::cout << RegistrationSummary(outcome.pattern, outcome.slices, outcome.result, outcome.context) << "\n\n";
   PrintDemoComparison(imageFromDevice, request, outcome);
   std::cout << "\nFiles:\n  phantom (DICOM)   " << dicom << "\n  truth             " << directory << "/truth.json, "
-            << directory << "/truth_image_from_device.tfm\n  transform         " << request.outputTransform
-            << " (image_from_robot; load it in 3D Slicer)\n  report            " << request.outputReport
-            << "\n  QC picture        " << request.qcPicture << "\n";
+            << directory << "/truth_image_from_device.tfm\n  transform         "
+            << withFiles.GetString("outputTransform")
+            << " (image_from_robot; load it in 3D Slicer)\n  report            " << withFiles.GetString("outputReport")
+            << "\n  QC picture        " << withFiles.GetString("qcPicture") << "\n";
   return ExitSuccess;
 }
 } // namespace
@@ -1219,8 +869,27 @@ CommitFiles(const std::vector<std::pair<std::string, std::string>> & temporaryTo
   }
 }
 
+RegistrationOutputs
+StandardRegistrationOutputs()
+{
+  RegistrationOutputs outputs;
+  outputs.Add(std::make_unique<TransformFileOutput>());
+  outputs.Add(std::make_unique<ReportOutput>());
+  outputs.Add(std::make_unique<ResampledVolumeOutput>());
+  outputs.Add(std::make_unique<QCPictureOutput>());
+  outputs.Add(std::make_unique<OpenIGTLinkOutput>());
+  outputs.Add(std::make_unique<RegistrationObjectOutput>());
+  return outputs;
+}
+
 ParameterTable
 RegistrationParameters()
+{
+  return RegistrationParameters(StandardRegistrationOutputs());
+}
+
+ParameterTable
+RegistrationParameters(const RegistrationOutputs & outputs)
 {
   ParameterTable t;
   t.executable = "CurveFiducialRegistration";
@@ -1351,103 +1020,8 @@ RegistrationParameters()
   p.multiple = true;
   t.Add(p);
 
-  t.AddGroup("Output",
-             "What is written; nothing is written when the registration fails, only the report and the QC "
-             "picture when it is ambiguous.");
-  p = { "outputTransform",
-        "outputTransform",
-        'o',
-        ParameterType::Transform,
-        "output",
-        "Output transform",
-        "image_from_robot as an ITK transform file (.tfm, .h5, .mat): resamples the image into robot coordinates, "
-        "and is what 3D Slicer expects." };
-  p.fileExtensions = ".tfm,.h5,.mat,.txt";
-  p.reference = "inputVolume";
-  t.Add(p);
-  p = { "outputReport",
-        "report",
-        'r',
-        ParameterType::File,
-        "output",
-        "Report",
-        "The JSON report (schema curve-fiducial-registration-report/1, docs/report-schema.md)." };
-  p.fileExtensions = ".json";
-  t.Add(p);
-  p = { "outputVolume",
-        "outputVolume",
-        0,
-        ParameterType::Image,
-        "output",
-        "Volume in robot coordinates",
-        "The input resampled onto a grid in robot coordinates." };
-  p.reference = "inputVolume";
-  t.Add(p);
-  p = { "resampleSpacing",
-        "resampleSpacing",
-        0,
-        ParameterType::Float,
-        "",
-        "Resampled spacing (mm)",
-        "An isotropic spacing for --outputVolume (interpolated); 0 keeps the input's spacing (--resampleGrid input: "
-        "the input's own voxels, copied; robot: each robot axis that of the image axis nearest it)." };
-  p.defaultValue = "0";
-  p.hasMinimum = true;
-  p.minimum = 0;
-  p.hasMaximum = true;
-  p.maximum = 10;
-  p.step = 0.1;
-  t.Add(p);
-  p = { "resampleRegion",
-        "resampleRegion",
-        0,
-        ParameterType::StringEnumeration,
-        "",
-        "Resampled region",
-        "What --outputVolume covers: input, the whole input (its footprint in robot coordinates); frame, the box "
-        "of the frame's fiducials and 10 mm around them; roi, the --roi box." };
-  p.defaultValue = "input";
-  p.elements = { "input", "frame", "roi" };
-  t.Add(p);
-  p = { "resampleGrid",
-        "resampleGrid",
-        0,
-        ParameterType::StringEnumeration,
-        "",
-        "Resampled grid",
-        "The grid of --outputVolume: input (the default), the input's own voxels placed in robot coordinates, "
-        "copied without interpolation: the same size, spacing and values, its axes turned with the frame (what "
-        "3D Slicer does when it hardens a transform); robot, a grid along the robot's axes (index axes = robot "
-        "axes), each voxel interpolated: the bounding box of the turned input, several times its voxels when "
-        "the frame is turned." };
-  p.defaultValue = "input";
-  p.elements = { "input", "robot" };
-  t.Add(p);
-  p = { "volumeCompression",
-        "volumeCompression",
-        0,
-        ParameterType::StringEnumeration,
-        "",
-        "Volume compression",
-        "How --outputVolume is compressed: none (fastest, the default), fast (gzip level 1: a fraction of the "
-        "resampling's time), small (gzip level 6: several times the resampling's time for a few per cent "
-        "less on noisy CT)." };
-  p.defaultValue = "none";
-  p.elements = { "none", "fast", "small" };
-  t.Add(p);
-  p = { "qcPicture",
-        "qcPicture",
-        'q',
-        ParameterType::File,
-        "output",
-        "QC picture",
-        "A PNG montage of the slices used: the image, the detected centroids, the registered frame's predicted "
-        "crossings, labelled, and the rejected blobs. Check it before trusting the transform." };
-  p.fileExtensions = ".png";
-  t.Add(p);
-
-  AddRobotOutputParameters(t);
-  AddRegistrationReturnParameters(t);
+  outputs.AddParameters(t);
+  AddRegistrationReturnParameters(t, outputs.Failures());
 
   t.AddGroup("Advanced", "Progress reporting.", true);
   p = { "progress",
@@ -1467,17 +1041,24 @@ RegistrationParameters()
 int
 RunRegistrationTool(int argc, const char * const * argv)
 {
+  return RunRegistrationTool(argc, argv, StandardRegistrationOutputs());
+}
+
+int
+RunRegistrationTool(int argc, const char * const * argv, RegistrationOutputs outputs)
+{
+  const std::vector<EnumName<ExitCode>> failures = outputs.Failures();
   return RunTool(
-    RegistrationParameters(),
+    RegistrationParameters(outputs),
     argc,
     argv,
-    [](const Arguments & args, ReturnValues & values) -> int {
+    [&](const Arguments & args, ReturnValues & values) -> int {
       const ProgressReporter::Mode mode = ProgressReporter::ModeFromString(args.GetString("progress"));
       // Only a bare call is the demo: 3D Slicer always passes the defaults, and must never get
       // the demo phantom's transform back for a missing input.
       if (args.tokens == 0)
       {
-        return RunDemo(args, mode);
+        return RunDemo(args, mode, std::move(outputs));
       }
       Outcome outcome;
       try
@@ -1488,7 +1069,7 @@ RunRegistrationTool(int argc, const char * const * argv)
                           "no input: give --input (a DICOM directory, a DICOM file or a volume file) or "
                           "--points (a points file); the demo runs only without any argument");
         }
-        const Request    request = RequestFromArguments(args);
+        const Request    request = RequestFromArguments(args, std::move(outputs));
         ProgressReporter progress(mode, { { "Reading", 2 }, { "Registering", 4 }, { "Writing", 1 } });
         Run(request, progress, outcome);
       }
@@ -1498,7 +1079,7 @@ RunRegistrationTool(int argc, const char * const * argv)
         {
           SetRegistrationReturnValues(values, outcome.slices, outcome.result, outcome.context);
         }
-        SetFailureReturnValues(values, e);
+        SetFailureReturnValues(values, e, failures);
         throw;
       }
       SetRegistrationReturnValues(values, outcome.slices, outcome.result, outcome.context);

@@ -6,19 +6,31 @@
 #define cfrRegistrationTool_h
 
 #include "cfrCommandLine.h"
+#include "cfrRegistrationOutput.h"
 
 namespace cfr
 {
 namespace cli
 {
-/** The parameter table of CurveFiducialRegistration (parser, --help, --xml). */
+/** The registration tool's outputs, in the order of their parameters: the transform file, the
+ * report, the resampled volume, the QC picture, OpenIGTLink, the DICOM registration object. */
+RegistrationOutputs
+StandardRegistrationOutputs();
+
+/** The parameter table of CurveFiducialRegistration (parser, --help, --xml), with `outputs`'
+ * parameters (the standard ones when not given). */
 ParameterTable
 RegistrationParameters();
+ParameterTable
+RegistrationParameters(const RegistrationOutputs & outputs);
 
-/** The whole tool: parse, read, detect, solve, write; the demo when no input is given.
- * Returns the exit code (ExitCode); messages go to standard error. */
+/** The whole tool: parse, read, detect, solve, write `outputs` (the standard ones when not
+ * given); the demo when no input is given. Returns the exit code (ExitCode); messages go to
+ * standard error. */
 int
 RunRegistrationTool(int argc, const char * const * argv);
+int
+RunRegistrationTool(int argc, const char * const * argv, RegistrationOutputs outputs);
 
 /** The parameter table of CurveFiducialPhantom. */
 ParameterTable

@@ -4,12 +4,14 @@
  *=========================================================================*/
 #include "cfrRobotOutputs.h"
 
+#include "itkCurveFiducialImageFile.h"
 #include "itkCurveFiducialTransformFile.h"
 #include "itkDicomSeriesReference.h"
 #include "itkOpenIGTLinkTransformSender.h"
 #include "itkSpatialRegistrationObjectWriter.h"
 
 #include <fstream>
+#include <sstream>
 #include <sys/stat.h>
 
 namespace cfr
@@ -30,10 +32,15 @@ IsDicomInput(const std::string & path, bool & isDirectory)
 }
 } // namespace
 
-void
-AddRobotOutputParameters(ParameterTable & t)
+std::pair<std::string, std::string>
+RobotOutput::Group() const
 {
-  t.AddGroup("Robot and archive", "Send the registration to the robot's controller; keep it as a DICOM object.");
+  return { "Robot and archive", "Send the registration to the robot's controller; keep it as a DICOM object." };
+}
+
+void
+OpenIGTLinkOutput::AddParameters(ParameterTable & t) const
+{
   t.Add({ "igtlServer",
           "igtlServer",
           0,
@@ -52,120 +59,44 @@ AddRobotOutputParameters(ParameterTable & t)
                   "The messages' device name (at most 20 characters)." };
   p.defaultValue = "image_from_robot";
   t.Add(p);
-  p = { "outputRegistrationObject",
-        "outputRegistrationObject",
-        0,
-        ParameterType::File,
-        "output",
-        "DICOM registration object",
-        "A DICOM Spatial Registration object (.dcm) in the input series' study: it references the series and holds "
-        "robot_from_image, from the series' frame of reference to the robot's. Needs a DICOM input." };
-  p.fileExtensions = ".dcm";
-  t.Add(p);
-  t.Add({ "robotFrameOfReferenceUID",
-          "robotFrameOfReferenceUID",
-          0,
-          ParameterType::String,
-          "",
-          "Robot Frame of Reference UID",
-          "The robot's Frame of Reference UID in the registration object; without it a new one is generated (and "
-          "reported)." });
 }
 
-RobotOutputs
-RobotOutputsFromArguments(const Arguments & args, const std::string & input, const std::string & pointsFile)
+void
+OpenIGTLinkOutput::Read(const Arguments & args, const RunInputs &)
 {
-  RobotOutputs r;
-  r.igtlServer = args.GetString("igtlServer");
-  r.igtlDeviceName = args.GetString("igtlDeviceName");
-  r.registrationObject = args.GetString("outputRegistrationObject");
-  r.robotFrameOfReferenceUID = args.GetString("robotFrameOfReferenceUID");
-  if (!r.igtlServer.empty())
+  m_Server = args.GetString("igtlServer");
+  m_DeviceName = args.GetString("igtlDeviceName");
+  if (!m_Server.empty())
   {
     try
     {
-      itk::OpenIGTLinkTransformSender::New()->SetServer(r.igtlServer);
+      itk::OpenIGTLinkTransformSender::New()->SetServer(m_Server);
     }
     catch (const itk::ExceptionObject & e)
     {
       throw ToolError(ExitBadArguments, std::string("--igtlServer ") + e.GetDescription());
     }
   }
-  if (!itk::OpenIGTLinkTransformSender::IsValidName(r.igtlDeviceName))
+  if (!itk::OpenIGTLinkTransformSender::IsValidName(m_DeviceName))
   {
     throw ToolError(ExitBadArguments,
-                    "--igtlDeviceName \"" + r.igtlDeviceName +
+                    "--igtlDeviceName \"" + m_DeviceName +
                       "\": OpenIGTLink carries 1 to 20 printable ASCII characters");
   }
-  if (!r.robotFrameOfReferenceUID.empty())
-  {
-    if (r.registrationObject.empty())
-    {
-      throw ToolError(ExitBadArguments,
-                      "--robotFrameOfReferenceUID goes into the registration object: give --outputRegistrationObject");
-    }
-    if (!itk::SpatialRegistrationObjectWriter::IsValidUID(r.robotFrameOfReferenceUID))
-    {
-      throw ToolError(ExitBadArguments,
-                      "--robotFrameOfReferenceUID \"" + r.robotFrameOfReferenceUID +
-                        "\" is not a DICOM UID (digits and dots, at most 64 characters)");
-    }
-  }
-  bool isDirectory = false;
-  if (!r.registrationObject.empty() && (!pointsFile.empty() || (!input.empty() && !IsDicomInput(input, isDirectory))))
-  {
-    throw ToolError(ExitBadArguments,
-                    "--outputRegistrationObject refers to the registered DICOM series: give a DICOM "
-                    "directory or file as --input (not a volume file or a points file)");
-  }
-  return r;
-}
-
-std::string
-WriteRegistrationObject(const RobotOutputs & outputs, const std::string & input, const std::string & seriesUID,
-                        const RigidTransform & imageFromRobot, const std::string & path,
-                        const std::vector<std::string> & sliceFiles)
-{
-  itk::DicomSeriesReference series;
-  bool                      isDirectory = false;
-  IsDicomInput(input, isDirectory);
-  try
-  {
-    series = !sliceFiles.empty() ? itk::ReadDicomSeriesReference(sliceFiles)
-             : isDirectory       ? itk::ReadDicomSeriesReference(input, seriesUID)
-                                 : itk::ReadDicomSeriesReference(std::vector<std::string>{ input });
-  }
-  catch (const itk::ExceptionObject & e)
-  {
-    throw ToolError(ExitUnreadableInput,
-                    "--outputRegistrationObject: the series' headers: " + std::string(e.GetDescription()));
-  }
-  auto writer = itk::SpatialRegistrationObjectWriter::New();
-  writer->SetFileName(path);
-  writer->SetTransform(itk::MakeRigidTransform(imageFromRobot));
-  writer->SetSeries(series);
-  writer->SetRobotFrameOfReferenceUID(outputs.robotFrameOfReferenceUID);
-  writer->SetSoftwareVersions(CFR_VERSION);
-  try
-  {
-    writer->Write();
-  }
-  catch (const itk::ExceptionObject & e)
-  {
-    throw ToolError(ExitOutputFailed,
-                    "--outputRegistrationObject " + outputs.registrationObject + ": " + e.GetDescription());
-  }
-  return writer->GetRobotFrameOfReferenceUID();
 }
 
 void
-SendToRobot(const RobotOutputs & outputs, const RigidTransform & imageFromRobot, const std::string & status)
+OpenIGTLinkOutput::Write(Outcome & outcome, OutputFiles &) const
 {
+  const FitCounts    counts = CountFit(outcome.slices, outcome.result);
+  std::ostringstream status;
+  status << "converged: rms " << outcome.result.rmsResidual << " mm, " << counts.pointsUsed << " of "
+         << counts.pointsFound << " points in " << counts.slicesUsed << " slices";
   auto sender = itk::OpenIGTLinkTransformSender::New();
-  sender->SetServer(outputs.igtlServer);
-  sender->SetDeviceName(outputs.igtlDeviceName);
-  sender->SetTransform(itk::MakeRigidTransform(imageFromRobot));
-  sender->SetStatus(true, "Converged", status);
+  sender->SetServer(m_Server);
+  sender->SetDeviceName(m_DeviceName);
+  sender->SetTransform(itk::MakeRigidTransform(outcome.imageFromRobot));
+  sender->SetStatus(true, "Converged", status.str());
   try
   {
     sender->Send();
@@ -183,6 +114,108 @@ SendToRobot(const RobotOutputs & outputs, const RigidTransform & imageFromRobot,
                       " (the outputs asked for are written; the robot may have received part of it: "
                       "do not use it before it is sent again whole)");
   }
+  outcome.context.outputs.emplace_back("igtl_server", m_Server);
+}
+
+void
+RegistrationObjectOutput::AddParameters(ParameterTable & t) const
+{
+  Parameter p = { "outputRegistrationObject",
+                  "outputRegistrationObject",
+                  0,
+                  ParameterType::File,
+                  "output",
+                  "DICOM registration object",
+                  "A DICOM Spatial Registration object (.dcm) in the input series' study: it references the series "
+                  "and holds robot_from_image, from the series' frame of reference to the robot's. Needs a DICOM "
+                  "input." };
+  p.fileExtensions = ".dcm";
+  t.Add(p);
+  t.Add({ "robotFrameOfReferenceUID",
+          "robotFrameOfReferenceUID",
+          0,
+          ParameterType::String,
+          "",
+          "Robot Frame of Reference UID",
+          "The robot's Frame of Reference UID in the registration object; without it a new one is generated (and "
+          "reported)." });
+}
+
+void
+RegistrationObjectOutput::Read(const Arguments & args, const RunInputs & inputs)
+{
+  m_Path = args.GetString("outputRegistrationObject");
+  m_FrameOfReferenceUID = args.GetString("robotFrameOfReferenceUID");
+  m_Input = inputs.input;
+  m_SeriesUID = inputs.seriesUID;
+  if (!m_FrameOfReferenceUID.empty())
+  {
+    if (m_Path.empty())
+    {
+      throw ToolError(ExitBadArguments,
+                      "--robotFrameOfReferenceUID goes into the registration object: give --outputRegistrationObject");
+    }
+    if (!itk::SpatialRegistrationObjectWriter::IsValidUID(m_FrameOfReferenceUID))
+    {
+      throw ToolError(ExitBadArguments,
+                      "--robotFrameOfReferenceUID \"" + m_FrameOfReferenceUID +
+                        "\" is not a DICOM UID (digits and dots, at most 64 characters)");
+    }
+  }
+  bool isDirectory = false;
+  if (!m_Path.empty() && (!inputs.points.empty() || (!m_Input.empty() && !IsDicomInput(m_Input, isDirectory))))
+  {
+    throw ToolError(ExitBadArguments,
+                    "--outputRegistrationObject refers to the registered DICOM series: give a DICOM "
+                    "directory or file as --input (not a volume file or a points file)");
+  }
+}
+
+std::vector<RegistrationOutput::File>
+RegistrationObjectOutput::Files() const
+{
+  if (!IsRequested())
+  {
+    return {};
+  }
+  return { { "--outputRegistrationObject", m_Path, { ".dcm" } } };
+}
+
+void
+RegistrationObjectOutput::Write(Outcome & outcome, OutputFiles & files) const
+{
+  const std::vector<std::string> sliceFiles =
+    outcome.image ? itk::SliceFiles(outcome.image) : std::vector<std::string>();
+  itk::DicomSeriesReference series;
+  bool                      isDirectory = false;
+  IsDicomInput(m_Input, isDirectory);
+  try
+  {
+    series = !sliceFiles.empty() ? itk::ReadDicomSeriesReference(sliceFiles)
+             : isDirectory       ? itk::ReadDicomSeriesReference(m_Input, m_SeriesUID)
+                                 : itk::ReadDicomSeriesReference(std::vector<std::string>{ m_Input });
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    throw ToolError(ExitUnreadableInput,
+                    "--outputRegistrationObject: the series' headers: " + std::string(e.GetDescription()));
+  }
+  auto writer = itk::SpatialRegistrationObjectWriter::New();
+  writer->SetFileName(files.Temporary(m_Path));
+  writer->SetTransform(itk::MakeRigidTransform(outcome.imageFromRobot));
+  writer->SetSeries(series);
+  writer->SetRobotFrameOfReferenceUID(m_FrameOfReferenceUID);
+  writer->SetSoftwareVersions(CFR_VERSION);
+  try
+  {
+    writer->Write();
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    throw ToolError(ExitOutputFailed, "--outputRegistrationObject " + m_Path + ": " + e.GetDescription());
+  }
+  outcome.context.outputs.emplace_back("registration_object", m_Path);
+  outcome.context.outputs.emplace_back("robot_frame_of_reference_uid", writer->GetRobotFrameOfReferenceUID());
 }
 
 } // namespace cli

@@ -5,55 +5,97 @@
 #ifndef cfrRobotOutputs_h
 #define cfrRobotOutputs_h
 
-#include "cfrCommandLine.h"
-
-#include <string>
-#include <vector>
+#include "cfrRegistrationOutput.h"
 
 namespace cfr
 {
 namespace cli
 {
-/** \class RobotOutputs
- * \brief The registration beyond its files: to the robot's controller over OpenIGTLink, and
- * to the hospital's archive as a DICOM spatial registration object (docs/slicer.md).
- * \ingroup CurveFiducialRegistration
- */
-struct RobotOutputs
+/** The "Robot and archive" group: the registration beyond its files (docs/slicer.md). */
+class RobotOutput : public RegistrationOutput
 {
-  std::string igtlServer; ///< host:port; empty: nothing sent
-  std::string igtlDeviceName = "image_from_robot";
-  std::string registrationObject;       ///< .dcm path; empty: none written
-  std::string robotFrameOfReferenceUID; ///< empty: generated
+public:
+  std::pair<std::string, std::string>
+  Group() const override;
 };
 
-/** The "Robot and archive" group of CurveFiducialRegistration's table. */
-void
-AddRobotOutputParameters(ParameterTable & table);
+/** \class OpenIGTLinkOutput
+ * \brief To the robot's controller over OpenIGTLink (--igtlServer, --igtlDeviceName): sent last,
+ * a converged registration only, once the files are written.
+ * \ingroup CurveFiducialRegistration */
+class OpenIGTLinkOutput : public RobotOutput
+{
+public:
+  void
+  AddParameters(ParameterTable & table) const override;
+  /** ToolError ExitBadArguments: a server that is not host:port, a device name OpenIGTLink
+   * cannot carry. */
+  void
+  Read(const Arguments & args, const RunInputs & inputs) override;
+  bool
+  IsRequested() const override
+  {
+    return !m_Server.empty();
+  }
+  /** ToolError ExitRobotUnreachable or ExitRobotSendFailed, saying that the files were written. */
+  void
+  Write(Outcome & outcome, OutputFiles & files) const override;
+  std::string
+  Noun() const override
+  {
+    return "the registration to the robot";
+  }
+  Stage
+  WhenMade() const override
+  {
+    return Stage::AfterTheCommit;
+  }
+  std::vector<EnumName<ExitCode>>
+  Failures() const override
+  {
+    return { { ExitRobotUnreachable, "robot-unreachable" }, { ExitRobotSendFailed, "robot-send-failed" } };
+  }
 
-/** The parameters read and checked before any long work (ToolError ExitBadArguments: a
- * server that is not host:port, a device name OpenIGTLink cannot carry, an invalid UID, a
- * registration object for an input that is not DICOM, or an unwritable path). */
-RobotOutputs
-RobotOutputsFromArguments(const Arguments & args, const std::string & input, const std::string & pointsFile);
+private:
+  std::string m_Server; // host:port; empty: nothing sent
+  std::string m_DeviceName = "image_from_robot";
+};
 
-/** Writes the registration object to `path` (a temporary name; the caller commits it) for the
- * DICOM `input` (a directory, with `seriesUID` when it holds several series, or one file),
- * image_from_robot as the tool writes it; returns the robot's Frame of Reference UID used.
- * `sliceFiles`, when given, are the files the image was read from (itk::SliceFiles): the object
- * references those instances, and no other file of the directory is opened (the reader's header
- * check has passed these; GDCM asserts on some others).
- * Throws ToolError (ExitUnreadableInput for the series' headers, ExitOutputFailed). */
-std::string
-WriteRegistrationObject(const RobotOutputs & outputs, const std::string & input, const std::string & seriesUID,
-                        const RigidTransform & imageFromRobot, const std::string & path,
-                        const std::vector<std::string> & sliceFiles = {});
+/** \class RegistrationObjectOutput
+ * \brief The DICOM spatial registration object in the input series' study
+ * (--outputRegistrationObject, --robotFrameOfReferenceUID).
+ * \ingroup CurveFiducialRegistration */
+class RegistrationObjectOutput : public RobotOutput
+{
+public:
+  void
+  AddParameters(ParameterTable & table) const override;
+  /** ToolError ExitBadArguments: an invalid UID, or a registration object for an input that is
+   * not DICOM. */
+  void
+  Read(const Arguments & args, const RunInputs & inputs) override;
+  bool
+  IsRequested() const override
+  {
+    return !m_Path.empty();
+  }
+  std::vector<File>
+  Files() const override;
+  /** Refers to the files the image was read from (itk::SliceFiles), when it was, and opens no
+   * other file of the directory (the reader's header check has passed these; GDCM asserts on
+   * some others). ToolError ExitUnreadableInput for the series' headers, ExitOutputFailed. */
+  void
+  Write(Outcome & outcome, OutputFiles & files) const override;
+  std::string
+  Noun() const override
+  {
+    return "the DICOM registration object";
+  }
 
-/** Sends image_from_robot and the verdict `status` to the robot (a converged registration
- * only: the caller never gets here otherwise). ToolError ExitRobotUnreachable or
- * ExitRobotSendFailed, saying that the files were written. */
-void
-SendToRobot(const RobotOutputs & outputs, const RigidTransform & imageFromRobot, const std::string & status);
+private:
+  std::string m_Path, m_FrameOfReferenceUID; // the UID empty: generated
+  std::string m_Input, m_SeriesUID;
+};
 
 } // namespace cli
 } // namespace cfr
