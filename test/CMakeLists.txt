@@ -33,6 +33,12 @@ target_link_libraries(CurveFiducialCLITests PRIVATE CurveFiducialCLICommon GTest
 target_compile_definitions(CurveFiducialCLITests PRIVATE CFR_TEST_TEMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
 gtest_discover_tests(CurveFiducialCLITests DISCOVERY_TIMEOUT 60)
 
+# The registration tool's outputs as one list: a new output registered in it is checked, written and reported.
+add_executable(CurveFiducialToolTests cfrRegistrationOutputTest.cxx)
+target_link_libraries(CurveFiducialToolTests PRIVATE CurveFiducialTools GTest::gtest_main)
+target_compile_definitions(CurveFiducialToolTests PRIVATE CFR_TEST_TEMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+gtest_discover_tests(CurveFiducialToolTests DISCOVERY_TIMEOUT 60)
+
 if(CFR_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   # Benchmarks: built, not run by ctest (they time, and tests never assert times).

@@ -7,6 +7,7 @@
 #include "itkCurveFiducialPixelTypes.h"
 #include "itkCurveFiducialQCPicture.h"
 #include "itkCurveFiducialTransformFile.h"
+#include "itkStreamedImageFileWriter.h"
 
 namespace cfr
 {
@@ -17,12 +18,11 @@ namespace
 constexpr EnumNames<ResampleRegion, 3> RegionNames{
   { { ResampleRegion::Input, "input" }, { ResampleRegion::Frame, "frame" }, { ResampleRegion::Roi, "roi" } }
 };
-constexpr EnumNames<ResampledVolumeOutput::GridAxes, 2> GridNames{
-  { { ResampledVolumeOutput::GridAxes::Input, "input" }, { ResampledVolumeOutput::GridAxes::Robot, "robot" } }
-};
-constexpr EnumNames<itk::VolumeCompression, 3> CompressionNames{ { { itk::VolumeCompression::None, "none" },
-                                                                   { itk::VolumeCompression::Fast, "fast" },
-                                                                   { itk::VolumeCompression::Small, "small" } } };
+constexpr EnumNames<ResampledVolume::GridAxes, 2> GridNames{ { { ResampledVolume::GridAxes::Input, "input" },
+                                                               { ResampledVolume::GridAxes::Robot, "robot" } } };
+constexpr EnumNames<itk::VolumeCompression, 3>    CompressionNames{ { { itk::VolumeCompression::None, "none" },
+                                                                      { itk::VolumeCompression::Fast, "fast" },
+                                                                      { itk::VolumeCompression::Small, "small" } } };
 
 // A StringEnumeration row's choices, from the enumeration's names; the parser accepts no other.
 template <typename TEnum, std::size_t N>
@@ -48,44 +48,51 @@ GetEnum(const Arguments & args, const std::string & name, const EnumNames<TEnum,
   }
   return *value;
 }
-} // namespace
 
-FileOutput::FileOutput(std::string name, std::string flag, std::vector<std::string> extensions)
-  : m_Name(std::move(name))
-  , m_Flag(std::move(flag))
-  , m_Extensions(std::move(extensions))
-{}
-
-std::pair<std::string, std::string>
-FileOutput::Group() const
+/** \class FileOutput
+ * \brief An output that is one file, named by one row of the "Output" group.
+ * \ingroup CurveFiducialRegistration */
+class FileOutput : public RegistrationOutput
 {
-  return { "Output",
-           "What is written; nothing is written when the registration fails, only the report and the QC "
-           "picture when it is ambiguous." };
-}
-
-void
-FileOutput::Read(const Arguments & args, const RunInputs &)
-{
-  m_Path = args.GetString(m_Name);
-}
-
-std::vector<RegistrationOutput::File>
-FileOutput::Files() const
-{
-  if (!IsRequested())
+public:
+  FileOutput(Parameter row, std::vector<std::string> extensions, const std::string & noun)
+    : m_Row(std::move(row))
+    , m_Extensions(std::move(extensions))
   {
-    return {};
+    m_Role.group = "Output";
+    m_Role.groupDescription = "What is written; nothing is written when the registration fails, only the report and "
+                              "the QC picture when it is ambiguous.";
+    m_Role.noun = noun;
   }
-  return { { m_Flag, m_Path, m_Extensions } };
-}
+  void
+  AddParameters(ParameterTable & table) const override
+  {
+    table.Add(m_Row);
+  }
+  void
+  Read(const Arguments & args, const RunInputs &) override
+  {
+    m_Path = args.GetString(m_Row.name);
+  }
+  bool
+  IsRequested() const override
+  {
+    return !m_Path.empty();
+  }
+  std::vector<File>
+  Files() const override
+  {
+    return IsRequested() ? std::vector<File>{ { "--" + m_Row.longFlag, m_Path, m_Extensions } } : std::vector<File>{};
+  }
 
-TransformFileOutput::TransformFileOutput()
-  : FileOutput("outputTransform", "--outputTransform", { ".tfm", ".txt", ".h5", ".mat" })
-{}
+protected:
+  Parameter                m_Row;
+  std::vector<std::string> m_Extensions;
+  std::string              m_Path;
+};
 
-void
-TransformFileOutput::AddParameters(ParameterTable & t) const
+Parameter
+TransformRow()
 {
   Parameter p = { "outputTransform",
                   "outputTransform",
@@ -97,23 +104,31 @@ TransformFileOutput::AddParameters(ParameterTable & t) const
                   "coordinates, and is what 3D Slicer expects." };
   p.fileExtensions = ".tfm,.h5,.mat,.txt";
   p.reference = "inputVolume";
-  t.Add(p);
+  return p;
 }
 
-void
-TransformFileOutput::Write(Outcome & outcome, OutputFiles & files) const
+/** \class TransformFileOutput
+ * \brief image_from_robot as an ITK transform file.
+ * \ingroup CurveFiducialRegistration */
+class TransformFileOutput : public FileOutput
 {
-  itk::WriteRigidTransformFile(outcome.imageFromRobot, files.Temporary(m_Path));
-  outcome.context.outputs.emplace_back("transform", m_Path);
-  outcome.context.outputs.emplace_back("transform_direction", "image_from_robot");
-}
+public:
+  TransformFileOutput()
+    : FileOutput(TransformRow(), { ".tfm", ".txt", ".h5", ".mat" }, "the transform")
+  {
+    m_Role.progressShare = 0.2;
+  }
+  void
+  Write(Outcome & outcome, OutputFiles & files) const override
+  {
+    itk::WriteRigidTransformFile(outcome.imageFromRobot, files.Temporary(m_Path));
+    outcome.context.outputs.emplace_back("transform", m_Path);
+    outcome.context.outputs.emplace_back("transform_direction", "image_from_robot");
+  }
+};
 
-ReportOutput::ReportOutput()
-  : FileOutput("outputReport", "--report", { ".json" })
-{}
-
-void
-ReportOutput::AddParameters(ParameterTable & t) const
+Parameter
+ReportRow()
 {
   Parameter p = { "outputReport",
                   "report",
@@ -123,22 +138,31 @@ ReportOutput::AddParameters(ParameterTable & t) const
                   "Report",
                   "The JSON report (schema curve-fiducial-registration-report/1, docs/report-schema.md)." };
   p.fileExtensions = ".json";
-  t.Add(p);
+  return p;
 }
 
-void
-ReportOutput::Write(Outcome & outcome, OutputFiles & files) const
+/** \class ReportOutput
+ * \brief The JSON report, written after the other files: it lists them.
+ * \ingroup CurveFiducialRegistration */
+class ReportOutput : public FileOutput
 {
-  outcome.context.outputs.emplace_back("report", m_Path);
-  WriteRegistrationReport(outcome.pattern, outcome.slices, outcome.result, outcome.context, files.Temporary(m_Path));
-}
+public:
+  ReportOutput()
+    : FileOutput(ReportRow(), { ".json" }, "the report")
+  {
+    m_Role.stage = Stage::AfterTheFiles;
+    m_Role.forAmbiguousResult = true;
+  }
+  void
+  Write(Outcome & outcome, OutputFiles & files) const override
+  {
+    outcome.context.outputs.emplace_back("report", m_Path);
+    WriteRegistrationReport(outcome.pattern, outcome.slices, outcome.result, outcome.context, files.Temporary(m_Path));
+  }
+};
 
-QCPictureOutput::QCPictureOutput()
-  : FileOutput("qcPicture", "--qcPicture", { ".png" })
-{}
-
-void
-QCPictureOutput::AddParameters(ParameterTable & t) const
+Parameter
+QCPictureRow()
 {
   Parameter p = { "qcPicture",
                   "qcPicture",
@@ -149,31 +173,41 @@ QCPictureOutput::AddParameters(ParameterTable & t) const
                   "A PNG montage of the slices used: the image, the detected centroids, the registered frame's "
                   "predicted crossings, labelled, and the rejected blobs. Check it before trusting the transform." };
   p.fileExtensions = ".png";
-  t.Add(p);
+  return p;
 }
 
-void
-QCPictureOutput::Write(Outcome & outcome, OutputFiles & files) const
+/** \class QCPictureOutput
+ * \brief The PNG montage of the slices used, every pose shown.
+ * \ingroup CurveFiducialRegistration */
+class QCPictureOutput : public FileOutput
 {
-  const RegistrationContext & context = outcome.context;
-  itk::CurveFiducialQCOptions qc;
-  for (std::size_t k = 0; k < outcome.slices.size(); ++k)
+public:
+  QCPictureOutput()
+    : FileOutput(QCPictureRow(), { ".png" }, "the QC picture")
   {
-    qc.sliceNames.push_back(k < context.sliceIds.size()
-                              ? context.sliceIds[k]
-                              : std::to_string(k < context.sliceIndices.size() ? context.sliceIndices[k] : int(k)));
+    m_Role.forAmbiguousResult = true;
+    m_Role.needsImage = true;
   }
-  auto picture = itk::RenderCurveFiducialQCPicture(outcome.image, outcome.pattern, outcome.slices, outcome.result, qc);
-  itk::WriteCurveFiducialQCPicture(picture, files.Temporary(m_Path));
-  outcome.context.qcPictures.push_back(m_Path);
-}
+  void
+  Write(Outcome & outcome, OutputFiles & files) const override
+  {
+    const RegistrationContext & context = outcome.context;
+    itk::CurveFiducialQCOptions qc;
+    for (std::size_t k = 0; k < outcome.slices.size(); ++k)
+    {
+      qc.sliceNames.push_back(k < context.sliceIds.size()
+                                ? context.sliceIds[k]
+                                : std::to_string(k < context.sliceIndices.size() ? context.sliceIndices[k] : int(k)));
+    }
+    auto picture =
+      itk::RenderCurveFiducialQCPicture(outcome.image, outcome.pattern, outcome.slices, outcome.result, qc);
+    itk::WriteCurveFiducialQCPicture(picture, files.Temporary(m_Path));
+    outcome.context.qcPictures.push_back(m_Path);
+  }
+};
 
-ResampledVolumeOutput::ResampledVolumeOutput()
-  : FileOutput("outputVolume", "--outputVolume", { ".nrrd", ".nhdr", ".nii", ".nii.gz", ".mha", ".mhd" })
-{}
-
-void
-ResampledVolumeOutput::AddParameters(ParameterTable & t) const
+Parameter
+VolumeRow()
 {
   Parameter p = { "outputVolume",
                   "outputVolume",
@@ -183,15 +217,71 @@ ResampledVolumeOutput::AddParameters(ParameterTable & t) const
                   "Volume in robot coordinates",
                   "The input resampled onto a grid in robot coordinates." };
   p.reference = "inputVolume";
-  t.Add(p);
-  p = { "resampleSpacing",
-        "resampleSpacing",
-        0,
-        ParameterType::Float,
-        "",
-        "Resampled spacing (mm)",
-        "An isotropic spacing for --outputVolume (interpolated); 0 keeps the input's spacing (--resampleGrid input: "
-        "the input's own voxels, copied; robot: each robot axis that of the image axis nearest it)." };
+  return p;
+}
+
+/** \class ResampledVolumeOutput
+ * \brief The input resampled into robot coordinates, slab by slab.
+ * \ingroup CurveFiducialRegistration */
+class ResampledVolumeOutput : public FileOutput
+{
+public:
+  ResampledVolumeOutput()
+    : FileOutput(VolumeRow(), { ".nrrd", ".nhdr", ".nii", ".nii.gz", ".mha", ".mhd" }, "the resampled volume")
+  {
+    m_Role.needsImage = true;
+    m_Role.progressShare = 0.4;
+  }
+  void
+  AddParameters(ParameterTable & t) const override;
+  void
+  Read(const Arguments & args, const RunInputs & inputs) override;
+  void
+  Check(const RunInputs & inputs) const override
+  {
+    if (IsRequested() && inputs.input.empty())
+    {
+      throw ToolError(ExitBadArguments, "--outputVolume needs an image input (--input), not a points file");
+    }
+  }
+  void
+  Write(Outcome & outcome, OutputFiles & files) const override
+  {
+    const std::string temporary = files.Temporary(m_Path);
+    itk::VisitCurveFiducialImage(outcome.image,
+                                 [&](const auto * image) { this->WriteImage(image, outcome, temporary); });
+    outcome.context.outputs.emplace_back("resampled_volume", m_Path);
+  }
+  const ResampledVolume &
+  GetVolume() const
+  {
+    return m_Volume;
+  }
+
+private:
+  template <typename TImage>
+  void
+  WriteImage(const TImage * image, Outcome & outcome, const std::string & path) const;
+
+  ResampledVolume        m_Volume;
+  itk::VolumeCompression m_Compression = itk::VolumeCompression::None;
+  OrientedBox            m_RegionOfInterest; // the --roi box, for --resampleRegion roi
+};
+
+void
+ResampledVolumeOutput::AddParameters(ParameterTable & t) const
+{
+  FileOutput::AddParameters(t);
+  Parameter p = {
+    "resampleSpacing",
+    "resampleSpacing",
+    0,
+    ParameterType::Float,
+    "",
+    "Resampled spacing (mm)",
+    "An isotropic spacing for --outputVolume (interpolated); 0 keeps the input's spacing (--resampleGrid input: "
+    "the input's own voxels, copied; robot: each robot axis that of the image axis nearest it)."
+  };
   p.defaultValue = "0";
   p.hasMinimum = true;
   p.minimum = 0;
@@ -242,45 +332,17 @@ void
 ResampledVolumeOutput::Read(const Arguments & args, const RunInputs & inputs)
 {
   FileOutput::Read(args, inputs);
-  m_Spacing = args.GetDouble("resampleSpacing");
-  m_Region = GetEnum(args, "resampleRegion", RegionNames);
-  m_Grid = GetEnum(args, "resampleGrid", GridNames);
+  m_Volume.path = m_Path;
+  m_Volume.spacing = args.GetDouble("resampleSpacing");
+  m_Volume.region = GetEnum(args, "resampleRegion", RegionNames);
+  m_Volume.grid = GetEnum(args, "resampleGrid", GridNames);
   m_Compression = GetEnum(args, "volumeCompression", CompressionNames);
   m_RegionOfInterest = inputs.region;
-  if (m_Region == ResampleRegion::Roi && !inputs.hasRegion)
+  if (m_Volume.region == ResampleRegion::Roi && !inputs.hasRegion)
   {
     throw ToolError(ExitBadArguments,
                     "--resampleRegion roi needs --roi (the region of interest to clip the volume to)");
   }
-}
-
-void
-ResampledVolumeOutput::Check(const RunInputs & inputs) const
-{
-  if (IsRequested() && inputs.input.empty())
-  {
-    throw ToolError(ExitBadArguments, "--outputVolume needs an image input (--input), not a points file");
-  }
-}
-
-const char *
-ResampledVolumeOutput::ToString(ResampleRegion region)
-{
-  return NameOf(RegionNames, region);
-}
-
-const char *
-ResampledVolumeOutput::ToString(GridAxes grid)
-{
-  return NameOf(GridNames, grid);
-}
-
-void
-ResampledVolumeOutput::Write(Outcome & outcome, OutputFiles & files) const
-{
-  const std::string temporary = files.Temporary(m_Path);
-  itk::VisitCurveFiducialImage(outcome.image, [&](const auto * image) { this->WriteImage(image, outcome, temporary); });
-  outcome.context.outputs.emplace_back("resampled_volume", m_Path);
 }
 
 // The input put into robot coordinates, the filter's transform as it is, in the input's
@@ -293,11 +355,11 @@ ResampledVolumeOutput::WriteImage(const TImage * image, Outcome & outcome, const
   auto resampler = Resampler::New();
   resampler->SetInput(image);
   resampler->SetTransformInput(outcome.transformOutput);
-  resampler->SetGridAxes(m_Grid);
-  resampler->SetIsotropicSpacing(m_Spacing);
-  if (m_Region != ResampleRegion::Input)
+  resampler->SetGridAxes(m_Volume.grid);
+  resampler->SetIsotropicSpacing(m_Volume.spacing);
+  if (m_Volume.region != ResampleRegion::Input)
   {
-    const auto box = m_Region == ResampleRegion::Frame
+    const auto box = m_Volume.region == ResampleRegion::Frame
                        ? itk::FrameBoxInRobot(outcome.pattern, outcome.context.robotFromDevice)
                        : itk::BoxInRobot(m_RegionOfInterest, outcome.imageFromRobot.Inverse());
     resampler->SetClipBox(typename Resampler::PointType(box.first.data()),
@@ -305,6 +367,50 @@ ResampledVolumeOutput::WriteImage(const TImage * image, Outcome & outcome, const
   }
   // Slab by slab: memory holds the input and one slab of the grid, never the whole grid.
   itk::WriteImageStreamed(resampler.GetPointer(), path, m_Compression);
+}
+} // namespace
+
+std::unique_ptr<RegistrationOutput>
+MakeTransformFileOutput()
+{
+  return std::make_unique<TransformFileOutput>();
+}
+
+std::unique_ptr<RegistrationOutput>
+MakeReportOutput()
+{
+  return std::make_unique<ReportOutput>();
+}
+
+std::unique_ptr<RegistrationOutput>
+MakeResampledVolumeOutput()
+{
+  return std::make_unique<ResampledVolumeOutput>();
+}
+
+std::unique_ptr<RegistrationOutput>
+MakeQCPictureOutput()
+{
+  return std::make_unique<QCPictureOutput>();
+}
+
+const ResampledVolume *
+RequestedVolume(const RegistrationOutputs & outputs)
+{
+  const auto * volume = outputs.Find<ResampledVolumeOutput>();
+  return volume && volume->IsRequested() ? &volume->GetVolume() : nullptr;
+}
+
+const char *
+ResampleRegionName(ResampleRegion region)
+{
+  return NameOf(RegionNames, region);
+}
+
+const char *
+GridAxesName(ResampledVolume::GridAxes grid)
+{
+  return NameOf(GridNames, grid);
 }
 
 } // namespace cli

@@ -166,11 +166,11 @@ RegistrationOutputs::AddParameters(ParameterTable & table) const
   std::string group;
   for (const auto & output : m_Outputs)
   {
-    const auto [label, description] = output->Group();
-    if (label != group)
+    const RegistrationOutput::Role & role = output->GetRole();
+    if (role.group != group)
     {
-      table.AddGroup(label, description);
-      group = label;
+      table.AddGroup(role.group, role.groupDescription);
+      group = role.group;
     }
     output->AddParameters(table);
   }
@@ -212,7 +212,8 @@ RegistrationOutputs::Check(const RunInputs & inputs) const
 bool
 RegistrationOutputs::NeedImage() const
 {
-  return std::any_of(m_Outputs.begin(), m_Outputs.end(), [](const auto & o) { return o->NeedsImage(); });
+  return std::any_of(
+    m_Outputs.begin(), m_Outputs.end(), [](const auto & o) { return o->GetRole().needsImage && o->IsRequested(); });
 }
 
 void
@@ -222,9 +223,9 @@ RegistrationOutputs::Write(Outcome & outcome, ProgressReporter & progress, std::
   std::vector<std::string> nouns;
   for (const auto & output : m_Outputs)
   {
-    if (output->ForAmbiguousResult())
+    if (output->GetRole().forAmbiguousResult)
     {
-      nouns.push_back(output->Noun());
+      nouns.push_back(output->GetRole().noun);
     }
   }
   std::string only;
@@ -245,13 +246,14 @@ RegistrationOutputs::Write(Outcome & outcome, ProgressReporter & progress, std::
       }
       for (const auto & output : m_Outputs)
       {
-        if (output->WhenMade() == stage && output->IsRequested() && (!ambiguous || output->ForAmbiguousResult()))
+        const RegistrationOutput::Role & role = output->GetRole();
+        if (role.stage == stage && output->IsRequested() && (!ambiguous || role.forAmbiguousResult))
         {
           output->Write(outcome, files);
         }
-        if (output->WhenMade() == stage && output->ProgressShare() > 0)
+        if (role.stage == stage && role.progressShare > 0)
         {
-          progress.Update(done += output->ProgressShare());
+          progress.Update(done += role.progressShare);
         }
       }
     }
@@ -278,7 +280,7 @@ RegistrationOutputs::HandOn(Outcome & outcome) const
 {
   for (const auto & output : m_Outputs)
   {
-    if (output->WhenMade() == RegistrationOutput::Stage::AfterTheCommit && output->IsRequested() &&
+    if (output->GetRole().stage == RegistrationOutput::Stage::AfterTheCommit && output->IsRequested() &&
         outcome.result.Succeeded())
     {
       OutputFiles none;
@@ -293,7 +295,7 @@ RegistrationOutputs::Failures() const
   std::vector<EnumName<ExitCode>> failures;
   for (const auto & output : m_Outputs)
   {
-    for (const EnumName<ExitCode> & f : output->Failures())
+    for (const EnumName<ExitCode> & f : output->GetRole().failures)
     {
       if (std::none_of(failures.begin(), failures.end(), [&](const auto & g) { return g.value == f.value; }))
       {

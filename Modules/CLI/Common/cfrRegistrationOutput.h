@@ -82,6 +82,17 @@ public:
     AfterTheFiles,
     AfterTheCommit
   };
+  /** How the tool treats it. */
+  struct Role
+  {
+    std::string group, groupDescription; ///< its parameters' group; outputs of one group follow each other
+    std::string noun;                    ///< for a progress comment: "the report"
+    Stage       stage = Stage::WithTheFiles;
+    bool        forAmbiguousResult = false; ///< written for an ambiguous result (it shows every pose)
+    bool        needsImage = false;         ///< needs the image's pixels after the pose (kept as they stream)
+    double      progressShare = 0;          ///< its share of the writing stage's progress
+    std::vector<EnumName<ExitCode>> failures{ { ExitOutputFailed, "output-failed" } }; ///< and their status names
+  };
   /** A file it writes: the flag naming it, its path and the extensions it may end in. */
   struct File
   {
@@ -90,9 +101,11 @@ public:
   };
 
   virtual ~RegistrationOutput() = default;
-  /** Its parameter group's label and description (outputs of one group follow each other). */
-  virtual std::pair<std::string, std::string>
-  Group() const = 0;
+  const Role &
+  GetRole() const
+  {
+    return m_Role;
+  }
   /** Its rows of the table, in its group. */
   virtual void
   AddParameters(ParameterTable & table) const = 0;
@@ -114,38 +127,9 @@ public:
   /** Writes it (files under `files`' temporary names); ToolError or any exception on failure. */
   virtual void
   Write(Outcome & outcome, OutputFiles & files) const = 0;
-  /** What it is, for a progress comment ("the report"). */
-  virtual std::string
-  Noun() const = 0;
-  virtual Stage
-  WhenMade() const
-  {
-    return Stage::WithTheFiles;
-  }
-  /** Whether it is written for an ambiguous result (it shows every pose). */
-  virtual bool
-  ForAmbiguousResult() const
-  {
-    return false;
-  }
-  /** Whether it needs the image's pixels after the pose (the slices are then kept as they stream). */
-  virtual bool
-  NeedsImage() const
-  {
-    return false;
-  }
-  /** The share of the writing stage's progress it stands for. */
-  virtual double
-  ProgressShare() const
-  {
-    return 0;
-  }
-  /** The exit codes of its failures and their names in the return parameters' status. */
-  virtual std::vector<EnumName<ExitCode>>
-  Failures() const
-  {
-    return { { ExitOutputFailed, "output-failed" } };
-  }
+
+protected:
+  Role m_Role;
 };
 
 /** \class RegistrationOutputs

@@ -106,16 +106,16 @@ struct Request
 void
 CheckResampledGrid(const Request & request, const Outcome & outcome, const itk::ImageBase<3> * input)
 {
-  const ResampledVolumeOutput * volume = request.outputs.Find<ResampledVolumeOutput>();
-  if (!volume || !volume->IsRequested())
+  const ResampledVolume * volume = RequestedVolume(request.outputs);
+  if (!volume)
   {
     return;
   }
   using Resampler = itk::ResampleIntoRobotFrameImageFilter<itk::CurveFiducialImageType>; // its limit, whatever the type
-  const auto            grid = volume->GetGridAxes();
+  const auto            grid = volume->grid;
   constexpr double      unbounded = std::numeric_limits<double>::infinity();
   std::array<double, 3> clip = { unbounded, unbounded, unbounded };
-  if (volume->GetRegion() == ResampleRegion::Frame)
+  if (volume->region == ResampleRegion::Frame)
   {
     const auto box = itk::FrameBoxInRobot(outcome.pattern, outcome.context.robotFromDevice);
     for (unsigned d = 0; d < 3; ++d)
@@ -123,7 +123,7 @@ CheckResampledGrid(const Request & request, const Outcome & outcome, const itk::
       clip[d] = box.second(d) - box.first(d);
     }
   }
-  else if (volume->GetRegion() == ResampleRegion::Roi)
+  else if (volume->region == ResampleRegion::Roi)
   {
     clip.fill(2 * request.region.radius.norm()); // the box's diagonal, however it is turned
   }
@@ -136,14 +136,14 @@ CheckResampledGrid(const Request & request, const Outcome & outcome, const itk::
     });
     return n;
   };
-  const std::string & path = volume->GetPath();
+  const std::string & path = volume->path;
   const bool          wholeInMemory = path.size() < 5 || path.compare(path.size() - 5, 5, ".nrrd") != 0;
   const auto          fits = [&](double spacing) {
     const double n = voxels(spacing);
     return n <= Resampler::MaximumNumberOfVoxels &&
            (!wholeInMemory || itk::MemoryShortfall(static_cast<std::uint64_t>(n * pixelBytes)).empty());
   };
-  if (fits(volume->GetSpacing()))
+  if (fits(volume->spacing))
   {
     return;
   }
@@ -156,32 +156,32 @@ CheckResampledGrid(const Request & request, const Outcome & outcome, const itk::
   }
   const double       unit = std::pow(10.0, std::floor(std::log10(hi)) - 1);
   std::ostringstream what;
-  what << "--resampleSpacing " << volume->GetSpacing() << " mm";
-  if (volume->GetSpacing() == 0)
+  what << "--resampleSpacing " << volume->spacing << " mm";
+  if (volume->spacing == 0)
   {
     what << " (the input's spacing)";
   }
-  what << ": the volume resampled into robot coordinates (--resampleGrid " << volume->ToString(grid)
-       << ", --resampleRegion " << volume->ToString(volume->GetRegion()) << ") could need ";
-  if (std::isfinite(voxels(volume->GetSpacing())))
+  what << ": the volume resampled into robot coordinates (--resampleGrid " << GridAxesName(grid)
+       << ", --resampleRegion " << ResampleRegionName(volume->region) << ") could need ";
+  if (std::isfinite(voxels(volume->spacing)))
   {
-    what << std::setprecision(3) << voxels(volume->GetSpacing()) << " voxels, whatever the pose; ";
+    what << std::setprecision(3) << voxels(volume->spacing) << " voxels, whatever the pose; ";
   }
   else
   {
     what << "more voxels than can be counted; ";
   }
-  if (voxels(volume->GetSpacing()) > Resampler::MaximumNumberOfVoxels)
+  if (voxels(volume->spacing) > Resampler::MaximumNumberOfVoxels)
   {
     what << "more than " << Resampler::MaximumNumberOfVoxels << " are refused";
   }
   else
   {
-    what << volume->GetPath() << " is not .nrrd, so the whole grid is held in memory: "
-         << itk::MemoryShortfall(static_cast<std::uint64_t>(voxels(volume->GetSpacing()) * pixelBytes));
+    what << volume->path << " is not .nrrd, so the whole grid is held in memory: "
+         << itk::MemoryShortfall(static_cast<std::uint64_t>(voxels(volume->spacing) * pixelBytes));
   }
   what << "; give --resampleSpacing " << std::ceil(hi / unit) * unit << " or more"
-       << (volume->GetRegion() == ResampleRegion::Input ? ", or clip it with --resampleRegion frame" : "");
+       << (volume->region == ResampleRegion::Input ? ", or clip it with --resampleRegion frame" : "");
   throw ToolError(ExitBadArguments, what.str());
 }
 
@@ -873,12 +873,12 @@ RegistrationOutputs
 StandardRegistrationOutputs()
 {
   RegistrationOutputs outputs;
-  outputs.Add(std::make_unique<TransformFileOutput>());
-  outputs.Add(std::make_unique<ReportOutput>());
-  outputs.Add(std::make_unique<ResampledVolumeOutput>());
-  outputs.Add(std::make_unique<QCPictureOutput>());
-  outputs.Add(std::make_unique<OpenIGTLinkOutput>());
-  outputs.Add(std::make_unique<RegistrationObjectOutput>());
+  outputs.Add(MakeTransformFileOutput());
+  outputs.Add(MakeReportOutput());
+  outputs.Add(MakeResampledVolumeOutput());
+  outputs.Add(MakeQCPictureOutput());
+  outputs.Add(MakeOpenIGTLinkOutput());
+  outputs.Add(MakeRegistrationObjectOutput());
   return outputs;
 }
 

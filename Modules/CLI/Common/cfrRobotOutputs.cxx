@@ -30,13 +30,75 @@ IsDicomInput(const std::string & path, bool & isDirectory)
   char          magic[132] = {};
   return isDirectory || (in.read(magic, sizeof magic) && std::string(magic + 128, 4) == "DICM");
 }
-} // namespace
-
-std::pair<std::string, std::string>
-RobotOutput::Group() const
+// The "Robot and archive" group's role.
+RegistrationOutput::Role
+RobotRole(const std::string & noun)
 {
-  return { "Robot and archive", "Send the registration to the robot's controller; keep it as a DICOM object." };
+  RegistrationOutput::Role role;
+  role.group = "Robot and archive";
+  role.groupDescription = "Send the registration to the robot's controller; keep it as a DICOM object.";
+  role.noun = noun;
+  return role;
 }
+
+/** \class OpenIGTLinkOutput
+ * \brief image_from_robot and the verdict to the robot's controller over OpenIGTLink.
+ * \ingroup CurveFiducialRegistration */
+class OpenIGTLinkOutput : public RegistrationOutput
+{
+public:
+  OpenIGTLinkOutput()
+  {
+    m_Role = RobotRole("the registration to the robot");
+    m_Role.stage = Stage::AfterTheCommit;
+    m_Role.failures = { { ExitRobotUnreachable, "robot-unreachable" }, { ExitRobotSendFailed, "robot-send-failed" } };
+  }
+  void
+  AddParameters(ParameterTable & table) const override;
+  void
+  Read(const Arguments & args, const RunInputs & inputs) override;
+  bool
+  IsRequested() const override
+  {
+    return !m_Server.empty();
+  }
+  void
+  Write(Outcome & outcome, OutputFiles & files) const override;
+
+private:
+  std::string m_Server; // host:port; empty: nothing sent
+  std::string m_DeviceName;
+};
+
+/** \class RegistrationObjectOutput
+ * \brief The DICOM spatial registration object, robot_from_image in the input series' study.
+ * \ingroup CurveFiducialRegistration */
+class RegistrationObjectOutput : public RegistrationOutput
+{
+public:
+  RegistrationObjectOutput() { m_Role = RobotRole("the DICOM registration object"); }
+  void
+  AddParameters(ParameterTable & table) const override;
+  void
+  Read(const Arguments & args, const RunInputs & inputs) override;
+  bool
+  IsRequested() const override
+  {
+    return !m_Path.empty();
+  }
+  std::vector<File>
+  Files() const override
+  {
+    return IsRequested() ? std::vector<File>{ { "--outputRegistrationObject", m_Path, { ".dcm" } } }
+                         : std::vector<File>{};
+  }
+  void
+  Write(Outcome & outcome, OutputFiles & files) const override;
+
+private:
+  std::string m_Path, m_FrameOfReferenceUID; // the UID empty: generated
+  std::string m_Input, m_SeriesUID;
+};
 
 void
 OpenIGTLinkOutput::AddParameters(ParameterTable & t) const
@@ -171,16 +233,6 @@ RegistrationObjectOutput::Read(const Arguments & args, const RunInputs & inputs)
   }
 }
 
-std::vector<RegistrationOutput::File>
-RegistrationObjectOutput::Files() const
-{
-  if (!IsRequested())
-  {
-    return {};
-  }
-  return { { "--outputRegistrationObject", m_Path, { ".dcm" } } };
-}
-
 void
 RegistrationObjectOutput::Write(Outcome & outcome, OutputFiles & files) const
 {
@@ -216,6 +268,20 @@ RegistrationObjectOutput::Write(Outcome & outcome, OutputFiles & files) const
   }
   outcome.context.outputs.emplace_back("registration_object", m_Path);
   outcome.context.outputs.emplace_back("robot_frame_of_reference_uid", writer->GetRobotFrameOfReferenceUID());
+}
+
+} // namespace
+
+std::unique_ptr<RegistrationOutput>
+MakeOpenIGTLinkOutput()
+{
+  return std::make_unique<OpenIGTLinkOutput>();
+}
+
+std::unique_ptr<RegistrationOutput>
+MakeRegistrationObjectOutput()
+{
+  return std::make_unique<RegistrationObjectOutput>();
 }
 
 } // namespace cli
