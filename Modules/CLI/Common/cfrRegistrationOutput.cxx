@@ -220,18 +220,10 @@ void
 RegistrationOutputs::Write(Outcome & outcome, ProgressReporter & progress, std::chrono::steady_clock::time_point start,
                            bool ambiguous) const
 {
-  std::vector<std::string> nouns;
+  std::string only; // "the report and the QC picture"
   for (const auto & output : m_Outputs)
   {
-    if (output->GetRole().forAmbiguousResult)
-    {
-      nouns.push_back(output->GetRole().noun);
-    }
-  }
-  std::string only;
-  for (std::size_t i = 0; i < nouns.size(); ++i)
-  {
-    only += (i == 0 ? "" : (i + 1 == nouns.size() ? " and " : ", ")) + nouns[i];
+    only += output->GetRole().forAmbiguousResult ? (only.empty() ? "" : " and ") + output->GetRole().noun : "";
   }
   progress.StartStage("Writing", "Writing " + (ambiguous ? only : std::string("the outputs")));
   try

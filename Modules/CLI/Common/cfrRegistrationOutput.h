@@ -146,8 +146,8 @@ public:
   AddParameters(ParameterTable & table) const;
   void
   Read(const Arguments & args, const RunInputs & inputs);
-  /** Before the work: every file's name and directory, then that none is an input (refused
-   * first: it would destroy it), then each output's own checks. */
+  /** Before the work: every file's name and directory, then that none is an input (it would
+   * destroy it), then each output's own checks. */
   void
   Check(const RunInputs & inputs) const;
   bool

@@ -18,11 +18,9 @@
 #include "itkCurveFiducialImageRegistrationFilter.h"
 #include "itkCurveFiducialPhantomGenerator.h"
 #include "itkCurveFiducialPixelTypes.h"
-#include "itkCurveFiducialQCPicture.h"
 #include "itkCurveFiducialTransformFile.h"
 #include "itkDicomSeriesVolumeKeeper.h"
 #include "itkResampleIntoRobotFrameImageFilter.h"
-#include "itkStreamedImageFileWriter.h"
 
 #include <algorithm>
 #include <array>
