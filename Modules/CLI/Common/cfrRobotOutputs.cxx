@@ -30,6 +30,7 @@ IsDicomInput(const std::string & path, bool & isDirectory)
   char          magic[132] = {};
   return isDirectory || (in.read(magic, sizeof magic) && std::string(magic + 128, 4) == "DICM");
 }
+
 // The "Robot and archive" group's role.
 RegistrationOutput::Role
 RobotRole(const std::string & noun)
