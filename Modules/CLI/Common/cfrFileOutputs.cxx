@@ -37,16 +37,12 @@ Elements(const EnumNames<TEnum, N> & names)
   return elements;
 }
 
+// The value of a StringEnumeration row: the parser has taken it from the table's names.
 template <typename TEnum, std::size_t N>
 TEnum
 GetEnum(const Arguments & args, const std::string & name, const EnumNames<TEnum, N> & names)
 {
-  const std::optional<TEnum> value = ValueOf(names, args.GetString(name));
-  if (!value)
-  {
-    throw std::logic_error("--" + name + ": a value the parser lets through and the table does not name");
-  }
-  return *value;
+  return ValueOf(names, args.GetString(name)).value();
 }
 
 /** \class FileOutput
