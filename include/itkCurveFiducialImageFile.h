@@ -33,11 +33,13 @@ ListDicomSeries(const std::string & directory);
 std::string
 DescribeDicomSeries(const std::vector<DicomSeriesInfo> & series);
 
-/** Read an image for fiducial detection.
+/** Read an image for fiducial detection; what the path is, CurveFiducialInputKindOf decides
+ * (itkCurveFiducialInputKind.h).
  *
  * - A directory: a DICOM series. One scan of the directory checks every file's header with
  *   GDCM before any image IO touches it, chooses the series (`seriesUID`, or the only one; with
- *   several the call throws, listing each with its description, modality and number of files),
+ *   several the call throws DicomSeriesChoiceNeeded, listing each with its description, modality
+ *   and number of files),
  *   and decides by the rule of docs/dicom-input.md which files are left out (with a warning)
  *   and whether the series is refused (DicomInputRefused, naming the file and the field). The
  *   slices it keeps are read, sorted by their position along the normal, each file parsed once

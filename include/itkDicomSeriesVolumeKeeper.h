@@ -5,7 +5,7 @@
 #ifndef itkDicomSeriesVolumeKeeper_h
 #define itkDicomSeriesVolumeKeeper_h
 
-#include "itkDicomSeriesSliceConsumer.h"
+#include "itkDicomSeriesTypedSliceConsumer.h"
 
 #include <cstddef>
 
@@ -23,7 +23,7 @@ namespace itk
  * only. When the stream gives up (null: a slice leaves the first slice's type) the buffer is
  * partly written and of no use.
  * \ingroup CurveFiducialRegistration */
-class DicomSeriesVolumeKeeper : public DicomSeriesSliceConsumer
+class DicomSeriesVolumeKeeper : public DicomSeriesTypedSliceConsumer<DicomSeriesVolumeKeeper>
 {
 public:
   explicit DicomSeriesVolumeKeeper(DicomSeriesSliceConsumer & inner)
@@ -32,18 +32,12 @@ public:
 
   void
   Begin(ImageBase<3> * grid) override;
-  void
-  Slice(IndexValueType k, const short * pixels) override;
-  void
-  Slice(IndexValueType k, const unsigned short * pixels) override;
-  void
-  Slice(IndexValueType k, const float * pixels) override;
-
-private:
+  /** Slice k copied into the volume, then handed on (short, unsigned short or float). */
   template <typename TPixel>
   void
-  Keep(IndexValueType k, const TPixel * pixels);
+  ConsumeSlice(IndexValueType k, const TPixel * pixels);
 
+private:
   DicomSeriesSliceConsumer & m_Inner;
   void *                     m_Buffer = nullptr; // the grid's, in its pixel type
   std::size_t                m_SliceBytes = 0;

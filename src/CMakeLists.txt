@@ -43,6 +43,9 @@ install(TARGETS CurveFiducialCore EXPORT CurveFiducialRegistrationTargets
 # registration filter, the robot-frame resampler) are header-only, in include/.
 set(CurveFiducialRegistration_SRCS
   itkCurveFiducialImageFile.cxx
+  itkCurveFiducialInputKind.cxx
+  itkCurveFiducialImageFileRegistration.cxx
+  itkResampledGridCheck.cxx
   itkCurveFiducialTransformFile.cxx
   itkDicomFileStructure.cxx
   itkDicomGdcmProbe.cxx

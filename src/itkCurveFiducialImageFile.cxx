@@ -6,7 +6,9 @@
 
 #include "cfrFileUtilities.h"
 
+#include "itkCurveFiducialInputKind.h"
 #include "itkCurveFiducialPixelTypes.h"
+#include "itkDicomSeriesChoiceNeeded.h"
 #include "itkDicomSeriesPixels.h"
 #include "itkGDCMImageIO.h"
 #include "itkImageFileReader.h"
@@ -22,7 +24,6 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <iomanip>
 #include <sstream>
 #include <unistd.h>
@@ -69,15 +70,6 @@ EndsWith(const std::string & s, const std::string & tail)
          });
 }
 
-// DICOM Part 10 files carry "DICM" after a 128-byte preamble, whatever their name.
-bool
-HasDicomMagic(const std::string & path)
-{
-  std::ifstream in(path, std::ios::binary);
-  char          magic[132] = {};
-  return in.read(magic, sizeof magic) && std::string(magic + 128, 4) == "DICM";
-}
-
 // The series of a scanned directory to read: the one asked for, or the only one.
 std::string
 ChooseSeries(const DicomDirectoryScan & scan, const std::string & seriesUID)
@@ -98,8 +90,11 @@ ChooseSeries(const DicomDirectoryScan & scan, const std::string & seriesUID)
   {
     if (series.size() > 1)
     {
-      Fail("the directory \"" + path + "\" holds " + std::to_string(series.size()) +
-           " DICOM series; choose one by its Series Instance UID:\n" + DescribeDicomSeries(series));
+      throw DicomSeriesChoiceNeeded(__FILE__,
+                                    __LINE__,
+                                    "the directory \"" + path + "\" holds " + std::to_string(series.size()) +
+                                      " DICOM series; choose one by its Series Instance UID:\n" +
+                                      DescribeDicomSeries(series));
     }
     return series.front().uid;
   }
@@ -183,7 +178,8 @@ StreamDicomSlices(const DicomSeriesSlices & series, const std::string & what, Di
   return grid;
 }
 
-// A DICOM file's header checked: a series of one.
+// A DICOM file's header checked: a series of one (its plane from Image Position/Orientation
+// Patient, its third spacing GDCM's).
 DicomSeriesSlices
 CheckDicomFile(const std::string & path)
 {
@@ -193,6 +189,39 @@ CheckDicomFile(const std::string & path)
     throw DicomInputRefused(header.FirstFault());
   }
   return CheckDicomSeries({ header }, header.seriesInstanceUID);
+}
+
+/** A DICOM input's slices, checked, and how messages name it. */
+struct CheckedDicomInput
+{
+  DicomSeriesSlices series;
+  std::string       what;
+};
+
+// The one way to a DICOM input's header check: a directory scanned once and its series chosen,
+// or a file checked as a series of one.
+CheckedDicomInput
+CheckDicomInput(const std::string & path, CurveFiducialInputKindEnum kind, const std::string & seriesUID)
+{
+  if (kind == CurveFiducialInputKindEnum::DicomFile)
+  {
+    return { CheckDicomFile(path), "the DICOM file \"" + path + "\"" };
+  }
+  const DicomDirectoryScan scan = ScanDicomDirectory(path); // the one pass over the directory
+  const std::string        uid = ChooseSeries(scan, seriesUID);
+  return { SelectDicomSeries(scan, uid), "the DICOM series " + uid + " in \"" + path + "\"" };
+}
+
+// The path's kind; a missing path refused.
+CurveFiducialInputKindEnum
+ExistingInputKind(const std::string & path)
+{
+  const CurveFiducialInputKindEnum kind = CurveFiducialInputKindOf(path);
+  if (kind == CurveFiducialInputKindEnum::Missing)
+  {
+    Fail("image \"" + path + "\" does not exist");
+  }
+  return kind;
 }
 
 // One file through the image IO chosen for it (no other reader is offered the file).
@@ -215,13 +244,6 @@ ReadWithImageIO(const std::string & path, ImageIOBase * io, const char * what, C
   typename Image<TPixel, 3>::Pointer image = reader->GetOutput();
   image->DisconnectPipeline();
   return image.GetPointer();
-}
-
-ImageBase<3>::Pointer
-ReadDicomFile(const std::string & path, Command * progress)
-{
-  // A series of one: its plane from Image Position/Orientation Patient, its third spacing GDCM's.
-  return ReadDicomSlices(CheckDicomFile(path), "the DICOM file \"" + path + "\"", progress);
 }
 
 // The image IO a volume file's extension names; no other reader sees the file.
@@ -311,37 +333,26 @@ DescribeDicomSeries(const std::vector<DicomSeriesInfo> & series)
 ImageBase<3>::Pointer
 ReadCurveFiducialImageInStoredType(const std::string & path, const std::string & seriesUID, Command * progress)
 {
-  if (!fs::exists(path))
+  const CurveFiducialInputKindEnum kind = ExistingInputKind(path);
+  if (!IsDicomInput(kind))
   {
-    Fail("image \"" + path + "\" does not exist");
+    return ReadVolumeFile(path, progress);
   }
-  if (fs::is_directory(path))
-  {
-    const DicomDirectoryScan scan = ScanDicomDirectory(path); // the one pass over the directory
-    const std::string        uid = ChooseSeries(scan, seriesUID);
-    return ReadDicomSlices(SelectDicomSeries(scan, uid), "the DICOM series " + uid + " in \"" + path + "\"", progress);
-  }
-  return HasDicomMagic(path) ? ReadDicomFile(path, progress) : ReadVolumeFile(path, progress);
+  const CheckedDicomInput input = CheckDicomInput(path, kind, seriesUID);
+  return ReadDicomSlices(input.series, input.what, progress);
 }
 
 ImageBase<3>::Pointer
 StreamCurveFiducialImageSlices(const std::string & path, const std::string & seriesUID,
                                DicomSeriesSliceConsumer & consumer, Command * progress)
 {
-  if (!fs::exists(path))
+  const CurveFiducialInputKindEnum kind = ExistingInputKind(path);
+  if (!IsDicomInput(kind))
   {
-    Fail("image \"" + path + "\" does not exist");
+    return nullptr;
   }
-  if (fs::is_directory(path))
-  {
-    const DicomDirectoryScan scan = ScanDicomDirectory(path); // the one pass over the directory
-    const std::string        uid = ChooseSeries(scan, seriesUID);
-    return StreamDicomSlices(
-      SelectDicomSeries(scan, uid), "the DICOM series " + uid + " in \"" + path + "\"", consumer, progress);
-  }
-  return HasDicomMagic(path)
-           ? StreamDicomSlices(CheckDicomFile(path), "the DICOM file \"" + path + "\"", consumer, progress)
-           : nullptr;
+  const CheckedDicomInput input = CheckDicomInput(path, kind, seriesUID);
+  return StreamDicomSlices(input.series, input.what, consumer, progress);
 }
 
 CurveFiducialImageType::Pointer

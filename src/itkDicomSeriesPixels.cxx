@@ -426,25 +426,29 @@ StartSeriesRead(const DicomSeriesSlices & series, Command * progress)
   return start;
 }
 
-} // namespace
-
-ImageBase<3>::Pointer
-StreamDicomSeriesPixels(const DicomSeriesSlices & series, DicomSeriesSliceConsumer & consumer, Command * progress)
+/** The grid of a stream, from its first and last files, and their decoded slices. */
+struct StreamStart
 {
-  const SeriesRead         start = StartSeriesRead(series, progress);
-  const std::size_t        n = series.slices.size(), pixels = start.pixels;
-  const DicomSliceHeader & firstHeader = series.slices.front();
-  const ImageRegion<3> &   region = start.region;
-  ReadProgress * const     meter = start.meter.GetPointer();
-  // The first and last files give the type, the dictionary and the grid, as ReadDicomSeriesPixels.
-  auto                        first = std::make_unique<StreamBuffers>(), last = std::make_unique<StreamBuffers>();
+  ImageBase<3>::Pointer          grid;
+  Kind                           kind = Kind::Float;
+  std::unique_ptr<StreamBuffers> first, last;
+};
+
+// The first and last files give the type, the dictionary and the grid, as ReadDicomSeriesPixels.
+StreamStart
+DecodeSeriesEnds(const DicomSeriesSlices & series, std::size_t pixels, const ImageRegion<3> & region)
+{
+  const std::size_t           n = series.slices.size();
+  StreamStart                 start;
+  auto &                      first = start.first = std::make_unique<StreamBuffers>();
+  auto &                      last = start.last = std::make_unique<StreamBuffers>();
   MetaDataDictionary          dictionary;
   ImageBase<3>::PointType     origin, lastOrigin;
   ImageBase<3>::SpacingType   spacing;
   ImageBase<3>::DirectionType direction;
   {
     gdcm::ImageReader reader;
-    Decode(firstHeader, pixels, reader, first->slice);
+    Decode(series.slices.front(), pixels, reader, first->slice);
     CopyTextFields(reader.GetFile(), dictionary);
     origin = lastOrigin = OriginOf(first->slice);
     for (unsigned d = 0; d < 3; ++d)
@@ -462,89 +466,153 @@ StreamDicomSeriesPixels(const DicomSeriesSlices & series, DicomSeriesSliceConsum
     last->slice.origin = last->slice.spacing = last->slice.cosines = nullptr;
   }
   spacing[2] = SeriesSliceSpacing(origin, lastOrigin, n, spacing[2]);
-  const Kind            kind = ChooseKind(first->slice);
-  ImageBase<3>::Pointer grid = kind == Kind::Short           ? MakeGrid<short>(region)
-                               : kind == Kind::UnsignedShort ? MakeGrid<unsigned short>(region)
-                                                             : MakeGrid<float>(region);
-  grid->SetOrigin(origin);
-  grid->SetSpacing(spacing);
-  grid->SetDirection(direction);
-  grid->SetMetaDataDictionary(dictionary);
-  consumer.Begin(grid);
+  start.kind = ChooseKind(first->slice);
+  start.grid = start.kind == Kind::Short           ? MakeGrid<short>(region)
+               : start.kind == Kind::UnsignedShort ? MakeGrid<unsigned short>(region)
+                                                   : MakeGrid<float>(region);
+  start.grid->SetOrigin(origin);
+  start.grid->SetSpacing(spacing);
+  start.grid->SetDirection(direction);
+  start.grid->SetMetaDataDictionary(dictionary);
+  return start;
+}
 
-  // Slice k rescaled into the thread's buffer and consumed; false if it leaves the grid's type.
-  const auto consume = [&](IndexValueType k, StreamBuffers & b) {
-    return kind == Kind::Short           ? ConsumeAs(b.slice, pixels, b.shorts, k, consumer)
-           : kind == Kind::UnsignedShort ? ConsumeAs(b.slice, pixels, b.unsignedShorts, k, consumer)
-                                         : ConsumeAs(b.slice, pixels, b.floats, k, consumer);
-  };
-  if (!consume(0, *first) || (n > 1 && !consume(IndexValueType(n - 1), *last)))
+// Slice k rescaled into the thread's buffer of the grid's type and consumed; false if it leaves the type.
+bool
+ConsumeInKind(Kind kind, IndexValueType k, StreamBuffers & b, std::size_t pixels, DicomSeriesSliceConsumer & consumer)
+{
+  return kind == Kind::Short           ? ConsumeAs(b.slice, pixels, b.shorts, k, consumer)
+         : kind == Kind::UnsignedShort ? ConsumeAs(b.slice, pixels, b.unsignedShorts, k, consumer)
+                                       : ConsumeAs(b.slice, pixels, b.floats, k, consumer);
+}
+
+/** The buffers the threads of a stream share out, and what ends it early. */
+class StreamWorkers
+{
+public:
+  StreamWorkers(const DicomSeriesSlices & series, std::size_t pixels, Kind kind, DicomSeriesSliceConsumer & consumer)
+    : m_Series(series)
+    , m_Pixels(pixels)
+    , m_Kind(kind)
+    , m_Consumer(consumer)
+  {}
+
+  void
+  Give(std::unique_ptr<StreamBuffers> buffers)
+  {
+    std::lock_guard<std::mutex> lock(m_Mutex);
+    m_Free.push_back(std::move(buffers));
+  }
+
+  // File k decoded into buffers the thread takes from those free (already touched: fresh pages
+  // cost a fault each) and consumed; nothing once the stream has widened or failed.
+  void
+  Slice(SizeValueType k)
+  {
+    std::unique_ptr<StreamBuffers> b = this->Take();
+    if (!b)
+    {
+      return;
+    }
+    try
+    {
+      gdcm::ImageReader reader; // one parse of the file: header and pixel data
+      Decode(m_Series.slices[k], m_Pixels, reader, b->slice);
+      b->slice.origin = b->slice.spacing = b->slice.cosines = nullptr; // the reader's
+      if (!ConsumeInKind(m_Kind, IndexValueType(k), *b, m_Pixels, m_Consumer))
+      {
+        m_Widened = true;
+      }
+    }
+    catch (const ExceptionObject & e)
+    {
+      this->Failed(e.GetDescription());
+    }
+    catch (const std::exception & e)
+    {
+      this->Failed(e.what());
+    }
+    this->Give(std::move(b));
+  }
+
+  bool
+  Widened() const
+  {
+    return m_Widened;
+  }
+  const std::string &
+  Failure() const
+  {
+    return m_Failure;
+  }
+
+private:
+  // Null once the stream has ended early.
+  std::unique_ptr<StreamBuffers>
+  Take()
+  {
+    std::lock_guard<std::mutex> lock(m_Mutex);
+    if (m_Widened || !m_Failure.empty())
+    {
+      return nullptr;
+    }
+    if (m_Free.empty())
+    {
+      return std::make_unique<StreamBuffers>();
+    }
+    std::unique_ptr<StreamBuffers> b = std::move(m_Free.back());
+    m_Free.pop_back();
+    return b;
+  }
+
+  void
+  Failed(const std::string & what)
+  {
+    std::lock_guard<std::mutex> lock(m_Mutex);
+    m_Failure = what;
+  }
+
+  const DicomSeriesSlices &                   m_Series;
+  std::size_t                                 m_Pixels;
+  Kind                                        m_Kind;
+  DicomSeriesSliceConsumer &                  m_Consumer;
+  std::mutex                                  m_Mutex;
+  std::vector<std::unique_ptr<StreamBuffers>> m_Free;
+  std::atomic<bool>                           m_Widened{ false };
+  std::string                                 m_Failure;
+};
+
+} // namespace
+
+ImageBase<3>::Pointer
+StreamDicomSeriesPixels(const DicomSeriesSlices & series, DicomSeriesSliceConsumer & consumer, Command * progress)
+{
+  const SeriesRead     read = StartSeriesRead(series, progress);
+  const std::size_t    n = series.slices.size(), pixels = read.pixels;
+  ReadProgress * const meter = read.meter.GetPointer();
+  StreamStart          start = DecodeSeriesEnds(series, pixels, read.region);
+  consumer.Begin(start.grid);
+  if (!ConsumeInKind(start.kind, 0, *start.first, pixels, consumer) ||
+      (n > 1 && !ConsumeInKind(start.kind, IndexValueType(n - 1), *start.last, pixels, consumer)))
   {
     return nullptr;
   }
-
   // The files between, in parallel; each thread decodes into buffers it keeps, the first ones
-  // those of the first and last files (already touched: fresh pages cost a fault each).
-  std::mutex                                  mutex;
-  std::vector<std::unique_ptr<StreamBuffers>> free;
-  free.push_back(std::move(first));
-  free.push_back(std::move(last));
-  std::atomic<bool> widened{ false };
-  std::string       failure;
+  // those of the first and last files.
+  StreamWorkers workers(series, pixels, start.kind, consumer);
+  workers.Give(std::move(start.first));
+  workers.Give(std::move(start.last));
   if (n > 2)
   {
     MultiThreaderBase::New()->ParallelizeArray(
-      1,
-      n - 1,
-      [&](SizeValueType k) {
-        std::unique_ptr<StreamBuffers> b;
-        {
-          std::lock_guard<std::mutex> lock(mutex);
-          if (widened || !failure.empty())
-          {
-            return;
-          }
-          if (!free.empty())
-          {
-            b = std::move(free.back());
-            free.pop_back();
-          }
-        }
-        if (!b)
-        {
-          b = std::make_unique<StreamBuffers>();
-        }
-        try
-        {
-          gdcm::ImageReader reader; // one parse of the file: header and pixel data
-          Decode(series.slices[k], pixels, reader, b->slice);
-          b->slice.origin = b->slice.spacing = b->slice.cosines = nullptr; // the reader's
-          if (!consume(IndexValueType(k), *b))
-          {
-            widened = true;
-          }
-        }
-        catch (const ExceptionObject & e)
-        {
-          std::lock_guard<std::mutex> lock(mutex);
-          failure = e.GetDescription();
-        }
-        catch (const std::exception & e)
-        {
-          std::lock_guard<std::mutex> lock(mutex);
-          failure = e.what();
-        }
-        std::lock_guard<std::mutex> lock(mutex);
-        free.push_back(std::move(b));
-      },
-      meter);
+      1, n - 1, [&](SizeValueType k) { workers.Slice(k); }, meter);
   }
-  if (!failure.empty())
+  if (!workers.Failure().empty())
   {
-    Fail(failure);
+    Fail(workers.Failure());
   }
   meter->UpdateProgress(1.0f);
-  return widened ? nullptr : grid;
+  return workers.Widened() ? nullptr : start.grid;
 }
 
 ImageBase<3>::Pointer

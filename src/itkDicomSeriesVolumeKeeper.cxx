@@ -46,26 +46,17 @@ DicomSeriesVolumeKeeper::Begin(ImageBase<3> * grid)
 
 template <typename TPixel>
 void
-DicomSeriesVolumeKeeper::Keep(IndexValueType k, const TPixel * pixels)
+DicomSeriesVolumeKeeper::ConsumeSlice(IndexValueType k, const TPixel * pixels)
 {
   std::memcpy(static_cast<char *>(m_Buffer) + static_cast<std::size_t>(k) * m_SliceBytes, pixels, m_SliceBytes);
   m_Inner.Slice(k, pixels); // the thread's buffer, still in cache
 }
 
-void
-DicomSeriesVolumeKeeper::Slice(IndexValueType k, const short * pixels)
-{
-  this->Keep(k, pixels);
-}
-void
-DicomSeriesVolumeKeeper::Slice(IndexValueType k, const unsigned short * pixels)
-{
-  this->Keep(k, pixels);
-}
-void
-DicomSeriesVolumeKeeper::Slice(IndexValueType k, const float * pixels)
-{
-  this->Keep(k, pixels);
-}
+template void
+DicomSeriesVolumeKeeper::ConsumeSlice(IndexValueType, const short *);
+template void
+DicomSeriesVolumeKeeper::ConsumeSlice(IndexValueType, const unsigned short *);
+template void
+DicomSeriesVolumeKeeper::ConsumeSlice(IndexValueType, const float *);
 
 } // namespace itk

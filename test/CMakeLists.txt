@@ -69,6 +69,7 @@ add_executable(CurveFiducialITKTests
   itkCurveFiducialQCPictureTest.cxx
   itkCurveFiducialRegistrationTest.cxx
   itkCurveFiducialImageRegistrationFilterTest.cxx
+  itkCurveFiducialImageFileRegistrationTest.cxx
   itkStreamedImageFileWriterTest.cxx
   itkResampleIntoRobotFrameInputGridTest.cxx
   itkOpenIGTLinkTransformSenderTest.cxx

@@ -7,6 +7,7 @@
 #include "itkCurveFiducialPixelTypes.h"
 #include "itkDicomSeriesPixels.h"
 #include "itkDicomSeriesVolumeKeeper.h"
+#include "itkDicomSeriesTypedSliceConsumer.h"
 #include "itkDicomTestUtilities.h"
 #include "itkGDCMImageIO.h"
 #include "itkImageSeriesReader.h"
@@ -53,7 +54,7 @@ Is(const itk::ImageBase<3> * image)
 }
 
 /** What StreamDicomSeriesPixels hands over, kept: the grid and each slice's pixels as float. */
-class SliceCollector : public itk::DicomSeriesSliceConsumer
+class SliceCollector : public itk::DicomSeriesTypedSliceConsumer<SliceCollector>
 {
 public:
   void
@@ -64,31 +65,9 @@ public:
     values.assign(grid->GetLargestPossibleRegion().GetNumberOfPixels(), std::numeric_limits<float>::quiet_NaN());
     times.assign(grid->GetLargestPossibleRegion().GetSize(2), 0);
   }
-  void
-  Slice(itk::IndexValueType k, const short * pixels) override
-  {
-    this->Keep(k, pixels);
-  }
-  void
-  Slice(itk::IndexValueType k, const unsigned short * pixels) override
-  {
-    this->Keep(k, pixels);
-  }
-  void
-  Slice(itk::IndexValueType k, const float * pixels) override
-  {
-    this->Keep(k, pixels);
-  }
-
-  itk::ImageBase<3>::Pointer grid;
-  std::size_t                slicePixels = 0;
-  std::vector<float>         values;
-  std::vector<int>           times; // how often each slice came
-
-private:
   template <typename TPixel>
   void
-  Keep(itk::IndexValueType k, const TPixel * pixels)
+  ConsumeSlice(itk::IndexValueType k, const TPixel * pixels)
   {
     std::lock_guard<std::mutex> lock(m_Mutex);
     ++times.at(std::size_t(k));
@@ -97,6 +76,13 @@ private:
                    values.begin() + std::ptrdiff_t(std::size_t(k) * slicePixels),
                    [](TPixel v) { return static_cast<float>(v); });
   }
+
+  itk::ImageBase<3>::Pointer grid;
+  std::size_t                slicePixels = 0;
+  std::vector<float>         values;
+  std::vector<int>           times; // how often each slice came
+
+private:
   std::mutex m_Mutex;
 };
 

@@ -55,6 +55,7 @@
 #include "itkCurveFiducialPhantomGenerator.h"
 #include "itkCurveFiducialRegistrationFilter.h"
 #include "itkCurveFiducialTransformFile.h"
+#include "itkDicomSeriesTypedSliceConsumer.h"
 #include "itkDicomSeriesVolumeKeeper.h"
 #include "itkFiducialCandidateDetector.h"
 #include "itkResampleIntoRobotFrameImageFilter.h"
@@ -82,6 +83,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <functional>
+#include <tuple>
 #include <fstream>
 #include <iterator>
 #include <iostream>
@@ -392,7 +394,7 @@ DumpCandidates(const itk::FiducialCandidateSet * candidates)
 }
 
 /** Each slice handed to a detector of the grid's pixel type as it is decoded. */
-class StreamedDetection : public itk::DicomSeriesSliceConsumer
+class StreamedDetection : public itk::DicomSeriesTypedSliceConsumer<StreamedDetection>
 {
 public:
   void
@@ -404,24 +406,15 @@ public:
       detector->SetInput(image);
       detector->SetPattern(cfr::FiducialPattern::Paper());
       detector->BeginSlices();
-      this->Detector(image) = detector;
+      std::get<typename itk::FiducialCandidateDetector<ImageType>::Pointer>(m_Detectors) = detector;
       m_End = [detector] { return detector->EndSlices(); };
     });
   }
+  template <typename TPixel>
   void
-  Slice(itk::IndexValueType k, const short * pixels) override
+  ConsumeSlice(itk::IndexValueType k, const TPixel * pixels)
   {
-    m_Short->AddSlice(k, pixels);
-  }
-  void
-  Slice(itk::IndexValueType k, const unsigned short * pixels) override
-  {
-    m_UnsignedShort->AddSlice(k, pixels);
-  }
-  void
-  Slice(itk::IndexValueType k, const float * pixels) override
-  {
-    m_Float->AddSlice(k, pixels);
+    std::get<DetectorPointer<TPixel>>(m_Detectors)->AddSlice(k, pixels);
   }
   itk::FiducialCandidateSet::Pointer
   End()
@@ -432,25 +425,8 @@ public:
 private:
   template <typename TPixel>
   using DetectorPointer = typename itk::FiducialCandidateDetector<itk::Image<TPixel, 3>>::Pointer;
-  DetectorPointer<short> &
-  Detector(const itk::Image<short, 3> *)
-  {
-    return m_Short;
-  }
-  DetectorPointer<unsigned short> &
-  Detector(const itk::Image<unsigned short, 3> *)
-  {
-    return m_UnsignedShort;
-  }
-  DetectorPointer<float> &
-  Detector(const itk::Image<float, 3> *)
-  {
-    return m_Float;
-  }
-  DetectorPointer<short>                              m_Short;
-  DetectorPointer<unsigned short>                     m_UnsignedShort;
-  DetectorPointer<float>                              m_Float;
-  std::function<itk::FiducialCandidateSet::Pointer()> m_End;
+  std::tuple<DetectorPointer<short>, DetectorPointer<unsigned short>, DetectorPointer<float>> m_Detectors;
+  std::function<itk::FiducialCandidateSet::Pointer()>                                         m_End;
 };
 
 /** The registration as the tool runs it without --outputVolume: each slice detected as it is

@@ -5,5 +5,5 @@ target_include_directories(CurveFiducialCLICommon PUBLIC ${CMAKE_CURRENT_SOURCE_
 target_link_libraries(CurveFiducialCLICommon PUBLIC CurveFiducialCore ${ITKCommon_LIBRARIES})
 target_compile_definitions(CurveFiducialCLICommon PUBLIC CFR_VERSION="${PROJECT_VERSION}")
 
-add_library(CurveFiducialTools STATIC cfrRegistrationTool.cxx cfrRegistrationReturns.cxx cfrRobotOutputs.cxx cfrPhantomTool.cxx)
+add_library(CurveFiducialTools STATIC cfrRegistrationTool.cxx cfrRegistrationFailures.cxx cfrRegistrationReturns.cxx cfrRobotOutputs.cxx cfrPhantomTool.cxx)
 target_link_libraries(CurveFiducialTools PUBLIC CurveFiducialCLICommon CurveFiducialRegistration CurveFiducialOpenIGTLink)

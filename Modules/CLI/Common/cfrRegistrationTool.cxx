@@ -10,17 +10,18 @@
 #include "cfrPatternFile.h"
 #include "cfrPointsFile.h"
 #include "cfrProgressReporter.h"
+#include "cfrRegistrationFailures.h"
 #include "cfrRegistrationReport.h"
 #include "cfrRegistrationReturns.h"
 #include "cfrRobotOutputs.h"
 #include "itkCurveFiducialImageFile.h"
-#include "itkCurveFiducialImageRegistrationFilter.h"
-#include "itkCurveFiducialPhantomGenerator.h"
+#include "itkCurveFiducialImageFileRegistration.h"
+#include "itkCurveFiducialInputKind.h"
 #include "itkCurveFiducialPixelTypes.h"
 #include "itkCurveFiducialQCPicture.h"
 #include "itkCurveFiducialTransformFile.h"
-#include "itkDicomSeriesVolumeKeeper.h"
 #include "itkResampleIntoRobotFrameImageFilter.h"
+#include "itkResampledGridCheck.h"
 #include "itkStreamedImageFileWriter.h"
 
 #include <algorithm>
@@ -44,8 +45,6 @@ namespace cli
 {
 namespace
 {
-constexpr double Pi = 3.14159265358979323846;
-
 bool
 EndsWith(const std::string & s, const std::string & tail)
 {
@@ -69,15 +68,6 @@ Exists(const std::string & path)
 {
   struct stat st;
   return stat(path.c_str(), &st) == 0;
-}
-
-// DICOM Part 10 files carry "DICM" after a 128-byte preamble, whatever their name.
-bool
-IsDicomFile(const std::string & path)
-{
-  std::ifstream in(path, std::ios::binary);
-  char          magic[132] = {};
-  return in.read(magic, sizeof magic) && std::string(magic + 128, 4) == "DICM";
 }
 
 std::string
@@ -264,10 +254,7 @@ CheckOutputsAreNotInputs(const Request & request)
   }
 }
 
-// The resampled volume's grid, before the registration: it depends on the pose, so it is
-// judged at its largest for any pose (MostRobotFrameGridVoxels), within the filter's limit.
-// Written as NRRD it is computed slab by slab; another format may hold it whole in memory.
-// `input`: the input's grid (its pixels need not be read yet).
+// The resampled volume's grid, before any pixel is read (itk::ResampledGridRefusal).
 void
 CheckResampledGrid(const Request & request, const Outcome & outcome, const itk::ImageBase<3> * input)
 {
@@ -275,78 +262,30 @@ CheckResampledGrid(const Request & request, const Outcome & outcome, const itk::
   {
     return;
   }
-  using Resampler = itk::ResampleIntoRobotFrameImageFilter<itk::CurveFiducialImageType>; // its limit, whatever the type
-  const auto grid = request.resampleGrid == "robot" ? Resampler::GridAxesEnum::Robot : Resampler::GridAxesEnum::Input;
-  constexpr double      unbounded = std::numeric_limits<double>::infinity();
-  std::array<double, 3> clip = { unbounded, unbounded, unbounded };
+  itk::ResampledGridRequest grid;
+  grid.grid = request.resampleGrid == "robot" ? itk::ResampleIntoRobotFrameImageFilterEnums::GridAxes::Robot
+                                              : itk::ResampleIntoRobotFrameImageFilterEnums::GridAxes::Input;
+  grid.gridName = request.resampleGrid;
+  grid.regionName = request.resampleRegion;
+  grid.spacing = request.resampleSpacing;
+  grid.outputPath = request.outputVolume;
   if (request.resampleRegion == "frame")
   {
     const auto box = itk::FrameBoxInRobot(outcome.pattern, outcome.context.robotFromDevice);
     for (unsigned d = 0; d < 3; ++d)
     {
-      clip[d] = box.second(d) - box.first(d);
+      grid.clipExtent[d] = box.second(d) - box.first(d);
     }
   }
   else if (request.resampleRegion == "roi")
   {
-    clip.fill(2 * request.region.radius.norm()); // the box's diagonal, however it is turned
+    grid.clipExtent.fill(2 * request.region.radius.norm()); // the box's diagonal, however it is turned
   }
-  double     pixelBytes = 0;
-  const auto voxels = [&](double spacing) {
-    double n = 0;
-    itk::VisitCurveFiducialImage(input, [&](const auto * image) {
-      n = itk::MostRobotFrameGridVoxels(image, grid, spacing, clip);
-      pixelBytes = sizeof(*image->GetBufferPointer());
-    });
-    return n;
-  };
-  const std::string & path = request.outputVolume;
-  const bool          wholeInMemory = path.size() < 5 || path.compare(path.size() - 5, 5, ".nrrd") != 0;
-  const auto          fits = [&](double spacing) {
-    const double n = voxels(spacing);
-    return n <= Resampler::MaximumNumberOfVoxels &&
-           (!wholeInMemory || itk::MemoryShortfall(static_cast<std::uint64_t>(n * pixelBytes)).empty());
-  };
-  if (fits(request.resampleSpacing))
+  const std::string refusal = itk::ResampledGridRefusal(input, grid);
+  if (!refusal.empty())
   {
-    return;
+    throw ToolError(ExitBadArguments, refusal);
   }
-  // The smallest isotropic spacing that fits, to two digits, rounded up.
-  double lo = 1e-6, hi = 1e6;
-  for (int i = 0; i < 100 && hi / lo > 1.001; ++i)
-  {
-    const double mid = std::sqrt(lo * hi);
-    (fits(mid) ? hi : lo) = mid;
-  }
-  const double       unit = std::pow(10.0, std::floor(std::log10(hi)) - 1);
-  std::ostringstream what;
-  what << "--resampleSpacing " << request.resampleSpacing << " mm";
-  if (request.resampleSpacing == 0)
-  {
-    what << " (the input's spacing)";
-  }
-  what << ": the volume resampled into robot coordinates (--resampleGrid " << request.resampleGrid
-       << ", --resampleRegion " << request.resampleRegion << ") could need ";
-  if (std::isfinite(voxels(request.resampleSpacing)))
-  {
-    what << std::setprecision(3) << voxels(request.resampleSpacing) << " voxels, whatever the pose; ";
-  }
-  else
-  {
-    what << "more voxels than can be counted; ";
-  }
-  if (voxels(request.resampleSpacing) > Resampler::MaximumNumberOfVoxels)
-  {
-    what << "more than " << Resampler::MaximumNumberOfVoxels << " are refused";
-  }
-  else
-  {
-    what << request.outputVolume << " is not .nrrd, so the whole grid is held in memory: "
-         << itk::MemoryShortfall(static_cast<std::uint64_t>(voxels(request.resampleSpacing) * pixelBytes));
-  }
-  what << "; give --resampleSpacing " << std::ceil(hi / unit) * unit << " or more"
-       << (request.resampleRegion == "input" ? ", or clip it with --resampleRegion frame" : "");
-  throw ToolError(ExitBadArguments, what.str());
 }
 
 // A built-in name is an argument; a file that does not parse is an input.
@@ -411,62 +350,6 @@ ContextFromRequest(const Request & request)
   return context;
 }
 
-// The input read whole, or, given a consumer, slice by slice into it (null when it must be read
-// whole after all: a volume file, or a series that needs float after its first slice).
-ImagePointer
-ReadInputImage(const Request & request, ProgressReporter & progress, RegistrationContext & context,
-               itk::DicomSeriesSliceConsumer * consumer = nullptr)
-{
-  if (!Exists(request.input))
-  {
-    throw ToolError(
-      ExitUnreadableInput,
-      "--input " + request.input +
-        " does not exist; give a DICOM directory, a DICOM file or a volume file (NRRD, NIfTI, MetaImage)");
-  }
-  progress.StartStage("Reading",
-                      "Reading " + request.input +
-                        (consumer ? " and detecting the fiducial cross-sections slice by slice" : ""));
-  ImagePointer image;
-  try
-  {
-    itk::Command::Pointer command = progress.MakeCommand();
-    image = consumer ? itk::StreamCurveFiducialImageSlices(request.input, request.seriesUID, *consumer, command)
-                     : itk::ReadCurveFiducialImageInStoredType(request.input, request.seriesUID, command);
-  }
-  catch (const ToolError &)
-  {
-    throw; // the consumer's refusal of the grid (CheckResampledGrid), with its own exit code
-  }
-  catch (const itk::ExceptionObject & e)
-  {
-    const std::string what = e.GetDescription();
-    throw ToolError(ExitUnreadableInput,
-                    "--input " + request.input + ": " + what +
-                      (what.find("Series Instance UID") != std::string::npos ? "(give it with --seriesUID)" : ""));
-  }
-  catch (const std::exception & e)
-  {
-    throw ToolError(ExitUnreadableInput, "--input " + request.input + ": " + e.what());
-  }
-  progress.EndStage();
-  if (!image)
-  {
-    return image;
-  }
-  // What the read warned about goes to the user now and into the report.
-  context.inputWarnings = itk::ReadWarnings(image);
-  for (const std::string & w : context.inputWarnings)
-  {
-    std::cerr << "CurveFiducialRegistration: warning: " << w << std::endl;
-  }
-  context.input = request.input;
-  context.seriesUID = request.seriesUID;
-  context.inputKind =
-    IsDirectory(request.input) ? "dicom-directory" : (IsDicomFile(request.input) ? "dicom-file" : "volume");
-  return image;
-}
-
 // The points file's slices as candidates: what the registration filter takes, as from a detector.
 itk::FiducialCandidateSet::Pointer
 ReadPointsAsCandidates(const Request & request, const FiducialPattern & pattern, ProgressReporter & progress,
@@ -517,40 +400,19 @@ Configure(TRegistration * registration, const Request & request, const FiducialP
   }
 }
 
-std::string
-Seconds(double seconds)
+// What the failure messages name.
+RegistrationAsked
+Asked(const Request & request, const Outcome & outcome)
 {
-  std::ostringstream out;
-  out << seconds << " s";
-  return out.str();
+  return { outcome.context.input, outcome.pattern, request.hasRegion, request.timeLimit };
 }
 
-// What to do when the search ended unfinished: more time only when the time limit ended it.
-std::string
-BudgetAdvice(const Request & request, const SearchSummary & search)
-{
-  const std::string roi = "restrict --roi to the frame, and check that the frame is in the slices given";
-  if (request.timeLimit > 0 && search.spent.rfind("the time limit", 0) == 0)
-  {
-    return "; allow more time with --timeLimit (now " + Seconds(request.timeLimit) + "), or " + roi;
-  }
-  return "; " + roi;
-}
-
-std::string
-RegionHint(const Request & request, const FiducialPattern & pattern)
-{
-  return "; check that the frame is in the image, the pattern (--pattern " + pattern.GetName() + ", tube " +
-         std::to_string(pattern.GetTubeDiameter()) + " mm) and the region (--roi)";
-}
-
-// Runs the registration; each way it can end without a pose becomes its own exit code.
-template <typename TRegistration>
+// The points' registration; each way it can end without a pose becomes its own exit code.
 void
-RunRegistration(TRegistration * registration, const Request & request, const FiducialPattern & pattern,
-                const RegistrationContext & context, ProgressReporter & progress, const std::string & comment)
+RunRegistration(CandidateRegistration * registration, const Request & request, const Outcome & outcome,
+                ProgressReporter & progress)
 {
-  progress.StartStage("Registering", comment);
+  progress.StartStage("Registering", "Solving for the pose (" + request.algorithm + ")");
   registration->AddObserver(itk::ProgressEvent(), progress.MakeCommand());
   try
   {
@@ -558,232 +420,147 @@ RunRegistration(TRegistration * registration, const Request & request, const Fid
   }
   catch (const itk::CurveFiducialRegistrationException &)
   {
-    const itk::FiducialCandidateSet * candidates = registration->GetCandidates();
-    const std::size_t                 found = candidates->GetNumberOfCandidates();
-    if (found == 0)
-    {
-      throw ToolError(ExitNoFiducials,
-                      context.input + ": no fiducial cross-sections found" +
-                        std::string(request.hasRegion ? " inside the region of interest" : "") +
-                        RegionHint(request, pattern));
-    }
-    const PoseResult & result = registration->GetResult();
-    const std::string  counts =
-      " (" + std::to_string(found) + " candidates in " + std::to_string(candidates->GetSlices().size()) + " slices)";
-    switch (result.status)
-    {
-      case PoseStatus::NoFrame:
-        throw ToolError(ExitNoFiducials,
-                        context.input + ": " + result.message + counts +
-                          "; check that the frame is in the slices given (and inside --roi) and that --pattern " +
-                          pattern.GetName() + " is the frame imaged");
-      case PoseStatus::PatternMismatch:
-        throw ToolError(ExitRegistrationFailed,
-                        context.input + ": " + result.message + counts + " Check --pattern (" + pattern.GetName() +
-                          "), and --noise if given");
-      case PoseStatus::BudgetSpent:
-        throw ToolError(ExitSearchSpent,
-                        context.input + ": " + result.message + counts + BudgetAdvice(request, result.search));
-      default:
-        throw ToolError(ExitRegistrationFailed,
-                        context.input + ": the registration " + ToString(result.status) + ": " + result.message +
-                          counts + "; check --pattern, --roi and that the whole frame is imaged");
-    }
+    throw RegistrationFailure(Asked(request, outcome), registration->GetCandidates(), registration->GetResult());
   }
   catch (const itk::ExceptionObject & e)
   {
-    throw ToolError(ExitNoFiducials, "--input " + context.input + ": fiducial detection failed: " + e.GetDescription());
+    throw ToolError(ExitNoFiducials,
+                    "--input " + outcome.context.input + ": fiducial detection failed: " + e.GetDescription());
   }
   progress.EndStage();
 }
 
-// A pose the filter output but the tool will not write: ambiguous (the report and the QC picture,
-// which show every pose, are written first by the caller) or not converged.
-void
-RefuseDoubtfulPose(const Outcome & outcome)
-{
-  const PoseResult & result = outcome.result;
-  if (result.status == PoseStatus::Ambiguous)
-  {
-    throw ToolError(
-      ExitRegistrationAmbiguous,
-      outcome.context.input + ": the registration is ambiguous: " + result.message + " (" +
-        std::to_string(result.alternatives.size() + 1) +
-        " poses fit about equally well; the report lists them, no transform is written); if the frame is "
-        "symmetric, say which way its +z axis faces with --frameAxis (e.g. superior); else image more of the "
-        "frame or restrict --roi");
-  }
-  if (!result.Succeeded())
-  {
-    std::size_t found = 0;
-    for (const SliceObservation & s : outcome.slices)
-    {
-      found += s.points.size();
-    }
-    throw ToolError(ExitRegistrationFailed,
-                    outcome.context.input + ": the registration " + ToString(result.status) + ": " + result.message +
-                      " (" + std::to_string(found) + " candidates in " + std::to_string(outcome.slices.size()) +
-                      " slices); check --pattern, --roi and that the whole frame is imaged");
-  }
-}
-
 template <typename TRegistration>
 void
-KeepResults(const TRegistration * registration, Outcome & outcome)
+KeepResults(TRegistration * registration, Outcome & outcome)
 {
   outcome.slices = registration->GetCandidates()->ToObservations();
   outcome.result = registration->GetResult();
-  outcome.registration = const_cast<TRegistration *>(registration);
   outcome.imageFromRobot = registration->GetImageFromRobot();
-  outcome.transformOutput = const_cast<TRegistration *>(registration)->GetTransformOutput();
+  outcome.transformOutput = registration->GetTransformOutput();
 }
 
-template <typename TImage>
-using ImageRegistration = itk::CurveFiducialImageRegistrationFilter<TImage>;
+using ImageRegistration = itk::CurveFiducialImageFileRegistration;
 
-// The composite filter (detection and registration) on the image, in its type, configured.
-template <typename TImage>
-typename ImageRegistration<TImage>::Pointer
-MakeImageRegistration(const TImage * image, const Request & request, const Outcome & outcome)
+// The library's registration of the input, configured from the request.
+ImageRegistration::Pointer
+MakeImageRegistration(const Request & request, const Outcome & outcome)
 {
-  auto registration = ImageRegistration<TImage>::New();
-  registration->SetInput(image);
-  Configure(registration.GetPointer(), request, outcome.pattern, outcome.context);
+  auto registration = ImageRegistration::New();
+  registration->SetFileName(request.input);
+  registration->SetSeriesUID(request.seriesUID);
+  registration->SetPattern(outcome.pattern);
+  registration->SetSolverOptions(OptionsFromRequest(request));
+  if (outcome.context.hasRobotFromDevice)
+  {
+    registration->SetRobotFromDevice(outcome.context.robotFromDevice);
+  }
+  if (request.frameAxis != "none")
+  {
+    registration->SetOrientationHint(Vector3::UnitZ(), AnatomicalDirection(request.frameAxis));
+  }
   if (request.hasRegion)
   {
     registration->SetRegionOfInterest(request.region);
   }
+  // A resampled volume or a QC picture needs the pixels after the pose: kept as they stream.
+  registration->SetKeepVolume(!request.outputVolume.empty() || !request.qcPicture.empty());
+  registration->SetGridCheck([&](const itk::ImageBase<3> * grid) { CheckResampledGrid(request, outcome, grid); });
   return registration;
 }
 
-// The composite filter's update (detection, unless done slice by slice, and the pose), kept.
-template <typename TImage>
+// Each stage of the registration shown as it starts and ends; the read's warnings go to the user
+// and into the report as soon as the image is read.
 void
-SolveImageRegistration(ImageRegistration<TImage> * registration, const Request & request, ProgressReporter & progress,
-                       Outcome & outcome, const std::string & comment)
+ObserveStages(ImageRegistration * registration, const Request & request, ProgressReporter & progress,
+              RegistrationContext & context)
 {
-  RunRegistration(registration, request, outcome.pattern, outcome.context, progress, comment);
-  // A DICOM slice is named by its file.
-  const std::vector<std::string> files = itk::SliceFiles(outcome.image);
-  for (const itk::FiducialCandidateSlice & s : registration->GetCandidates()->GetSlices())
-  {
-    outcome.context.sliceIndices.push_back(s.sliceIndex);
-    if (s.sliceIndex >= 0 && static_cast<std::size_t>(s.sliceIndex) < files.size())
+  using Stage = ImageRegistration::StageEnum;
+  registration->SetProgressCommand(progress.MakeCommand());
+  registration->AddObserver(itk::StartEvent(), [registration, &request, &progress](const itk::EventObject &) {
+    const bool streaming = registration->GetStreaming();
+    if (registration->GetStage() == Stage::Reading)
     {
-      outcome.context.sliceIds.push_back(std::filesystem::path(files[s.sliceIndex]).filename().string());
+      progress.StartStage("Reading",
+                          "Reading " + request.input +
+                            (streaming ? " and detecting the fiducial cross-sections slice by slice" : ""));
+      return;
     }
-  }
-  KeepResults(registration, outcome);
+    progress.StartStage("Registering",
+                        (streaming ? "Solving for the pose ("
+                                   : "Detecting the fiducial cross-sections and solving for "
+                                     "the pose (") +
+                          request.algorithm + ")");
+  });
+  registration->AddObserver(itk::EndEvent(), [registration, &request, &progress, &context](const itk::EventObject &) {
+    progress.EndStage();
+    if (registration->GetStage() != Stage::Reading || !registration->GetImage())
+    {
+      return;
+    }
+    context.inputWarnings = registration->GetReadWarnings();
+    for (const std::string & w : context.inputWarnings)
+    {
+      std::cerr << "CurveFiducialRegistration: warning: " << w << std::endl;
+    }
+    context.input = request.input;
+    context.seriesUID = request.seriesUID;
+    context.inputKind = itk::ToString(registration->GetInputKind());
+  });
 }
 
-/** Detection while the series is decoded: the composite filter of the grid's pixel type fed
- * each slice as it arrives (BeginSlices, AddSlice); the volume is held only if kept around it
- * (itk::DicomSeriesVolumeKeeper). The resampled grid is judged first, as the stored read does. */
-class StreamedRegistration : public itk::DicomSeriesSliceConsumer
+// A failure of the read or of the registration, by its type, as an exit code and advice.
+ToolError
+ImageRegistrationFailure(const ImageRegistration * registration, const Request & request, const Outcome & outcome,
+                         const itk::ExceptionObject & e)
 {
-public:
-  StreamedRegistration(const Request & request, const Outcome & outcome)
-    : m_Request(request)
-    , m_Outcome(outcome)
-  {}
+  if (registration->GetStage() == ImageRegistration::StageEnum::Reading)
+  {
+    return InputFailure(request.input, e);
+  }
+  if (dynamic_cast<const itk::CurveFiducialRegistrationException *>(&e))
+  {
+    return RegistrationFailure(Asked(request, outcome), registration->GetCandidates(), registration->GetResult());
+  }
+  return ToolError(ExitNoFiducials,
+                   "--input " + outcome.context.input + ": fiducial detection failed: " + e.GetDescription());
+}
 
-  void
-  Begin(itk::ImageBase<3> * grid) override
-  {
-    CheckResampledGrid(m_Request, m_Outcome, grid); // before any slice is decoded
-    itk::VisitCurveFiducialImage(grid, [this](const auto * image) {
-      auto registration = MakeImageRegistration(image, m_Request, m_Outcome);
-      registration->BeginSlices();
-      this->Filter(image) = registration;
-    });
-  }
-  void
-  Slice(itk::IndexValueType k, const short * pixels) override
-  {
-    m_Short->AddSlice(k, pixels);
-  }
-  void
-  Slice(itk::IndexValueType k, const unsigned short * pixels) override
-  {
-    m_UnsignedShort->AddSlice(k, pixels);
-  }
-  void
-  Slice(itk::IndexValueType k, const float * pixels) override
-  {
-    m_Float->AddSlice(k, pixels);
-  }
-
-  /** The pose from the slices' candidates (outcome.image: the grid given to Begin). */
-  void
-  Solve(ProgressReporter & progress, Outcome & outcome)
-  {
-    itk::VisitCurveFiducialImage(outcome.image, [&](const auto * image) {
-      SolveImageRegistration(this->Filter(image).GetPointer(),
-                             m_Request,
-                             progress,
-                             outcome,
-                             "Solving for the pose (" + m_Request.algorithm + ")");
-    });
-  }
-
-private:
-  template <typename TPixel>
-  using Filter3 = ImageRegistration<itk::Image<TPixel, 3>>;
-
-  typename Filter3<short>::Pointer &
-  Filter(const itk::Image<short, 3> *)
-  {
-    return m_Short;
-  }
-  typename Filter3<unsigned short>::Pointer &
-  Filter(const itk::Image<unsigned short, 3> *)
-  {
-    return m_UnsignedShort;
-  }
-  typename Filter3<float>::Pointer &
-  Filter(const itk::Image<float, 3> *)
-  {
-    return m_Float;
-  }
-
-  const Request &                  m_Request;
-  const Outcome &                  m_Outcome;
-  Filter3<short>::Pointer          m_Short;
-  Filter3<unsigned short>::Pointer m_UnsignedShort;
-  Filter3<float>::Pointer          m_Float;
-};
-
+// The image input through the library's registration: a DICOM input detected slice by slice as
+// it is decoded, a volume file read whole.
 void
 RegisterImage(const Request & request, ProgressReporter & progress, Outcome & outcome)
 {
-  // A DICOM input is detected slice by slice as it is decoded (the same candidates, less than
-  // half the CPU of reading the volume first; docs/performance.md, session 6); a resampled
-  // volume or a QC picture needs the pixels after the pose: the slices are then also kept in the
-  // volume as they stream (the stored read's volume, read once; session 7).
-  if (IsDirectory(request.input) || IsDicomFile(request.input))
+  if (itk::CurveFiducialInputKindOf(request.input) == itk::CurveFiducialInputKindEnum::Missing)
   {
-    StreamedRegistration         streamed(request, outcome);
-    itk::DicomSeriesVolumeKeeper keeper(streamed);
-    const bool                   keep = !request.outputVolume.empty() || !request.qcPicture.empty();
-    outcome.image = ReadInputImage(
-      request, progress, outcome.context, keep ? static_cast<itk::DicomSeriesSliceConsumer *>(&keeper) : &streamed);
-    if (outcome.image)
+    throw ToolError(
+      ExitUnreadableInput,
+      "--input " + request.input +
+        " does not exist; give a DICOM directory, a DICOM file or a volume file (NRRD, NIfTI, MetaImage)");
+  }
+  ImageRegistration::Pointer registration = MakeImageRegistration(request, outcome);
+  ObserveStages(registration, request, progress, outcome.context);
+  try
+  {
+    registration->Update();
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    throw ImageRegistrationFailure(registration, request, outcome, e);
+  }
+  catch (const std::exception & e)
+  {
+    if (registration->GetStage() != ImageRegistration::StageEnum::Reading || dynamic_cast<const ToolError *>(&e))
     {
-      streamed.Solve(progress, outcome);
-      return;
+      throw; // the grid's refusal (CheckResampledGrid), with its own exit code
     }
-  } // a series that widens to float after its first slice: its partial slices released, read whole
-  outcome.image = ReadInputImage(request, progress, outcome.context);
-  CheckResampledGrid(request, outcome, outcome.image);
-  itk::VisitCurveFiducialImage(outcome.image, [&](const auto * image) {
-    auto registration = MakeImageRegistration(image, request, outcome);
-    SolveImageRegistration(registration.GetPointer(),
-                           request,
-                           progress,
-                           outcome,
-                           "Detecting the fiducial cross-sections and solving for the pose (" + request.algorithm +
-                             ")");
-  });
+    throw ToolError(ExitUnreadableInput, "--input " + request.input + ": " + e.what());
+  }
+  outcome.image = registration->GetImage();
+  outcome.context.sliceIndices = registration->GetSliceIndices();
+  outcome.context.sliceIds = registration->GetSliceIds();
+  KeepResults(registration.GetPointer(), outcome);
+  outcome.registration = registration->GetRegistrationFilter();
 }
 
 // The points file's candidates through the registration filter.
@@ -795,13 +572,9 @@ RegisterPoints(const Request & request, ProgressReporter & progress, Outcome & o
   auto registration = CandidateRegistration::New();
   registration->SetCandidates(candidates);
   Configure(registration.GetPointer(), request, outcome.pattern, outcome.context);
-  RunRegistration(registration.GetPointer(),
-                  request,
-                  outcome.pattern,
-                  outcome.context,
-                  progress,
-                  "Solving for the pose (" + request.algorithm + ")");
+  RunRegistration(registration.GetPointer(), request, outcome, progress);
   KeepResults(registration.GetPointer(), outcome);
+  outcome.registration = registration;
 }
 
 /** The outputs, each under a temporary name until all are written: no partial outputs. */
@@ -1004,7 +777,7 @@ Run(const Request & request, ProgressReporter & progress, Outcome & outcome)
   {
     WriteOutputs(request, outcome, progress, start, true);
   }
-  RefuseDoubtfulPose(outcome);
+  RefuseDoubtfulPose(outcome.context.input, outcome.slices, outcome.result);
   WriteOutputs(request, outcome, progress, start);
   // Last: the robot gets only a registration that converged and whose files are written.
   if (!request.robot.igtlServer.empty() && outcome.result.Succeeded())
@@ -1062,177 +835,10 @@ RequestFromArguments(const Arguments & args)
   return r;
 }
 
-double
-RotationAngleDegrees(const Matrix3 & a, const Matrix3 & b)
-{
-  return VectorFromRotation(a.transpose() * b).norm() * 180 / Pi;
-}
-
-// The demo's directory: a new one in $TMPDIR (or /tmp).
-std::string
-DemoDirectory()
-{
-  const char * tmp = std::getenv("TMPDIR");
-  std::string  pattern = std::string(tmp && *tmp ? tmp : "/tmp") + "/CurveFiducialDemo-XXXXXX";
-  if (!mkdtemp(&pattern[0]))
-  {
-    throw ToolError(ExitOutputFailed,
-                    "cannot create a temporary directory in " + Directory(pattern) +
-                      "; set TMPDIR to a writable directory");
-  }
-  return pattern;
-}
-
-// A tilted, rolled, shifted frame in a CT: the truth the registration must recover.
-RigidTransform
-DemoImageFromDevice()
-{
-  RigidTransform imageFromDevice;
-  imageFromDevice.R =
-    (Eigen::AngleAxisd(35 * Pi / 180, Vector3::UnitZ()) * Eigen::AngleAxisd(12 * Pi / 180, Vector3::UnitX()))
-      .toRotationMatrix();
-  imageFromDevice.b = Vector3(12.0, -8.0, 40.0);
-  return imageFromDevice;
-}
-
-// The demo's phantom as a DICOM series and its truth in `directory`; returns the series' directory.
-std::string
-WriteDemoPhantom(const std::string & directory, itk::CurveFiducialPhantomGenerator * generator,
-                 ProgressReporter & progress)
-{
-  progress.StartStage("Phantom", "Rendering a CT phantom of pattern " + generator->GetPattern().GetName());
-  generator->SetModality(itk::CurveFiducialPhantomGenerator::Modality::CT);
-  generator->SetSize({ { 112, 112, 48 } });
-  generator->SetSpacing(Vector3(0.7, 0.7, 1.5));
-  generator->SetTissue(true);
-  generator->SetSeed(2026);
-  itk::CurveFiducialImageType::Pointer phantom = generator->Generate();
-  progress.Update(0.7);
-  const std::string      dicom = directory + "/dicom";
-  itk::DicomWriteOptions dicomOptions;
-  dicomOptions.seriesDescription = "CurveFiducialRegistration demo phantom";
-  itk::WriteDicomSeries(phantom, dicom, dicomOptions);
-  generator->WriteTruth(directory + "/truth.json", directory + "/truth_image_from_device.tfm");
-  progress.EndStage();
-  return dicom;
-}
-
-// The recovered pose, and the error at each target, against the phantom's truth.
+// The image with the frame, or a points file.
 void
-PrintDemoComparison(const RigidTransform & imageFromDevice, const Request & request, const Outcome & outcome)
+AddInputParameters(ParameterTable & t)
 {
-  const RigidTransform estimate = outcome.result.deviceFromImage.Inverse();
-  std::cout << std::fixed << std::setprecision(3);
-  std::cout << "Recovered against the truth (image_from_device):\n"
-            << "  truth      " << DescribeRigidTransform(imageFromDevice) << "\n"
-            << "  recovered  " << DescribeRigidTransform(estimate) << "\n"
-            << "  error      rotation " << RotationAngleDegrees(imageFromDevice.R, estimate.R) << " deg, translation "
-            << (imageFromDevice.b - estimate.b).norm() << " mm (at the device origin)\n";
-  for (std::size_t t = 0; t < request.targets.size(); ++t)
-  {
-    const Vector3 device = imageFromDevice.Inverse()(request.targets[t]);
-    const double  actual = (estimate(device) - imageFromDevice(device)).norm();
-    const double  predicted = PredictTargetError(outcome.result, outcome.result.deviceFromImage(request.targets[t]));
-    std::cout << "  target " << t + 1 << "   TRE " << actual << " mm (predicted RMS ";
-    if (std::isfinite(predicted))
-    {
-      std::cout << predicted << " mm)\n";
-    }
-    else
-    {
-      std::cout << "unavailable)\n";
-    }
-  }
-}
-
-/** The demo: a phantom at a known pose, the whole chain on it, the pose against the truth. */
-int
-RunDemo(const Arguments & args, ProgressReporter::Mode mode)
-{
-  const std::string directory = DemoDirectory();
-  std::cout << "CurveFiducialRegistration demo: no input given, so a phantom is made in " << directory << "\n"
-            << "(run with --help for the options)\n"
-            << std::endl;
-
-  ProgressReporter progress(mode, { { "Phantom", 3 }, { "Reading", 1 }, { "Registering", 4 }, { "Writing", 1 } });
-  Request          request = RequestFromArguments(args);
-  FiducialPattern  pattern;
-  try
-  {
-    pattern = LoadPattern(request.patternSource);
-  }
-  catch (const PatternError & e)
-  {
-    throw ToolError(ExitBadArguments, std::string("--pattern: ") + e.what());
-  }
-  const RigidTransform imageFromDevice = DemoImageFromDevice();
-  auto                 generator = itk::CurveFiducialPhantomGenerator::New();
-  generator->SetPattern(pattern);
-  generator->SetImageFromDevice(imageFromDevice);
-  const std::string dicom = WriteDemoPhantom(directory, generator, progress);
-
-  // Targets: the frame's centre and a point 40 mm beyond its tip, as a needle target might be.
-  const Vector3              centre = generator->DeviceCenter();
-  const std::vector<Vector3> deviceTargets = { centre, centre + Vector3(0, 0, 80) };
-  request.input = dicom;
-  if (request.targets.empty())
-  {
-    for (const Vector3 & t : deviceTargets)
-    {
-      request.targets.push_back(imageFromDevice(t));
-    }
-  }
-  request.outputTransform = args.Has("outputTransform") ? request.outputTransform : directory + "/image_from_robot.tfm";
-  request.outputReport = args.Has("outputReport") ? request.outputReport : directory + "/report.json";
-  request.qcPicture = args.Has("qcPicture") ? request.qcPicture : directory + "/qc.png";
-  Outcome outcome;
-  Run(request, progress, outcome);
-
-  std::cout << RegistrationSummary(outcome.pattern, outcome.slices, outcome.result, outcome.context) << "\n\n";
-  PrintDemoComparison(imageFromDevice, request, outcome);
-  std::cout << "\nFiles:\n  phantom (DICOM)   " << dicom << "\n  truth             " << directory << "/truth.json, "
-            << directory << "/truth_image_from_device.tfm\n  transform         " << request.outputTransform
-            << " (image_from_robot; load it in 3D Slicer)\n  report            " << request.outputReport
-            << "\n  QC picture        " << request.qcPicture << "\n";
-  return ExitSuccess;
-}
-} // namespace
-
-void
-CommitFiles(const std::vector<std::pair<std::string, std::string>> & temporaryToFinal)
-{
-  for (std::size_t i = 0; i < temporaryToFinal.size(); ++i)
-  {
-    try
-    {
-      // Flushed, renamed, the directory flushed: the outputs are on the disk when we exit 0.
-      CommitTemporary(temporaryToFinal[i].first, temporaryToFinal[i].second);
-    }
-    catch (const std::exception & e)
-    {
-      for (std::size_t j = i + 1; j < temporaryToFinal.size(); ++j)
-      {
-        DiscardTemporary(temporaryToFinal[j].first);
-      }
-      throw ToolError(ExitOutputFailed, e.what());
-    }
-  }
-}
-
-ParameterTable
-RegistrationParameters()
-{
-  ParameterTable t;
-  t.executable = "CurveFiducialRegistration";
-  t.title = "Curve Fiducial Registration";
-  t.category = "Registration";
-  t.description =
-    "Registers a CT or MR image (or fiducial centroids measured elsewhere) to a surgical robot through the "
-    "line and helix fiducials of a frame fixed to it. Writes image_from_robot as an ITK transform file "
-    "(load it in 3D Slicer), a JSON report and optional QC pictures. With no arguments: a demo on a phantom.";
-  t.acknowledgements =
-    "After Lee, Shin, An and Joo, Numerical Algorithms of Image Registration for Intra-Cavity Surgical Robots.";
-
   Parameter p;
   t.AddGroup("Input", "The image with the frame, or a points file instead of an image.");
   t.Add({ "inputVolume",
@@ -1276,7 +882,13 @@ RegistrationParameters()
           "",
           "Region of interest",
           "Only look for fiducials inside this box: centre and half-widths, LPS mm." });
+}
 
+// How the pose is found.
+void
+AddRegistrationParameters(ParameterTable & t)
+{
+  Parameter p;
   t.AddGroup("Registration", "How the pose is found.");
   p = { "algorithm",
         "algorithm",
@@ -1350,30 +962,13 @@ RegistrationParameters()
         "Points in the image (LPS mm) where the report predicts the target registration error." };
   p.multiple = true;
   t.Add(p);
+}
 
-  t.AddGroup("Output",
-             "What is written; nothing is written when the registration fails, only the report and the QC "
-             "picture when it is ambiguous.");
-  p = { "outputTransform",
-        "outputTransform",
-        'o',
-        ParameterType::Transform,
-        "output",
-        "Output transform",
-        "image_from_robot as an ITK transform file (.tfm, .h5, .mat): resamples the image into robot coordinates, "
-        "and is what 3D Slicer expects." };
-  p.fileExtensions = ".tfm,.h5,.mat,.txt";
-  p.reference = "inputVolume";
-  t.Add(p);
-  p = { "outputReport",
-        "report",
-        'r',
-        ParameterType::File,
-        "output",
-        "Report",
-        "The JSON report (schema curve-fiducial-registration-report/1, docs/report-schema.md)." };
-  p.fileExtensions = ".json";
-  t.Add(p);
+// The input resampled into robot coordinates, and how.
+void
+AddResampledVolumeParameters(ParameterTable & t)
+{
+  Parameter p;
   p = { "outputVolume",
         "outputVolume",
         0,
@@ -1435,6 +1030,37 @@ RegistrationParameters()
   p.defaultValue = "none";
   p.elements = { "none", "fast", "small" };
   t.Add(p);
+}
+
+// What is written.
+void
+AddOutputParameters(ParameterTable & t)
+{
+  Parameter p;
+  t.AddGroup("Output",
+             "What is written; nothing is written when the registration fails, only the report and the QC "
+             "picture when it is ambiguous.");
+  p = { "outputTransform",
+        "outputTransform",
+        'o',
+        ParameterType::Transform,
+        "output",
+        "Output transform",
+        "image_from_robot as an ITK transform file (.tfm, .h5, .mat): resamples the image into robot coordinates, "
+        "and is what 3D Slicer expects." };
+  p.fileExtensions = ".tfm,.h5,.mat,.txt";
+  p.reference = "inputVolume";
+  t.Add(p);
+  p = { "outputReport",
+        "report",
+        'r',
+        ParameterType::File,
+        "output",
+        "Report",
+        "The JSON report (schema curve-fiducial-registration-report/1, docs/report-schema.md)." };
+  p.fileExtensions = ".json";
+  t.Add(p);
+  AddResampledVolumeParameters(t);
   p = { "qcPicture",
         "qcPicture",
         'q',
@@ -1445,10 +1071,13 @@ RegistrationParameters()
         "crossings, labelled, and the rejected blobs. Check it before trusting the transform." };
   p.fileExtensions = ".png";
   t.Add(p);
+}
 
-  AddRobotOutputParameters(t);
-  AddRegistrationReturnParameters(t);
-
+// Progress reporting.
+void
+AddAdvancedParameters(ParameterTable & t)
+{
+  Parameter p;
   t.AddGroup("Advanced", "Progress reporting.", true);
   p = { "progress",
         "progress",
@@ -1461,23 +1090,91 @@ RegistrationParameters()
   p.defaultValue = "auto";
   p.elements = { "auto", "slicer", "bar", "none" };
   t.Add(p);
+}
+
+} // namespace
+
+void
+RunDemoRegistration(const Arguments & args, ProgressReporter & progress, DemoRegistration & demo)
+{
+  Request request = RequestFromArguments(args);
+  request.input = demo.input;
+  if (request.targets.empty())
+  {
+    request.targets = demo.targets;
+  }
+  request.outputTransform = args.Has("outputTransform") ? request.outputTransform : demo.outputTransform;
+  request.outputReport = args.Has("outputReport") ? request.outputReport : demo.outputReport;
+  request.qcPicture = args.Has("qcPicture") ? request.qcPicture : demo.qcPicture;
+  Outcome outcome;
+  Run(request, progress, outcome);
+  demo.targets = request.targets;
+  demo.outputTransform = request.outputTransform;
+  demo.outputReport = request.outputReport;
+  demo.qcPicture = request.qcPicture;
+  demo.summary = RegistrationSummary(outcome.pattern, outcome.slices, outcome.result, outcome.context);
+  demo.result = outcome.result;
+}
+
+void
+CommitFiles(const std::vector<std::pair<std::string, std::string>> & temporaryToFinal)
+{
+  for (std::size_t i = 0; i < temporaryToFinal.size(); ++i)
+  {
+    try
+    {
+      // Flushed, renamed, the directory flushed: the outputs are on the disk when we exit 0.
+      CommitTemporary(temporaryToFinal[i].first, temporaryToFinal[i].second);
+    }
+    catch (const std::exception & e)
+    {
+      for (std::size_t j = i + 1; j < temporaryToFinal.size(); ++j)
+      {
+        DiscardTemporary(temporaryToFinal[j].first);
+      }
+      throw ToolError(ExitOutputFailed, e.what());
+    }
+  }
+}
+
+ParameterTable
+RegistrationParameters()
+{
+  ParameterTable t;
+  t.executable = "CurveFiducialRegistration";
+  t.title = "Curve Fiducial Registration";
+  t.category = "Registration";
+  t.description =
+    "Registers a CT or MR image (or fiducial centroids measured elsewhere) to a surgical robot through the "
+    "line and helix fiducials of a frame fixed to it. Writes image_from_robot as an ITK transform file "
+    "(load it in 3D Slicer), a JSON report and optional QC pictures. With no arguments: a demo on a phantom.";
+  t.acknowledgements =
+    "After Lee, Shin, An and Joo, Numerical Algorithms of Image Registration for Intra-Cavity Surgical Robots.";
+
+  AddInputParameters(t);
+  AddRegistrationParameters(t);
+  AddOutputParameters(t);
+  AddRobotOutputParameters(t);
+  AddRegistrationReturnParameters(t);
+
+  AddAdvancedParameters(t);
   return t;
 }
 
 int
-RunRegistrationTool(int argc, const char * const * argv)
+RunRegistrationTool(int argc, const char * const * argv, const DemoFunction & demo)
 {
   return RunTool(
     RegistrationParameters(),
     argc,
     argv,
-    [](const Arguments & args, ReturnValues & values) -> int {
+    [&demo](const Arguments & args, ReturnValues & values) -> int {
       const ProgressReporter::Mode mode = ProgressReporter::ModeFromString(args.GetString("progress"));
       // Only a bare call is the demo: 3D Slicer always passes the defaults, and must never get
       // the demo phantom's transform back for a missing input.
       if (args.tokens == 0)
       {
-        return RunDemo(args, mode);
+        return demo(args, mode);
       }
       Outcome outcome;
       try

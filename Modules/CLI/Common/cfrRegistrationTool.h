@@ -6,6 +6,12 @@
 #define cfrRegistrationTool_h
 
 #include "cfrCommandLine.h"
+#include "cfrPoseSolver.h"
+#include "cfrProgressReporter.h"
+
+#include <functional>
+#include <string>
+#include <vector>
 
 namespace cfr
 {
@@ -15,10 +21,30 @@ namespace cli
 ParameterTable
 RegistrationParameters();
 
-/** The whole tool: parse, read, detect, solve, write; the demo when no input is given.
+/** The demo, run when the tool is called without any argument (the arguments' defaults). */
+using DemoFunction = std::function<int(const Arguments & args, ProgressReporter::Mode mode)>;
+
+/** The whole tool: parse, read, detect, solve, write; `demo` when no argument is given.
  * Returns the exit code (ExitCode); messages go to standard error. */
 int
-RunRegistrationTool(int argc, const char * const * argv);
+RunRegistrationTool(int argc, const char * const * argv, const DemoFunction & demo);
+
+/** \class DemoRegistration
+ * \brief What the demo asks of the tool (the input, and the targets and outputs wherever the
+ * arguments give none) and what it gets back (the targets and outputs used, the summary, the pose).
+ * \ingroup CurveFiducialRegistration */
+struct DemoRegistration
+{
+  std::string          input;
+  std::vector<Vector3> targets;
+  std::string          outputTransform, outputReport, qcPicture;
+  std::string          summary; ///< RegistrationSummary of the run
+  PoseResult           result;
+};
+
+/** One run of the tool as the arguments ask, on the demo's input. */
+void
+RunDemoRegistration(const Arguments & args, ProgressReporter & progress, DemoRegistration & demo);
 
 /** The parameter table of CurveFiducialPhantom. */
 ParameterTable

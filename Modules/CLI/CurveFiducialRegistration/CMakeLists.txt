@@ -1,4 +1,4 @@
-add_executable(CurveFiducialRegistrationCLI CurveFiducialRegistration.cxx)
+add_executable(CurveFiducialRegistrationCLI CurveFiducialRegistration.cxx cfrRegistrationDemo.cxx)
 # The file name Slicer and users see; no dot in it (Slicer CLI rule).
 set_target_properties(CurveFiducialRegistrationCLI PROPERTIES OUTPUT_NAME CurveFiducialRegistration
   RUNTIME_OUTPUT_DIRECTORY ${CFR_CLI_OUTPUT_DIRECTORY})

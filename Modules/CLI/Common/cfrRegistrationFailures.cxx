@@ -1,0 +1,117 @@
+/*=========================================================================
+ *  CurveFiducialRegistration — command-line tool support.
+ *  Licensed under the Apache License, Version 2.0.
+ *=========================================================================*/
+#include "cfrRegistrationFailures.h"
+
+#include "itkDicomSeriesChoiceNeeded.h"
+
+#include <sstream>
+
+namespace cfr
+{
+namespace cli
+{
+namespace
+{
+std::string
+Seconds(double seconds)
+{
+  std::ostringstream out;
+  out << seconds << " s";
+  return out.str();
+}
+
+// What to do when the search ended unfinished: more time only when the time limit ended it.
+std::string
+BudgetAdvice(double timeLimit, const SearchSummary & search)
+{
+  const std::string roi = "restrict --roi to the frame, and check that the frame is in the slices given";
+  if (timeLimit > 0 && search.spent.rfind("the time limit", 0) == 0)
+  {
+    return "; allow more time with --timeLimit (now " + Seconds(timeLimit) + "), or " + roi;
+  }
+  return "; " + roi;
+}
+
+std::string
+RegionHint(const FiducialPattern & pattern)
+{
+  return "; check that the frame is in the image, the pattern (--pattern " + pattern.GetName() + ", tube " +
+         std::to_string(pattern.GetTubeDiameter()) + " mm) and the region (--roi)";
+}
+} // namespace
+
+ToolError
+RegistrationFailure(const RegistrationAsked & asked, const itk::FiducialCandidateSet * candidates,
+                    const PoseResult & result)
+{
+  const std::string &     input = asked.input;
+  const FiducialPattern & pattern = asked.pattern;
+  const std::size_t       found = candidates->GetNumberOfCandidates();
+  if (found == 0)
+  {
+    return ToolError(ExitNoFiducials,
+                     input + ": no fiducial cross-sections found" +
+                       std::string(asked.hasRegion ? " inside the region of interest" : "") + RegionHint(pattern));
+  }
+  const std::string counts =
+    " (" + std::to_string(found) + " candidates in " + std::to_string(candidates->GetSlices().size()) + " slices)";
+  switch (result.status)
+  {
+    case PoseStatus::NoFrame:
+      return ToolError(ExitNoFiducials,
+                       input + ": " + result.message + counts +
+                         "; check that the frame is in the slices given (and inside --roi) and that --pattern " +
+                         pattern.GetName() + " is the frame imaged");
+    case PoseStatus::PatternMismatch:
+      return ToolError(ExitRegistrationFailed,
+                       input + ": " + result.message + counts + " Check --pattern (" + pattern.GetName() +
+                         "), and --noise if given");
+    case PoseStatus::BudgetSpent:
+      return ToolError(ExitSearchSpent,
+                       input + ": " + result.message + counts + BudgetAdvice(asked.timeLimit, result.search));
+    default:
+      return ToolError(ExitRegistrationFailed,
+                       input + ": the registration " + ToString(result.status) + ": " + result.message + counts +
+                         "; check --pattern, --roi and that the whole frame is imaged");
+  }
+}
+
+ToolError
+InputFailure(const std::string & input, const itk::ExceptionObject & e)
+{
+  const bool choose = dynamic_cast<const itk::DicomSeriesChoiceNeeded *>(&e) != nullptr;
+  return ToolError(ExitUnreadableInput,
+                   "--input " + input + ": " + e.GetDescription() + (choose ? "(give it with --seriesUID)" : ""));
+}
+
+void
+RefuseDoubtfulPose(const std::string & input, const std::vector<SliceObservation> & slices, const PoseResult & result)
+{
+  if (result.status == PoseStatus::Ambiguous)
+  {
+    throw ToolError(
+      ExitRegistrationAmbiguous,
+      input + ": the registration is ambiguous: " + result.message + " (" +
+        std::to_string(result.alternatives.size() + 1) +
+        " poses fit about equally well; the report lists them, no transform is written); if the frame is "
+        "symmetric, say which way its +z axis faces with --frameAxis (e.g. superior); else image more of the "
+        "frame or restrict --roi");
+  }
+  if (!result.Succeeded())
+  {
+    std::size_t found = 0;
+    for (const SliceObservation & s : slices)
+    {
+      found += s.points.size();
+    }
+    throw ToolError(ExitRegistrationFailed,
+                    input + ": the registration " + ToString(result.status) + ": " + result.message + " (" +
+                      std::to_string(found) + " candidates in " + std::to_string(slices.size()) +
+                      " slices); check --pattern, --roi and that the whole frame is imaged");
+  }
+}
+
+} // namespace cli
+} // namespace cfr
