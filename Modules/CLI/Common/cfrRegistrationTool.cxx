@@ -382,7 +382,7 @@ ReadPointsAsCandidates(const Request & request, const FiducialPattern & pattern,
   return candidates;
 }
 
-// What both registration filters take alike.
+// What both registrations take alike: the image's (the library's) and the points' (the filter).
 template <typename TRegistration>
 void
 Configure(TRegistration * registration, const Request & request, const FiducialPattern & pattern,
@@ -449,16 +449,7 @@ MakeImageRegistration(const Request & request, const Outcome & outcome)
   auto registration = ImageRegistration::New();
   registration->SetFileName(request.input);
   registration->SetSeriesUID(request.seriesUID);
-  registration->SetPattern(outcome.pattern);
-  registration->SetSolverOptions(OptionsFromRequest(request));
-  if (outcome.context.hasRobotFromDevice)
-  {
-    registration->SetRobotFromDevice(outcome.context.robotFromDevice);
-  }
-  if (request.frameAxis != "none")
-  {
-    registration->SetOrientationHint(Vector3::UnitZ(), AnatomicalDirection(request.frameAxis));
-  }
+  Configure(registration.GetPointer(), request, outcome.pattern, outcome.context);
   if (request.hasRegion)
   {
     registration->SetRegionOfInterest(request.region);
