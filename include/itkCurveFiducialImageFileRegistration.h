@@ -108,7 +108,8 @@ public:
   void
   SetProgressCommand(Command * command);
 
-  /** Read, detect, solve. Throws as the class description says. */
+  /** Read, detect, solve: the whole registration at each call (the file may have changed).
+   * Throws as the class description says. */
   void
   Update();
 
