@@ -106,7 +106,7 @@ RunTokens(const std::string & tool, std::vector<std::string> tokens)
   }
   return tool == "CurveFiducialPhantom"
            ? RunPhantomTool(int(argv.size()), argv.data())
-           : RunRegistrationTool(int(argv.size()), argv.data(), WithSummary(StandardRegistrationOutputs()));
+           : RunRegistrationTool(int(argv.size()), argv.data(), {}, WithSummary(StandardRegistrationOutputs()));
 }
 
 int
