@@ -7,6 +7,7 @@
 
 #include "itkCurveFiducialRegistrationFilter.h"
 #include "itkFiducialCandidateDetector.h"
+#include "itkFiducialCandidateSource.h"
 #include "itkSliceGeometry.h"
 
 #include "itkProcessObject.h"
@@ -18,9 +19,10 @@ namespace itk
  * the image to the robot through them. The filter to drop in between a reader and
  * ResampleImageFilter.
  *
- * A composite filter: its mini-pipeline is FiducialCandidateDetector (the cross-sections,
- * slice by slice) and CurveFiducialRegistrationFilter (the pose from them); see those classes
- * for what each does and its limits. Between them, when the image carries each slice's own plane
+ * A composite filter: its mini-pipeline is a FiducialCandidateSource (the cross-sections,
+ * slice by slice: FiducialCandidateDetector unless SetCandidateSource gives another) and
+ * CurveFiducialRegistrationFilter (the pose from them); see those classes for what each does
+ * and its limits. Between them, when the image carries each slice's own plane
  * (ReadCurveFiducialImage attaches them for a DICOM series: AttachedSlicePlanes), every slice's
  * candidates move onto their slice's plane, so that gaps, uneven steps and gantry tilt are exact.
  * Its output is the registration filter's:
@@ -60,9 +62,10 @@ public:
   itkTypeMacro(CurveFiducialImageRegistrationFilter, ProcessObject);
 
   using InputImageType = TInputImage;
+  using CandidateSourceType = FiducialCandidateSource<TInputImage>;
   using DetectorType = FiducialCandidateDetector<TInputImage>;
   using RegistrationType = CurveFiducialRegistrationFilter;
-  using MaskImageType = typename DetectorType::MaskImageType;
+  using MaskImageType = typename CandidateSourceType::MaskImageType;
   using TransformType = RegistrationType::TransformType;
   using TransformBaseType = RegistrationType::TransformBaseType;
   using DecoratedTransformType = RegistrationType::DecoratedTransformType;
@@ -85,7 +88,24 @@ public:
     return m_Registration->GetPattern();
   }
 
-  // Detection (FiducialCandidateDetector).
+  // Detection (the candidate source).
+
+  /** The detection stage (default: a FiducialCandidateDetector). It takes this filter's
+   * detection settings — the pattern's tube diameter, the region of interest, the slice
+   * thickness, the maximum tilt — as they are when it is set, and every later change of them;
+   * its own settings are set on it. Null is refused. */
+  void
+  SetCandidateSource(CandidateSourceType * source);
+  CandidateSourceType *
+  GetCandidateSource()
+  {
+    return m_CandidateSource;
+  }
+  const CandidateSourceType *
+  GetCandidateSource() const
+  {
+    return m_CandidateSource;
+  }
 
   /** Optional physical box (LPS, mm), of any orientation (a rotated 3D Slicer ROI);
    * candidates outside it are dropped. */
@@ -106,13 +126,13 @@ public:
   {
     return m_Region;
   }
-  /** Slice thickness (mm); 0 (default): from the image (FiducialCandidateDetector). */
+  /** Slice thickness (mm); 0 (default): from the image (FiducialCandidateSource). */
   void
   SetSliceThickness(double thickness);
   double
   GetSliceThickness() const
   {
-    return m_Detector->GetSliceThickness();
+    return m_CandidateSource->GetSliceThickness();
   }
   /** The largest angle (degrees) between a tube and the slice normal the shape limits allow. */
   void
@@ -120,7 +140,7 @@ public:
   double
   GetMaximumTilt() const
   {
-    return m_Detector->GetMaximumTilt();
+    return m_CandidateSource->GetMaximumTilt();
   }
 
   // Registration (CurveFiducialRegistrationFilter).
@@ -187,21 +207,21 @@ public:
    * decoded one slice at a time: StreamDicomSeriesPixels): the input gives the grid and the
    * meta-data; its buffer need not be allocated. After SetInput and the detection settings,
    * BeginSlices(); AddSlice(k, pixels) once for each slice, from any thread
-   * (FiducialCandidateDetector::AddSlice); then the next Update() solves from those slices'
+   * (FiducialCandidateSource::AddSlice, the candidate source's); then the next Update() solves from those slices'
    * candidates instead of detecting in the input — the same candidates, so the same pose. */
   void
   BeginSlices();
   void
   AddSlice(IndexValueType k, const typename InputImageType::PixelType * pixels)
   {
-    m_Detector->AddSlice(k, pixels);
+    m_CandidateSource->AddSlice(k, pixels);
   }
 
-  /** The detected candidates of the last update. */
+  /** The candidates the source found in the last update. */
   const FiducialCandidateSet *
   GetCandidates() const
   {
-    return m_StreamedCandidates ? m_StreamedCandidates.GetPointer() : m_Detector->GetOutput();
+    return m_StreamedCandidates ? m_StreamedCandidates.GetPointer() : m_CandidateSource->GetOutput();
   }
   const cfr::PoseResult &
   GetResult() const
@@ -234,6 +254,11 @@ public:
   DataObject::Pointer
   MakeOutput(DataObjectPointerArraySizeType idx) override;
 
+  /** The latest of this filter's and its candidate source's modification times: a setting
+   * changed on the source runs the filter again. */
+  ModifiedTimeType
+  GetMTime() const override;
+
 protected:
   CurveFiducialImageRegistrationFilter();
   ~CurveFiducialImageRegistrationFilter() override = default;
@@ -245,12 +270,12 @@ protected:
   PrintSelf(std::ostream & os, Indent indent) const override;
 
 private:
-  typename DetectorType::Pointer m_Detector;
-  RegistrationType::Pointer      m_Registration;
-  bool                           m_UseRegionOfInterest = false;
-  cfr::OrientedBox               m_Region;
-  bool                           m_Streaming = false; // BeginSlices called, the next update solves from its slices
-  FiducialCandidateSet::Pointer  m_StreamedCandidates;
+  typename CandidateSourceType::Pointer m_CandidateSource;
+  RegistrationType::Pointer             m_Registration;
+  bool                                  m_UseRegionOfInterest = false;
+  cfr::OrientedBox                      m_Region;
+  bool                          m_Streaming = false; // BeginSlices called, the next update solves from its slices
+  FiducialCandidateSet::Pointer m_StreamedCandidates;
 };
 
 } // namespace itk

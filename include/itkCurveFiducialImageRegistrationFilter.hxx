@@ -10,15 +10,17 @@
 #include "itkExpectedCentroidNoise.h"
 #include "itkProgressAccumulator.h"
 
+#include <algorithm>
+
 namespace itk
 {
 template <typename TInputImage>
 CurveFiducialImageRegistrationFilter<TInputImage>::CurveFiducialImageRegistrationFilter()
-  : m_Detector(DetectorType::New())
+  : m_CandidateSource(DetectorType::New())
   , m_Registration(RegistrationType::New())
 {
-  m_Detector->SetPattern(m_Registration->GetPattern());
-  m_Registration->SetCandidates(m_Detector->GetOutput());
+  m_CandidateSource->SetPattern(m_Registration->GetPattern());
+  m_Registration->SetCandidates(m_CandidateSource->GetOutput());
   this->SetNumberOfRequiredInputs(1);
   this->SetNumberOfRequiredOutputs(1);
   this->SetNthOutput(0, this->MakeOutput(0));
@@ -40,9 +42,39 @@ CurveFiducialImageRegistrationFilter<TInputImage>::GetInput() const -> const Inp
 
 template <typename TInputImage>
 void
+CurveFiducialImageRegistrationFilter<TInputImage>::SetCandidateSource(CandidateSourceType * source)
+{
+  if (!source)
+  {
+    itkExceptionMacro("SetCandidateSource(nullptr): a candidate source is required");
+  }
+  if (source == m_CandidateSource)
+  {
+    return;
+  }
+  source->SetPattern(m_Registration->GetPattern());
+  if (m_UseRegionOfInterest)
+  {
+    source->SetRegionOfInterest(m_Region);
+  }
+  else
+  {
+    source->ClearRegionOfInterest();
+  }
+  source->SetSliceThickness(m_CandidateSource->GetSliceThickness());
+  source->SetMaximumTilt(m_CandidateSource->GetMaximumTilt());
+  m_CandidateSource = source;
+  m_Streaming = false; // slices begun on the previous source are not this one's
+  m_StreamedCandidates = nullptr;
+  m_Registration->SetCandidates(m_CandidateSource->GetOutput());
+  this->Modified();
+}
+
+template <typename TInputImage>
+void
 CurveFiducialImageRegistrationFilter<TInputImage>::SetPattern(const cfr::FiducialPattern & pattern)
 {
-  m_Detector->SetPattern(pattern);
+  m_CandidateSource->SetPattern(pattern);
   m_Registration->SetPattern(pattern);
   this->Modified();
 }
@@ -51,7 +83,7 @@ template <typename TInputImage>
 void
 CurveFiducialImageRegistrationFilter<TInputImage>::SetRegionOfInterest(const cfr::OrientedBox & box)
 {
-  m_Detector->SetRegionOfInterest(box);
+  m_CandidateSource->SetRegionOfInterest(box);
   m_UseRegionOfInterest = true;
   m_Region = box;
   this->Modified();
@@ -69,7 +101,7 @@ template <typename TInputImage>
 void
 CurveFiducialImageRegistrationFilter<TInputImage>::ClearRegionOfInterest()
 {
-  m_Detector->ClearRegionOfInterest();
+  m_CandidateSource->ClearRegionOfInterest();
   m_UseRegionOfInterest = false;
   this->Modified();
 }
@@ -78,9 +110,9 @@ template <typename TInputImage>
 void
 CurveFiducialImageRegistrationFilter<TInputImage>::SetSliceThickness(double thickness)
 {
-  if (thickness != m_Detector->GetSliceThickness())
+  if (thickness != m_CandidateSource->GetSliceThickness())
   {
-    m_Detector->SetSliceThickness(thickness);
+    m_CandidateSource->SetSliceThickness(thickness);
     this->Modified();
   }
 }
@@ -89,9 +121,9 @@ template <typename TInputImage>
 void
 CurveFiducialImageRegistrationFilter<TInputImage>::SetMaximumTilt(double degrees)
 {
-  if (degrees != m_Detector->GetMaximumTilt())
+  if (degrees != m_CandidateSource->GetMaximumTilt())
   {
-    m_Detector->SetMaximumTilt(degrees);
+    m_CandidateSource->SetMaximumTilt(degrees);
     this->Modified();
   }
 }
@@ -158,6 +190,13 @@ CurveFiducialImageRegistrationFilter<TInputImage>::MakeOutput(DataObjectPointerA
 }
 
 template <typename TInputImage>
+ModifiedTimeType
+CurveFiducialImageRegistrationFilter<TInputImage>::GetMTime() const
+{
+  return std::max(Superclass::GetMTime(), m_CandidateSource->GetMTime());
+}
+
+template <typename TInputImage>
 auto
 CurveFiducialImageRegistrationFilter<TInputImage>::GetTransformOutput() -> DecoratedTransformType *
 {
@@ -198,9 +237,9 @@ CurveFiducialImageRegistrationFilter<TInputImage>::BeginSlices()
   {
     itkExceptionMacro("no input image: SetInput (the grid, at least) before BeginSlices");
   }
-  m_Detector->SetInput(this->GetInput());
-  m_Detector->SetMaskImage(this->GetMaskImage());
-  m_Detector->BeginSlices();
+  m_CandidateSource->SetInput(this->GetInput());
+  m_CandidateSource->SetMaskImage(this->GetMaskImage());
+  m_CandidateSource->BeginSlices();
   m_StreamedCandidates = nullptr;
   m_Streaming = true;
   this->Modified();
@@ -210,31 +249,32 @@ template <typename TInputImage>
 void
 CurveFiducialImageRegistrationFilter<TInputImage>::GenerateData()
 {
-  m_Detector->SetInput(this->GetInput());
-  m_Detector->SetMaskImage(this->GetMaskImage());
+  m_CandidateSource->SetInput(this->GetInput());
+  m_CandidateSource->SetMaskImage(this->GetMaskImage());
 
   auto progress = ProgressAccumulator::New();
   progress->SetMiniPipelineFilter(this);
-  m_Registration->SetExpectedNoiseSigma(ExpectedCentroidNoise(this->GetInput(), m_Detector->GetSliceThickness()));
+  m_Registration->SetExpectedNoiseSigma(
+    ExpectedCentroidNoise(this->GetInput(), m_CandidateSource->GetSliceThickness()));
   if (m_Streaming)
   {
     // The slices were detected as they arrived (BeginSlices … AddSlice): solve from them.
     m_Streaming = false;
-    m_StreamedCandidates = m_Detector->EndSlices();
+    m_StreamedCandidates = m_CandidateSource->EndSlices();
     m_Registration->SetCandidates(m_StreamedCandidates);
     progress->RegisterInternalFilter(m_Registration, 1.0f);
   }
   else
   {
     m_StreamedCandidates = nullptr;
-    m_Registration->SetCandidates(m_Detector->GetOutput());
-    progress->RegisterInternalFilter(m_Detector, 0.9f);
+    m_Registration->SetCandidates(m_CandidateSource->GetOutput());
+    progress->RegisterInternalFilter(m_CandidateSource, 0.9f);
     progress->RegisterInternalFilter(m_Registration, 0.1f);
-    m_Detector->Update();
+    m_CandidateSource->Update();
   }
   // Each slice's candidates on the slice's own plane, when the image carries them (a DICOM series
   // with a gap, uneven steps or a tilted gantry: itkSliceGeometry.h). Idempotent.
-  FiducialCandidateSet & candidates = m_StreamedCandidates ? *m_StreamedCandidates : *m_Detector->GetOutput();
+  FiducialCandidateSet & candidates = m_StreamedCandidates ? *m_StreamedCandidates : *m_CandidateSource->GetOutput();
   PlaceCandidatesOnSlicePlanes(candidates, AttachedSlicePlanes(this->GetInput()));
   m_Registration->Update();
   this->GetTransformOutput()->Set(m_Registration->GetTransformOutput()->Get());
@@ -252,8 +292,8 @@ CurveFiducialImageRegistrationFilter<TInputImage>::PrintSelf(std::ostream & os, 
        << (m_Region.IsAxisAligned() ? "" : ", rotated") << ")";
   }
   os << std::endl;
-  os << indent << "Detector:" << std::endl;
-  m_Detector->Print(os, indent.GetNextIndent());
+  os << indent << "CandidateSource:" << std::endl;
+  m_CandidateSource->Print(os, indent.GetNextIndent());
   os << indent << "Registration:" << std::endl;
   m_Registration->Print(os, indent.GetNextIndent());
 }

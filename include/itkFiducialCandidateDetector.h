@@ -5,12 +5,7 @@
 #ifndef itkFiducialCandidateDetector_h
 #define itkFiducialCandidateDetector_h
 
-#include "cfrFiducialPattern.h"
-#include "cfrOrientedBox.h"
-#include "itkFiducialCandidateSet.h"
-
-#include "itkImage.h"
-#include "itkProcessObject.h"
+#include "itkFiducialCandidateSource.h"
 
 #include <memory>
 #include <type_traits>
@@ -91,104 +86,52 @@ struct SliceSession;
  * orientation, the fiducials must still cross those slices); two tubes that touch in a
  * slice merge and are rejected there; a tube lying almost in the slice plane is rejected
  * by the shape limits.
+ *
+ * The default FiducialCandidateSource of CurveFiducialImageRegistrationFilter; the settings and
+ * the slice-by-slice contract (BeginSlices, AddSlice from any thread, EndSlices) are the
+ * interface's. Its steps: the top-hat (itkFiducialTopHat.h), the limits and the searched part
+ * (itkFiducialDetectionLimits.h), the signal field (itkFiducialSignalField.h), the noise and
+ * the blobs (itkFiducialBlobFinding.h, itkFiducialSparseLabels.h), their measures
+ * (itkFiducialBlobMeasures.h), each thread's buffers (itkFiducialSliceWorkspace.h).
  * \ingroup CurveFiducialRegistration
  */
 template <typename TInputImage>
-class ITK_TEMPLATE_EXPORT FiducialCandidateDetector : public ProcessObject
+class ITK_TEMPLATE_EXPORT FiducialCandidateDetector : public FiducialCandidateSource<TInputImage>
 {
 public:
   ITK_DISALLOW_COPY_AND_MOVE(FiducialCandidateDetector);
 
   using Self = FiducialCandidateDetector;
-  using Superclass = ProcessObject;
+  using Superclass = FiducialCandidateSource<TInputImage>;
   using Pointer = SmartPointer<Self>;
   using ConstPointer = SmartPointer<const Self>;
 
   itkNewMacro(Self);
-  itkTypeMacro(FiducialCandidateDetector, ProcessObject);
+  itkTypeMacro(FiducialCandidateDetector, FiducialCandidateSource);
 
-  static constexpr unsigned int ImageDimension = TInputImage::ImageDimension;
-  static_assert(ImageDimension == 3, "FiducialCandidateDetector works on 3D images");
   static_assert(std::is_arithmetic<typename TInputImage::PixelType>::value,
                 "FiducialCandidateDetector works on scalar images (integer or floating-point pixels)");
 
   using InputImageType = TInputImage;
+  using InputPixelType = typename TInputImage::PixelType;
   /** The type a slice is searched in: the stored integer type up to 16 bits (its differences
    * are exact in float, so every value is the float search's), else float. */
-  using WorkPixelType = std::conditional_t<std::is_integral<typename TInputImage::PixelType>::value &&
-                                             sizeof(typename TInputImage::PixelType) <= 2,
-                                           typename TInputImage::PixelType, float>;
-  using MaskImageType = Image<unsigned char, 3>;
-  using OutputType = FiducialCandidateSet;
+  using WorkPixelType =
+    std::conditional_t<std::is_integral<InputPixelType>::value && sizeof(InputPixelType) <= 2, InputPixelType, float>;
+  using MaskImageType = typename Superclass::MaskImageType;
+  using OutputType = typename Superclass::OutputType;
 
+  /** FiducialCandidateSource's streaming contract; Update() runs this same code. */
   void
-  SetInput(const InputImageType * image);
-  const InputImageType *
-  GetInput() const;
-
-  /** Optional: candidates whose centroid falls where the mask is zero are dropped. */
-  itkSetInputMacro(MaskImage, MaskImageType);
-  itkGetInputMacro(MaskImage, MaskImageType);
-
-  /** Optional physical box (LPS, mm), of any orientation (a rotated 3D Slicer ROI); candidates
-   * outside it are dropped. */
+  BeginSlices() override;
   void
-  SetRegionOfInterest(const cfr::OrientedBox & box);
-  /** The same for the axis-aligned box between two corners. */
-  void
-  SetRegionOfInterest(const cfr::Vector3 & lowerCorner, const cfr::Vector3 & upperCorner);
-  void
-  ClearRegionOfInterest();
-
-  /** The fiducial tubes' outer diameter (mm); required (or SetPattern). */
-  itkSetMacro(TubeDiameter, double);
-  itkGetConstMacro(TubeDiameter, double);
-  /** Takes the tube diameter from the pattern. */
-  void
-  SetPattern(const cfr::FiducialPattern & pattern)
-  {
-    this->SetTubeDiameter(pattern.GetTubeDiameter());
-  }
-
-  /** Slice thickness (mm); 0 (default): Slice Thickness (0018|0050) from the image's
-   * meta-data dictionary if there, else the spacing along index axis 2. */
-  itkSetMacro(SliceThickness, double);
-  itkGetConstMacro(SliceThickness, double);
-
-  /** The largest angle (degrees) between a tube and the slice normal the shape limits allow. */
-  itkSetClampMacro(MaximumTilt, double, 0.0, 80.0);
-  itkGetConstMacro(MaximumTilt, double);
-
-  OutputType *
-  GetOutput();
-  const OutputType *
-  GetOutput() const;
-
-  /** Detection slice by slice, for pixels that never form a volume (a DICOM series decoded one
-   * slice at a time: StreamDicomSeriesPixels). The input gives the grid only (regions, origin,
-   * spacing, direction, meta-data dictionary); its buffer need not be allocated. BeginSlices()
-   * after the settings; then AddSlice(k, pixels) once for each slice index k of the input's
-   * region, from any thread (each call uses buffers no other call holds meanwhile), with the
-   * slice's whole rows in the input's pixel type; EndSlices() returns the candidates Update()
-   * finds in the volume of those slices, the same values (Update runs this same code). The
-   * pipeline output is not touched. */
-  void
-  BeginSlices();
-  void
-  AddSlice(IndexValueType k, const typename InputImageType::PixelType * pixels);
+  AddSlice(IndexValueType k, const InputPixelType * pixels) override;
   FiducialCandidateSet::Pointer
-  EndSlices();
-
-  using DataObjectPointerArraySizeType = ProcessObject::DataObjectPointerArraySizeType;
-  using Superclass::MakeOutput;
-  DataObject::Pointer
-  MakeOutput(DataObjectPointerArraySizeType idx) override;
+  EndSlices() override;
 
 protected:
-  FiducialCandidateDetector();
+  FiducialCandidateDetector() = default;
   ~FiducialCandidateDetector() override = default;
-  void
-  GenerateData() override;
   void
   PrintSelf(std::ostream & os, Indent indent) const override;
 
@@ -200,36 +143,24 @@ private:
   /** Detect in slice k (`pixels`: its whole rows) with a workspace no other thread uses
    * meanwhile; thread-safe. */
   FiducialCandidateSlice
-  DetectSlice(IndexValueType k, const typename InputImageType::PixelType * pixels, const Limits & limits,
-              Workspace & workspace) const;
+  DetectSlice(IndexValueType k, const InputPixelType * pixels, const Limits & limits, Workspace & workspace) const;
   /** The searched rectangle of a slice in the work type: the slice's own pixels when the
    * types agree and whole rows are searched, else copied (and converted) into the workspace. */
   const WorkPixelType *
-  LoadSlice(const typename InputImageType::PixelType * pixels, const Limits & limits, Workspace & workspace) const;
+  LoadSlice(const InputPixelType * pixels, const Limits & limits, Workspace & workspace) const;
   /** The part of a loaded slice where a crossing could show (out.fieldMin/Max): its signal, a
    * tube's radius in from the border, within the region of interest's shadow on the slice. */
   void
   RecordField(const WorkPixelType * slice, const Limits & limits, FiducialCandidateSlice & out) const;
-  /** Sets the slices and the rectangle limits searches: all, or what the region of interest
-   * (plus a margin) reaches. */
-  void
-  ChooseSearchedPart(double thickness, Limits & limits) const;
   /** The tube-shaped blobs of slice k (labelled in workspace.blobs) as candidates, with each
    * one's peak top-hat contrast in `peaks`. */
   void
   MeasureBlobs(IndexValueType k, const WorkPixelType * slice, int blobs, double noiseMedian, const Limits & limits,
                Workspace & workspace, FiducialCandidateSlice & out, std::vector<double> & peaks) const;
-  /** The slice thickness: SetSliceThickness, else Slice Thickness (0018|0050), else the spacing. */
-  double
-  EffectiveSliceThickness() const;
-  bool
-  Keep(const cfr::Vector3 & position) const;
+  /** The physical point (LPS) of slice k at (cx, cy) mm from the searched rectangle's first pixel. */
+  cfr::Vector3
+  PhysicalPosition(IndexValueType k, double cx, double cy, const Limits & limits) const;
 
-  double                   m_TubeDiameter = 0.0;
-  double                   m_SliceThickness = 0.0;
-  double                   m_MaximumTilt = 60.0;
-  bool                     m_UseRegionOfInterest = false;
-  cfr::OrientedBox         m_Region;
   std::unique_ptr<Session> m_Session; // between BeginSlices and EndSlices
 };
 
