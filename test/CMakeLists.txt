@@ -66,6 +66,7 @@ add_executable(CurveFiducialITKTests
   itkDicomSeriesPixelsTest.cxx
   itkFirstTouchMemoryTest.cxx
   itkFiducialCandidateDetectorTest.cxx
+  itkFiducialCandidateSourceTest.cxx
   itkCurveFiducialQCPictureTest.cxx
   itkCurveFiducialRegistrationTest.cxx
   itkCurveFiducialImageRegistrationFilterTest.cxx
