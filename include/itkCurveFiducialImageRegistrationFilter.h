@@ -206,8 +206,8 @@ public:
   /** Detection slice by slice, for an input whose pixels are not in memory (a DICOM series
    * decoded one slice at a time: StreamDicomSeriesPixels): the input gives the grid and the
    * meta-data; its buffer need not be allocated. After SetInput and the detection settings,
-   * BeginSlices(); AddSlice(k, pixels) once for each slice, from any thread
-   * (FiducialCandidateSource::AddSlice, the candidate source's); then the next Update() solves from those slices'
+   * BeginSlices(); AddSlice(k, pixels) once for each slice, from any thread (the candidate
+   * source's, FiducialCandidateSource::AddSlice); then the next Update() solves from those slices'
    * candidates instead of detecting in the input — the same candidates, so the same pose. */
   void
   BeginSlices();

@@ -2,14 +2,17 @@
  *  CurveFiducialRegistration — the detection stage is any FiducialCandidateSource: a second
  *  source (itkListedCandidateSource.h, the one file it takes) plugged into the composite
  *  registration filter gives the pose the detector's candidates give, as a whole image and
- *  slice by slice; the filter's detection settings reach whichever source it runs.
+ *  slice by slice; a second detector (itkThresholdCandidateSource.h, one file too) registers;
+ *  the filter's detection settings reach whichever source it runs.
  *=========================================================================*/
 #include "itkCurveFiducialTestUtilities.h"
 #include "itkListedCandidateSource.h"
+#include "itkThresholdCandidateSource.h"
 
 #include "itkCurveFiducialImageRegistrationFilter.h"
 #include "itkCurveFiducialRegistrationFilter.h"
 #include "itkExpectedCentroidNoise.h"
+#include "itkMultiThreaderBase.h"
 
 #include <gtest/gtest.h>
 
@@ -238,4 +241,54 @@ TEST(FiducialCandidateSource, ASettingChangedOnTheSourceRunsTheCompositeFilterAg
     listed += s.candidates.size();
   }
   EXPECT_EQ(registration->GetCandidates()->GetNumberOfCandidates(), listed);
+}
+
+TEST(FiducialCandidateSource, ASecondDetectorInOneFileRegistersANoiselessPhantom)
+{
+  cfr::RigidTransform imageFromDevice;
+  imageFromDevice.R = itk::testing::TiltRoll(0.2, 0.5, 1.0);
+  imageFromDevice.b = cfr::Vector3(-3, 2, 1);
+  auto phantom = itk::CurveFiducialPhantomGenerator::New();
+  phantom->SetImageFromDevice(imageFromDevice);
+  phantom->SetSize({ 96, 96, 44 });
+  phantom->SetSpacing(cfr::Vector3(0.8, 0.8, 2.0));
+  phantom->SetSupersampling(2);
+  phantom->SetNoiseSigma(0);
+  phantom->SetDeviceBodyKind(itk::CurveFiducialPhantomGenerator::DeviceBody::None);
+  phantom->SetNumberOfBones(0);
+  phantom->SetNumberOfCalcifications(0);
+  phantom->SetNumberOfAirBubbles(0);
+  const ImageType::Pointer image = phantom->Generate();
+
+  using ThresholdSource = itk::testing::ThresholdCandidateSource<ImageType>;
+  auto registration = RegistrationType::New();
+  registration->SetCandidateSource(ThresholdSource::New());
+  registration->SetInput(image);
+  registration->SetPattern(cfr::FiducialPattern::Paper());
+  registration->Update();
+  ASSERT_TRUE(registration->GetResult().Succeeded()) << registration->GetResult().message;
+  const cfr::RigidTransform found = registration->GetImageFromDevice();
+  for (const cfr::Vector3 & x : { cfr::Vector3(0, 0, 0), cfr::Vector3(25, 0, 75), cfr::Vector3(0, -25, 40) })
+  {
+    EXPECT_LT((found(x) - imageFromDevice(x)).norm(), 0.3) << x.transpose();
+  }
+
+  // Its slices streamed from many threads, the pixels never a volume: the same candidates, the same pose.
+  auto streamed = RegistrationType::New();
+  streamed->SetCandidateSource(ThresholdSource::New());
+  streamed->SetInput(GridOnly(image));
+  streamed->SetPattern(cfr::FiducialPattern::Paper());
+  streamed->BeginSlices();
+  const auto        region = image->GetBufferedRegion();
+  const std::size_t slicePixels = region.GetSize()[0] * region.GetSize()[1];
+  itk::MultiThreaderBase::New()->ParallelizeArray(
+    0,
+    region.GetSize()[2],
+    [&](itk::SizeValueType k) {
+      streamed->AddSlice(region.GetIndex()[2] + itk::IndexValueType(k), image->GetBufferPointer() + k * slicePixels);
+    },
+    nullptr);
+  streamed->Update();
+  ExpectSameCandidates(*streamed->GetCandidates(), *registration->GetCandidates());
+  ExpectSamePose(streamed->GetDeviceFromImage(), registration->GetDeviceFromImage());
 }
