@@ -5,6 +5,7 @@
 #include "itkCurveFiducialTestUtilities.h"
 
 #include "itkCurveFiducialImageFile.h"
+#include "itkFiducialBlobMeasures.h"
 #include "itkFiducialCandidateDetector.h"
 
 #include <gtest/gtest.h>
@@ -957,4 +958,63 @@ TEST(FiducialCandidateDetector, EdgeFaintSmallAndFramelessSlicesGiveTheSameCandi
   EXPECT_GT(slices[3].fieldMin.x(), slices[3].fieldMax.x()) << "a constant slice has no field";
   EXPECT_GT(slices[4].fieldMin.x(), slices[4].fieldMax.x()) << "a slice of zeros has no field";
   EXPECT_LT(slices[2].fieldMin.x(), slices[2].fieldMax.x());
+}
+
+TEST(FiducialCandidateDetector, ItsBlobMeasuresGiveADiscsCentreAreaAndRoundness)
+{
+  // The measure steps on a uniform disc of the paper's tube diameter (3 mm, 12 pixels across
+  // at 0.25 mm) on a zero background: every pixel of it weighs 1, none around it.
+  using namespace itk::CurveFiducialDetail;
+  const std::size_t        nx = 40, ny = 40;
+  const double             spacing = 0.25, cx0 = 17.3, cy0 = 21.6, radius = 6.0; // pixels
+  std::vector<float>       slice(nx * ny, 0.0f), opening(nx * ny, 0.0f);
+  WorkBuffer<float>        top(nx * ny);
+  std::vector<std::size_t> inside;
+  for (std::size_t i = 0; i < nx * ny; ++i)
+  {
+    const double dx = double(i % nx) - cx0, dy = double(i / nx) - cy0;
+    slice[i] = dx * dx + dy * dy <= radius * radius ? 100.0f : 0.0f;
+    top[i] = slice[i];
+    if (slice[i] > 0)
+    {
+      inside.push_back(i);
+    }
+  }
+  SparseLabels labels;
+  ASSERT_EQ(labels.Label(inside.data(), inside.size(), nx, ny), 1);
+  std::vector<BlobMoments> m = BlobExtents(slice.data(), top, labels, 1, nx);
+  BlobMoments &            a = m[1];
+  EXPECT_EQ(a.pixels, int(inside.size()));
+  EXPECT_EQ(a.plateau, 100.0);
+  EXPECT_EQ(a.peak, 100.0);
+  EXPECT_FALSE(CutByBorder(a, nx, ny));
+  // The grown blob: BlobGrowth pixels beyond its rightmost pixel, not one more.
+  const int row = int(std::lround(cy0));
+  EXPECT_TRUE(InGrownBlob(labels, 1, a.x1 + BlobGrowth, row, nx, ny));
+  EXPECT_FALSE(InGrownBlob(labels, 1, a.x1 + BlobGrowth + 1, row, nx, ny));
+  EXPECT_FALSE(InGrownBlob(labels, 2, int(std::lround(cx0)), row, nx, ny)) << "a pixel of another blob";
+
+  AccumulateTubeFractions(slice.data(), opening.data(), 0.0, labels, 1, nx, ny, spacing, spacing, a);
+  EXPECT_EQ(a.w, double(inside.size()));
+  const DetectionLimits  limits = MakeDetectionLimits(spacing, spacing, 2 * radius * spacing, 1.0, 60.0);
+  itk::FiducialCandidate c;
+  double                 cx = 0, cy = 0;
+  ASSERT_TRUE(MeasureShape(a, limits, c, cx, cy));
+  EXPECT_NEAR(cx, cx0 * spacing, 0.05);
+  EXPECT_NEAR(cy, cy0 * spacing, 0.05);
+  EXPECT_NEAR(c.area, M_PI * radius * radius * spacing * spacing, 0.3);
+  EXPECT_GT(c.roundness, 0.95);
+  EXPECT_EQ(c.meanIntensity, 100.0);
+
+  // The same disc a pixel from the border is cut by it; a blob without weight is no candidate.
+  BlobMoments edge = a;
+  edge.x0 = 1;
+  EXPECT_TRUE(CutByBorder(edge, nx, ny));
+  BlobMoments empty;
+  EXPECT_FALSE(MeasureShape(empty, limits, c, cx, cy));
+
+  // The faint ones: below 30% of the brightest contrast of the slice.
+  std::vector<itk::FiducialCandidate> candidates(3);
+  DropFaintCandidates(candidates, { 10.0, 2.9, 3.0 });
+  EXPECT_EQ(candidates.size(), 2u);
 }
