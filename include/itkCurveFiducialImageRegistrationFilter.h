@@ -20,7 +20,8 @@ namespace itk
  * ResampleImageFilter.
  *
  * A composite filter: its mini-pipeline is a FiducialCandidateSource (the cross-sections,
- * slice by slice: FiducialCandidateDetector unless SetCandidateSource gives another) and
+ * slice by slice: FiducialCandidateDetector unless SetCandidateSource or the object factory
+ * gives another) and
  * CurveFiducialRegistrationFilter (the pose from them); see those classes for what each does
  * and its limits. Between them, when the image carries each slice's own plane
  * (ReadCurveFiducialImage attaches them for a DICOM series: AttachedSlicePlanes), every slice's
@@ -90,10 +91,12 @@ public:
 
   // Detection (the candidate source).
 
-  /** The detection stage (default: a FiducialCandidateDetector). It takes this filter's
-   * detection settings — the pattern's tube diameter, the region of interest, the slice
-   * thickness, the maximum tilt — as they are when it is set, and every later change of them;
-   * its own settings are set on it. Null is refused. */
+  /** The detection stage. The default: the override of FiducialCandidateSource<TInputImage>
+   * registered with ITK's object factory (itk::ObjectFactoryBase::RegisterFactory) when the
+   * filter is made, if any, else a FiducialCandidateDetector. A source given here takes this
+   * filter's detection settings — the pattern's tube diameter, the region of interest, the
+   * slice thickness, the maximum tilt — as they are when it is set, and every later change of
+   * them; its own settings are set on it. Null is refused. */
   void
   SetCandidateSource(CandidateSourceType * source);
   CandidateSourceType *
@@ -270,6 +273,10 @@ protected:
   PrintSelf(std::ostream & os, Indent indent) const override;
 
 private:
+  /** The object factory's FiducialCandidateSource, else the detector. */
+  static typename CandidateSourceType::Pointer
+  DefaultCandidateSource();
+
   typename CandidateSourceType::Pointer m_CandidateSource;
   RegistrationType::Pointer             m_Registration;
   bool                                  m_UseRegionOfInterest = false;

@@ -8,6 +8,7 @@
 #include "itkCurveFiducialImageRegistrationFilter.h"
 
 #include "itkExpectedCentroidNoise.h"
+#include "itkObjectFactory.h"
 #include "itkProgressAccumulator.h"
 
 #include <algorithm>
@@ -16,7 +17,7 @@ namespace itk
 {
 template <typename TInputImage>
 CurveFiducialImageRegistrationFilter<TInputImage>::CurveFiducialImageRegistrationFilter()
-  : m_CandidateSource(DetectorType::New())
+  : m_CandidateSource(DefaultCandidateSource())
   , m_Registration(RegistrationType::New())
 {
   m_CandidateSource->SetPattern(m_Registration->GetPattern());
@@ -24,6 +25,19 @@ CurveFiducialImageRegistrationFilter<TInputImage>::CurveFiducialImageRegistratio
   this->SetNumberOfRequiredInputs(1);
   this->SetNumberOfRequiredOutputs(1);
   this->SetNthOutput(0, this->MakeOutput(0));
+}
+
+template <typename TInputImage>
+auto
+CurveFiducialImageRegistrationFilter<TInputImage>::DefaultCandidateSource() -> typename CandidateSourceType::Pointer
+{
+  // A source registered with ITK's object factory replaces the detector with no change here.
+  typename CandidateSourceType::Pointer source = ObjectFactory<CandidateSourceType>::Create();
+  if (!source)
+  {
+    source = DetectorType::New().GetPointer();
+  }
+  return source;
 }
 
 template <typename TInputImage>

@@ -292,3 +292,16 @@ TEST(FiducialCandidateSource, ASecondDetectorInOneFileRegistersANoiselessPhantom
   ExpectSameCandidates(*streamed->GetCandidates(), *registration->GetCandidates());
   ExpectSamePose(streamed->GetDeviceFromImage(), registration->GetDeviceFromImage());
 }
+
+TEST(FiducialCandidateSource, AnObjectFactoryMakesASecondDetectorTheDefault)
+{
+  using ThresholdSource = itk::testing::ThresholdCandidateSource<ImageType>;
+  auto factory = itk::testing::ThresholdCandidateSourceFactory<ImageType>::New();
+  itk::ObjectFactoryBase::RegisterFactory(factory);
+  auto registration = RegistrationType::New();
+  itk::ObjectFactoryBase::UnRegisterFactory(factory);
+  EXPECT_NE(dynamic_cast<ThresholdSource *>(registration->GetCandidateSource()), nullptr);
+  EXPECT_EQ(registration->GetCandidateSource()->GetTubeDiameter(), cfr::FiducialPattern::Paper().GetTubeDiameter());
+  // Without it, the detector again.
+  EXPECT_NE(dynamic_cast<RegistrationType::DetectorType *>(RegistrationType::New()->GetCandidateSource()), nullptr);
+}

@@ -2,7 +2,8 @@
  *  CurveFiducialRegistration — a second detector, for the tests: a fixed threshold and the
  *  centroids of what lies above it. All a new detector takes is this one file: the interface's
  *  three streaming steps (reading the pixels, from any thread) and PrintSelf; it reuses the
- *  detector's sparse labelling step.
+ *  detector's sparse labelling step. Its object factory makes it the composite registration
+ *  filter's default source, with no other change.
  *=========================================================================*/
 #ifndef itkThresholdCandidateSource_h
 #define itkThresholdCandidateSource_h
@@ -10,6 +11,10 @@
 #include "itkFiducialCandidateSource.h"
 #include "itkFiducialSparseLabels.h"
 #include "itkSlicePlane.h"
+
+#include "itkCreateObjectFunction.h"
+#include "itkObjectFactoryBase.h"
+#include "itkVersion.h"
 
 #include <cmath>
 #include <vector>
@@ -133,6 +138,47 @@ private:
   double                              m_Threshold = 0.0;
   std::vector<FiducialCandidateSlice> m_Slices; // between BeginSlices and EndSlices
   IndexValueType                      m_KStart = 0;
+};
+
+/** \class ThresholdCandidateSourceFactory
+ * \brief Makes ThresholdCandidateSource the default FiducialCandidateSource of every
+ * CurveFiducialImageRegistrationFilter made while it is registered
+ * (itk::ObjectFactoryBase::RegisterFactory).
+ * \ingroup CurveFiducialRegistration
+ */
+template <typename TInputImage>
+class ThresholdCandidateSourceFactory : public ObjectFactoryBase
+{
+public:
+  ITK_DISALLOW_COPY_AND_MOVE(ThresholdCandidateSourceFactory);
+
+  using Self = ThresholdCandidateSourceFactory;
+  using Pointer = SmartPointer<Self>;
+
+  itkFactorylessNewMacro(Self);
+  itkTypeMacro(ThresholdCandidateSourceFactory, ObjectFactoryBase);
+
+  const char *
+  GetITKSourceVersion() const override
+  {
+    return ITK_SOURCE_VERSION;
+  }
+  const char *
+  GetDescription() const override
+  {
+    return "ThresholdCandidateSource as the default FiducialCandidateSource";
+  }
+
+protected:
+  ThresholdCandidateSourceFactory()
+  {
+    this->RegisterOverride(typeid(FiducialCandidateSource<TInputImage>).name(),
+                           typeid(ThresholdCandidateSource<TInputImage>).name(),
+                           "threshold candidates",
+                           true,
+                           CreateObjectFunction<ThresholdCandidateSource<TInputImage>>::New());
+  }
+  ~ThresholdCandidateSourceFactory() override = default;
 };
 } // namespace testing
 } // namespace itk
