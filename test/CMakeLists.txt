@@ -35,7 +35,7 @@ gtest_discover_tests(CurveFiducialCLITests DISCOVERY_TIMEOUT 60)
 
 # The registration tool's outputs as one list: a new output registered in it is checked, written and reported.
 add_executable(CurveFiducialToolTests cfrRegistrationOutputTest.cxx)
-target_link_libraries(CurveFiducialToolTests PRIVATE CurveFiducialTools GTest::gtest_main)
+target_link_libraries(CurveFiducialToolTests PRIVATE CurveFiducialRegistrationTool CurveFiducialPhantomTool GTest::gtest_main)
 target_compile_definitions(CurveFiducialToolTests PRIVATE CFR_TEST_TEMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
 gtest_discover_tests(CurveFiducialToolTests DISCOVERY_TIMEOUT 60)
 

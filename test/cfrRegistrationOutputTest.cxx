@@ -4,6 +4,7 @@
  *  (committed with them, or none) and reported.
  *=========================================================================*/
 #include "cfrFileOutputs.h"
+#include "cfrPhantomTool.h"
 #include "cfrRegistrationTool.h"
 
 #include <gtest/gtest.h>

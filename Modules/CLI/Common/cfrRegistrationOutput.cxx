@@ -5,7 +5,6 @@
 #include "cfrRegistrationOutput.h"
 
 #include "cfrFileUtilities.h"
-#include "cfrRegistrationTool.h"
 
 #include <algorithm>
 #include <filesystem>
@@ -296,6 +295,27 @@ RegistrationOutputs::Failures() const
     }
   }
   return failures;
+}
+
+void
+CommitFiles(const std::vector<std::pair<std::string, std::string>> & temporaryToFinal)
+{
+  for (std::size_t i = 0; i < temporaryToFinal.size(); ++i)
+  {
+    try
+    {
+      // Flushed, renamed, the directory flushed: the outputs are on the disk when we exit 0.
+      CommitTemporary(temporaryToFinal[i].first, temporaryToFinal[i].second);
+    }
+    catch (const std::exception & e)
+    {
+      for (std::size_t j = i + 1; j < temporaryToFinal.size(); ++j)
+      {
+        DiscardTemporary(temporaryToFinal[j].first);
+      }
+      throw ToolError(ExitOutputFailed, e.what());
+    }
+  }
 }
 
 } // namespace cli

@@ -182,6 +182,12 @@ private:
   std::vector<std::unique_ptr<RegistrationOutput>> m_Outputs;
 };
 
+/** Commit every (temporary, final) pair (cfr::CommitTemporary: flushed, renamed, the directory
+ * flushed), or none: on a failure the ones done are kept and the remaining temporaries removed;
+ * throws ToolError(ExitOutputFailed) naming the file and the system's reason. */
+void
+CommitFiles(const std::vector<std::pair<std::string, std::string>> & temporaryToFinal);
+
 } // namespace cli
 } // namespace cfr
 

@@ -5,14 +5,13 @@
 #include "cfrRobotOutputs.h"
 
 #include "itkCurveFiducialImageFile.h"
+#include "itkCurveFiducialInputKind.h"
 #include "itkCurveFiducialTransformFile.h"
 #include "itkDicomSeriesReference.h"
 #include "itkOpenIGTLinkTransformSender.h"
 #include "itkSpatialRegistrationObjectWriter.h"
 
-#include <fstream>
 #include <sstream>
-#include <sys/stat.h>
 
 namespace cfr
 {
@@ -20,17 +19,6 @@ namespace cli
 {
 namespace
 {
-// A directory (a series) or a file with DICOM's "DICM" after its 128-byte preamble.
-bool
-IsDicomInput(const std::string & path, bool & isDirectory)
-{
-  struct stat st;
-  isDirectory = stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
-  std::ifstream in(path, std::ios::binary);
-  char          magic[132] = {};
-  return isDirectory || (in.read(magic, sizeof magic) && std::string(magic + 128, 4) == "DICM");
-}
-
 // The "Robot and archive" group's role.
 RegistrationOutput::Role
 RobotRole(const std::string & noun)
@@ -225,8 +213,8 @@ RegistrationObjectOutput::Read(const Arguments & args, const RunInputs & inputs)
                         "\" is not a DICOM UID (digits and dots, at most 64 characters)");
     }
   }
-  bool isDirectory = false;
-  if (!m_Path.empty() && (!inputs.points.empty() || (!m_Input.empty() && !IsDicomInput(m_Input, isDirectory))))
+  if (!m_Path.empty() &&
+      (!inputs.points.empty() || (!m_Input.empty() && !itk::IsDicomInput(itk::CurveFiducialInputKindOf(m_Input)))))
   {
     throw ToolError(ExitBadArguments,
                     "--outputRegistrationObject refers to the registered DICOM series: give a DICOM "
@@ -240,8 +228,7 @@ RegistrationObjectOutput::Write(Outcome & outcome, OutputFiles & files) const
   const std::vector<std::string> sliceFiles =
     outcome.image ? itk::SliceFiles(outcome.image) : std::vector<std::string>();
   itk::DicomSeriesReference series;
-  bool                      isDirectory = false;
-  IsDicomInput(m_Input, isDirectory);
+  const bool isDirectory = itk::CurveFiducialInputKindOf(m_Input) == itk::CurveFiducialInputKindEnum::DicomDirectory;
   try
   {
     series = !sliceFiles.empty() ? itk::ReadDicomSeriesReference(sliceFiles)

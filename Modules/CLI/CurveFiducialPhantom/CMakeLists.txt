@@ -1,4 +1,9 @@
+# The tool's parameter table and body, and its main.
+add_library(CurveFiducialPhantomTool STATIC cfrPhantomTool.cxx)
+target_link_libraries(CurveFiducialPhantomTool PUBLIC CurveFiducialCLICommon CurveFiducialRegistration)
+target_include_directories(CurveFiducialPhantomTool PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
 add_executable(CurveFiducialPhantom CurveFiducialPhantom.cxx)
-target_link_libraries(CurveFiducialPhantom PRIVATE CurveFiducialTools)
+target_link_libraries(CurveFiducialPhantom PRIVATE CurveFiducialPhantomTool)
 set_target_properties(CurveFiducialPhantom PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CFR_CLI_OUTPUT_DIRECTORY})
 install(TARGETS CurveFiducialPhantom RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

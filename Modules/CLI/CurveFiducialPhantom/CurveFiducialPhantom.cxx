@@ -2,7 +2,7 @@
  *  CurveFiducialPhantom — phantoms with a known pose (a 3D Slicer CLI module).
  *  Licensed under the Apache License, Version 2.0.
  *=========================================================================*/
-#include "cfrRegistrationTool.h"
+#include "cfrPhantomTool.h"
 
 int
 main(int argc, char * argv[])

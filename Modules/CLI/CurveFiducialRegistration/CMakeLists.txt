@@ -1,8 +1,14 @@
+# The tool: its parameter table, the request, one call of the library's registration, the outcome
+# printed (a library, so that tests can run it in process); the demo apart.
+add_library(CurveFiducialRegistrationTool STATIC cfrRegistrationTool.cxx cfrRegistrationFailures.cxx)
+target_link_libraries(CurveFiducialRegistrationTool PUBLIC CurveFiducialToolOutputs)
+target_include_directories(CurveFiducialRegistrationTool PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
 add_executable(CurveFiducialRegistrationCLI CurveFiducialRegistration.cxx cfrRegistrationDemo.cxx)
 # The file name Slicer and users see; no dot in it (Slicer CLI rule).
 set_target_properties(CurveFiducialRegistrationCLI PROPERTIES OUTPUT_NAME CurveFiducialRegistration
   RUNTIME_OUTPUT_DIRECTORY ${CFR_CLI_OUTPUT_DIRECTORY})
-target_link_libraries(CurveFiducialRegistrationCLI PRIVATE CurveFiducialTools)
+target_link_libraries(CurveFiducialRegistrationCLI PRIVATE CurveFiducialRegistrationTool)
 install(TARGETS CurveFiducialRegistrationCLI RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 if(CFR_BUILD_TESTING)

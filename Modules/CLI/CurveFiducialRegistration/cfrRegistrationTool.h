@@ -54,20 +54,6 @@ struct DemoRegistration
 void
 RunDemoRegistration(const Arguments & args, ProgressReporter & progress, DemoRegistration & demo);
 
-/** The parameter table of CurveFiducialPhantom. */
-ParameterTable
-PhantomParameters();
-
-/** The phantom tool: render a phantom, write it as a DICOM series or a volume, and its truth. */
-int
-RunPhantomTool(int argc, const char * const * argv);
-
-/** Commit every (temporary, final) pair (cfr::CommitTemporary: flushed, renamed, the directory
- * flushed), or none: on a failure the ones done are kept and the remaining temporaries removed;
- * throws ToolError(ExitOutputFailed) naming the file and the system's reason. */
-void
-CommitFiles(const std::vector<std::pair<std::string, std::string>> & temporaryToFinal);
-
 } // namespace cli
 } // namespace cfr
 

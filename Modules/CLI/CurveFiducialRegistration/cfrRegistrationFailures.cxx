@@ -27,7 +27,7 @@ std::string
 BudgetAdvice(double timeLimit, const SearchSummary & search)
 {
   const std::string roi = "restrict --roi to the frame, and check that the frame is in the slices given";
-  if (timeLimit > 0 && search.spent.rfind("the time limit", 0) == 0)
+  if (timeLimit > 0 && search.end == SearchEnd::TimeLimit)
   {
     return "; allow more time with --timeLimit (now " + Seconds(timeLimit) + "), or " + roi;
   }

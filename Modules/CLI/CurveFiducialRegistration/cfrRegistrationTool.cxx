@@ -630,27 +630,6 @@ RunDemoRegistration(const Arguments & args, ProgressReporter & progress, DemoReg
   demo.result = outcome.result;
 }
 
-void
-CommitFiles(const std::vector<std::pair<std::string, std::string>> & temporaryToFinal)
-{
-  for (std::size_t i = 0; i < temporaryToFinal.size(); ++i)
-  {
-    try
-    {
-      // Flushed, renamed, the directory flushed: the outputs are on the disk when we exit 0.
-      CommitTemporary(temporaryToFinal[i].first, temporaryToFinal[i].second);
-    }
-    catch (const std::exception & e)
-    {
-      for (std::size_t j = i + 1; j < temporaryToFinal.size(); ++j)
-      {
-        DiscardTemporary(temporaryToFinal[j].first);
-      }
-      throw ToolError(ExitOutputFailed, e.what());
-    }
-  }
-}
-
 RegistrationOutputs
 StandardRegistrationOutputs()
 {

@@ -2,7 +2,7 @@
  *  CurveFiducialRegistration — command-line tool support.
  *  Licensed under the Apache License, Version 2.0.
  *=========================================================================*/
-#include "cfrRegistrationTool.h"
+#include "cfrPhantomTool.h"
 
 #include "cfrPatternFile.h"
 #include "cfrPointsFile.h"
