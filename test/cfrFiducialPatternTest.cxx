@@ -155,7 +155,7 @@ TEST(ForwardModel, CrossingsPastTheEndsAreThoseOfTheFullSearchNearAndFar)
       deviceFromImage.b = Vector3(5, -3, 20);
       const ImagePlane plane = ImagePlane::FromNormal(Vector3(1, 2, height(rng)), Vector3(0.1, -0.2, 1));
       const double     m = margin(rng);
-      // The full search, as before the skip: Newton from each end, kept within the margin.
+      // The full search, no piece skipped: Newton from each end, kept within the margin.
       std::vector<Crossing> expected = ComputeCrossings(p, deviceFromImage, plane);
       const std::size_t     inside = expected.size();
       const Vector3         q = deviceFromImage(plane.origin), n = deviceFromImage.R * plane.Normal();

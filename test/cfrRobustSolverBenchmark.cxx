@@ -111,8 +111,8 @@ BM_PaperJoint_60Slices_Labelled(benchmark::State & state)
   Run(state, Volumes(), Algorithm::PaperJoint, true);
 }
 
-// Solve time against the number of slices and blobs per slice (issue 10: linear in slices, at
-// most quadratic in blobs per slice): a stack of parallel slices 1 mm apart, tilted up to 30°,
+// Solve time against the number of slices and blobs per slice (the goal: linear in slices,
+// at most quadratic in blobs per slice): a stack of parallel slices 1 mm apart, tilted up to 30°,
 // centred on the middle of the 75 mm frame (beyond 75 slices, those past its ends hold strays only), 0.1 mm
 // noise, stray blobs added until each slice holds `blobs` (uniform within 60 mm of the axis,
 // 3 mm apart). Counters: the hypotheses the search tried, 1 if the pose is right.

@@ -1,5 +1,5 @@
 /*=========================================================================
- *  The robust solver (issue 3): no labels, no start, stray points, all slices jointly,
+ *  The robust solver: no labels, no start, stray points, all slices jointly,
  *  covariance, predicted TRE and the Cramér–Rao bound. Seeded and small; the full counts
  *  are in the CurveFiducialMonteCarlo bench program.
  *=========================================================================*/
@@ -86,9 +86,8 @@ TEST(CrossingModel, JacobianMatchesFiniteDifferences)
   }
 }
 
-// RefinePose as it was before session 7 made it cheaper (a Jacobian for every trial, every
-// trial evaluated to its end, Newton's first step evaluated afresh): the reference its steps
-// must repeat bit for bit.
+// RefinePose written plainly (a Jacobian for every trial, every trial evaluated to its end,
+// Newton's first step evaluated afresh): the reference the cheaper steps must repeat bit for bit.
 struct ReferenceEvaluation
 {
   bool                     valid = true;
@@ -228,8 +227,8 @@ ReferenceRefinePose(const FiducialPattern & pattern, const std::vector<SliceObse
   return out;
 }
 
-// Session 7 made RefinePose cheaper (Jacobians for kept steps only, a rejected step's evaluation
-// cut short, the plane at the pose once per slice, Newton's first step from the last root's
+// RefinePose saves work (Jacobians for kept steps only, a rejected step's evaluation cut
+// short, the plane at the pose once per slice, Newton's first step from the last root's
 // point and tangent): the same steps, so the same pose, residuals and information, bit for bit.
 TEST(PoseRefinement, TheCheaperStepsAreTheReferencesBitForBit)
 {
@@ -750,8 +749,8 @@ TEST(RobustSolver, NoisySingleSlicesKeepEveryCrossing)
 }
 
 // The Monte Carlo program's hardest single slices (σ estimated), replayed from its seeds:
-// before the search took near misses and judged hypotheses by their own covariance, each
-// ended far from the truth (TRE 17–97 mm). Each must now land in the true minimum's basin
+// without near misses and with hypotheses judged by their own covariance, each would end far
+// from the truth (TRE 17–97 mm). Each must land in the true minimum's basin
 // (TRE within 3 × the CRB) — or say Ambiguous and list the true basin among the poses of
 // nearly equal fit (σ = 0.1, trial 806: its global fit is another minimum, at the threshold).
 struct HardSlice

@@ -1,5 +1,5 @@
 /*=========================================================================
- *  The scale check (issue 10): the frame's known dimensions check the scanner's.
+ *  The scale check: the frame's known dimensions check the scanner's.
  *=========================================================================*/
 #include "cfrRobustSolver.h"
 #include "cfrTestUtilities.h"

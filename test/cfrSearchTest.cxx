@@ -1,5 +1,5 @@
 /*=========================================================================
- *  The search (issue 10): never a confident wrong pose, never an endless search. Sparse sets
+ *  The search: never a confident wrong pose, never an endless search. Sparse sets
  *  through the frame's ends, stray blobs, random points, the budget, a 400-slice Leksell
  *  volume with streaks, the BRP Z-frame, honest predicted TRE for single slices.
  *=========================================================================*/
@@ -455,8 +455,8 @@ TEST(Search, TheBRPZFrameIsReportedWithItsHalfTurnMirror)
 TEST(Search, SingleSlicePredictedTREIsRarelyFarBelowTheError)
 {
   // σ estimated from a single slice's 4 degrees of freedom is often far too small; the
-  // predicted TRE carries the Student-t predictive factor (issue 10: was below half the error
-  // in ~10% of slices).
+  // predicted TRE carries the Student-t predictive factor (without it the prediction is below
+  // half the error in about 10% of slices).
   const FiducialPattern pattern = FiducialPattern::Paper();
   std::vector<Vector3>  targets;
   for (double z : { 0.0, 37.5, 75.0 })

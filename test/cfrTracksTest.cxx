@@ -1,5 +1,5 @@
 /*=========================================================================
- *  Tracks (issue 10): candidates linked across neighbouring slices.
+ *  Tracks: candidates linked across neighbouring slices.
  *=========================================================================*/
 #include "cfrTracks.h"
 #include "cfrTestUtilities.h"

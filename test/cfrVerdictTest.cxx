@@ -1,5 +1,5 @@
 /*=========================================================================
- *  The absolute verdict (issue 10): a pose is Converged only if it fits within the expected
+ *  The absolute verdict: a pose is Converged only if it fits within the expected
  *  noise, explains the frame and is significant against chance; otherwise it is refused with
  *  its own status and a message that says what is wrong.
  *=========================================================================*/
@@ -144,10 +144,10 @@ TEST(Verdict, OnlyTheImagedFieldCountsForTheCrossingsThatMustShow)
 
 // The same frame with its far half cut off and no field given, over 16 seeds: the true pose
 // explains every point but finds fewer than half the crossings it predicts (the cut-off ones
-// count as missing), so it fails the verdict's (b) — and it used to be dropped by the search for
-// that, which then ran to 140,000–200,000 hypotheses, and once (seed 64 as clang drew it)
-// ended Converged 116 mm off with a pose that left 9 of 33 points out yet found 51% of its
-// crossings. Now the true pose is always followed up, and a pose that explains the frame but
+// count as missing), so it fails the verdict's (b). A search that dropped it for that would run to
+// 140,000–200,000 hypotheses, and could end Converged 116 mm off (seed 64 as clang draws it)
+// with a pose that leaves 9 of 33 points out yet finds 51% of its crossings. The true pose is
+// always followed up, and a pose that explains the frame but
 // fits the points worse than one ranked behind it is not trusted alone (Ambiguous). Each set must
 // end well within the budget, never Converged away from the truth, and Ambiguous only with the
 // truth among its poses, with σ unknown and with the σ the image allows given. (Seed 76, its true

@@ -196,7 +196,7 @@ TEST(CurveFiducialRegistration, SingleObliqueSliceRegistersAndPredictsItsError)
   const double observed = std::sqrt(sum / registered), expected = std::sqrt(predicted / registered);
   std::cout << "single oblique MR slice: RMS TRE " << observed << " mm, predicted " << expected << " mm\n";
   // σ is estimated from 4 degrees of freedom: the predicted TRE carries the Student-t predictive
-  // factor √2, so that it is rarely far below the error (issue 10), and exceeds it on average.
+  // factor √2, so that it is rarely far below the error, and exceeds it on average.
   EXPECT_GE(expected / observed, 0.8);
   EXPECT_LE(expected / observed, 2.2);
   EXPECT_LE(underHalf, 2) << "slices whose predicted TRE is below half their error";

@@ -1,5 +1,5 @@
 /*=========================================================================
- *  CurveFiducialRegistration — the DICOM pixel read in the stored type (issue 12): the type it
+ *  CurveFiducialRegistration — the DICOM pixel read in the stored type: the type it
  *  chooses for each way slices store their values and rescale, and, for each, the same voxels
  *  and grid as ITK's ImageSeriesReader<float> with GDCMImageIO, which it replaces.
  *=========================================================================*/

@@ -1,6 +1,6 @@
 /*=========================================================================
  *  CurveFiducialRegistration — the work buffers and volumes allocated for their first touch
- *  (issue 12): large ones on 2 MiB pages advised before any page is touched, no zero fill
+ *  large ones on 2 MiB pages advised before any page is touched, no zero fill
  *  where every value is written next, the values kept as a plain allocation keeps them.
  *=========================================================================*/
 #include "itkFirstTouchMemory.h"

@@ -149,7 +149,7 @@ expect_exit 2 "--outputRegistrationObject $WORK/ct/$mid is the input --input $WO
   "$REG" --input "$WORK/ct" --outputRegistrationObject "$WORK/ct/$mid" --progress none
 [ "$before" = "$(md5sum "$WORK/vol.nrrd" "$WORK/points.json")" ] || fail "an input changed"
 [ -L "$WORK/link.nrrd" ] || fail "the link was replaced"
-# The resampled grid is judged before the registration (it was refused after it, exit 7).
+# The resampled grid is judged before the registration (exit 2), not after it.
 # The default grid (the input's axes) and the robot's.
 expect_exit 2 "--resampleSpacing 0.0001 mm: the volume resampled into robot coordinates (--resampleGrid input, --resampleRegion input) could need" \
   "$REG" --input "$WORK/vol.nrrd" --outputVolume "$WORK/resampled.nrrd" --resampleSpacing 0.0001 --progress slicer

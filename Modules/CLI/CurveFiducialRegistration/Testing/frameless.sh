@@ -1,5 +1,5 @@
 #!/bin/bash
-# Issue 10: a CT-like volume with no frame but many bright fiducial-sized blobs (Testing/noframe.py:
+# A CT-like volume with no frame but many bright fiducial-sized blobs (Testing/noframe.py:
 # calcification-like spheres of 3-5 mm through 2-4 slices each) is "no frame found" (exit 4) for
 # every pattern that matters, never a pose and never the budget spent (exit 8). FRAMELESS_BLOBS
 # and FRAMELESS_PATTERNS choose the cells (CMakeLists.txt runs 8 blobs apart from 15, 25, 40).

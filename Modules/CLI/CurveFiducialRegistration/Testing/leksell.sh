@@ -1,5 +1,5 @@
 #!/bin/bash
-# Issue 10 through the image: a 400-slice head-CT-like volume of the Leksell G N-localizer box
+# Through the image: a 400-slice head-CT-like volume of the Leksell G N-localizer box
 # with metal streaks in its lower slices registers with no --roi; the wrong pattern and the
 # same volume without its rods are never converged. LEKSELL_PART: rods (the volume with its rods),
 # norods (without), both (default), poses (8 more seeds and poses, each registered right), or
@@ -28,7 +28,7 @@ if [ "$part" = poses ]; then
   done
 elif [ "$part" = norods140 ]; then
   # 140 slices of the same scene without rods: its streaks sweep across a few slices as tracks
-  # that rise about 3 mm; four of them once made it exit 5 ("does not fit") instead of 4.
+  # that rise about 3 mm, which must not be taken for rods (exit 4, not 5 "does not fit").
   "$PHANTOM" "${scene[@]/#256,256,400/256,256,140}" --noFiducials --outputVolume "$WORK/norods140.nrrd" >/dev/null \
     || fail "the 140-slice Leksell phantom without rods"
   expect_exit 4 "no frame found" "$REG" --input "$WORK/norods140.nrrd" --pattern leksell-g --outputTransform "$WORK/norods140.tfm" \

@@ -1,5 +1,5 @@
 #!/bin/bash
-# Issue 10 through the tool: never a confident wrong pose, never an endless search.
+# Through the tool: never a confident wrong pose, never an endless search.
 . "$(dirname "$0")/common.sh"
 here=$(dirname "$0")
 
