@@ -82,11 +82,11 @@ public:
   /** The seed paper's frame: r = 25 mm, L = 75 mm, one line and four helices (Table 1). */
   static FiducialPattern
   Paper();
-  /** The BWH Z-frame z001: seven rods on the faces of a 60 mm cube. */
+  /** The BWH Z-frame z001: seven rods on a 60 mm cube, in the axes of its configuration (as they are). */
   static FiducialPattern
   ZFrame();
-  /** The BRP nine-rod Z-frame z003 (MRI-guided prostate robot cover template): three faces of
-   * three rods, 6 mm tubes. Like z001 it maps onto itself under a half turn about its y axis. */
+  /** The BRP nine-rod Z-frame z003 (prostate robot cover template): three faces of three rods, 6 mm
+   * tubes, in its configuration's axes as they are. A half turn about y maps it onto itself. */
   static FiducialPattern
   ZFrameZ003();
   /** A stereotactic-style localizer of three N's (nine rods) on three faces of a box. */

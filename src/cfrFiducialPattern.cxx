@@ -157,18 +157,17 @@ FiducialPattern::NLocalizer()
 FiducialPattern
 FiducialPattern::ZFrameZ003()
 {
-  // The BRP cover template's nine rods (shared/data/frames/README.md), given in RAS-style axes:
-  // x and y negated for the LPS-like device frame.
-  const double          ras[9][2][3] = { { { 61, 35, 35 }, { 61, 35, -35 } },      { { 61, 35, -35 }, { 61, -35, 35 } },
-                                         { { 61, -35, 35 }, { 61, -35, -35 } },    { { 35, -115, 35 }, { 35, -115, -35 } },
-                                         { { 35, -115, -35 }, { -35, -115, 35 } }, { { -35, -115, 35 }, { -35, -115, -35 } },
-                                         { { -61, -35, 35 }, { -61, -35, -35 } },  { { -61, -35, -35 }, { -61, 35, 35 } },
-                                         { { -61, 35, 35 }, { -61, 35, -35 } } };
+  // The BRP cover template's nine rods in its configuration's own axes, as they are
+  // (shared/data/frames/README.md): SlicerZFrameRegistration and the BRP robot use these axes.
+  const Vector3         ends[9][2] = { { { 61, 35, 35 }, { 61, 35, -35 } },      { { 61, 35, -35 }, { 61, -35, 35 } },
+                                       { { 61, -35, 35 }, { 61, -35, -35 } },    { { 35, -115, 35 }, { 35, -115, -35 } },
+                                       { { 35, -115, -35 }, { -35, -115, 35 } }, { { -35, -115, 35 }, { -35, -115, -35 } },
+                                       { { -61, -35, 35 }, { -61, -35, -35 } },  { { -61, -35, -35 }, { -61, 35, 35 } },
+                                       { { -61, 35, 35 }, { -61, 35, -35 } } };
   std::vector<Fiducial> f;
   for (int i = 0; i < 9; ++i)
   {
-    const Vector3 from(-ras[i][0][0], -ras[i][0][1], ras[i][0][2]), to(-ras[i][1][0], -ras[i][1][1], ras[i][1][2]);
-    f.push_back({ "rod" + std::to_string(i + 1), FiducialCurve::Segment(from, to) });
+    f.push_back({ "rod" + std::to_string(i + 1), FiducialCurve::Segment(ends[i][0], ends[i][1]) });
   }
   // Filled tubes of about 6 mm in MR.
   return FiducialPattern("zframe-z003", 6.0, std::move(f));

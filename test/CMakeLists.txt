@@ -81,6 +81,7 @@ add_executable(CurveFiducialITKTests
   itkResampleIntoRobotFrameInputGridTest.cxx
   itkOpenIGTLinkTransformSenderTest.cxx
   itkSpatialRegistrationObjectWriterTest.cxx
+  itkZFrameZ003AxesTest.cxx
   )
 target_link_libraries(CurveFiducialITKTests PRIVATE CurveFiducialRegistration CurveFiducialOpenIGTLink GTest::gtest_main
   nlohmann_json::nlohmann_json ${CFR_OPENIGTLINK_LIBRARY})
