@@ -14,8 +14,11 @@
 /** The robot's server could not be reached: unknown host, refused, or no answer within the
  * timeout, after the retry. */
 itkDeclareExceptionMacro(OpenIGTLinkConnectionError, ExceptionObject, "OpenIGTLink server unreachable");
-/** Connected, but a message could not be sent whole (the connection broke or stalled). */
+/** Connected, but a message could not be sent whole (the connection broke or stalled), the peer
+ * closed or reset the connection before taking it, or a reply did not come in time. */
 itkDeclareExceptionMacro(OpenIGTLinkSendError, ExceptionObject, "OpenIGTLink send failed");
+/** The robot answered and refused the calibration (its code and message in the description). */
+itkDeclareExceptionMacro(OpenIGTLinkRobotRefusal, OpenIGTLinkSendError, "the robot refused the calibration");
 
 namespace itk
 {
@@ -37,6 +40,25 @@ namespace itk
  * RetryDelay seconds; then it throws OpenIGTLinkConnectionError. A message that cannot be sent
  * whole within the same timeout throws OpenIGTLinkSendError. Every message names the server.
  * Nothing is sent before the transform and the device name have been checked.
+ *
+ * Protocol Plain: TRANSFORM then STATUS, then the sending side is shut and the peer's end of
+ * stream awaited (at most ReplyTimeout, 2 s at most): a peer that reset the connection, or
+ * closed it before taking the bytes (its system answers them with a reset), throws
+ * OpenIGTLinkSendError. A peer that keeps the connection open past that wait is taken to have
+ * received them.
+ *
+ * Protocol BRP: the calibration session of the BRP prostate robot (a server of one client,
+ * whose phases change on STRING commands): STRING CMD_<id> "START_UP", its STRING ACK_<id>;
+ * CMD_<id> "CALIBRATION", its ACK; TRANSFORM CLB_<id> (image_from_frame, image side in RAS:
+ * the frame is the robot's own reference here); its TRANSFORM echo ACK_<id>, compared with what
+ * was sent; then STATUS "CALIBRATION": code 1 accepted, anything else throws
+ * OpenIGTLinkRobotRefusal with the robot's code and message. Each reply is awaited at most
+ * ReplyTimeout seconds (else OpenIGTLinkSendError). The robot resets its calibration when the
+ * connection closes.
+ *
+ * HeaderVersion 2 frames each message as OpenIGTLink's version-2 header does (extended header,
+ * content, metadata), with the metadata MRMLNodeName (the device name) and, on a TRANSFORM,
+ * TransformStatus "OK", as 3D Slicer's OpenIGTLinkIF sends them.
  * \ingroup CurveFiducialRegistration
  */
 class OpenIGTLinkTransformSender : public Object
@@ -69,6 +91,18 @@ public:
   itkGetConstMacro(ConnectTimeout, double);
   itkSetMacro(RetryDelay, double); ///< seconds before the one retry; default 1
   itkGetConstMacro(RetryDelay, double);
+  itkSetMacro(ReplyTimeout, double); ///< seconds each reply is awaited; default 5
+  itkGetConstMacro(ReplyTimeout, double);
+  itkSetMacro(HeaderVersion, int); ///< 1 or 2; default 1
+  itkGetConstMacro(HeaderVersion, int);
+
+  enum class ProtocolEnum
+  {
+    Plain,
+    BRP
+  };
+  itkSetEnumMacro(Protocol, ProtocolEnum);
+  itkGetEnumMacro(Protocol, ProtocolEnum);
 
   /** image_from_robot (LPS image side), rigid. */
   itkSetConstObjectMacro(Transform, TransformType);
@@ -79,9 +113,14 @@ public:
   void
   SetStatus(bool ok, const std::string & name, const std::string & message);
 
-  /** Connect, send TRANSFORM then STATUS, close. */
+  /** Connect, run the protocol, close. */
   void
   Send();
+
+  /** Empty when `host` resolves to an address (port checked 1-65535), else why not: a typo is
+   * caught before any work. */
+  static std::string
+  ResolveProblem(const std::string & host, int port);
 
   /** Whether OpenIGTLink can carry `name` as a device or status name: 1 to 20 printable ASCII
    * characters. */
@@ -104,6 +143,9 @@ private:
   std::string                 m_DeviceName = "image_from_robot";
   double                      m_ConnectTimeout = 5.0;
   double                      m_RetryDelay = 1.0;
+  double                      m_ReplyTimeout = 5.0;
+  int                         m_HeaderVersion = 1;
+  ProtocolEnum                m_Protocol = ProtocolEnum::Plain;
   TransformType::ConstPointer m_Transform;
   bool                        m_StatusOK = true;
   std::string                 m_StatusName = "OK";

@@ -86,7 +86,9 @@ install(TARGETS CurveFiducialRegistration EXPORT CurveFiducialRegistrationTarget
 
 # The OpenIGTLink sender: a library of its own, so that only what sends to a robot links
 # OpenIGTLink (its header does not include OpenIGTLink's).
-add_library(CurveFiducialOpenIGTLink itkOpenIGTLinkTransformSender.cxx)
+# The wire (itkOpenIGTLinkWire) and the BRP robot's session are its private parts.
+add_library(CurveFiducialOpenIGTLink itkOpenIGTLinkTransformSender.cxx itkOpenIGTLinkWire.cxx
+  itkBRPCalibrationSession.cxx)
 target_include_directories(CurveFiducialOpenIGTLink PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/CurveFiducialRegistration>)

@@ -4,15 +4,22 @@
  *=========================================================================*/
 #include "itkOpenIGTLinkTransformSender.h"
 
+#include "itkBRPCalibrationSession.h"
+#include "itkOpenIGTLinkWire.h"
+
 #include "igtlClientSocket.h"
 #include "igtlStatusMessage.h"
+#include "igtlStringMessage.h"
 #include "igtlTimeStamp.h"
 #include "igtlTransformMessage.h"
+#include "igtl_util.h"
 
 #include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
+#include <ctime>
 #include <fcntl.h>
 #include <sstream>
 #include <netdb.h>
@@ -22,9 +29,12 @@
 #include <sys/socket.h>
 #include <thread>
 #include <unistd.h>
+#include <utility>
+#include <vector>
 
 namespace itk
 {
+using namespace igtlwire;
 namespace
 {
 constexpr std::size_t DeviceNameLimit = 20; // IGTL_HEADER_NAME_SIZE
@@ -65,6 +75,12 @@ public:
     }
     freeaddrinfo(found);
     return why;
+  }
+
+  int
+  Descriptor() const
+  {
+    return this->m_SocketDescriptor;
   }
 
 protected:
@@ -131,21 +147,6 @@ Fail(const std::string & message)
   throw ExceptionObject(__FILE__, __LINE__, message, ITK_LOCATION);
 }
 
-void
-SendWhole(igtl::Socket * socket, igtl::MessageBase * message, const std::string & what, const std::string & server)
-{
-  message->Pack();
-  if (socket->Send(message->GetPackPointer(), message->GetPackSize()) == 0)
-  {
-    throw OpenIGTLinkSendError(
-      __FILE__,
-      __LINE__,
-      "sending the " + what + " message to " + server +
-        " failed: the connection broke or stalled; check the robot's controller (nothing more was sent)",
-      ITK_LOCATION);
-  }
-}
-
 /** The message's matrix must be finite and its linear part a rotation (a rigid motion). */
 void
 CheckRigidMotion(const OpenIGTLinkTransformSender::MatrixType & m, const std::string & server)
@@ -183,7 +184,8 @@ ConnectTwice(const std::string & host, int port, int milliseconds, double retryD
   if (!why.empty())
   {
     std::this_thread::sleep_for(std::chrono::duration<double>(retryDelay));
-    why = socket->ConnectWithin(host, port, milliseconds);
+    const std::string again = socket->ConnectWithin(host, port, milliseconds);
+    why = again.empty() || again == why ? again : why + ", then " + again;
   }
   if (!why.empty())
   {
@@ -196,26 +198,6 @@ ConnectTwice(const std::string & host, int port, int milliseconds, double retryD
       ITK_LOCATION);
   }
   return socket;
-}
-
-/** The TRANSFORM message of the matrix (its values as OpenIGTLink's floats). */
-igtl::TransformMessage::Pointer
-TransformMessage(const OpenIGTLinkTransformSender::MatrixType & m, const std::string & deviceName,
-                 igtl::TimeStamp::Pointer & now)
-{
-  igtl::TransformMessage::Pointer transform = igtl::TransformMessage::New();
-  transform->SetDeviceName(deviceName.c_str());
-  transform->SetTimeStamp(now);
-  igtl::Matrix4x4 values;
-  for (unsigned int r = 0; r < 4; ++r)
-  {
-    for (unsigned int c = 0; c < 4; ++c)
-    {
-      values[r][c] = float(m(r, c));
-    }
-  }
-  transform->SetMatrix(values);
-  return transform;
 }
 } // namespace
 
@@ -302,13 +284,42 @@ OpenIGTLinkTransformSender::Send()
     Fail("cannot connect to " + server + ": give a host, a port 1-65535, a positive timeout");
   }
 
-  const int                  milliseconds = int(std::ceil(m_ConnectTimeout * 1000));
-  TimedClientSocket::Pointer socket = ConnectTwice(m_Hostname, m_Port, milliseconds, m_RetryDelay, server);
-  socket->SetSendTimeout(milliseconds);
+  if (m_HeaderVersion != 1 && m_HeaderVersion != 2)
+  {
+    Fail("OpenIGTLink header version " + std::to_string(m_HeaderVersion) + " for " + server + ": give 1 or 2");
+  }
+  if (!(m_ReplyTimeout > 0))
+  {
+    Fail("the reply timeout for " + server + " must be positive");
+  }
 
+  const int                  milliseconds = int(std::ceil(m_ConnectTimeout * 1000));
+  const int                  replyMilliseconds = int(std::ceil(m_ReplyTimeout * 1000));
+  TimedClientSocket::Pointer socket = ConnectTwice(m_Hostname, m_Port, milliseconds, m_RetryDelay, server);
+  const int                  fd = socket->Descriptor();
+  if (m_Protocol == ProtocolEnum::BRP)
+  {
+    BRPCalibrationSession session(fd, server, m_HeaderVersion, replyMilliseconds);
+    try
+    {
+      session.Calibrate(m);
+    }
+    catch (...)
+    {
+      socket->CloseSocket();
+      throw;
+    }
+    socket->CloseSocket();
+    return;
+  }
   igtl::TimeStamp::Pointer now = igtl::TimeStamp::New();
   now->GetTime();
-  SendWhole(socket, TransformMessage(m, m_DeviceName, now), "TRANSFORM", server);
+  const MetaData transformMeta = { { "MRMLNodeName", m_DeviceName }, { "TransformStatus", "OK" } };
+  SendFramed(fd,
+             Frame(TransformMessage(m, m_DeviceName, now), m_HeaderVersion, transformMeta, 1),
+             milliseconds,
+             "TRANSFORM",
+             server);
 
   igtl::StatusMessage::Pointer status = igtl::StatusMessage::New();
   status->SetDeviceName(m_DeviceName.c_str());
@@ -317,8 +328,38 @@ OpenIGTLinkTransformSender::Send()
   status->SetSubCode(0);
   status->SetErrorName(m_StatusName.c_str());
   status->SetStatusString(m_StatusMessage.c_str());
-  SendWhole(socket, status, "STATUS", server);
+  SendFramed(
+    fd, Frame(status, m_HeaderVersion, { { "MRMLNodeName", m_DeviceName } }, 2), milliseconds, "STATUS", server);
+  try
+  {
+    ConfirmTaken(fd, replyMilliseconds, server);
+  }
+  catch (...)
+  {
+    socket->CloseSocket();
+    throw;
+  }
   socket->CloseSocket();
+}
+
+std::string
+OpenIGTLinkTransformSender::ResolveProblem(const std::string & host, int port)
+{
+  if (host.empty() || port < 1 || port > 65535)
+  {
+    return "give a host and a port 1-65535";
+  }
+  addrinfo hints{};
+  hints.ai_family = AF_UNSPEC;
+  hints.ai_socktype = SOCK_STREAM;
+  addrinfo * found = nullptr;
+  const int  lookup = getaddrinfo(host.c_str(), std::to_string(port).c_str(), &hints, &found);
+  if (lookup != 0)
+  {
+    return "unknown host \"" + host + "\" (" + gai_strerror(lookup) + ")";
+  }
+  freeaddrinfo(found);
+  return std::string();
 }
 
 void
@@ -327,7 +368,10 @@ OpenIGTLinkTransformSender::PrintSelf(std::ostream & os, Indent indent) const
   Superclass::PrintSelf(os, indent);
   os << indent << "Server: " << m_Hostname << ":" << m_Port << "\n"
      << indent << "DeviceName: " << m_DeviceName << "\n"
-     << indent << "ConnectTimeout: " << m_ConnectTimeout << " s, RetryDelay: " << m_RetryDelay << " s\n"
+     << indent << "ConnectTimeout: " << m_ConnectTimeout << " s, RetryDelay: " << m_RetryDelay
+     << " s, ReplyTimeout: " << m_ReplyTimeout << " s\n"
+     << indent << "Protocol: " << (m_Protocol == ProtocolEnum::BRP ? "BRP" : "plain")
+     << ", HeaderVersion: " << m_HeaderVersion << "\n"
      << indent << "Status: " << (m_StatusOK ? "OK" : "not OK") << " " << m_StatusName << ": " << m_StatusMessage << "\n"
      << indent << "Transform (image_from_robot): " << (m_Transform ? "set" : "none") << "\n";
 }

@@ -57,6 +57,9 @@ public:
 private:
   std::string m_Server; // host:port; empty: nothing sent
   std::string m_DeviceName;
+  std::string m_Protocol; // plain or brp
+  int         m_HeaderVersion = 1;
+  double      m_Timeout = 5;
 };
 
 /** \class RegistrationObjectOutput
@@ -98,17 +101,60 @@ OpenIGTLinkOutput::AddParameters(ParameterTable & t) const
           ParameterType::String,
           "",
           "Robot's OpenIGTLink server",
-          "host:port of the robot's controller (e.g. 192.168.0.10:18944). A converged registration is sent to it as an "
-          "OpenIGTLink TRANSFORM message (image_from_robot, the image side in RAS as 3D Slicer's OpenIGTLinkIF uses), "
-          "then a STATUS message; nothing is sent otherwise. 5 s connection timeout, one retry." });
+          "host:port of the robot's controller (e.g. 192.168.0.10:18944), resolved before any work. A converged "
+          "registration only is sent, as --igtlProtocol says; 5 s connection timeout, one retry." });
   Parameter p = { "igtlDeviceName",
                   "igtlDeviceName",
                   0,
                   ParameterType::String,
                   "",
                   "OpenIGTLink device name",
-                  "The messages' device name (at most 20 characters)." };
+                  "The messages' device name (at most 20 characters; the plain protocol's)." };
   p.defaultValue = "image_from_robot";
+  t.Add(p);
+  p = { "igtlProtocol",
+        "igtlProtocol",
+        0,
+        ParameterType::StringEnumeration,
+        "",
+        "OpenIGTLink protocol",
+        "plain: a TRANSFORM message (image_from_robot, the image side in RAS as 3D Slicer's OpenIGTLinkIF uses), "
+        "then a STATUS message; delivered once the robot's end closes without a reset. brp: the BRP prostate "
+        "robot's calibration session: STRING CMD_<id> START_UP and CALIBRATION, each acknowledged, then TRANSFORM "
+        "CLB_<id> (image_from_frame: the robot frame is the Z-frame's), its echo compared, and STATUS CALIBRATION "
+        "code 1 (accepted) or the robot's refusal (exit 72). The robot serves one client at a time and resets "
+        "its calibration when the connection closes, which this tool does when it ends: brp suits a robot run "
+        "without 3D Slicer, or a bench check." };
+  p.defaultValue = "plain";
+  p.elements = { "plain", "brp" };
+  t.Add(p);
+  p = { "igtlHeaderVersion",
+        "igtlHeaderVersion",
+        0,
+        ParameterType::Integer,
+        "",
+        "OpenIGTLink header version",
+        "1, or 2: the version-2 header with the metadata MRMLNodeName and TransformStatus, as 3D Slicer's "
+        "OpenIGTLinkIF sends them." };
+  p.defaultValue = "1";
+  p.hasMinimum = p.hasMaximum = true;
+  p.minimum = 1;
+  p.maximum = 2;
+  p.step = 1;
+  t.Add(p);
+  p = { "igtlTimeout",
+        "igtlTimeout",
+        0,
+        ParameterType::Float,
+        "",
+        "OpenIGTLink reply timeout",
+        "Seconds each of the robot's replies is awaited (brp), and the end of the robot's stream (plain, 2 s at "
+        "most)." };
+  p.defaultValue = "5";
+  p.hasMinimum = p.hasMaximum = true;
+  p.minimum = 0.1;
+  p.maximum = 120;
+  p.step = 0.1;
   t.Add(p);
 }
 
@@ -117,15 +163,27 @@ OpenIGTLinkOutput::Read(const Arguments & args, const RunInputs &)
 {
   m_Server = args.GetString("igtlServer");
   m_DeviceName = args.GetString("igtlDeviceName");
+  m_Protocol = args.GetString("igtlProtocol");
+  m_HeaderVersion = args.GetInt("igtlHeaderVersion");
+  m_Timeout = args.GetDouble("igtlTimeout");
   if (!m_Server.empty())
   {
+    auto sender = itk::OpenIGTLinkTransformSender::New();
     try
     {
-      itk::OpenIGTLinkTransformSender::New()->SetServer(m_Server);
+      sender->SetServer(m_Server);
     }
     catch (const itk::ExceptionObject & e)
     {
       throw ToolError(ExitBadArguments, std::string("--igtlServer ") + e.GetDescription());
+    }
+    // A typo in the host is caught here, not after the registration has run.
+    const std::string problem =
+      itk::OpenIGTLinkTransformSender::ResolveProblem(sender->GetHostname(), sender->GetPort());
+    if (!problem.empty())
+    {
+      throw ToolError(ExitBadArguments,
+                      "--igtlServer " + m_Server + ": " + problem + "; give the robot's host name or address");
     }
   }
   if (!itk::OpenIGTLinkTransformSender::IsValidName(m_DeviceName))
@@ -148,6 +206,11 @@ OpenIGTLinkOutput::Write(Outcome & outcome, OutputFiles &) const
   sender->SetDeviceName(m_DeviceName);
   sender->SetTransform(itk::MakeRigidTransform(outcome.imageFromRobot));
   sender->SetStatus(true, "Converged", status.str());
+  sender->SetHeaderVersion(m_HeaderVersion);
+  sender->SetReplyTimeout(m_Timeout);
+  sender->SetProtocol(m_Protocol == "brp" ? itk::OpenIGTLinkTransformSender::ProtocolEnum::BRP
+                                          : itk::OpenIGTLinkTransformSender::ProtocolEnum::Plain);
+  const std::string written = " (the outputs asked for are written; ";
   try
   {
     sender->Send();
@@ -155,17 +218,22 @@ OpenIGTLinkOutput::Write(Outcome & outcome, OutputFiles &) const
   catch (const itk::OpenIGTLinkConnectionError & e)
   {
     throw ToolError(ExitRobotUnreachable,
-                    "--igtlServer: " + std::string(e.GetDescription()) +
-                      " (the outputs asked for are written; nothing was sent to the robot)");
+                    "--igtlServer: " + std::string(e.GetDescription()) + written + "nothing was sent to the robot)");
+  }
+  catch (const itk::OpenIGTLinkRobotRefusal & e)
+  {
+    throw ToolError(ExitRobotSendFailed,
+                    "--igtlServer: " + std::string(e.GetDescription()) + written +
+                      "the robot holds no calibration from this run)");
   }
   catch (const itk::OpenIGTLinkSendError & e)
   {
     throw ToolError(ExitRobotSendFailed,
-                    "--igtlServer: " + std::string(e.GetDescription()) +
-                      " (the outputs asked for are written; the robot may have received part of it: "
-                      "do not use it before it is sent again whole)");
+                    "--igtlServer: " + std::string(e.GetDescription()) + written +
+                      "the robot may have received part of it: do not use it before it is sent again whole)");
   }
   outcome.context.outputs.emplace_back("igtl_server", m_Server);
+  outcome.context.outputs.emplace_back("igtl_protocol", m_Protocol);
 }
 
 void

@@ -15,10 +15,10 @@ if(CFR_BUILD_TESTING)
   # The tools end to end: one script per scenario (Testing/*.sh).
   add_executable(cfrCompareTransforms Testing/cfrCompareTransforms.cxx)
   target_link_libraries(cfrCompareTransforms PRIVATE ${ITK_LIBRARIES})
-  # A robot's OpenIGTLink server for robot.sh, of the same library as the sender.
+  # A robot's OpenIGTLink server for robot.sh, and the BRP robot's calibration phase, both
+  # reading the wire from the specification (Testing/cfrIGTLTestWire.h), not the sender's library.
   add_executable(cfrIGTLReceiver Testing/cfrIGTLReceiver.cxx)
-  target_include_directories(cfrIGTLReceiver PRIVATE ${OpenIGTLink_INCLUDE_DIRS})
-  target_link_libraries(cfrIGTLReceiver PRIVATE ${CFR_OPENIGTLINK_LIBRARY})
+  add_executable(cfrBRPRobotSimulator Testing/cfrBRPRobotSimulator.cxx)
   find_program(CFR_XMLLINT xmllint)
   set(scenarios demo dicom points errors trust resample)
   if(CFR_DCMODIFY)
@@ -37,7 +37,7 @@ if(CFR_BUILD_TESTING)
   if(EXISTS "${CFR_ZFRAME_IMAGE}")
     list(APPEND scenarios zframe)
   endif()
-  set(cli_environment "REG=$<TARGET_FILE:CurveFiducialRegistrationCLI>;PHANTOM=$<TARGET_FILE:CurveFiducialPhantom>;COMPARE=$<TARGET_FILE:cfrCompareTransforms>;RECEIVER=$<TARGET_FILE:cfrIGTLReceiver>;DCIODVFY=${CFR_DCIODVFY};DCMDUMP=${CFR_DCMDUMP};DCMODIFY=${CFR_DCMODIFY};ZFRAME=${CFR_ZFRAME_IMAGE}")
+  set(cli_environment "REG=$<TARGET_FILE:CurveFiducialRegistrationCLI>;PHANTOM=$<TARGET_FILE:CurveFiducialPhantom>;COMPARE=$<TARGET_FILE:cfrCompareTransforms>;RECEIVER=$<TARGET_FILE:cfrIGTLReceiver>;BRPROBOT=$<TARGET_FILE:cfrBRPRobotSimulator>;DCIODVFY=${CFR_DCIODVFY};DCMDUMP=${CFR_DCMDUMP};DCMODIFY=${CFR_DCMODIFY};ZFRAME=${CFR_ZFRAME_IMAGE}")
   # CLI.<name>: Testing/<script>.sh with the tools, a scratch directory and the extra environment entries given.
   function(cfr_cli_test name script timeout)
     add_test(NAME CLI.${name} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/Testing/${script}.sh)

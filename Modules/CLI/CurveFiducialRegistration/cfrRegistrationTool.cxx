@@ -702,6 +702,12 @@ RunRegistrationTool(int argc, const char * const * argv, const DemoFunction & de
           SetRegistrationReturnValues(values, outcome.slices, outcome.result, outcome.context);
         }
         SetFailureReturnValues(values, e, failures);
+        // The robot's outputs fail after the files are written: the run's summary still stands.
+        if (outcome.registration && (e.GetCode() == ExitRobotUnreachable || e.GetCode() == ExitRobotSendFailed))
+        {
+          std::cout << RegistrationSummary(outcome.pattern, outcome.slices, outcome.result, outcome.context)
+                    << std::endl;
+        }
         throw;
       }
       SetRegistrationReturnValues(values, outcome.slices, outcome.result, outcome.context);

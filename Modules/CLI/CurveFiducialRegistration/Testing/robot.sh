@@ -1,7 +1,8 @@
 #!/bin/bash
 # The registration beyond its files: to a robot's OpenIGTLink server (a server of the same
-# library on 127.0.0.1, cfrIGTLReceiver) and into a DICOM spatial registration object; each
-# checked against the report. Environment also: RECEIVER (cfrIGTLReceiver), DCIODVFY, DCMDUMP.
+# library on 127.0.0.1, cfrIGTLReceiver), to the BRP robot's calibration phase (cfrBRPRobotSimulator)
+# and into a DICOM spatial registration object; each checked against the report. Both servers
+# read the wire from the specification. Environment also: RECEIVER, BRPROBOT, DCIODVFY, DCMDUMP.
 . "$(dirname "$0")/common.sh"
 SLICER_CLI="$(dirname "$0")/slicer_cli.py"
 
@@ -82,7 +83,91 @@ expect_exit 5 "under-determined" "$REG" --points "$WORK/two.csv" --igtlServer "1
   --outputTransform "$WORK/unregistered.tfm" --progress none
 [ ! -e "$WORK/unregistered.tfm" ] || fail "a failed registration wrote a transform"
 
+# start_server PORTFILE program args...: a test server in the background ($server), its port ($port).
+start_server() {
+  local portfile=$1
+  shift
+  rm -f "$portfile"
+  "$@" &
+  server=$!
+  for _ in $(seq 1 100); do [ -s "$portfile" ] && break; sleep 0.1; done
+  port=$(cat "$portfile" 2>/dev/null)
+  [ -n "$port" ] || fail "$1 did not start"
+}
+
+# 7. Header version 2: extended header, the content, the metadata MRMLNodeName and TransformStatus.
+start_server "$WORK/port" "$RECEIVER" "$WORK/port" "$WORK/received2" 30
+"$REG" --input "$WORK/ct" --igtlServer "127.0.0.1:$port" --igtlHeaderVersion 2 --igtlDeviceName RobotToImage \
+  --report "$WORK/report2.json" --progress none >"$WORK/out" 2>"$WORK/err" || { fail "header version 2 exited $?"; cat "$WORK/err"; }
+wait $server || fail "the receiver got no connection (version 2)"
+python3 - "$WORK/report2.json" "$WORK/received2" <<'PY' || { fail "the version-2 messages are not as sent"; cat "$WORK/received2"; }
+import json, sys
+report = json.load(open(sys.argv[1]))
+lines = [l.split() for l in open(sys.argv[2])]
+assert [l[0] for l in lines] == ["TRANSFORM", "META", "STATUS", "META"], lines
+assert lines[1][1:] == ["TRANSFORM", "MRMLNodeName=RobotToImage", "TransformStatus=OK"], lines[1]
+assert lines[3][1:] == ["STATUS", "MRMLNodeName=RobotToImage"], lines[3]
+sent, m = [float(x) for x in lines[0][2:]], report["image_from_robot"]
+assert all(abs(sent[4 * r + c] - (-1 if r < 2 else 1) * m[r][c]) < 1e-4 for r in range(3) for c in range(4)), sent
+PY
+
+# 8. A peer that closes or resets at once has not taken the registration: exit 72 (or 71 when
+# the reset comes before the first byte), never converged, the summary printed all the same.
+for mode in close reset close reset; do
+  start_server "$WORK/port" "$RECEIVER" "$WORK/port" "$WORK/dropped" 30 $mode
+  "$REG" --input "$WORK/ct" --igtlServer "127.0.0.1:$port" --returnparameterfile "$WORK/dropped.params" \
+    --progress none >"$WORK/stdout" 2>"$WORK/stderr"
+  code=$?
+  wait $server
+  echo "a peer that ${mode}s at once: exit $code: $(head -c 200 "$WORK/stderr")"
+  [ $code = 72 ] || [ $code = 71 ] || fail "a peer that ${mode}s at once: exit $code, expected 72 or 71"
+  grep -q "127.0.0.1:$port" "$WORK/stderr" || fail "the message does not name the server"
+  grep -q "converged" "$WORK/dropped.params" && fail "a peer that ${mode}s at once got 'converged'"
+  grep -q "rms" "$WORK/stdout" || fail "exit $code printed no summary"
+done
+
+# 9. The BRP robot's calibration session: accepted, the robot's matrix the one sent, reset on disconnect.
+start_server "$WORK/bport" "$BRPROBOT" "$WORK/bport" "$WORK/brp.log" 3
+"$REG" --input "$WORK/ct" --igtlServer "127.0.0.1:$port" --igtlProtocol brp --igtlTimeout 3 --report "$WORK/brp.json" \
+  --progress none >"$WORK/out" 2>"$WORK/err" || { fail "brp accepted exited $?"; cat "$WORK/err"; }
+"$REG" --input "$WORK/ct" --igtlServer "127.0.0.1:$port" --igtlProtocol brp --igtlHeaderVersion 2 --igtlTimeout 3 \
+  --progress none >"$WORK/out" 2>"$WORK/err" || { fail "brp with header version 2 exited $?"; cat "$WORK/err"; }
+wait $server
+python3 - "$WORK/brp.json" "$WORK/brp.log" <<'PY' || { fail "the robot's session is not as the protocol says"; cat "$WORK/brp.log"; }
+import json, sys
+m = json.load(open(sys.argv[1]))["image_from_robot"]
+log = [l.split() for l in open(sys.argv[2])]
+events = [l[0] for l in log]
+assert events == ["CONNECT", "PHASE", "PHASE", "CALIBRATED", "RESET"] * 2, events
+assert [l[1] for l in log if l[0] == "PHASE"] == ["START_UP", "CALIBRATION"] * 2, log
+got = [float(x) for x in log[3][1:]]
+assert all(abs(got[4 * r + c] - (-1 if r < 2 else 1) * m[r][c]) < 1e-4 for r in range(3) for c in range(4)), got
+PY
+
+# 10. A matrix the robot rejects: exit 72 with its code and message; an unanswered command: exit 72.
+start_server "$WORK/bport" "$BRPROBOT" "$WORK/bport" "$WORK/brp_reject.log" 3 accept 1
+expect_exit 72 "code 10 Rejected: the Z-frame is" "$REG" --input "$WORK/ct" --igtlServer "127.0.0.1:$port" \
+  --igtlProtocol brp --igtlTimeout 3 --returnparameterfile "$WORK/rejected.params" --progress none
+wait $server
+grep -q "converged" "$WORK/rejected.params" && fail "a rejected calibration got 'converged'"
+start_server "$WORK/bport" "$BRPROBOT" "$WORK/bport" "$WORK/brp_silent.log" 5 silent
+SECONDS=0
+expect_exit 72 "sent no STRING ACK_" "$REG" --input "$WORK/ct" --igtlServer "127.0.0.1:$port" --igtlProtocol brp \
+  --igtlTimeout 1 --progress none
+[ $SECONDS -lt 30 ] || fail "the unanswered session took $SECONDS s"
+wait $server
+# A plain TRANSFORM is discarded by the BRP robot: it never answers, the plain peer does not reset.
+grep -q "DISCARDED" "$WORK/brp_reject.log" && fail "the brp session sent a TRANSFORM outside the calibration phase"
+
 # 6. What cannot work is refused before any work.
+SECONDS=0
+expect_exit 2 "--igtlServer no-such-robot.invalid:18944: unknown host" "$REG" --input "$WORK/ct" \
+  --igtlServer no-such-robot.invalid:18944 --outputTransform "$WORK/typo.tfm"
+grep -q "<filter-start>\|rms" "$WORK/stdout" && fail "a bad host was found after the work"
+[ ! -e "$WORK/typo.tfm" ] || fail "a bad host left a transform"
+expect_exit 2 "is not host:port" "$REG" --input "$WORK/ct" --igtlServer 127.0.0.1:0
+expect_exit 2 "igtlProtocol" "$REG" --input "$WORK/ct" --igtlServer "127.0.0.1:$closed_port" --igtlProtocol kuka
+expect_exit 2 "igtlHeaderVersion" "$REG" --input "$WORK/ct" --igtlServer "127.0.0.1:$closed_port" --igtlHeaderVersion 3
 expect_exit 2 "is not host:port" "$REG" --input "$WORK/ct" --igtlServer robot.local
 expect_exit 2 "20 printable" "$REG" --input "$WORK/ct" --igtlServer "127.0.0.1:$closed_port" --igtlDeviceName "a_name_far_too_long_for_it"
 expect_exit 2 "give a DICOM directory or file" "$REG" --points "$WORK/two.csv" --outputRegistrationObject "$WORK/x.dcm"
