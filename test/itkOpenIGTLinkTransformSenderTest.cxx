@@ -1,5 +1,6 @@
 /*=========================================================================
- *  Tests of the OpenIGTLink sender, against a server of the same library on 127.0.0.1.
+ *  Tests of the OpenIGTLink sender, against a server of the same library on 127.0.0.1, and
+ *  against peers that close, reset or never answer.
  *=========================================================================*/
 #include "itkOpenIGTLinkTransformSender.h"
 
@@ -18,7 +19,10 @@
 #include <cerrno>
 #include <cmath>
 #include <fcntl.h>
+#include <chrono>
+#include <functional>
 #include <netinet/in.h>
+#include <poll.h>
 #include <sys/socket.h>
 #include <thread>
 #include <unistd.h>
@@ -162,6 +166,29 @@ public:
   Port() const
   {
     return m_Port;
+  }
+  /** In a thread: the next client, within 5 s, closed at once ("close"), reset at once ("reset"),
+   * or read to its end of stream and never answered ("drain"). */
+  std::thread
+  Peer(const std::string & mode)
+  {
+    return std::thread([this, mode]() {
+      pollfd p = { m_Fd, POLLIN, 0 };
+      if (poll(&p, 1, 5000) <= 0)
+      {
+        return;
+      }
+      const int fd = accept(m_Fd, nullptr, nullptr);
+      if (mode == "reset")
+      {
+        const linger now = { 1, 0 };
+        setsockopt(fd, SOL_SOCKET, SO_LINGER, &now, sizeof now);
+      }
+      char buffer[256];
+      while (mode == "drain" && recv(fd, buffer, sizeof buffer, 0) > 0)
+      {}
+      close(fd);
+    });
   }
   /** Fill the accept queue (Linux then drops further handshakes: a host that does not answer). */
   void
@@ -376,6 +403,71 @@ TEST(OpenIGTLinkSender, NothingIsSentForInputThatCannotBeSentRight)
   refused([](Sender * s) { s->SetDeviceName("tab\there"); }, "cannot be an OpenIGTLink name");
   refused([](Sender * s) { s->SetStatus(true, "a status name far too long", ""); }, "cannot be an OpenIGTLink name");
   refused([](Sender * s) { s->SetConnectTimeout(0); }, "positive timeout");
+  refused([](Sender * s) { s->SetHeaderVersion(3); }, "give 1 or 2");
+  refused([](Sender * s) { s->SetReplyTimeout(0); }, "reply timeout");
+}
+
+TEST(OpenIGTLinkSender, APeerThatClosesBeforeTakingTheMessagesIsASendError)
+{
+  for (int run = 0; run < 3; ++run)
+  {
+    SilentListener listener(4);
+    std::thread    peer = listener.Peer("close");
+    auto           sender = SenderTo(listener.Port());
+    sender->SetTransform(ImageFromRobot());
+    EXPECT_THROW(sender->Send(), itk::OpenIGTLinkSendError) << "run " << run;
+    peer.join();
+  }
+}
+
+TEST(OpenIGTLinkSender, APeerThatResetsAtOnceIsNeverADelivery)
+{
+  for (int run = 0; run < 3; ++run)
+  {
+    SilentListener listener(4);
+    std::thread    peer = listener.Peer("reset");
+    auto           sender = SenderTo(listener.Port());
+    sender->SetTransform(ImageFromRobot());
+    // Reset before the first byte: unreachable; after it: not taken.
+    EXPECT_THROW(sender->Send(), itk::ExceptionObject) << "run " << run;
+    peer.join();
+  }
+}
+
+TEST(OpenIGTLinkSender, ARobotThatNeverAcknowledgesFailsWithinTheReplyTimeout)
+{
+  SilentListener listener(4);
+  std::thread    peer = listener.Peer("drain");
+  auto           sender = SenderTo(listener.Port());
+  sender->SetTransform(ImageFromRobot());
+  sender->SetProtocol(Sender::ProtocolEnum::BRP);
+  sender->SetReplyTimeout(0.3);
+  const auto start = std::chrono::steady_clock::now();
+  try
+  {
+    sender->Send();
+    ADD_FAILURE() << "a calibration without the robot's acknowledgement";
+  }
+  catch (const itk::OpenIGTLinkRobotRefusal & e)
+  {
+    ADD_FAILURE() << "not a refusal: " << e.GetDescription();
+  }
+  catch (const itk::OpenIGTLinkSendError & e)
+  {
+    EXPECT_NE(std::string(e.GetDescription()).find("sent no STRING ACK_"), std::string::npos) << e.GetDescription();
+    EXPECT_NE(std::string(e.GetDescription()).find("START_UP"), std::string::npos) << e.GetDescription();
+  }
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 3.0);
+  peer.join();
+}
+
+TEST(OpenIGTLinkSender, HostsAreResolvedBeforeAnyWork)
+{
+  EXPECT_EQ(Sender::ResolveProblem("127.0.0.1", 18944), "");
+  EXPECT_EQ(Sender::ResolveProblem("localhost", 18944), "");
+  EXPECT_NE(Sender::ResolveProblem("no-such-robot.invalid", 18944).find("unknown host"), std::string::npos);
+  EXPECT_NE(Sender::ResolveProblem("127.0.0.1", 0), "");
+  EXPECT_NE(Sender::ResolveProblem("", 18944), "");
 }
 
 TEST(OpenIGTLinkSender, ServerTextIsHostColonPort)

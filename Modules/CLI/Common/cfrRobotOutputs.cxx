@@ -159,7 +159,7 @@ OpenIGTLinkOutput::AddParameters(ParameterTable & t) const
 }
 
 void
-OpenIGTLinkOutput::Read(const Arguments & args, const RunInputs &)
+OpenIGTLinkOutput::Read(const Arguments & args, const RunInputs & inputs)
 {
   m_Server = args.GetString("igtlServer");
   m_DeviceName = args.GetString("igtlDeviceName");
@@ -185,6 +185,12 @@ OpenIGTLinkOutput::Read(const Arguments & args, const RunInputs &)
       throw ToolError(ExitBadArguments,
                       "--igtlServer " + m_Server + ": " + problem + "; give the robot's host name or address");
     }
+  }
+  if (m_Protocol == "brp" && !m_Server.empty() && !inputs.robotFromDeviceFile.empty())
+  {
+    throw ToolError(ExitBadArguments,
+                    "--igtlProtocol brp sends the BRP robot image_from_frame (its kinematics hold the frame's "
+                    "pose): leave out --robotFromDevice");
   }
   if (!itk::OpenIGTLinkTransformSender::IsValidName(m_DeviceName))
   {

@@ -12,9 +12,11 @@ namespace cfr
 namespace cli
 {
 /** The "Robot and archive" group: the registration beyond its files (docs/slicer.md). To the
- * robot's controller over OpenIGTLink (--igtlServer, --igtlDeviceName): sent last, a converged
- * registration only, once the files are written; ToolError ExitRobotUnreachable or
- * ExitRobotSendFailed, saying that the files were written. */
+ * robot's controller over OpenIGTLink (--igtlServer, --igtlDeviceName, --igtlProtocol plain|brp,
+ * --igtlHeaderVersion, --igtlTimeout): the host resolved when the arguments are read (exit 2);
+ * sent last, a converged registration only, once the files are written; ToolError
+ * ExitRobotUnreachable or ExitRobotSendFailed (not taken, no reply, refused by the robot),
+ * saying that the files were written. */
 std::unique_ptr<RegistrationOutput>
 MakeOpenIGTLinkOutput();
 

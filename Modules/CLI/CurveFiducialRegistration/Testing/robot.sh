@@ -95,7 +95,7 @@ start_server() {
   [ -n "$port" ] || fail "$1 did not start"
 }
 
-# 7. Header version 2: extended header, the content, the metadata MRMLNodeName and TransformStatus.
+# 6. Header version 2: extended header, the content, the metadata MRMLNodeName and TransformStatus.
 start_server "$WORK/port" "$RECEIVER" "$WORK/port" "$WORK/received2" 30
 "$REG" --input "$WORK/ct" --igtlServer "127.0.0.1:$port" --igtlHeaderVersion 2 --igtlDeviceName RobotToImage \
   --report "$WORK/report2.json" --progress none >"$WORK/out" 2>"$WORK/err" || { fail "header version 2 exited $?"; cat "$WORK/err"; }
@@ -111,7 +111,7 @@ sent, m = [float(x) for x in lines[0][2:]], report["image_from_robot"]
 assert all(abs(sent[4 * r + c] - (-1 if r < 2 else 1) * m[r][c]) < 1e-4 for r in range(3) for c in range(4)), sent
 PY
 
-# 8. A peer that closes or resets at once has not taken the registration: exit 72 (or 71 when
+# 7. A peer that closes or resets at once has not taken the registration: exit 72 (or 71 when
 # the reset comes before the first byte), never converged, the summary printed all the same.
 for mode in close reset close reset; do
   start_server "$WORK/port" "$RECEIVER" "$WORK/port" "$WORK/dropped" 30 $mode
@@ -126,25 +126,29 @@ for mode in close reset close reset; do
   grep -q "rms" "$WORK/stdout" || fail "exit $code printed no summary"
 done
 
-# 9. The BRP robot's calibration session: accepted, the robot's matrix the one sent, reset on disconnect.
+# 8. The BRP robot's calibration session: accepted, the robot's matrix the one sent, reset on disconnect.
 start_server "$WORK/bport" "$BRPROBOT" "$WORK/bport" "$WORK/brp.log" 3
 "$REG" --input "$WORK/ct" --igtlServer "127.0.0.1:$port" --igtlProtocol brp --igtlTimeout 3 --report "$WORK/brp.json" \
   --progress none >"$WORK/out" 2>"$WORK/err" || { fail "brp accepted exited $?"; cat "$WORK/err"; }
 "$REG" --input "$WORK/ct" --igtlServer "127.0.0.1:$port" --igtlProtocol brp --igtlHeaderVersion 2 --igtlTimeout 3 \
   --progress none >"$WORK/out" 2>"$WORK/err" || { fail "brp with header version 2 exited $?"; cat "$WORK/err"; }
+# The plain protocol's TRANSFORM is not a calibration to that robot: discarded.
+"$REG" --input "$WORK/ct" --igtlServer "127.0.0.1:$port" --progress none >"$WORK/out" 2>"$WORK/err" ||
+  { fail "plain to the BRP robot exited $?"; cat "$WORK/err"; }
 wait $server
 python3 - "$WORK/brp.json" "$WORK/brp.log" <<'PY' || { fail "the robot's session is not as the protocol says"; cat "$WORK/brp.log"; }
 import json, sys
 m = json.load(open(sys.argv[1]))["image_from_robot"]
 log = [l.split() for l in open(sys.argv[2])]
 events = [l[0] for l in log]
-assert events == ["CONNECT", "PHASE", "PHASE", "CALIBRATED", "RESET"] * 2, events
+assert events == ["CONNECT", "PHASE", "PHASE", "CALIBRATED", "RESET"] * 2 + ["CONNECT", "DISCARDED", "RESET"], events
+assert log[-2] == ["DISCARDED", "image_from_robot"], log
 assert [l[1] for l in log if l[0] == "PHASE"] == ["START_UP", "CALIBRATION"] * 2, log
 got = [float(x) for x in log[3][1:]]
 assert all(abs(got[4 * r + c] - (-1 if r < 2 else 1) * m[r][c]) < 1e-4 for r in range(3) for c in range(4)), got
 PY
 
-# 10. A matrix the robot rejects: exit 72 with its code and message; an unanswered command: exit 72.
+# 9. A matrix the robot rejects: exit 72 with its code and message; an unanswered command: exit 72.
 start_server "$WORK/bport" "$BRPROBOT" "$WORK/bport" "$WORK/brp_reject.log" 3 accept 1
 expect_exit 72 "code 10 Rejected: the Z-frame is" "$REG" --input "$WORK/ct" --igtlServer "127.0.0.1:$port" \
   --igtlProtocol brp --igtlTimeout 3 --returnparameterfile "$WORK/rejected.params" --progress none
@@ -156,18 +160,21 @@ expect_exit 72 "sent no STRING ACK_" "$REG" --input "$WORK/ct" --igtlServer "127
   --igtlTimeout 1 --progress none
 [ $SECONDS -lt 30 ] || fail "the unanswered session took $SECONDS s"
 wait $server
-# A plain TRANSFORM is discarded by the BRP robot: it never answers, the plain peer does not reset.
-grep -q "DISCARDED" "$WORK/brp_reject.log" && fail "the brp session sent a TRANSFORM outside the calibration phase"
+grep -q "PHASE\|CALIBRATED" "$WORK/brp_silent.log" && fail "the silent robot changed phase"
 
-# 6. What cannot work is refused before any work.
+# 10. What cannot work is refused before any work.
 SECONDS=0
 expect_exit 2 "--igtlServer no-such-robot.invalid:18944: unknown host" "$REG" --input "$WORK/ct" \
   --igtlServer no-such-robot.invalid:18944 --outputTransform "$WORK/typo.tfm"
 grep -q "<filter-start>\|rms" "$WORK/stdout" && fail "a bad host was found after the work"
 [ ! -e "$WORK/typo.tfm" ] || fail "a bad host left a transform"
+[ $SECONDS -lt 20 ] || fail "the bad host took $SECONDS s to be refused"
 expect_exit 2 "is not host:port" "$REG" --input "$WORK/ct" --igtlServer 127.0.0.1:0
 expect_exit 2 "igtlProtocol" "$REG" --input "$WORK/ct" --igtlServer "127.0.0.1:$closed_port" --igtlProtocol kuka
 expect_exit 2 "igtlHeaderVersion" "$REG" --input "$WORK/ct" --igtlServer "127.0.0.1:$closed_port" --igtlHeaderVersion 3
+printf '#Insight Transform File V1.0\n#Transform 0\nTransform: AffineTransform_double_3_3\nParameters: 1 0 0 0 1 0 0 0 1 0 0 5\nFixedParameters: 0 0 0\n' >"$WORK/robot_from_device.tfm"
+expect_exit 2 "leave out --robotFromDevice" "$REG" --input "$WORK/ct" --igtlServer "127.0.0.1:$closed_port" \
+  --igtlProtocol brp --robotFromDevice "$WORK/robot_from_device.tfm"
 expect_exit 2 "is not host:port" "$REG" --input "$WORK/ct" --igtlServer robot.local
 expect_exit 2 "20 printable" "$REG" --input "$WORK/ct" --igtlServer "127.0.0.1:$closed_port" --igtlDeviceName "a_name_far_too_long_for_it"
 expect_exit 2 "give a DICOM directory or file" "$REG" --points "$WORK/two.csv" --outputRegistrationObject "$WORK/x.dcm"
