@@ -11,6 +11,7 @@
 #include "igtlStringMessage.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <ctime>
@@ -56,14 +57,16 @@ BRPCalibrationSession::Await(const std::string & type, const std::string & name,
     const std::string why = ReceiveMessage(m_Fd, deadline, message);
     if (why == "timeout")
     {
-      FailSend(m_Server + " sent no " + type + " " + name + " within " + std::to_string(m_Milliseconds / 1000.0) +
-               " s after " + after +
+      FailSend(m_Server + " sent no " + type + " " + name + " within " + Seconds(m_Milliseconds) + " after " + after +
                ": the robot has not taken the calibration (is it the BRP robot, serving "
                "another client?)");
     }
     if (!why.empty())
     {
-      FailSend("awaiting " + type + " " + name + " after " + after + " from " + m_Server + ": " + why +
+      const std::string hint = why == "the connection was closed" || why == std::strerror(ECONNRESET)
+                                 ? " (the BRP robot serves one client at a time: is another connected?)"
+                                 : "";
+      FailSend("awaiting " + type + " " + name + " after " + after + " from " + m_Server + ": " + why + hint +
                "; the robot has not taken the calibration");
     }
     if (message.type == type && message.name == name)

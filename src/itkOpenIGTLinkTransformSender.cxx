@@ -9,17 +9,14 @@
 
 #include "igtlClientSocket.h"
 #include "igtlStatusMessage.h"
-#include "igtlStringMessage.h"
 #include "igtlTimeStamp.h"
 #include "igtlTransformMessage.h"
-#include "igtl_util.h"
 
 #include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <ctime>
 #include <fcntl.h>
 #include <sstream>
 #include <netdb.h>

@@ -12,6 +12,7 @@
 #include <cerrno>
 #include <cstring>
 #include <poll.h>
+#include <sstream>
 #include <sys/socket.h>
 #include <thread>
 
@@ -87,6 +88,14 @@ Frame(igtl::MessageBase * message, int headerVersion, const MetaData & meta, std
   return out;
 }
 
+std::string
+Seconds(int milliseconds)
+{
+  std::ostringstream text;
+  text << milliseconds / 1000.0 << " s";
+  return text.str();
+}
+
 int
 MillisecondsUntil(std::chrono::steady_clock::time_point deadline)
 {
@@ -105,7 +114,7 @@ SendAll(int fd, const Bytes & bytes, int milliseconds)
     pollfd p = { fd, POLLOUT, 0 };
     if (poll(&p, 1, MillisecondsUntil(deadline)) <= 0)
     {
-      return "stalled (not taken within " + std::to_string(milliseconds / 1000.0) + " s)";
+      return "stalled (not taken within " + Seconds(milliseconds) + ")";
     }
     const ssize_t n = send(fd, bytes.data() + sent, bytes.size() - sent, MSG_NOSIGNAL);
     if (n < 0 && errno != EINTR && errno != EAGAIN)

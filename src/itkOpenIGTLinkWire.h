@@ -43,6 +43,10 @@ FixedText(const unsigned char * in, std::size_t size);
 Bytes
 Frame(igtl::MessageBase * message, int headerVersion, const MetaData & meta, std::uint32_t id);
 
+/** "0.3 s", "5 s": a duration for a message. */
+std::string
+Seconds(int milliseconds);
+
 /** Milliseconds left before `deadline`, at least 0. */
 int
 MillisecondsUntil(Clock::time_point deadline);

@@ -131,16 +131,13 @@ OpenIGTLinkOutput::AddParameters(ParameterTable & t) const
   p = { "igtlHeaderVersion",
         "igtlHeaderVersion",
         0,
-        ParameterType::Integer,
+        ParameterType::StringEnumeration,
         "",
         "OpenIGTLink header version",
         "1, or 2: the version-2 header with the metadata MRMLNodeName and TransformStatus, as 3D Slicer's "
         "OpenIGTLinkIF sends them." };
   p.defaultValue = "1";
-  p.hasMinimum = p.hasMaximum = true;
-  p.minimum = 1;
-  p.maximum = 2;
-  p.step = 1;
+  p.elements = { "1", "2" };
   t.Add(p);
   p = { "igtlTimeout",
         "igtlTimeout",
@@ -164,7 +161,7 @@ OpenIGTLinkOutput::Read(const Arguments & args, const RunInputs & inputs)
   m_Server = args.GetString("igtlServer");
   m_DeviceName = args.GetString("igtlDeviceName");
   m_Protocol = args.GetString("igtlProtocol");
-  m_HeaderVersion = args.GetInt("igtlHeaderVersion");
+  m_HeaderVersion = args.GetString("igtlHeaderVersion") == "2" ? 2 : 1; // the parser takes only 1 or 2
   m_Timeout = args.GetDouble("igtlTimeout");
   if (!m_Server.empty())
   {

@@ -161,6 +161,16 @@ expect_exit 72 "sent no STRING ACK_" "$REG" --input "$WORK/ct" --igtlServer "127
 [ $SECONDS -lt 30 ] || fail "the unanswered session took $SECONDS s"
 wait $server
 grep -q "PHASE\|CALIBRATED" "$WORK/brp_silent.log" && fail "the silent robot changed phase"
+# One client at a time: while another holds the robot, the tool's connection is closed: exit 72.
+start_server "$WORK/bport" "$BRPROBOT" "$WORK/bport" "$WORK/brp_busy.log" 2
+python3 -c 'import socket, sys, time; s = socket.create_connection(("127.0.0.1", int(sys.argv[1]))); time.sleep(4)' "$port" &
+holder=$!
+sleep 0.5
+expect_exit 72 "serves one client at a time" "$REG" --input "$WORK/ct" --igtlServer "127.0.0.1:$port" --igtlProtocol brp \
+  --igtlTimeout 2 --progress none
+wait $holder
+wait $server
+[ "$(tr '\n' ' ' <"$WORK/brp_busy.log")" = "CONNECT SECOND-CLIENT-CLOSED RESET " ] || { fail "the busy robot's log"; cat "$WORK/brp_busy.log"; }
 
 # 10. What cannot work is refused before any work.
 SECONDS=0
