@@ -113,7 +113,11 @@ struct DicomWriteOptions
   std::string seriesInstanceUID;
   std::string studyInstanceUID;
   std::string frameOfReferenceUID;
+  std::string studyDate; ///< YYYYMMDD of the study and series; empty: the day of writing
+  std::string studyTime; ///< HHMMSS of the study and series; empty: the time of writing
   int         seriesNumber = 1;
+  /** Body Part Examined: the phantom is imaged whole (an unpaired part, so no Laterality). */
+  std::string bodyPartExamined = "WHOLEBODY";
   std::string patientName = "Phantom^CurveFiducial";
   std::string patientID = "CFR-PHANTOM";
   double      sliceThickness = 0; ///< mm; 0: the spacing along index axis 2
@@ -127,7 +131,11 @@ struct DicomWriteOptions
  * geometry), Modality, Study/Series/Frame-of-Reference UIDs, a SOP Instance UID per slice,
  * Image Position Patient per slice, Image Orientation Patient from the first two direction
  * columns, Slice Thickness, Spacing Between Slices, MONOCHROME2, and for CT Rescale
- * Intercept −1024 / Slope 1 on int16. UIDs are kept as given (KeepOriginalUIDOn).
+ * Intercept −1024 / Slope 1 on int16; and the other type 1 and 2 attributes of the CT or MR
+ * Image IOD (dciodvfy and dcentvfy find nothing to report): one study and series date and time
+ * for every slice, Study ID, Manufacturer, Patient Position HFS, Body Part Examined, Acquisition
+ * Number, for MR the sequence attributes of a computed image ("RM", "NONE"), the unknown ones
+ * empty. UIDs are kept as given (KeepOriginalUIDOn).
  * A new directory is written under a temporary name and renamed; into an existing
  * directory the files are written aside and moved in (an existing file name is an error).
  * \ingroup CurveFiducialRegistration */

@@ -31,7 +31,19 @@ struct DicomSeriesReference
   std::string specificCharacterSet; ///< (0008,0005)
   std::string patientName, patientID, patientBirthDate, patientSex;
   std::string studyDate, studyTime, studyID, accessionNumber, referringPhysicianName;
-  std::string laterality; ///< (0020,0060), the series' own: empty when unknown
+  std::string laterality;       ///< (0020,0060), the series' own: empty when absent or unknown
+  std::string bodyPartExamined; ///< (0018,0015), the series' own: empty when absent
+
+  /** \brief A type 3 attribute of the Patient or Study entity the series' files carry. */
+  struct Attribute
+  {
+    unsigned short group, element;
+    std::string    vr, value;
+  };
+  /** The Patient and General Study modules' optional attributes the first file has (Patient
+   * Age, Study Description, ...), copied so that the new object's patient and study are the
+   * series' in every attribute (what dcentvfy compares). */
+  std::vector<Attribute> patientAndStudyAttributes;
 };
 
 /** The reference of the series the given files hold, read with gdcm::Scanner (headers only).

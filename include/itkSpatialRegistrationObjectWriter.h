@@ -66,6 +66,10 @@ public:
   itkGetStringMacro(RobotFrameOfReferenceUID);
   itkSetStringMacro(SeriesDescription); ///< default "Robot registration"
   itkGetStringMacro(SeriesDescription);
+  /** The object's Series Number (0020,0011); by default 1000, apart from the numbers scanners
+   * give the image series of a study (1, 2, ...). */
+  itkSetMacro(SeriesNumber, int);
+  itkGetConstMacro(SeriesNumber, int);
   itkSetStringMacro(SoftwareVersions); ///< (0018,1020), e.g. the tool's version; none by default
   itkGetStringMacro(SoftwareVersions);
 
@@ -100,6 +104,7 @@ private:
   std::string                 m_RobotFrameOfReferenceUID;
   std::string                 m_SeriesDescription = "Robot registration";
   std::string                 m_SoftwareVersions;
+  int                         m_SeriesNumber = 1000;
   std::string                 m_SOPInstanceUID;
   std::string                 m_SeriesInstanceUID;
 };

@@ -19,10 +19,13 @@
 #include "itkNrrdImageIO.h"
 #include "itkSliceGeometry.h"
 
+#include "gdcmImageHelper.h"
 #include "gdcmUIDGenerator.h"
 
 #include <algorithm>
 #include <cmath>
+#include <ctime>
+#include <functional>
 #include <filesystem>
 #include <iomanip>
 #include <sstream>
@@ -427,9 +430,21 @@ GenerateUID()
 /** The series-wide identity every slice's file carries. */
 struct DicomSeriesIdentity
 {
-  std::string study, series, frame;
+  std::string study, series, frame, date, time;
   double      thickness = 0; // mm
 };
+
+// The local date or time of writing, in DICOM's DA or TM form.
+std::string
+LocalNow(const char * format)
+{
+  const std::time_t now = std::time(nullptr);
+  std::tm           local{};
+  localtime_r(&now, &local);
+  char text[32];
+  std::strftime(text, sizeof text, format, &local);
+  return text;
+}
 
 DicomSeriesIdentity
 SeriesIdentity(const CurveFiducialImageType * image, const DicomWriteOptions & options)
@@ -439,6 +454,9 @@ SeriesIdentity(const CurveFiducialImageType * image, const DicomWriteOptions & o
   id.study = options.studyInstanceUID.empty() ? GenerateUID() : options.studyInstanceUID;
   id.series = options.seriesInstanceUID.empty() ? GenerateUID() : options.seriesInstanceUID;
   id.frame = options.frameOfReferenceUID.empty() ? GenerateUID() : options.frameOfReferenceUID;
+  // One date and time for the whole series: GDCM would stamp each slice with its own.
+  id.date = options.studyDate.empty() ? LocalNow("%Y%m%d") : options.studyDate;
+  id.time = options.studyTime.empty() ? LocalNow("%H%M%S") : options.studyTime;
   return id;
 }
 
@@ -504,28 +522,73 @@ Decimal(double value)
   return os.str();
 }
 
+/** The study, series and equipment tags every slice shares: the Patient, General Study, General
+ * Series, Frame of Reference and General Equipment modules with their type 1 and 2 attributes. */
+void
+PutSeriesTags(const std::function<void(const std::string &, const std::string &)> & put,
+              const DicomWriteOptions & options, const DicomSeriesIdentity & id)
+{
+  put("0008|0060", options.modality);
+  put("0008|103e", options.seriesDescription);
+  put("0010|0010", options.patientName);
+  put("0010|0020", options.patientID);
+  put("0010|0030", "");
+  put("0010|0040", "");
+  put("0020|000d", id.study);
+  put("0008|0020", id.date);
+  put("0008|0030", id.time);
+  put("0008|0021", id.date);
+  put("0008|0031", id.time);
+  put("0008|0050", "");
+  put("0008|0090", "");
+  put("0020|0010", "1");
+  put("0020|000e", id.series);
+  put("0020|0011", std::to_string(options.seriesNumber));
+  put("0018|0015", options.bodyPartExamined); // an unpaired part: Laterality is then absent
+  put("0018|5100", "HFS"); // the phantom's axes are the patient's as a head-first supine scan has them
+  put("0020|0052", id.frame);
+  put("0020|1040", "");
+  put("0008|0070", "CurveFiducialRegistration");
+}
+
+/** The CT or MR Image module's type 1 and 2 acquisition attributes: none of them measured, the
+ * image is computed (empty where the standard allows, its "research mode" and "none" otherwise). */
+void
+PutAcquisitionTags(const std::function<void(const std::string &, const std::string &)> & put, bool ct)
+{
+  put("0020|0012", "1");
+  if (ct)
+  {
+    put("0008|0008", "ORIGINAL\\PRIMARY\\AXIAL");
+    put("0018|0060", "");
+    return;
+  }
+  put("0008|0008", "ORIGINAL\\PRIMARY\\OTHER");
+  put("0018|0020", "RM");
+  put("0018|0021", "NONE");
+  put("0018|0022", "");
+  put("0018|0023", "3D");
+  put("0018|0080", "");
+  put("0018|0081", "");
+  put("0018|0091", "");
+}
+
 /** The tags of slice k (docs/conventions.md). */
 MetaDataDictionary
 DicomSliceTags(const DicomSliceType * slice, std::size_t k, const DicomWriteOptions & options,
                const DicomSeriesIdentity & id)
 {
-  const bool         ct = options.modality == "CT";
-  const auto &       direction = slice->GetDirection();
-  MetaDataDictionary dict;
-  const auto         put = [&](const std::string & tag, const std::string & value) {
-    EncapsulateMetaData<std::string>(dict, tag, value);
-  };
+  const bool                                                          ct = options.modality == "CT";
+  const auto &                                                        direction = slice->GetDirection();
+  MetaDataDictionary                                                  dict;
+  const std::function<void(const std::string &, const std::string &)> put =
+    [&](const std::string & tag, const std::string & value) { EncapsulateMetaData<std::string>(dict, tag, value); };
   put("0008|0016", ct ? "1.2.840.10008.5.1.4.1.1.2" : "1.2.840.10008.5.1.4.1.1.4");
   put("0008|0018", GenerateUID());
-  put("0008|0060", options.modality);
-  put("0008|0008", "ORIGINAL\\PRIMARY\\AXIAL");
-  put("0008|103e", options.seriesDescription);
-  put("0010|0010", options.patientName);
-  put("0010|0020", options.patientID);
-  put("0020|000d", id.study);
-  put("0020|000e", id.series);
-  put("0020|0052", id.frame);
-  put("0020|0011", std::to_string(options.seriesNumber));
+  PutSeriesTags(put, options, id);
+  PutAcquisitionTags(put, ct);
+  put("0008|0023", id.date);
+  put("0008|0033", id.time);
   put("0020|0013", std::to_string(k + 1));
   put("0020|0032", Join(slice->GetOrigin()));
   std::ostringstream orientation;
@@ -564,7 +627,20 @@ WriteDicomSlice(DicomSliceType * slice, const MetaDataDictionary & tags, const f
   writer->SetImageIO(io);
   writer->SetInput(slice);
   writer->SetFileName(path.string());
-  writer->Update();
+  // GDCMImageIO's read turns GDCM's global "force rescale" on, and with it GDCM writes Rescale
+  // Intercept/Slope into an MR image, whose IOD has none: off for the write, as it was after.
+  const bool forceRescale = gdcm::ImageHelper::GetForceRescaleInterceptSlope();
+  gdcm::ImageHelper::SetForceRescaleInterceptSlope(false);
+  try
+  {
+    writer->Update();
+  }
+  catch (...)
+  {
+    gdcm::ImageHelper::SetForceRescaleInterceptSlope(forceRescale);
+    throw;
+  }
+  gdcm::ImageHelper::SetForceRescaleInterceptSlope(forceRescale);
 }
 
 /** The staged files into `target`: the directory renamed when the target is new or empty,

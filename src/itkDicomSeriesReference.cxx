@@ -20,7 +20,36 @@ const gdcm::Tag SOPClassUID(0x0008, 0x0016), SOPInstanceUID(0x0008, 0x0018), Ser
   StudyUID(0x0020, 0x000d), FrameOfReferenceUID(0x0020, 0x0052), CharacterSet(0x0008, 0x0005),
   PatientName(0x0010, 0x0010), PatientID(0x0010, 0x0020), BirthDate(0x0010, 0x0030), Sex(0x0010, 0x0040),
   StudyDate(0x0008, 0x0020), StudyTime(0x0008, 0x0030), StudyID(0x0020, 0x0010), Accession(0x0008, 0x0050),
-  Referring(0x0008, 0x0090), Laterality(0x0020, 0x0060);
+  Referring(0x0008, 0x0090), Laterality(0x0020, 0x0060), BodyPart(0x0018, 0x0015);
+
+// The Patient and General Study modules' type 3 text attributes, and their VRs.
+const struct
+{
+  gdcm::Tag    tag;
+  const char * vr;
+} OptionalPatientAndStudy[] = {
+  { gdcm::Tag(0x0010, 0x0021), "LO" }, // Issuer of Patient ID
+  { gdcm::Tag(0x0010, 0x0032), "TM" }, // Patient's Birth Time
+  { gdcm::Tag(0x0010, 0x1000), "LO" }, // Other Patient IDs
+  { gdcm::Tag(0x0010, 0x1001), "PN" }, // Other Patient Names
+  { gdcm::Tag(0x0010, 0x2160), "SH" }, // Ethnic Group
+  { gdcm::Tag(0x0010, 0x4000), "LT" }, // Patient Comments
+  { gdcm::Tag(0x0010, 0x2201), "LO" }, // Patient Species Description
+  { gdcm::Tag(0x0010, 0x0200), "CS" }, // Quality Control Subject
+  { gdcm::Tag(0x0012, 0x0062), "CS" }, // Patient Identity Removed
+  { gdcm::Tag(0x0008, 0x1030), "LO" }, // Study Description
+  { gdcm::Tag(0x0008, 0x1048), "PN" }, // Physician(s) of Record
+  { gdcm::Tag(0x0008, 0x1060), "PN" }, // Name of Physician(s) Reading Study
+  { gdcm::Tag(0x0032, 0x1032), "PN" }, // Requesting Physician
+  { gdcm::Tag(0x0008, 0x1080), "LO" }, // Admitting Diagnoses Description
+  { gdcm::Tag(0x0010, 0x1010), "AS" }, // Patient's Age
+  { gdcm::Tag(0x0010, 0x1020), "DS" }, // Patient's Size
+  { gdcm::Tag(0x0010, 0x1030), "DS" }, // Patient's Weight
+  { gdcm::Tag(0x0010, 0x2180), "SH" }, // Occupation
+  { gdcm::Tag(0x0010, 0x21b0), "LT" }, // Additional Patient History
+  { gdcm::Tag(0x0010, 0x2000), "LO" }, // Medical Alerts
+  { gdcm::Tag(0x0010, 0x2110), "LO" }, // Allergies
+};
 
 [[noreturn]] void
 Fail(const std::string & message)
@@ -59,9 +88,14 @@ Scan(gdcm::Scanner & scanner, const std::vector<std::string> & fileNames)
                                StudyID,
                                Accession,
                                Referring,
-                               Laterality })
+                               Laterality,
+                               BodyPart })
   {
     scanner.AddTag(t);
+  }
+  for (const auto & a : OptionalPatientAndStudy)
+  {
+    scanner.AddTag(a.tag);
   }
   if (!scanner.Scan(fileNames))
   {
@@ -124,6 +158,15 @@ FromScan(const gdcm::Scanner & scanner, const std::vector<std::string> & fileNam
   reference.accessionNumber = Value(scanner, first, Accession);
   reference.referringPhysicianName = Value(scanner, first, Referring);
   reference.laterality = Value(scanner, first, Laterality);
+  reference.bodyPartExamined = Value(scanner, first, BodyPart);
+  for (const auto & a : OptionalPatientAndStudy)
+  {
+    const std::string v = Value(scanner, first, a.tag);
+    if (!v.empty())
+    {
+      reference.patientAndStudyAttributes.push_back({ a.tag.GetGroup(), a.tag.GetElement(), a.vr, v });
+    }
+  }
   return reference;
 }
 } // namespace

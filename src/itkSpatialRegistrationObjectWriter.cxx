@@ -108,6 +108,7 @@ Fail(const std::string & message)
 struct ObjectIdentity
 {
   std::string robotFrame, sopInstanceUID, seriesInstanceUID, date, time;
+  int         seriesNumber = 0;
 };
 
 /** A RIGID registration matrix must be finite, a rotation (no reflection) and a translation. */
@@ -187,6 +188,10 @@ PutPatientAndStudy(gdcm::DataSet & ds, const DicomSeriesReference & s)
   Put(ds, 0x0008, 0x0090, gdcm::VR::PN, s.referringPhysicianName);
   Put(ds, 0x0020, 0x0010, gdcm::VR::SH, s.studyID);
   Put(ds, 0x0008, 0x0050, gdcm::VR::SH, s.accessionNumber);
+  for (const DicomSeriesReference::Attribute & a : s.patientAndStudyAttributes)
+  {
+    Put(ds, a.group, a.element, gdcm::VR::GetVRType(a.vr.c_str()), a.value);
+  }
 }
 
 /** The General Series and Spatial Registration Series modules. */
@@ -196,8 +201,16 @@ PutSeries(gdcm::DataSet & ds, const DicomSeriesReference & s, const ObjectIdenti
 {
   Put(ds, 0x0008, 0x0060, gdcm::VR::CS, "REG");
   Put(ds, 0x0020, 0x000e, gdcm::VR::UI, id.seriesInstanceUID);
-  Put(ds, 0x0020, 0x0011, gdcm::VR::IS, "");
-  Put(ds, 0x0020, 0x0060, gdcm::VR::CS, s.laterality); // type 2C: the series' own, empty when unknown
+  Put(ds, 0x0020, 0x0011, gdcm::VR::IS, std::to_string(id.seriesNumber));
+  // Laterality (type 2C) and the body part it depends on: the series' own, absent when it has none.
+  if (!s.laterality.empty())
+  {
+    Put(ds, 0x0020, 0x0060, gdcm::VR::CS, s.laterality);
+  }
+  if (!s.bodyPartExamined.empty())
+  {
+    Put(ds, 0x0018, 0x0015, gdcm::VR::CS, s.bodyPartExamined);
+  }
   Put(ds, 0x0008, 0x103e, gdcm::VR::LO, description);
 }
 
@@ -371,6 +384,7 @@ SpatialRegistrationObjectWriter::Write()
   id.seriesInstanceUID = NewUID();
   id.date = Now("%Y%m%d");
   id.time = Now("%H%M%S");
+  id.seriesNumber = m_SeriesNumber;
 
   gdcm::Writer writer; // owns the file it writes (it keeps a smart pointer to it)
   gdcm::File & file = writer.GetFile();

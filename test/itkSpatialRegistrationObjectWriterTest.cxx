@@ -1,6 +1,7 @@
 /*=========================================================================
  *  Tests of the DICOM spatial registration object: what it references, the matrix and its
- *  direction read back with GDCM, and dicom3tools' dciodvfy on it.
+ *  direction read back with GDCM, and dicom3tools' dciodvfy and dcentvfy on it, its series
+ *  and the phantom's CT and MR series (no error and no warning from either: none is left).
  *=========================================================================*/
 #include "itkCurveFiducialTestUtilities.h"
 #include "itkDicomSeriesReference.h"
@@ -12,12 +13,16 @@
 #include "gdcmReader.h"
 #include "gdcmSequenceOfItems.h"
 #include "gdcmUIDGenerator.h"
+#include "gdcmWriter.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <set>
 #include <sstream>
 
 namespace itk
@@ -151,6 +156,82 @@ RunCommand(const std::string & command)
   return output;
 }
 
+/** The lines of a dicom3tools report that are errors or warnings. */
+std::vector<std::string>
+Complaints(const std::string & report)
+{
+  std::vector<std::string> complaints;
+  std::istringstream       lines(report);
+  std::string              line;
+  while (std::getline(lines, line))
+  {
+    if (line.rfind("Error", 0) == 0 || line.rfind("Warning", 0) == 0)
+    {
+      complaints.push_back(line);
+    }
+  }
+  return complaints;
+}
+
+/** dcentvfy is dicom3tools' too, installed beside dciodvfy; empty when it is not there. */
+std::string
+Dcentvfy()
+{
+  const std::filesystem::path dciodvfy(CFR_DCIODVFY);
+  const std::filesystem::path dcentvfy = dciodvfy.parent_path() / "dcentvfy";
+  return !dciodvfy.empty() && std::filesystem::exists(dcentvfy) ? dcentvfy.string() : std::string();
+}
+
+std::vector<std::string>
+FilesOf(const std::string & directory)
+{
+  std::vector<std::string> files;
+  for (const auto & f : std::filesystem::directory_iterator(directory))
+  {
+    files.push_back(f.path().string());
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+std::string
+Quoted(const std::vector<std::string> & files)
+{
+  std::string list;
+  for (const std::string & f : files)
+  {
+    list += " '" + f + "'";
+  }
+  return list;
+}
+
+/** Adds the type 3 patient and study attributes a scanner writes (Study Description, Patient
+ * Age, ...) to every file of the series, as GDCM rewrites them. */
+void
+AddPatientAndStudyDetails(const std::string & directory)
+{
+  for (const std::string & file : FilesOf(directory))
+  {
+    gdcm::Reader reader;
+    reader.SetFileName(file.c_str());
+    ASSERT_TRUE(reader.Read()) << file;
+    gdcm::DataSet & ds = reader.GetFile().GetDataSet();
+    const auto      put = [&ds](uint16_t g, uint16_t e, gdcm::VR vr, const std::string & v) {
+      gdcm::DataElement de(gdcm::Tag(g, e));
+      de.SetVR(vr);
+      de.SetByteValue(v.data(), uint32_t(v.size()));
+      ds.Replace(de);
+    };
+    put(0x0008, 0x1030, gdcm::VR::LO, "Robot planning CT");
+    put(0x0010, 0x1010, gdcm::VR::AS, "042Y");
+    put(0x0010, 0x1030, gdcm::VR::DS, "71.5");
+    gdcm::Writer writer;
+    writer.SetFile(reader.GetFile());
+    writer.SetFileName(file.c_str());
+    ASSERT_TRUE(writer.Write()) << file;
+  }
+}
+
 TEST(DicomSeriesReference, ReadsTheSeriesUIDsAndPatientFromItsFiles)
 {
   const Series               s = WriteSeries("sro-series");
@@ -167,6 +248,24 @@ TEST(DicomSeriesReference, ReadsTheSeriesUIDsAndPatientFromItsFiles)
     EXPECT_TRUE(gdcm::UIDGenerator::IsValid(instance.sopInstanceUID.c_str()));
   }
   EXPECT_NE(r.instances[0].sopInstanceUID, r.instances[1].sopInstanceUID);
+}
+
+TEST(DicomSeriesReference, KeepsTheOptionalPatientAndStudyAttributesItsFilesCarry)
+{
+  const Series s = WriteSeries("sro-details");
+  AddPatientAndStudyDetails(s.directory);
+  const DicomSeriesReference          r = ReadDicomSeriesReference(s.directory, "");
+  std::map<unsigned int, std::string> found; // by (group << 16) | element
+  for (const DicomSeriesReference::Attribute & a : r.patientAndStudyAttributes)
+  {
+    found[(unsigned(a.group) << 16) | a.element] = a.vr + " " + a.value;
+  }
+  EXPECT_EQ(found[0x00081030], "LO Robot planning CT");
+  EXPECT_EQ(found[0x00101010], "AS 042Y");
+  EXPECT_EQ(found[0x00101030], "DS 71.5");
+  EXPECT_EQ(found.size(), 3u) << "attributes the files do not carry are not made up";
+  EXPECT_EQ(r.bodyPartExamined, "WHOLEBODY");
+  EXPECT_EQ(r.laterality, "");
 }
 
 TEST(DicomSeriesReference, RefusesAmbiguousOrForeignFiles)
@@ -295,22 +394,113 @@ TEST(SpatialRegistrationObject, HoldsRobotFromImageAndReferencesTheSeries)
   EXPECT_EQ(Items(referencedSeries[0], 0x0008, 0x114a).size(), reference.instances.size());
 }
 
-TEST(SpatialRegistrationObject, DciodvfyFindsNoError)
+/** A registration object for a series whose files carry optional patient and study details. */
+struct ObjectOfADetailedSeries
+{
+  Series      series;
+  std::string object;
+};
+
+ObjectOfADetailedSeries
+WriteObjectOfADetailedSeries(const std::string & name)
+{
+  ObjectOfADetailedSeries o;
+  o.series = WriteSeries(name);
+  AddPatientAndStudyDetails(o.series.directory);
+  o.object = testing::TempPath(name + ".dcm");
+  auto writer = Writer::New();
+  writer->SetFileName(o.object);
+  writer->SetTransform(ImageFromRobot());
+  writer->SetSeries(ReadDicomSeriesReference(o.series.directory, ""));
+  writer->Write();
+  return o;
+}
+
+TEST(SpatialRegistrationObject, FiledWithTheSeriesPatientAndStudyInAnOwnNumberedSeries)
+{
+  const ObjectOfADetailedSeries o = WriteObjectOfADetailedSeries("sro-filed");
+  gdcm::Reader                  reader;
+  reader.SetFileName(o.object.c_str());
+  ASSERT_TRUE(reader.Read());
+  const gdcm::DataSet & ds = reader.GetFile().GetDataSet();
+  EXPECT_EQ(Text(ds, 0x0008, 0x1030), "Robot planning CT");
+  EXPECT_EQ(Text(ds, 0x0010, 0x1010), "042Y");
+  EXPECT_EQ(Text(ds, 0x0010, 0x1030), "71.5");
+  EXPECT_EQ(Text(ds, 0x0010, 0x0010), "Doe^Jane");
+  EXPECT_EQ(Text(ds, 0x0020, 0x0011), "1000");
+  EXPECT_EQ(Text(ds, 0x0018, 0x0015), "WHOLEBODY") << "the series' body part, on which Laterality depends";
+  EXPECT_FALSE(ds.FindDataElement(gdcm::Tag(0x0020, 0x0060))) << "no Laterality for an unpaired body part";
+}
+
+TEST(SpatialRegistrationObject, DciodvfyAndDcentvfyFindNothingToReport)
 {
   if (std::string(CFR_DCIODVFY).empty())
   {
     GTEST_SKIP() << "dciodvfy (dicom3tools) not found at configure time";
   }
-  const std::string path = WriteObject("sro-verify", "verify.dcm", ImageFromRobot())->GetFileName();
-  const std::string report = RunCommand(std::string(CFR_DCIODVFY) + " '" + path + "'");
+  const ObjectOfADetailedSeries o = WriteObjectOfADetailedSeries("sro-verify");
+  const std::string             report = RunCommand(std::string(CFR_DCIODVFY) + " '" + o.object + "'");
   EXPECT_NE(report.find("SpatialRegistration"), std::string::npos) << "dciodvfy did not recognise the IOD:\n" << report;
-  std::istringstream lines(report);
-  std::string        line;
-  while (std::getline(lines, line))
+  EXPECT_EQ(Complaints(report), std::vector<std::string>()) << report;
+  if (Dcentvfy().empty())
   {
-    EXPECT_EQ(line.rfind("Error", 0), std::string::npos) << line;
+    GTEST_SKIP() << "dcentvfy not found beside dciodvfy";
   }
-  std::cout << report;
+  // The object's patient and study are the series' own, attribute by attribute.
+  std::vector<std::string> files = FilesOf(o.series.directory);
+  files.push_back(o.object);
+  const std::string entities = RunCommand(Dcentvfy() + Quoted(files));
+  EXPECT_EQ(Complaints(entities), std::vector<std::string>()) << entities;
+}
+
+TEST(PhantomDicomSeries, OneStudyDateAndTimeOnEverySlice)
+{
+  const Series          s = WriteSeries("phantom-study-time");
+  std::set<std::string> times;
+  for (const std::string & file : FilesOf(s.directory))
+  {
+    gdcm::Reader reader;
+    reader.SetFileName(file.c_str());
+    ASSERT_TRUE(reader.Read()) << file;
+    const gdcm::DataSet & ds = reader.GetFile().GetDataSet();
+    times.insert(Text(ds, 0x0008, 0x0020) + " " + Text(ds, 0x0008, 0x0030) + " " + Text(ds, 0x0008, 0x0021) + " " +
+                 Text(ds, 0x0008, 0x0031));
+  }
+  ASSERT_EQ(times.size(), 1u) << "slices of one series with several study or series times";
+  EXPECT_EQ(times.begin()->size(), 8u + 1 + 6 + 1 + 8 + 1 + 6) << *times.begin();
+}
+
+TEST(PhantomDicomSeries, CTAndMRPassDciodvfyAndDcentvfy)
+{
+  if (std::string(CFR_DCIODVFY).empty())
+  {
+    GTEST_SKIP() << "dciodvfy (dicom3tools) not found at configure time";
+  }
+  for (const std::string modality : { "CT", "MR" })
+  {
+    const std::string directory = testing::TempPath("phantom-verify-" + modality);
+    std::filesystem::remove_all(directory);
+    auto generator = CurveFiducialPhantomGenerator::New();
+    generator->SetPattern(cfr::FiducialPattern::Paper());
+    generator->SetSize({ { 16, 16, 4 } });
+    generator->SetSpacing(cfr::Vector3(6, 6, 6));
+    DicomWriteOptions options;
+    options.modality = modality;
+    WriteDicomSeries(generator->Generate(), directory, options);
+    const std::vector<std::string> files = FilesOf(directory);
+    ASSERT_EQ(files.size(), 4u);
+    for (const std::string & file : files)
+    {
+      const std::string report = RunCommand(std::string(CFR_DCIODVFY) + " '" + file + "'");
+      EXPECT_NE(report.find(modality + "Image"), std::string::npos) << report;
+      EXPECT_EQ(Complaints(report), std::vector<std::string>()) << modality << " " << file << ":\n" << report;
+    }
+    if (!Dcentvfy().empty())
+    {
+      const std::string entities = RunCommand(Dcentvfy() + Quoted(files));
+      EXPECT_EQ(Complaints(entities), std::vector<std::string>()) << modality << ":\n" << entities;
+    }
+  }
 }
 
 TEST(SpatialRegistrationObject, DcmtkReadsTheSameMatrix)

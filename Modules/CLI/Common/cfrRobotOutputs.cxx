@@ -6,6 +6,7 @@
 
 #include "itkCurveFiducialImageFile.h"
 #include "itkCurveFiducialInputKind.h"
+#include "itkDicomHeaderCheck.h"
 #include "itkCurveFiducialTransformFile.h"
 #include "itkDicomSeriesReference.h"
 #include "itkOpenIGTLinkTransformSender.h"
@@ -85,6 +86,13 @@ public:
   Write(Outcome & outcome, OutputFiles & files) const override;
 
 private:
+  /** The registered series' headers: of the slices read, else of the input named. */
+  itk::DicomSeriesReference
+  ReadSeries(const std::vector<std::string> & sliceFiles) const;
+  /** A robot frame equal to the image's would make an object that registers a frame to itself. */
+  void
+  CheckRobotFrameIsNotTheImages() const;
+
   std::string m_Path, m_FrameOfReferenceUID; // the UID empty: generated
   std::string m_Input, m_SeriesUID;
 };
@@ -220,6 +228,55 @@ RegistrationObjectOutput::Read(const Arguments & args, const RunInputs & inputs)
                     "--outputRegistrationObject refers to the registered DICOM series: give a DICOM "
                     "directory or file as --input (not a volume file or a points file)");
   }
+  CheckRobotFrameIsNotTheImages();
+}
+
+void
+RegistrationObjectOutput::CheckRobotFrameIsNotTheImages() const
+{
+  if (m_FrameOfReferenceUID.empty() || m_Input.empty())
+  {
+    return;
+  }
+  const bool isDirectory = itk::CurveFiducialInputKindOf(m_Input) == itk::CurveFiducialInputKindEnum::DicomDirectory;
+  if (!isDirectory)
+  {
+    // The header check first, as the input's read does: gdcm::Scanner asserts on some broken files.
+    const itk::DicomSliceHeader header = itk::ReadDicomSliceHeader(m_Input);
+    if (!header.isImage || header.LeftOut())
+    {
+      return;
+    }
+  }
+  std::string imageFrame;
+  try
+  {
+    imageFrame = ReadSeries(std::vector<std::string>()).frameOfReferenceUID;
+  }
+  catch (const itk::ExceptionObject &)
+  {
+    return; // the input's own read reports what is wrong with its files, and how
+  }
+  if (imageFrame == m_FrameOfReferenceUID)
+  {
+    throw ToolError(ExitBadArguments,
+                    "--robotFrameOfReferenceUID " + m_FrameOfReferenceUID +
+                      " is the input series' own Frame of Reference UID: give the robot's (or none, for a new one)");
+  }
+}
+
+itk::DicomSeriesReference
+RegistrationObjectOutput::ReadSeries(const std::vector<std::string> & sliceFiles) const
+{
+  if (!sliceFiles.empty())
+  {
+    return itk::ReadDicomSeriesReference(sliceFiles);
+  }
+  if (itk::CurveFiducialInputKindOf(m_Input) == itk::CurveFiducialInputKindEnum::DicomDirectory)
+  {
+    return itk::ReadDicomSeriesReference(m_Input, m_SeriesUID);
+  }
+  return itk::ReadDicomSeriesReference(std::vector<std::string>{ m_Input });
 }
 
 void
@@ -228,12 +285,9 @@ RegistrationObjectOutput::Write(Outcome & outcome, OutputFiles & files) const
   const std::vector<std::string> sliceFiles =
     outcome.image ? itk::SliceFiles(outcome.image) : std::vector<std::string>();
   itk::DicomSeriesReference series;
-  const bool isDirectory = itk::CurveFiducialInputKindOf(m_Input) == itk::CurveFiducialInputKindEnum::DicomDirectory;
   try
   {
-    series = !sliceFiles.empty() ? itk::ReadDicomSeriesReference(sliceFiles)
-             : isDirectory       ? itk::ReadDicomSeriesReference(m_Input, m_SeriesUID)
-                                 : itk::ReadDicomSeriesReference(std::vector<std::string>{ m_Input });
+    series = ReadSeries(sliceFiles);
   }
   catch (const itk::ExceptionObject & e)
   {

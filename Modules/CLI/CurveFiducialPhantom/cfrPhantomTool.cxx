@@ -12,6 +12,7 @@
 #include "itkCurveFiducialPhantomGenerator.h"
 #include "itkSlicePlane.h"
 
+#include <filesystem>
 #include <iostream>
 #include <random>
 #include <sys/stat.h>
@@ -157,6 +158,28 @@ TruthPoints(const Arguments & args, const itk::CurveFiducialImageType * image, c
   return slices;
 }
 
+// The folders the outputs go into, created when missing (as `mkdir -p` would).
+void
+CreateOutputFolders(const Arguments & args)
+{
+  for (const char * name : { "output", "outputVolume", "truthTransform", "truthJson", "truthPoints" })
+  {
+    const std::filesystem::path parent = std::filesystem::path(args.GetString(name)).lexically_normal().parent_path();
+    std::error_code             ec;
+    if (!args.Has(name) || parent.empty() || std::filesystem::is_directory(parent, ec))
+    {
+      continue;
+    }
+    std::filesystem::create_directories(parent, ec);
+    if (ec || !std::filesystem::is_directory(parent))
+    {
+      throw ToolError(ExitOutputFailed,
+                      "--" + std::string(name) + " " + args.GetString(name) + ": cannot create its folder " +
+                        parent.string() + (ec ? ": " + ec.message() : std::string()) + " (choose a writable place)");
+    }
+  }
+}
+
 // The volume (a volume file or a DICOM series, by the name) and the truth files asked for.
 void
 WritePhantom(const Arguments & args, const itk::CurveFiducialImageType * image,
@@ -164,6 +187,7 @@ WritePhantom(const Arguments & args, const itk::CurveFiducialImageType * image,
 {
   const std::string output = args.GetString("output");
   const std::string volume = args.GetString("outputVolume"); // 3D Slicer's image node
+  CreateOutputFolders(args);
   try
   {
     if (HasVolumeExtension(output))

@@ -26,6 +26,12 @@ expect_exit 2 '--outputTransform is given twice' "$REG" --points x.csv --outputT
 expect_exit 2 '--output is required' "$PHANTOM" --seed 3
 expect_exit 2 'the file name must end in .nrrd' "$PHANTOM" --outputVolume "$WORK/phantom.png"
 expect_exit 2 '--size needs 3 numbers' "$PHANTOM" --output "$WORK/p.nrrd" --size 10,10
+# Missing folders of the phantom's outputs are created; a file in their way is an output error.
+"$PHANTOM" --output "$WORK/new/deeper/ct" --size 16,16,4 --spacing 4,4,4 --truthTransform "$WORK/new/truth/t.tfm" \
+  >/dev/null 2>"$WORK/stderr" || { fail "phantom into missing folders exited $?"; cat "$WORK/stderr"; }
+[ "$(ls "$WORK/new/deeper/ct" | wc -l)" = 4 ] && [ -s "$WORK/new/truth/t.tfm" ] || fail "the phantom is not in the folders made for it"
+touch "$WORK/a-file"
+expect_exit 7 "--output $WORK/a-file/ct: cannot create its folder $WORK/a-file" "$PHANTOM" --output "$WORK/a-file/ct" --size 16,16,4
 
 # 3: unreadable input
 expect_exit 3 "--input $WORK/missing does not exist" "$REG" --input "$WORK/missing" "${outputs[@]}"
