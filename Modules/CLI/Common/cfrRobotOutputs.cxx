@@ -196,8 +196,8 @@ RegistrationObjectOutput::AddParameters(ParameterTable & t) const
           ParameterType::String,
           "",
           "Robot Frame of Reference UID",
-          "The robot's Frame of Reference UID in the registration object; without it a new one is generated (and "
-          "reported)." });
+          "The robot's Frame of Reference UID in the registration object (not the input series' own); without it a new "
+          "one is generated (and reported)." });
 }
 
 void

@@ -398,7 +398,8 @@ AddOutputGroup(ParameterTable & t)
           ParameterType::Directory,
           "output",
           "Output",
-          "A DICOM directory (created; must not exist), or a volume file (.nrrd, .nii, .nii.gz, .mha)." });
+          "A DICOM directory (created; must not exist), or a volume file (.nrrd, .nii, .nii.gz, .mha). Missing "
+          "folders on its path are created, as for the other outputs." });
   t.Add({ "outputVolume",
           "outputVolume",
           0,
