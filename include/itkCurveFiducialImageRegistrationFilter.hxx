@@ -35,8 +35,9 @@ CurveFiducialImageRegistrationFilter<TInputImage>::DefaultCandidateSource() -> t
   typename CandidateSourceType::Pointer source = ObjectFactory<CandidateSourceType>::Create();
   if (!source)
   {
-    source = DetectorType::New().GetPointer();
+    return DetectorType::New().GetPointer();
   }
+  source->UnRegister(); // the factory's own reference, which itkNewMacro drops the same way
   return source;
 }
 
