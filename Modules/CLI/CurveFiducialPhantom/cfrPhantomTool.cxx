@@ -444,24 +444,6 @@ AddOutputGroup(ParameterTable & t)
   t.Add(p);
 }
 
-// Advanced: how progress is reported.
-void
-AddAdvancedGroup(ParameterTable & t)
-{
-  Parameter p;
-  t.AddGroup("Advanced", "Progress reporting.", true);
-  p = { "progress",
-        "progress",
-        0,
-        ParameterType::StringEnumeration,
-        "",
-        "Progress",
-        "auto: 3D Slicer's filter-progress lines when run by Slicer or when standard output is not a terminal, "
-        "else a progress bar on standard error; slicer, bar or none to choose." };
-  p.defaultValue = "auto";
-  p.elements = { "auto", "slicer", "bar", "none" };
-  t.Add(p);
-}
 } // namespace
 
 ParameterTable
@@ -478,7 +460,7 @@ PhantomParameters()
   AddFrameGroup(t);
   AddImageGroup(t);
   AddOutputGroup(t);
-  AddAdvancedGroup(t);
+  ProgressReporter::AddParameters(t);
   return t;
 }
 

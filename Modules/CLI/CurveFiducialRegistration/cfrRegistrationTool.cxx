@@ -582,25 +582,6 @@ AddRegistrationParameters(ParameterTable & t)
   t.Add(p);
 }
 
-// Progress reporting.
-void
-AddAdvancedParameters(ParameterTable & t)
-{
-  Parameter p;
-  t.AddGroup("Advanced", "Progress reporting.", true);
-  p = { "progress",
-        "progress",
-        0,
-        ParameterType::StringEnumeration,
-        "",
-        "Progress",
-        "auto: 3D Slicer's filter-progress lines when run by Slicer or when standard output is not a terminal, "
-        "else a progress bar on standard error; slicer, bar or none to choose." };
-  p.defaultValue = "auto";
-  p.elements = { "auto", "slicer", "bar", "none" };
-  t.Add(p);
-}
-
 } // namespace
 
 void
@@ -662,7 +643,7 @@ RegistrationParameters(const RegistrationOutputs & outputs)
   outputs.AddParameters(t);
   AddRegistrationReturnParameters(t, outputs.Failures());
 
-  AddAdvancedParameters(t);
+  ProgressReporter::AddParameters(t);
   return t;
 }
 

@@ -75,6 +75,27 @@ ProgressReporter::ModeFromString(const std::string & mode)
   return isatty(STDERR_FILENO) ? Mode::Bar : Mode::None;
 }
 
+void
+ProgressReporter::AddParameters(ParameterTable & t)
+{
+  t.AddGroup("Advanced", "Progress reporting.", true);
+  Parameter p = { "progress",
+                  "progress",
+                  0,
+                  ParameterType::StringEnumeration,
+                  "",
+                  "Progress",
+                  "auto: 3D Slicer's filter-progress lines when run by Slicer or when standard output is not a "
+                  "terminal, else a progress bar on standard error; slicer, bar or none to choose." };
+  p.defaultValue = "auto";
+  p.elements = { "auto" };
+  for (const auto & mode : ModeNames)
+  {
+    p.elements.push_back(mode.name);
+  }
+  t.Add(p);
+}
+
 ProgressReporter::ProgressReporter(Mode mode, std::vector<Stage> stages)
   : m_Mode(mode)
   , m_Stages(std::move(stages))

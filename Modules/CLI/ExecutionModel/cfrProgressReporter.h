@@ -5,6 +5,8 @@
 #ifndef cfrProgressReporter_h
 #define cfrProgressReporter_h
 
+#include "cfrParameterTable.h"
+
 #include "itkCommand.h"
 
 #include <chrono>
@@ -34,6 +36,10 @@ public:
    * set) or when standard output is not a terminal, else a bar if standard error is one. */
   static Mode
   ModeFromString(const std::string & mode);
+
+  /** The "Advanced" group with the --progress parameter every tool takes (ModeFromString reads it). */
+  static void
+  AddParameters(ParameterTable & table);
 
   struct Stage
   {
