@@ -14,6 +14,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -403,4 +404,41 @@ TEST_F(RealZFrame, AnOrientationHintResolvesTheSymmetry)
     }
     EXPECT_EQ(used, 49);
   }
+}
+
+// The ZFrame module's own result on this image, as its Slicer test publishes it
+// (SlicerZFrameRegistration, ZFrameRegistrationWithROITest.groundTruthMatrix): the output
+// transform node's TransformFromParent, that is frame_from_RAS, the frame's axes as they are.
+TEST_F(RealZFrame, AgreesWithTheZFrameModulesPublishedResult)
+{
+  cfr::Matrix4 moduleFrameFromRas;
+  moduleFrameFromRas << 0.9999315859310454, 0.009689047677719153, -0.006549676681617225, 5.971096704891779,
+    -0.009774406649458021, 0.9998660159742193, -0.013128544923338871, -18.918600331582244, 0.006421595844729844,
+    0.013191666276940213, 0.999892377445857, 102.1792443094631, 0, 0, 0, 1;
+  const cfr::RigidTransform moduleRasFromFrame = cfr::RigidTransform::FromMatrix(moduleFrameFromRas).Inverse();
+
+  // The ZFrame module's convention: the frame's +z toward the patient's head.
+  registration->SetOrientationHint(cfr::Vector3::UnitZ(), cfr::Vector3::UnitZ());
+  registration->Update();
+  ASSERT_EQ(registration->GetResult().status, cfr::PoseStatus::Converged) << registration->GetResult().message;
+  cfr::RigidTransform rasFromLps;
+  rasFromLps.R = cfr::Vector3(-1, -1, 1).asDiagonal();
+  const cfr::RigidTransform rasFromFrame = rasFromLps * registration->GetImageFromDevice();
+
+  const cfr::Matrix3 dR = moduleRasFromFrame.R.transpose() * rasFromFrame.R;
+  const double       degrees = std::acos(std::clamp((dR.trace() - 1) / 2, -1.0, 1.0)) * 180 / M_PI;
+  double             worstCorner = 0;
+  for (int k = 0; k < 8; ++k)
+  {
+    const cfr::Vector3 corner(k & 1 ? 30 : -30, k & 2 ? 30 : -30, k & 4 ? 30 : -30);
+    worstCorner = std::max(worstCorner, (rasFromFrame(corner) - moduleRasFromFrame(corner)).norm());
+  }
+  const double atCentre = (rasFromFrame.b - moduleRasFromFrame.b).norm();
+  std::cout << "z001 against the ZFrame module: " << degrees << " deg, " << atCentre << " mm at the centre, "
+            << worstCorner << " mm at the worst corner of the frame's cube\n";
+  // Two detectors and two fits on the same seven slices differ by 0.81 deg and 0.64 mm at
+  // the frame's centre (1.03 mm at its worst corner); a half turn would be 180 deg and 60 mm off.
+  EXPECT_LT(degrees, 1.0);
+  EXPECT_LT(atCentre, 1.0);
+  EXPECT_LT(worstCorner, 1.5);
 }
