@@ -16,6 +16,7 @@
 
 #include <arpa/inet.h>
 #include <array>
+#include <atomic>
 #include <cerrno>
 #include <cmath>
 #include <fcntl.h>
@@ -167,28 +168,42 @@ public:
   {
     return m_Port;
   }
-  /** In a thread: the next client, within 5 s, closed at once ("close"), reset at once ("reset"),
-   * or read to its end of stream and never answered ("drain"). */
+  /** In a thread: the next client, within 5 s, read to its end of stream and never answered
+   * ("drain"); or every client until Stop() (the sender retries a connection reset before its first
+   * byte, and a retry left in the accept queue would hold the bytes), closed at once ("close") or
+   * reset at once ("reset"). */
   std::thread
   Peer(const std::string & mode)
   {
     return std::thread([this, mode]() {
-      pollfd p = { m_Fd, POLLIN, 0 };
-      if (poll(&p, 1, 5000) <= 0)
+      const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+      bool       served = false;
+      while (!(served && mode == "drain") && !m_Stop && std::chrono::steady_clock::now() < deadline)
       {
-        return;
+        pollfd p = { m_Fd, POLLIN, 0 };
+        if (poll(&p, 1, 50) <= 0)
+        {
+          continue;
+        }
+        const int fd = accept(m_Fd, nullptr, nullptr);
+        served = true;
+        if (mode == "reset")
+        {
+          const linger now = { 1, 0 };
+          setsockopt(fd, SOL_SOCKET, SO_LINGER, &now, sizeof now);
+        }
+        char buffer[256];
+        while (mode == "drain" && recv(fd, buffer, sizeof buffer, 0) > 0)
+        {}
+        close(fd);
       }
-      const int fd = accept(m_Fd, nullptr, nullptr);
-      if (mode == "reset")
-      {
-        const linger now = { 1, 0 };
-        setsockopt(fd, SOL_SOCKET, SO_LINGER, &now, sizeof now);
-      }
-      char buffer[256];
-      while (mode == "drain" && recv(fd, buffer, sizeof buffer, 0) > 0)
-      {}
-      close(fd);
     });
+  }
+  /** Ends a Peer's service. */
+  void
+  Stop()
+  {
+    m_Stop = true;
   }
   /** Fill the accept queue (Linux then drops further handshakes: a host that does not answer). */
   void
@@ -221,9 +236,10 @@ public:
   }
 
 private:
-  int              m_Fd = -1;
-  int              m_Port = 0;
-  std::vector<int> m_Clients;
+  int               m_Fd = -1;
+  int               m_Port = 0;
+  std::vector<int>  m_Clients;
+  std::atomic<bool> m_Stop{ false };
 };
 
 itk::VersorRigid3DTransform<double>::Pointer
@@ -416,6 +432,7 @@ TEST(OpenIGTLinkSender, APeerThatClosesBeforeTakingTheMessagesIsASendError)
     auto           sender = SenderTo(listener.Port());
     sender->SetTransform(ImageFromRobot());
     EXPECT_THROW(sender->Send(), itk::OpenIGTLinkSendError) << "run " << run;
+    listener.Stop();
     peer.join();
   }
 }
@@ -430,6 +447,7 @@ TEST(OpenIGTLinkSender, APeerThatResetsAtOnceIsNeverADelivery)
     sender->SetTransform(ImageFromRobot());
     // Reset before the first byte: unreachable; after it: not taken.
     EXPECT_THROW(sender->Send(), itk::ExceptionObject) << "run " << run;
+    listener.Stop();
     peer.join();
   }
 }
