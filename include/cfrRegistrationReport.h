@@ -15,6 +15,18 @@ namespace cfr
 /** The schema name and version written as "schema" in every report (docs/report-schema.md). */
 constexpr const char * RegistrationReportSchema = "curve-fiducial-registration-report/1";
 
+/** \class RegistrationRefusal
+ * \brief Why a run that found no pose to trust wrote no transform: the tool's exit code (4, 5, 6
+ * or 8), its status name (the return parameter's) and the message it printed, advice included.
+ * \ingroup CurveFiducialRegistration
+ */
+struct RegistrationRefusal
+{
+  int         exitCode = 0; ///< 0: not refused
+  std::string status;       ///< "no-frame", "does-not-fit", "ambiguous", "budget-spent", …
+  std::string reason;
+};
+
 /** \class RegistrationContext
  * \brief What a report says besides the PoseResult: where the data came from, the
  * calibration, the targets and the files written. Every member is optional.
@@ -55,6 +67,8 @@ struct RegistrationContext
   std::vector<std::string>                         qcPictures;
 
   double elapsedSeconds = 0.0;
+
+  RegistrationRefusal refusal; ///< set when the tool refused the result (docs/report-schema.md)
 };
 
 /** The counts a run is judged by, as the report, the summary and the tool's return parameters

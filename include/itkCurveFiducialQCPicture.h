@@ -29,6 +29,7 @@ struct CurveFiducialQCOptions
   unsigned int             maximumSlices = 16; ///< more used slices are subsampled evenly
   double                   fieldOfView = 0.0;  ///< mm per tile side; 0: fits every point and crossing
   std::vector<std::string> sliceNames;         ///< per observation, for the tile titles (default: its index)
+  std::string              title;              ///< the legend's status line (default: the result's status)
 };
 
 /** A montage of the slices the registration used, for a clinician to check before trusting

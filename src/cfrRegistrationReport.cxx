@@ -344,6 +344,77 @@ AddAlternativesAndOutputs(Json & report, const PoseResult & result, const Regist
   report["outputs"] = outputs;
   report["elapsed_seconds"] = context.elapsedSeconds;
 }
+// The best pose of a refused result, as the report and the summary show it: what it explains,
+// and per fiducial its points and RMS residual (none when no hypothesis explained any point).
+Json
+RefusedPoseJson(const FiducialPattern & pattern, const PoseResult & result)
+{
+  std::vector<int>    points(pattern.size(), 0);
+  std::vector<double> squares(pattern.size(), 0.0);
+  int                 used = 0;
+  for (const SliceResult & sr : result.slices)
+  {
+    for (std::size_t p = 0; p < sr.labels.size() && p < sr.residuals.size(); ++p)
+    {
+      const int label = sr.labels[p];
+      if (label >= 0 && label < static_cast<int>(pattern.size()) && std::isfinite(sr.residuals[p]))
+      {
+        ++points[label];
+        squares[label] += sr.residuals[p] * sr.residuals[p];
+        ++used;
+      }
+    }
+  }
+  if (used == 0)
+  {
+    return nullptr;
+  }
+  Json fiducials = Json::array();
+  for (std::size_t f = 0; f < pattern.size(); ++f)
+  {
+    fiducials.push_back({ { "fiducial", FiducialName(pattern, static_cast<int>(f)) },
+                          { "points_used", points[f] },
+                          { "rms_residual_mm", points[f] ? Json(std::sqrt(squares[f] / points[f])) : Json(nullptr) } });
+  }
+  return { { "note", "refused: shown to judge the refusal, not for the robot" },
+           { "device_from_image", MatrixJson(result.deviceFromImage.Matrix()) },
+           { "points_used", used },
+           { "rms_residual_mm", result.rmsResidual },
+           { "fiducials", fiducials } };
+}
+
+// Why the tool refused the result, and the best pose it had; null when it did not refuse.
+void
+AddRefusal(Json & report, const FiducialPattern & pattern, const PoseResult & result,
+           const RegistrationContext & context)
+{
+  const RegistrationRefusal & r = context.refusal;
+  report["refusal"] = r.exitCode == 0 ? Json(nullptr)
+                                      : Json{ { "exit_code", r.exitCode },
+                                              { "status", r.status },
+                                              { "reason", r.reason },
+                                              { "search_end", ToString(result.search.end) },
+                                              { "search_spent", result.search.spent },
+                                              { "best_pose", RefusedPoseJson(pattern, result) } };
+}
+// The summary's lines of a refusal: the status and exit, and the best pose it had.
+std::string
+RefusalSummary(const FiducialPattern & pattern, const PoseResult & result, const RegistrationContext & context)
+{
+  std::ostringstream out;
+  out << std::fixed << std::setprecision(3);
+  if (context.refusal.exitCode != 0)
+  {
+    out << "\n  refused   " << context.refusal.status << " (exit " << context.refusal.exitCode
+        << "): no transform written";
+    if (RefusedPoseJson(pattern, result).is_object())
+    {
+      out << "\n  best pose device_from_image " << DescribeRigidTransform(result.deviceFromImage) << ", RMS "
+          << result.rmsResidual << " mm (not for the robot)";
+    }
+  }
+  return out.str();
+}
 } // namespace
 
 std::string
@@ -358,6 +429,7 @@ RegistrationReportToJson(const FiducialPattern & pattern, const std::vector<Slic
   AddSlices(report, pattern, slices, result, context);
   AddTargets(report, result, context);
   AddAlternativesAndOutputs(report, result, context);
+  AddRefusal(report, pattern, result, context);
   return report.dump(2) + "\n";
 }
 
@@ -446,6 +518,7 @@ RegistrationSummary(const FiducialPattern & pattern, const std::vector<SliceObse
       }
     }
   }
+  out << RefusalSummary(pattern, result, context);
   for (const auto & o : context.outputs)
   {
     if (o.first != "transform_direction")

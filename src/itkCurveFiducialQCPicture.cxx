@@ -231,11 +231,13 @@ namespace
 {
 // The montage's steps: which slices, one tile per slice laid out on one scale, each tile drawn.
 
+// A refused result (no frame, does not fit, search spent) still has its best hypothesis to show.
 bool
 HasPose(const cfr::PoseResult & result)
 {
   return result.status == cfr::PoseStatus::Converged || result.status == cfr::PoseStatus::Ambiguous ||
-         result.status == cfr::PoseStatus::NotConverged;
+         result.status == cfr::PoseStatus::NotConverged ||
+         std::any_of(result.slices.begin(), result.slices.end(), [](const cfr::SliceResult & s) { return s.used; });
 }
 
 // The slices used; without a pose, those with detections; at most maximumSlices, evenly spread.
@@ -536,7 +538,7 @@ DrawTitleAndScale(CurveFiducialQCImageType * picture, const std::string & name, 
 // The legend along the bottom, with the pattern and the registration's status.
 void
 DrawLegend(CurveFiducialQCImageType * picture, const Layout & layout, const cfr::FiducialPattern & pattern,
-           const cfr::PoseResult & result, bool posed)
+           const cfr::PoseResult & result, bool posed, const std::string & title)
 {
   const int ly = static_cast<int>(layout.size[1]) - Layout::legendHeight + 6;
   int       lx = 8;
@@ -548,7 +550,7 @@ DrawLegend(CurveFiducialQCImageType * picture, const Layout & layout, const cfr:
   lx += 30 + DrawQCText(picture, lx + 16, ly, "PREDICTED BY THE REGISTERED PATTERN", QCWhite, 1);
   const std::string status =
     std::string(cfr::ToString(result.status)) + (posed ? "  RMS " + Fixed(result.rmsResidual, 2) + " MM" : "");
-  DrawQCText(picture, lx + 20, ly, pattern.GetName() + "  " + status, QCWhite, 1);
+  DrawQCText(picture, lx + 20, ly, pattern.GetName() + "  " + (title.empty() ? status : title), QCWhite, 1);
 }
 } // namespace
 
@@ -579,7 +581,7 @@ RenderCurveFiducialQCPicture(const ImageBase<3> * image, const cfr::FiducialPatt
     DrawTitleAndScale(
       picture, t.k < options.sliceNames.size() ? options.sliceNames[t.k] : std::to_string(t.k), obs, sr, frame);
   }
-  DrawLegend(picture, layout, pattern, result, posed);
+  DrawLegend(picture, layout, pattern, result, posed, options.title);
   return picture;
 }
 

@@ -34,7 +34,7 @@ target_compile_definitions(CurveFiducialCLITests PRIVATE CFR_TEST_TEMP="${CMAKE_
 gtest_discover_tests(CurveFiducialCLITests DISCOVERY_TIMEOUT 60)
 
 # The registration tool's outputs as one list: a new output registered in it is checked, written and reported.
-add_executable(CurveFiducialToolTests cfrRegistrationOutputTest.cxx)
+add_executable(CurveFiducialToolTests cfrRegistrationOutputTest.cxx cfrRegistrationRefusalTest.cxx)
 target_link_libraries(CurveFiducialToolTests PRIVATE CurveFiducialRegistrationTool CurveFiducialPhantomTool GTest::gtest_main)
 target_compile_definitions(CurveFiducialToolTests PRIVATE CFR_TEST_TEMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
 gtest_discover_tests(CurveFiducialToolTests DISCOVERY_TIMEOUT 60)
@@ -62,6 +62,9 @@ set_tests_properties(InstallAndConsume PROPERTIES TIMEOUT 600)
 # The ITK layer's tests. The real Z-frame image lives in the shared data beside the clone.
 set(CFR_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
   "The shared directory holding data/zframe/CoverTemplateMasked.nrrd")
+# The tool's refusals are tested on the real Z-frame image and the example patterns.
+target_compile_definitions(CurveFiducialToolTests PRIVATE CFR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  CFR_SHARED_DIR="${CFR_SHARED_DIR}")
 add_executable(CurveFiducialITKTests
   itkCurveFiducialImageFileTest.cxx
   itkCurveFiducialTransformFileTest.cxx

@@ -56,8 +56,8 @@ public:
     , m_Extensions(std::move(extensions))
   {
     m_Role.group = "Output";
-    m_Role.groupDescription = "What is written; nothing is written when the registration fails, only the report and "
-                              "the QC picture when it is ambiguous.";
+    m_Role.groupDescription = "What is written; when the registration is refused (no frame, does not fit, "
+                              "ambiguous, search spent) only the report and the QC picture, which show why.";
     m_Role.noun = noun;
   }
   void
@@ -138,7 +138,7 @@ ReportRow()
 }
 
 /** \class ReportOutput
- * \brief The JSON report, written after the other files: it lists them.
+ * \brief The JSON report, written after the other files: it lists them; on a refusal too.
  * \ingroup CurveFiducialRegistration */
 class ReportOutput : public FileOutput
 {
@@ -147,7 +147,7 @@ public:
     : FileOutput(ReportRow(), { ".json" }, "the report")
   {
     m_Role.stage = Stage::AfterTheFiles;
-    m_Role.forAmbiguousResult = true;
+    m_Role.onRefusal = true;
   }
   void
   Write(Outcome & outcome, OutputFiles & files) const override
@@ -173,7 +173,8 @@ QCPictureRow()
 }
 
 /** \class QCPictureOutput
- * \brief The PNG montage of the slices used, every pose shown.
+ * \brief The PNG montage of the slices used, every pose shown; on a refusal the best hypothesis,
+ * titled with the refusal.
  * \ingroup CurveFiducialRegistration */
 class QCPictureOutput : public FileOutput
 {
@@ -181,7 +182,7 @@ public:
   QCPictureOutput()
     : FileOutput(QCPictureRow(), { ".png" }, "the QC picture")
   {
-    m_Role.forAmbiguousResult = true;
+    m_Role.onRefusal = true;
     m_Role.needsImage = true;
   }
   void
@@ -194,6 +195,11 @@ public:
       qc.sliceNames.push_back(k < context.sliceIds.size()
                                 ? context.sliceIds[k]
                                 : std::to_string(k < context.sliceIndices.size() ? context.sliceIndices[k] : int(k)));
+    }
+    if (context.refusal.exitCode != 0)
+    {
+      qc.title =
+        "REFUSED (EXIT " + std::to_string(context.refusal.exitCode) + "): " + context.refusal.status + ", NO TRANSFORM";
     }
     auto picture =
       itk::RenderCurveFiducialQCPicture(outcome.image, outcome.pattern, outcome.slices, outcome.result, qc);

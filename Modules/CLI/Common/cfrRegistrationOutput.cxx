@@ -216,15 +216,21 @@ RegistrationOutputs::NeedImage() const
 }
 
 void
-RegistrationOutputs::Write(Outcome & outcome, ProgressReporter & progress, std::chrono::steady_clock::time_point start,
-                           bool ambiguous) const
+RegistrationOutputs::Write(Outcome & outcome, ProgressReporter & progress,
+                           std::chrono::steady_clock::time_point start) const
 {
+  const bool  refused = outcome.context.refusal.exitCode != 0;
   std::string only; // "the report and the QC picture"
   for (const auto & output : m_Outputs)
   {
-    only += output->GetRole().forAmbiguousResult ? (only.empty() ? "" : " and ") + output->GetRole().noun : "";
+    const bool shown = output->GetRole().onRefusal && output->IsRequested();
+    only += shown ? (only.empty() ? "" : " and ") + output->GetRole().noun : "";
   }
-  progress.StartStage("Writing", "Writing " + (ambiguous ? only : std::string("the outputs")));
+  if (refused && only.empty())
+  {
+    return;
+  }
+  progress.StartStage("Writing", "Writing " + (refused ? only : std::string("the outputs")));
   try
   {
     OutputFiles files;
@@ -238,7 +244,7 @@ RegistrationOutputs::Write(Outcome & outcome, ProgressReporter & progress, std::
       for (const auto & output : m_Outputs)
       {
         const RegistrationOutput::Role & role = output->GetRole();
-        if (role.stage == stage && output->IsRequested() && (!ambiguous || role.forAmbiguousResult))
+        if (role.stage == stage && output->IsRequested() && (!refused || role.onRefusal))
         {
           output->Write(outcome, files);
         }

@@ -88,9 +88,9 @@ public:
     std::string group, groupDescription; ///< its parameters' group; outputs of one group follow each other
     std::string noun;                    ///< for a progress comment: "the report"
     Stage       stage = Stage::WithTheFiles;
-    bool        forAmbiguousResult = false; ///< written for an ambiguous result (it shows every pose)
-    bool        needsImage = false;         ///< needs the image's pixels after the pose (kept as they stream)
-    double      progressShare = 0;          ///< its share of the writing stage's progress
+    bool onRefusal = false;  ///< written on a refusal too (exits 4, 5, 6, 8): it shows the best pose, not for the robot
+    bool needsImage = false; ///< needs the image's pixels after the pose (kept as they stream)
+    double                          progressShare = 0; ///< its share of the writing stage's progress
     std::vector<EnumName<ExitCode>> failures{ { ExitOutputFailed, "output-failed" } }; ///< and their status names
   };
   /** A file it writes: the flag naming it, its path and the extensions it may end in. */
@@ -152,11 +152,11 @@ public:
   Check(const RunInputs & inputs) const;
   bool
   NeedImage() const;
-  /** Writes the files asked for and commits them; for an `ambiguous` result only those for it.
-   * ToolError(ExitOutputFailed) for any failure that is not a ToolError already. */
+  /** Writes the files asked for and commits them; for a refusal (outcome.context.refusal set)
+   * only those written on a refusal (Role::onRefusal). ToolError(ExitOutputFailed) for any
+   * failure that is not a ToolError already. */
   void
-  Write(Outcome & outcome, ProgressReporter & progress, std::chrono::steady_clock::time_point start,
-        bool ambiguous) const;
+  Write(Outcome & outcome, ProgressReporter & progress, std::chrono::steady_clock::time_point start) const;
   /** After Write: those that hand on a converged registration whose files are written. */
   void
   HandOn(Outcome & outcome) const;

@@ -115,7 +115,8 @@ SetRegistrationReturnValues(ReturnValues & values, const std::vector<SliceObserv
                             const PoseResult & result, const RegistrationContext & context)
 {
   const FitCounts counts = CountFit(slices, result);
-  values.SetString("status", ToString(result.status));
+  // A refusal's status is the one --help names for its exit (no candidate at all: no-fiducials).
+  values.SetString("status", context.refusal.exitCode != 0 ? context.refusal.status : ToString(result.status));
   values.SetInteger("pointsUsed", counts.pointsUsed);
   values.SetInteger("pointsFound", counts.pointsFound);
   values.SetInteger("slicesUsed", counts.slicesUsed);

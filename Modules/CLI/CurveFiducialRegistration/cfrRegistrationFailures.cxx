@@ -6,6 +6,7 @@
 
 #include "itkDicomSeriesChoiceNeeded.h"
 
+#include <algorithm>
 #include <sstream>
 
 namespace cfr
@@ -35,46 +36,67 @@ BudgetAdvice(double timeLimit, const SearchSummary & search)
 }
 
 std::string
-RegionHint(const FiducialPattern & pattern)
+RegionHint(const RegistrationAsked & asked)
 {
-  return "; check that the frame is in the image, the pattern (--pattern " + pattern.GetName() + ", tube " +
-         std::to_string(pattern.GetTubeDiameter()) + " mm) and the region (--roi)";
+  return "; check that the frame is in the image, the pattern (" + PatternAsGiven(asked) + ", tube " +
+         std::to_string(asked.pattern.GetTubeDiameter()) + " mm) and the region (--roi)";
 }
 } // namespace
+
+std::string
+PatternAsGiven(const RegistrationAsked & asked)
+{
+  const std::vector<std::string> builtIn = FiducialPattern::BuiltInNames();
+  const std::string &            source = asked.patternSource.empty() ? asked.pattern.GetName() : asked.patternSource;
+  if (std::find(builtIn.begin(), builtIn.end(), source) != builtIn.end())
+  {
+    return "--pattern " + source;
+  }
+  return "--pattern " + source + " (pattern \"" + asked.pattern.GetName() + "\")";
+}
 
 ToolError
 RegistrationFailure(const RegistrationAsked & asked, const itk::FiducialCandidateSet * candidates,
                     const PoseResult & result)
 {
-  const std::string &     input = asked.input;
-  const FiducialPattern & pattern = asked.pattern;
-  const std::size_t       found = candidates->GetNumberOfCandidates();
+  const std::string & input = asked.input;
+  const std::size_t   found = candidates->GetNumberOfCandidates();
   if (found == 0)
   {
     return ToolError(ExitNoFiducials,
                      input + ": no fiducial cross-sections found" +
-                       std::string(asked.hasRegion ? " inside the region of interest" : "") + RegionHint(pattern));
+                       std::string(asked.hasRegion ? " inside the region of interest" : "") + RegionHint(asked));
   }
   const std::string counts =
     " (" + std::to_string(found) + " candidates in " + std::to_string(candidates->GetSlices().size()) + " slices)";
+  if (asked.fromImage && found < FewestFrameCandidates)
+  {
+    return ToolError(ExitNoFiducials,
+                     input + ": no frame found: only " + std::to_string(found) + " candidate cross-section(s) in " +
+                       std::to_string(candidates->GetSlices().size()) +
+                       " slices, where a slab through the frame "
+                       "shows its crossings in every slice (at least " +
+                       std::to_string(FewestFrameCandidates) + " are needed to tell a pose from chance)" +
+                       RegionHint(asked));
+  }
   switch (result.status)
   {
     case PoseStatus::NoFrame:
       return ToolError(ExitNoFiducials,
                        input + ": " + result.message + counts +
-                         "; check that the frame is in the slices given (and inside --roi) and that --pattern " +
-                         pattern.GetName() + " is the frame imaged");
+                         "; check that the frame is in the slices given (and inside --roi) and that " +
+                         PatternAsGiven(asked) + " is the frame imaged");
     case PoseStatus::PatternMismatch:
       return ToolError(ExitRegistrationFailed,
-                       input + ": " + result.message + counts + " Check --pattern (" + pattern.GetName() +
-                         "), and --noise if given");
+                       input + ": " + result.message + counts + " Check " + PatternAsGiven(asked) +
+                         ", and --noise if given");
     case PoseStatus::BudgetSpent:
       return ToolError(ExitSearchSpent,
                        input + ": " + result.message + counts + BudgetAdvice(asked.timeLimit, result.search));
     default:
       return ToolError(ExitRegistrationFailed,
                        input + ": the registration " + ToString(result.status) + ": " + result.message + counts +
-                         "; check --pattern, --roi and that the whole frame is imaged");
+                         "; check " + PatternAsGiven(asked) + ", --roi and that the whole frame is imaged");
   }
 }
 
@@ -87,16 +109,19 @@ InputFailure(const std::string & input, const itk::ExceptionObject & e)
 }
 
 void
-RefuseDoubtfulPose(const std::string & input, const std::vector<SliceObservation> & slices, const PoseResult & result)
+RefuseDoubtfulPose(const RegistrationAsked & asked, const std::vector<SliceObservation> & slices,
+                   const PoseResult & result)
 {
+  const std::string & input = asked.input;
   if (result.status == PoseStatus::Ambiguous)
   {
     throw ToolError(
       ExitRegistrationAmbiguous,
       input + ": the registration is ambiguous: " + result.message + " (" +
         std::to_string(result.alternatives.size() + 1) +
-        " poses fit about equally well; the report lists them, no transform is written); if the frame is "
-        "symmetric, say which way its +z axis faces with --frameAxis (e.g. superior); else image more of the "
+        " poses fit about equally well; the report lists them, no transform is written); if the frame (" +
+        PatternAsGiven(asked) +
+        ") is symmetric, say which way its +z axis faces with --frameAxis (e.g. superior); else image more of the "
         "frame or restrict --roi");
   }
   if (!result.Succeeded())
@@ -108,8 +133,8 @@ RefuseDoubtfulPose(const std::string & input, const std::vector<SliceObservation
     }
     throw ToolError(ExitRegistrationFailed,
                     input + ": the registration " + ToString(result.status) + ": " + result.message + " (" +
-                      std::to_string(found) + " candidates in " + std::to_string(slices.size()) +
-                      " slices); check --pattern, --roi and that the whole frame is imaged");
+                      std::to_string(found) + " candidates in " + std::to_string(slices.size()) + " slices); check " +
+                      PatternAsGiven(asked) + ", --roi and that the whole frame is imaged");
   }
 }
 

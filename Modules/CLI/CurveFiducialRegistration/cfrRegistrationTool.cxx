@@ -53,6 +53,10 @@ Exists(const std::string & path)
   return stat(path.c_str(), &st) == 0;
 }
 
+// The largest pattern the tool takes: 200 fiducials register in about a minute of one core
+// (README, "Large patterns"), the default time limit; the pattern's twins grow as its square.
+constexpr std::size_t MaxPatternFiducials = 200;
+
 // Seconds the search may take by default: long enough for a 400-slice CT without a region of
 // interest on a two-core machine, short enough that the procedure room is not kept waiting.
 constexpr double DefaultTimeLimit = 60;
@@ -109,13 +113,15 @@ CheckResampledGrid(const Request & request, const Outcome & outcome, const itk::
   }
 }
 
-// A built-in name is an argument; a file that does not parse is an input.
+// A built-in name is an argument; a file that does not parse is an input. A pattern over
+// MaxPatternFiducials is refused before any work: the search's steps grow as its square.
 FiducialPattern
 LoadRequestedPattern(const Request & request)
 {
+  FiducialPattern pattern;
   try
   {
-    return LoadPattern(request.patternSource);
+    pattern = LoadPattern(request.patternSource);
   }
   catch (const PatternError & e)
   {
@@ -123,6 +129,16 @@ LoadRequestedPattern(const Request & request)
                     std::string("--pattern: ") + e.what() +
                       "; give a built-in name or a pattern file (docs/pattern-format.md)");
   }
+  if (pattern.size() > MaxPatternFiducials)
+  {
+    throw ToolError(ExitBadArguments,
+                    "--pattern " + request.patternSource + ": " + std::to_string(pattern.size()) +
+                      " fiducials, over the limit of " + std::to_string(MaxPatternFiducials) +
+                      " the tool registers within its time limit (the search grows as the square of the "
+                      "fiducials); give a frame of at most " +
+                      std::to_string(MaxPatternFiducials) + " fiducials");
+  }
+  return pattern;
 }
 
 SolverOptions
@@ -225,12 +241,23 @@ Configure(TRegistration * registration, const Request & request, const FiducialP
 RegistrationAsked
 Asked(const Request & request, const Outcome & outcome)
 {
-  return { outcome.context.input, outcome.pattern, request.hasRegion, request.timeLimit };
+  return { outcome.context.input, outcome.pattern,   request.patternSource,
+           request.hasRegion,     request.timeLimit, request.points.empty() };
+}
+
+// What a refused registration found, for the outputs written on a refusal and the summary.
+template <typename TRegistration>
+void
+KeepRefused(const TRegistration * registration, itk::ProcessObject * filter, Outcome & outcome)
+{
+  outcome.slices = registration->GetCandidates()->ToObservations();
+  outcome.result = registration->GetResult();
+  outcome.registration = filter;
 }
 
 // The points' registration; each way it can end without a pose becomes its own exit code.
 void
-RunRegistration(CandidateRegistration * registration, const Request & request, const Outcome & outcome,
+RunRegistration(CandidateRegistration * registration, const Request & request, Outcome & outcome,
                 ProgressReporter & progress)
 {
   progress.StartStage("Registering", "Solving for the pose (" + request.algorithm + ")");
@@ -241,6 +268,7 @@ RunRegistration(CandidateRegistration * registration, const Request & request, c
   }
   catch (const itk::CurveFiducialRegistrationException &)
   {
+    KeepRefused(registration, registration, outcome);
     throw RegistrationFailure(Asked(request, outcome), registration->GetCandidates(), registration->GetResult());
   }
   catch (const itk::ExceptionObject & e)
@@ -358,6 +386,13 @@ RegisterImage(const Request & request, ProgressReporter & progress, Outcome & ou
   }
   catch (const itk::ExceptionObject & e)
   {
+    if (dynamic_cast<const itk::CurveFiducialRegistrationException *>(&e))
+    {
+      outcome.image = registration->GetImage(); // the QC picture shows the refused pose on it
+      outcome.context.sliceIndices = registration->GetSliceIndices();
+      outcome.context.sliceIds = registration->GetSliceIds();
+      KeepRefused(registration.GetPointer(), registration->GetRegistrationFilter(), outcome);
+    }
     throw ImageRegistrationFailure(registration, request, outcome, e);
   }
   catch (const std::exception & e)
@@ -396,7 +431,27 @@ InputsOf(const Request & request)
            request.hasRegion, request.region };
 }
 
-/** One registration run: check, read, register, write. */
+// The exits of a registration that ran and found no pose to trust: written on as a refusal.
+bool
+IsRefusal(int code)
+{
+  return code == ExitNoFiducials || code == ExitRegistrationFailed || code == ExitRegistrationAmbiguous ||
+         code == ExitSearchSpent;
+}
+
+// A refusal's status name, as --help lists them: exit 4 is "no-fiducials" without any candidate,
+// else "no-frame" (the solver's, or too few candidates in an image: FewestFrameCandidates).
+std::string
+RefusalStatus(int code, const Outcome & outcome)
+{
+  if (code == ExitNoFiducials)
+  {
+    return CountFit(outcome.slices, outcome.result).pointsFound == 0 ? "no-fiducials" : ToString(PoseStatus::NoFrame);
+  }
+  return ToString(outcome.result.status);
+}
+
+/** One registration run: check, read, register, write (on a refusal only what shows why). */
 void
 Run(const Request & request, ProgressReporter & progress, Outcome & outcome)
 {
@@ -404,20 +459,28 @@ Run(const Request & request, ProgressReporter & progress, Outcome & outcome)
   request.outputs.Check(InputsOf(request)); // a typo in an output path should not cost a long detection
   outcome.pattern = LoadRequestedPattern(request);
   outcome.context = ContextFromRequest(request);
-  if (!request.points.empty())
+  try
   {
-    RegisterPoints(request, progress, outcome);
+    if (!request.points.empty())
+    {
+      RegisterPoints(request, progress, outcome);
+    }
+    else
+    {
+      RegisterImage(request, progress, outcome);
+    }
+    RefuseDoubtfulPose(Asked(request, outcome), outcome.slices, outcome.result);
   }
-  else
+  catch (const ToolError & e)
   {
-    RegisterImage(request, progress, outcome);
+    if (outcome.registration && IsRefusal(e.GetCode()))
+    {
+      outcome.context.refusal = { e.GetCode(), RefusalStatus(e.GetCode(), outcome), e.what() };
+      request.outputs.Write(outcome, progress, start);
+    }
+    throw;
   }
-  if (outcome.result.status == PoseStatus::Ambiguous)
-  {
-    request.outputs.Write(outcome, progress, start, true);
-  }
-  RefuseDoubtfulPose(outcome.context.input, outcome.slices, outcome.result);
-  request.outputs.Write(outcome, progress, start, false);
+  request.outputs.Write(outcome, progress, start);
   request.outputs.HandOn(outcome);
 }
 
@@ -683,8 +746,8 @@ RunRegistrationTool(int argc, const char * const * argv, const DemoFunction & de
           SetRegistrationReturnValues(values, outcome.slices, outcome.result, outcome.context);
         }
         SetFailureReturnValues(values, e, failures);
-        // The robot's outputs fail after the files are written: the run's summary still stands.
-        if (outcome.registration && (e.GetCode() == ExitRobotUnreachable || e.GetCode() == ExitRobotSendFailed))
+        // Once the registration ran its figures stand, whatever ended the run.
+        if (outcome.registration)
         {
           std::cout << RegistrationSummary(outcome.pattern, outcome.slices, outcome.result, outcome.context)
                     << std::endl;

@@ -1,6 +1,7 @@
 #!/bin/bash
 # Each bad argument and bad input: its exit code (docs/slicer.md) and a message naming it;
-# and no output file left behind by a failed run.
+# no output file left behind by a run that failed before the registration, and for a refusal only
+# the report and the QC picture.
 . "$(dirname "$0")/common.sh"
 out="$WORK/outputs"
 mkdir -p "$out"
@@ -62,10 +63,17 @@ printf 'slice,x,y,z\n0,5,0,0\n0,1.545,4.755,0\n0,-4.045,2.939,0\n0,-4.045,-2.939
 expect_exit 4 "no frame found" "$REG" --points "$WORK/pentagon.csv" "${outputs[@]}"
 expect_exit 4 "no frame found" "$REG" --points "$WORK/pentagon.csv" --algorithm paper2 "${outputs[@]}"
 
+# A refusal (4) writes the report and the QC picture, which show why, and never the transform.
+[ ! -e "$out/t.tfm" ] || fail "a refused run wrote the transform"
+[ -s "$out/q.png" ] || fail "a refused run wrote no QC picture"
+/usr/bin/python3 -c 'import json, sys; r = json.load(open(sys.argv[1])); assert r["refusal"]["exit_code"] == 4, r["refusal"]' \
+  "$out/r.json" || fail "the refused run's report"
+rm -f "$out/r.json" "$out/q.png"
+
 # 7: an output that cannot be written
 expect_exit 7 "does not exist or is not writable" "$REG" --points "$WORK/three.csv" --outputTransform "$WORK/no/such/dir/t.tfm"
 
-# Nothing was written by any failed run.
+# Nothing was written by any run that failed before the registration (2, 3, 7).
 leftovers=$(ls -A "$out")
 [ -z "$leftovers" ] || fail "failed runs left files behind: $leftovers"
 finish
