@@ -383,6 +383,23 @@ RefusedPoseJson(const FiducialPattern & pattern, const PoseResult & result)
            { "fiducials", fiducials } };
 }
 
+// The rule behind a "no frame found" (exit 4), as docs/slicer.md states it.
+const char *
+RefusalRule(const std::string & status)
+{
+  if (status == "no-fiducials")
+  {
+    return "no candidate cross-section was detected (inside --roi, if given)";
+  }
+  if (status == "no-frame")
+  {
+    return "no frame: an image of fewer than 4 candidates, or a best placement that explains no more than chance "
+           "or finds under a quarter of the crossings it predicts, with fewer than 3 tracks of blobs left "
+           "unexplained";
+  }
+  return "";
+}
+
 // Why the tool refused the result, and the best pose it had; null when it did not refuse.
 void
 AddRefusal(Json & report, const FiducialPattern & pattern, const PoseResult & result,
@@ -393,6 +410,7 @@ AddRefusal(Json & report, const FiducialPattern & pattern, const PoseResult & re
                                       : Json{ { "exit_code", r.exitCode },
                                               { "status", r.status },
                                               { "reason", r.reason },
+                                              { "rule", RefusalRule(r.status) },
                                               { "search_end", ToString(result.search.end) },
                                               { "search_spent", result.search.spent },
                                               { "best_pose", RefusedPoseJson(pattern, result) } };

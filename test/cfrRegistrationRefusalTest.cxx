@@ -217,6 +217,7 @@ TEST(RegistrationRefusal, FramelessImagesAreNoFrameFound)
       EXPECT_FALSE(std::filesystem::exists(dir + "/t.tfm"));
       ASSERT_TRUE(run.report.is_object()) << modality << " " << pattern;
       EXPECT_EQ(run.report["refusal"]["exit_code"], ExitNoFiducials);
+      EXPECT_FALSE(run.report["refusal"]["rule"].get<std::string>().empty()); // the rule the refusal applied
       std::filesystem::remove_all(dir + "/r.json");
       std::filesystem::remove_all(dir + "/qc.png");
     }
