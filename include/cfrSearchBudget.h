@@ -24,9 +24,15 @@ public:
   SearchBudget(long long maxHypotheses, double seconds);
 
   /** Take `n` hypotheses from the budget; false (nothing taken) once it is spent. The clock is
-   * read every 64 hypotheses, so the time limit is overrun by at most that much work. */
+   * read at every call, so the time limit is overrun by at most one hypothesis's work. */
   bool
   Spend(long long n = 1);
+
+  /** For work between hypotheses (pairs of fiducials weighed for a triangle): reads the clock,
+   * spends the budget once the time limit has passed, and returns Spent(). Takes nothing from
+   * the count, so the hypotheses a search tries stay the same on every machine. */
+  bool
+  Exhausted();
 
   /** True once a Spend has failed: the search did not run to its own end. */
   bool
@@ -60,7 +66,6 @@ private:
   long long                             m_Max;
   double                                m_Seconds;
   long long                             m_Used = 0;
-  long long                             m_NextClock = 64;
   bool                                  m_Spent = false;
   bool                                  m_TimedOut = false;
   std::chrono::steady_clock::time_point m_Start;

@@ -496,9 +496,10 @@ struct TriangleSearch
   Candidates(const Triangle & t)
   {
     SetTriangle(t);
-    long long n = 0;
+    long long n = 0, rejected = 0;
+    // Weighing the pairs of a pattern of hundreds of fiducials takes seconds: under the time limit.
     ForEachTriple(
-      t, [&](int, int, int) { return ++n, true; }, [] { return true; });
+      t, [&](int, int, int) { return ++n, true; }, [&] { return ++rejected % 1024 != 0 || !budget.Exhausted(); });
     return n;
   }
 
@@ -606,6 +607,10 @@ struct TriangleSearch
     std::vector<std::pair<long long, Triangle>> costed;
     for (const Triangle & t : triangles)
     {
+      if (budget.Exhausted())
+      {
+        return triangles; // the search ends at its first triangle
+      }
       costed.emplace_back(std::max(Candidates(t), CheapTriangle), t);
     }
     std::stable_sort(costed.begin(), costed.end(), [](const auto & x, const auto & z) { return x.first < z.first; });

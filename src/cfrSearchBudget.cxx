@@ -27,16 +27,24 @@ SearchBudget::Spend(long long n)
     return false;
   }
   m_Used += n;
-  if (m_Seconds > 0 && m_Used >= m_NextClock)
+  // The clock on every hypothesis: one costs from microseconds to a tenth of a second (a large
+  // pattern), a reading of the clock some nanoseconds.
+  if (m_Seconds > 0 && Seconds() > m_Seconds)
   {
-    m_NextClock = m_Used + 64;
-    if (Seconds() > m_Seconds)
-    {
-      m_Spent = m_TimedOut = true;
-      return false;
-    }
+    m_Spent = m_TimedOut = true;
+    return false;
   }
   return true;
+}
+
+bool
+SearchBudget::Exhausted()
+{
+  if (!m_Spent && m_Seconds > 0 && Seconds() > m_Seconds)
+  {
+    m_Spent = m_TimedOut = true;
+  }
+  return m_Spent;
 }
 
 double

@@ -256,6 +256,46 @@ TEST(RegistrationRefusal, APatternTooLargeToSearchIsRefusedUpFront)
   EXPECT_FALSE(std::filesystem::exists(dir + "/r.json")); // refused before the registration ran
 }
 
+// A 200-fiducial pattern (the largest taken) on 10 slices of 30 random points: weighing its
+// pairs of fiducials for every triangle once took 13 s past a 1 s --timeLimit; the limit now
+// ends every step of the search.
+TEST(RegistrationRefusal, ALargePatternEndsWithinTheTimeLimit)
+{
+  const std::string dir = Work("time-limit");
+  std::mt19937      rng(1);
+  {
+    std::uniform_real_distribution<double> tilt(-0.3, 0.3);
+    std::ofstream                          out(dir + "/p200.json");
+    out << "{\"format\":\"curve-fiducial-pattern\",\"version\":1,\"name\":\"many\",\"units\":\"mm\","
+           "\"tube_diameter_mm\":3.0,\"fiducials\":[";
+    for (int i = 0; i < 200; ++i)
+    {
+      out << (i ? "," : "") << "{\"name\":\"rod" << i << "\",\"type\":\"line\",\"point\":[" << (i % 20) * 6 << ","
+          << (i / 20) * 6 << ",0],\"direction\":[" << tilt(rng) << "," << tilt(rng) << ",1],\"range\":[0,75]}";
+    }
+    out << "]}\n";
+  }
+  {
+    std::uniform_real_distribution<double> u(0, 120), v(0, 60);
+    std::ofstream                          out(dir + "/p.csv");
+    out << "slice,x,y,z\n";
+    for (int k = 0; k < 10; ++k)
+    {
+      for (int i = 0; i < 30; ++i)
+      {
+        out << k << ',' << u(rng) << ',' << v(rng) << ',' << 3 * k << "\n";
+      }
+    }
+  }
+  const auto    start = std::chrono::steady_clock::now();
+  const ToolRun run =
+    Register(dir, { "--points", dir + "/p.csv", "--pattern", dir + "/p200.json", "--timeLimit", "1" });
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ExpectRefusal(dir, run, ExitSearchSpent, "budget-spent");
+  EXPECT_EQ(run.report["refusal"]["search_end"], "time-limit");
+  EXPECT_LT(seconds, 10) << "the time limit of 1 s did not end the search";
+}
+
 } // namespace
 } // namespace cli
 } // namespace cfr
