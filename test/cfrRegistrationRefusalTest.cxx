@@ -154,6 +154,17 @@ TEST(RegistrationRefusal, DoesNotFitWritesTheReportAndTheQCPictureAndNamesThePat
   EXPECT_EQ(run.report["pattern"]["source"], pattern);
 }
 
+// Two points of a points file cannot fix a pose: exit 5 as under-determined (a points file is what
+// the user measured as the frame, so not "no frame found" as an image of two blobs would be).
+TEST(RegistrationRefusal, UnderDeterminedIsItsOwnStatus)
+{
+  const std::string dir = Work("under-determined");
+  std::ofstream(dir + "/two.csv") << "slice,x,y,z,nx,ny,nz\n0,10,0,5,0,0,1\n0,-10,3,5,0,0,1\n";
+  const ToolRun run = Register(dir, { "--points", dir + "/two.csv" });
+  ExpectRefusal(dir, run, ExitRegistrationFailed, "under-determined");
+  EXPECT_TRUE(run.report["refusal"]["best_pose"].is_null());
+}
+
 TEST(RegistrationRefusal, AmbiguousListsEveryPose)
 {
   const std::string dir = Work("ambiguous");
