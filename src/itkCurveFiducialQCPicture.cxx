@@ -349,7 +349,9 @@ LayOut(std::size_t numberOfTiles, double extent, const cfr::FiducialPattern & pa
   const int n = std::max<int>(1, static_cast<int>(numberOfTiles));
   layout.columns = options.columns > 0 ? static_cast<int>(options.columns) : static_cast<int>(std::ceil(std::sqrt(n)));
   layout.rows = (n + layout.columns - 1) / layout.columns;
-  const int legendWidth = 6 * 92 + 60; // wide enough for the legend even with one tile
+  // Wide enough for the legend even with one tile, and for a refusal's title after it.
+  const int legendWidth =
+    std::max(6 * 92 + 60, 6 * (80 + static_cast<int>(pattern.GetName().size() + options.title.size())));
   layout.size[0] = std::max(layout.columns * (layout.tileSize + Layout::gap) + Layout::gap, legendWidth);
   layout.size[1] = layout.rows * (layout.tileSize + Layout::gap) + Layout::gap + Layout::legendHeight;
   return layout;

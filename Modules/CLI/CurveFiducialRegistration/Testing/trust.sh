@@ -21,7 +21,9 @@ PY
 # 8: the time limit spent: its own status, what to do, no transform.
 expect_exit 8 "--timeLimit" "$REG" --input "$WORK/z.nrrd" --pattern zframe-z001 --frameAxis superior --timeLimit 0.000001 \
   --outputTransform "$WORK/late.tfm" --progress none
-grep -qF "is not trusted" "$WORK/stderr" || fail "a spent time limit must say the best pose so far is not trusted"
+# The clock is read at every hypothesis: a microsecond ends the search at its first, before any pose.
+grep -qE "is not trusted|before any placement of the pattern explained the points" "$WORK/stderr" ||
+  fail "a spent time limit must say that no pose found so far is trusted"
 [ ! -e "$WORK/late.tfm" ] || fail "a search out of time wrote a transform"
 
 # 4: a CT-like volume with bright fiducial-sized blobs and no frame.
