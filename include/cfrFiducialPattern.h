@@ -20,6 +20,7 @@ struct Fiducial
 {
   std::string   name;
   FiducialCurve curve;
+  double        tolerance = 0.0; ///< mm: how far the built fiducial may lie from its curve (0: the pattern's)
 };
 
 /** \class PatternError
@@ -71,6 +72,27 @@ public:
   {
     return m_Fiducials[i].curve;
   }
+  /** mm: how far a fiducial of the built frame may lie from its nominal curve (1σ per axis),
+   * DefaultTolerance unless the pattern file says otherwise. */
+  double
+  GetTolerance() const
+  {
+    return m_Tolerance;
+  }
+  void
+  SetTolerance(double tolerance)
+  {
+    m_Tolerance = tolerance;
+  }
+  /** Fiducial i's own tolerance, else the pattern's (mm). */
+  double
+  ToleranceOf(std::size_t i) const
+  {
+    return m_Fiducials[i].tolerance > 0 ? m_Fiducials[i].tolerance : m_Tolerance;
+  }
+  /** The built-ins' tolerance: a machined frame's rods sit within about 0.1 mm of the drawing. */
+  static constexpr double DefaultTolerance = 0.1;
+
   /** The index of the fiducial named `name`, or -1. */
   int
   IndexOf(const std::string & name) const;
@@ -112,6 +134,7 @@ public:
 private:
   std::string           m_Name;
   double                m_TubeDiameter = 0.0;
+  double                m_Tolerance = DefaultTolerance;
   std::vector<Fiducial> m_Fiducials;
 };
 

@@ -6,6 +6,7 @@
 #define cfrPoseSolver_h
 
 #include "cfrScaleCheck.h"
+#include "cfrSplitTest.h"
 #include "cfrVerdict.h"
 
 #include <string>
@@ -216,8 +217,10 @@ struct PoseResult
   std::vector<RigidTransform>  alternatives;
   std::vector<AlternativePose> alternativeFits;
 
-  Verdict       verdict; ///< the robust solver's absolute judgement of the pose (cfrVerdict.h)
-  ScaleCheck    scale;   ///< the image's scale against the frame (cfrScaleCheck.h)
+  Verdict       verdict;    ///< the robust solver's absolute judgement of the pose (cfrVerdict.h)
+  ScaleCheck    scale;      ///< the image's scale against the frame (cfrScaleCheck.h)
+  ModelError    errorModel; ///< the residual's noise and systematic parts (cfrErrorModel.h)
+  SplitTest     split;      ///< poses from halves of the slices against their predicted errors (cfrSplitTest.h)
   SearchSummary search;
 
   bool

@@ -20,8 +20,14 @@ namespace cfr
  * spacing too large by s − 1). Fitted jointly with the pose by Gauss–Newton on the same in-plane
  * residuals as the pose; σ from the inverse information, with the noise given or estimated (2N − 7
  * degrees of freedom; 2N − 8 apart). In-plane and through-plane scales are estimated apart where
- * the slices allow (parallel slices at two or more heights whose points fix both). The check
- * warns when the scale departs from 1 by more than 3σ and by more than `tolerance`.
+ * the slices allow (parallel slices at two or more heights whose points fix both).
+ *
+ * CheckScale alone warns when the scale departs from 1 by more than 3σ and by more than
+ * `tolerance`. JudgeScaleInMillimetres judges it by what it does instead: the largest distance
+ * the departure moves a corner of the frame's box or a target once the pose has absorbed what it
+ * can (CalibrationTargetError with the departure as its size), and warns when the departure is
+ * beyond 3σ and that distance beyond the predicted TRE there: a scale too small to move the
+ * needle beyond its error bar is not reported, whatever its per cent.
  * \ingroup CurveFiducialRegistration
  */
 struct ScaleCheck
@@ -34,7 +40,13 @@ struct ScaleCheck
   double      inPlaneSigma = 0.0;
   double      throughPlane = 1.0;
   double      throughPlaneSigma = 0.0;
-  double      tolerance = 0.0; ///< the relative departure below which no warning is given
+  double      tolerance = 0.0;          ///< the relative departure below which no warning is given (CheckScale alone)
+  double      fittedRms = 0.0;          ///< mm: the in-plane rms residual with the scale fitted (isotropic)
+  bool        inMillimetres = false;    ///< judged by JudgeScaleInMillimetres
+  double      boxEffect = 0.0;          ///< mm: the most the departure moves a box corner or target (isotropic)
+  double      inPlaneEffect = 0.0;      ///< mm: the same for the in-plane departure alone
+  double      throughPlaneEffect = 0.0; ///< mm: the same for the through-plane departure alone
+  double      referenceTRE = 0.0;       ///< mm: the predicted TRE the effect is held against
   bool        warning = false;
   std::string message; ///< what was found, and with a warning what to check
 };
@@ -45,6 +57,16 @@ ScaleCheck
 CheckScale(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices,
            const RigidTransform & deviceFromImage, const std::vector<LabelledPoint> & points, double sigma,
            double tolerance);
+
+/** Judge `check` (from CheckScale with the same arguments) by its effect in millimetres at
+ * `points` of the device frame (the frame's box corners and the targets) against
+ * `referenceTRE`, the largest predicted TRE there (see ScaleCheck); rewrites its warning and
+ * message. */
+void
+JudgeScaleInMillimetres(ScaleCheck & check, const FiducialPattern & pattern,
+                        const std::vector<SliceObservation> & slices, const RigidTransform & deviceFromImage,
+                        const std::vector<LabelledPoint> & points, const std::vector<Vector3> & where,
+                        double referenceTRE);
 
 /** Per device-frame target: the RMS error (mm) that calibration uncertainty adds to a
  * registration — a relative 1σ error `inPlaneScale` of the pixel spacing and `throughPlaneScale`

@@ -9,6 +9,7 @@
 #include "cfrTracks.h"
 
 #include <string>
+#include <vector>
 
 namespace cfr
 {
@@ -79,6 +80,13 @@ struct Verdict
   // (c) significance against chance
   double log10FalseAlarms = 0.0;
   bool   significant = false;
+
+  /** What the pose's assessment found beyond (a)–(c) (cfrPoseAssessment.h): they do not refuse
+   * the pose, they say how far to trust it. The residual within noise plus the pattern's
+   * tolerance (ModelError), the split test within its limit (SplitTest), and each warning. */
+  bool                     withinTolerance = true;
+  bool                     splitConsistent = true;
+  std::vector<std::string> warnings;
 
   /** All three hold. */
   bool

@@ -18,6 +18,9 @@ set(CurveFiducialCore_SRCS
   cfrCorrespondenceSearch.cxx
   cfrVerdict.cxx
   cfrScaleCheck.cxx
+  cfrErrorModel.cxx
+  cfrSplitTest.cxx
+  cfrPoseAssessment.cxx
   cfrRobustExplanation.cxx
   cfrRobustSearch.cxx
   cfrRobustTwins.cxx

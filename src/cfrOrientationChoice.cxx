@@ -5,6 +5,7 @@
 #include "cfrOrientationChoice.h"
 
 #include "cfrCramerRao.h"
+#include "cfrPoseAssessment.h"
 #include "cfrPoseRefinement.h"
 #include "cfrScaleCheck.h"
 #include "cfrVerdict.h"
@@ -167,8 +168,7 @@ JudgeChosen(const FiducialPattern & pattern, const std::vector<SliceObservation>
   v.tracksUnexplained = before.tracksUnexplained;
   v.explainsFrame = v.explainsFrame && v.tracksSplit == 0;
   chosen.verdict = v;
-  chosen.scale =
-    CheckScale(pattern, slices, chosen.deviceFromImage, points, options.noiseSigma, options.scaleTolerance);
+  AssessPose(pattern, slices, points, refined.residuals, result.errorModel.tracks, chosen.noiseSigma, options, chosen);
   std::ostringstream message;
   if (!v.Passed())
   {

@@ -317,6 +317,22 @@ CheckFormat(Reader & top)
   }
 }
 
+// The optional "tolerance_mm" of the pattern or of one fiducial: 0 when absent.
+double
+Tolerance(Reader & r)
+{
+  if (!r.Has("tolerance_mm"))
+  {
+    return 0.0;
+  }
+  const double t = r.Number("tolerance_mm");
+  if (!(t > 0))
+  {
+    r.Fail(r.Field("tolerance_mm"), "must be positive (mm: how far the built fiducial may lie from its curve)");
+  }
+  return t;
+}
+
 std::vector<Fiducial>
 ParseFiducials(Reader & top, const std::string & source)
 {
@@ -331,8 +347,9 @@ ParseFiducials(Reader & top, const std::string & source)
     Reader            r(list[i], source, "fiducials[" + std::to_string(i) + "]");
     const std::string fname = r.String("name");
     FiducialCurve     curve = ParseCurve(r);
+    const double      tolerance = Tolerance(r);
     r.RefuseUnread();
-    fiducials.push_back({ fname, curve });
+    fiducials.push_back({ fname, curve, tolerance });
   }
   return fiducials;
 }
@@ -346,9 +363,14 @@ ParsePattern(const std::string & jsonText, const std::string & source)
   CheckFormat(top);
   const std::string     name = top.String("name");
   const double          tube = top.Number("tube_diameter_mm");
+  const double          tolerance = Tolerance(top);
   std::vector<Fiducial> fiducials = ParseFiducials(top, source);
   top.RefuseUnread();
   FiducialPattern pattern(name, tube, std::move(fiducials));
+  if (tolerance > 0)
+  {
+    pattern.SetTolerance(tolerance);
+  }
   pattern.Validate(source);
   return pattern;
 }
@@ -374,8 +396,12 @@ PatternToJson(const FiducialPattern & pattern)
   std::ostringstream out;
   out << "{\n  \"format\": \"" << FormatName << "\",\n  \"version\": " << FormatVersion
       << ",\n  \"name\": " << Ordered(pattern.GetName()).dump()
-      << ",\n  \"units\": \"mm\",\n  \"tube_diameter_mm\": " << Ordered(pattern.GetTubeDiameter()).dump()
-      << ",\n  \"fiducials\": [";
+      << ",\n  \"units\": \"mm\",\n  \"tube_diameter_mm\": " << Ordered(pattern.GetTubeDiameter()).dump();
+  if (pattern.GetTolerance() != FiducialPattern::DefaultTolerance)
+  {
+    out << ",\n  \"tolerance_mm\": " << Ordered(pattern.GetTolerance()).dump();
+  }
+  out << ",\n  \"fiducials\": [";
   const char * separator = "\n    ";
   for (const Fiducial & f : pattern.GetFiducials())
   {
@@ -401,6 +427,10 @@ PatternToJson(const FiducialPattern & pattern)
       j["handedness"] = c.GetHandedness() == FiducialCurve::Handedness::Left ? "left" : "right";
     }
     j["range"] = Ordered::array({ c.GetS0(), c.GetS1() });
+    if (f.tolerance > 0)
+    {
+      j["tolerance_mm"] = f.tolerance;
+    }
     out << separator << j.dump(); // one fiducial a line
     separator = ",\n    ";
   }

@@ -186,24 +186,76 @@ AddVerdict(Json & report, const PoseResult & result)
                                         { "tracks_unexplained", v.tracksUnexplained },
                                         { "explains_frame", v.explainsFrame },
                                         { "log10_false_alarms", NumberOrNull(v.log10FalseAlarms) },
-                                        { "significant", v.significant } };
+                                        { "significant", v.significant },
+                                        { "within_tolerance", v.withinTolerance },
+                                        { "split_consistent", v.splitConsistent },
+                                        { "warnings", v.warnings } };
   const ScaleCheck & c = result.scale;
-  report["scale_check"] = !c.estimated
-                            ? Json(nullptr)
-                            : Json{ { "scale", c.scale },
-                                    { "sigma", c.sigma },
-                                    { "in_plane", c.separate ? Json(c.inPlane) : Json(nullptr) },
-                                    { "in_plane_sigma", c.separate ? Json(c.inPlaneSigma) : Json(nullptr) },
-                                    { "through_plane", c.separate ? Json(c.throughPlane) : Json(nullptr) },
-                                    { "through_plane_sigma", c.separate ? Json(c.throughPlaneSigma) : Json(nullptr) },
-                                    { "tolerance", c.tolerance },
-                                    { "warning", c.warning },
-                                    { "message", c.message } };
+  report["scale_check"] =
+    !c.estimated ? Json(nullptr)
+                 : Json{ { "scale", c.scale },
+                         { "sigma", c.sigma },
+                         { "in_plane", c.separate ? Json(c.inPlane) : Json(nullptr) },
+                         { "in_plane_sigma", c.separate ? Json(c.inPlaneSigma) : Json(nullptr) },
+                         { "through_plane", c.separate ? Json(c.throughPlane) : Json(nullptr) },
+                         { "through_plane_sigma", c.separate ? Json(c.throughPlaneSigma) : Json(nullptr) },
+                         { "tolerance", c.tolerance },
+                         { "fitted_rms_mm", c.fittedRms },
+                         { "judged_in_mm", c.inMillimetres },
+                         { "box_effect_mm", c.boxEffect },
+                         { "in_plane_effect_mm", c.separate ? Json(c.inPlaneEffect) : Json(nullptr) },
+                         { "through_plane_effect_mm", c.separate ? Json(c.throughPlaneEffect) : Json(nullptr) },
+                         { "reference_tre_mm", c.referenceTRE },
+                         { "warning", c.warning },
+                         { "message", c.message } };
   const SearchSummary & s = result.search;
   report["search"] = { { "hypotheses", s.hypotheses }, { "budget", s.budget },
                        { "seconds", s.seconds },       { "budget_spent", s.budgetSpent },
                        { "spent", s.spent },           { "tracks", s.tracks },
                        { "seed_slices", s.seeds },     { "across_slices", s.acrossSlices } };
+}
+
+// The residual's noise and model error (cfrErrorModel.h) and the split test (cfrSplitTest.h).
+void
+AddErrorModel(Json & report, const PoseResult & result)
+{
+  const ModelError & m = result.errorModel;
+  report["error_model"] = !m.estimated ? Json(nullptr)
+                                       : Json{ { "noise_sigma_mm", m.noiseSigma },
+                                               { "noise_source", m.noiseSource },
+                                               { "track_differences", m.tracks.differences },
+                                               { "residual_rms_mm", m.residualRms },
+                                               { "systematic_rms_mm", m.systematicRms },
+                                               { "offset_sigma_mm", m.offsetSigma },
+                                               { "trend_sigma", m.trendSigma },
+                                               { "fiducials_fitted", m.fiducials },
+                                               { "noise_explains_residual", m.noiseExplainsResidual },
+                                               { "tolerance_rms_mm", m.toleranceRms },
+                                               { "tolerance_chi_square", m.toleranceChiSquare },
+                                               { "tolerance_dof", m.toleranceDof },
+                                               { "tolerance_bound", m.toleranceBound },
+                                               { "within_tolerance", m.withinTolerance },
+                                               { "noise_tre_mm", m.noiseTRE },
+                                               { "model_tre_mm", m.modelTRE } };
+  const SplitTest & t = result.split;
+  Json              splits = Json::array();
+  for (const SplitHalves & h : t.splits)
+  {
+    splits.push_back({ { "halves", h.name },
+                       { "computed", h.computed },
+                       { "points", { h.points[0], h.points[1] } },
+                       { "ratio", h.computed ? Json(h.ratio) : Json(nullptr) },
+                       { "white_noise_ratio", h.computed ? Json(h.whiteRatio) : Json(nullptr) },
+                       { "box_difference_mm", h.computed ? Json(h.boxDifference) : Json(nullptr) } });
+  }
+  report["split_test"] = !t.computed ? Json(nullptr)
+                                     : Json{ { "limit", SplitTest::Limit },
+                                             { "max_ratio", t.maxRatio },
+                                             { "max_white_noise_ratio", t.maxWhiteRatio },
+                                             { "max_box_difference_mm", t.maxBoxDifference },
+                                             { "warning", t.warning },
+                                             { "splits", splits },
+                                             { "message", t.message } };
 }
 
 // One slice: its plane, its points with their labels and residuals, its fit.
@@ -355,6 +407,7 @@ RegistrationReportToJson(const FiducialPattern & pattern, const std::vector<Slic
   AddTransforms(report, result, context);
   AddFit(report, result, context);
   AddVerdict(report, result);
+  AddErrorModel(report, result);
   AddSlices(report, pattern, slices, result, context);
   AddTargets(report, result, context);
   AddAlternativesAndOutputs(report, result, context);
@@ -381,6 +434,32 @@ DescribeRigidTransform(const RigidTransform & transform)
   return out.str();
 }
 
+namespace
+{
+// The verdict's line and each of its warnings.
+void
+VerdictLines(const PoseResult & result, std::ostringstream & out)
+{
+  if (result.verdict.judged)
+  {
+    const Verdict & v = result.verdict;
+    out << "\n  verdict   " << (v.Passed() ? "passed" : "failed") << ": residual chi2 " << std::setprecision(1)
+        << v.residualChiSquare << " of at most " << v.residualBound << " (sigma " << std::setprecision(3)
+        << v.expectedSigma << " mm, " << v.expectedSigmaSource << "), " << v.crossingsFound << " of "
+        << v.crossingsPredicted << " predicted crossings found, false alarms 10^" << std::setprecision(1)
+        << v.log10FalseAlarms << std::setprecision(3);
+  }
+  for (const std::string & w : result.verdict.warnings)
+  {
+    out << "\n  WARNING   " << w;
+  }
+  if (result.scale.warning && !result.verdict.judged)
+  {
+    out << "\n  WARNING   " << result.scale.message;
+  }
+}
+} // namespace
+
 std::string
 RegistrationSummary(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices,
                     const PoseResult & result, const RegistrationContext & context)
@@ -399,19 +478,7 @@ RegistrationSummary(const FiducialPattern & pattern, const std::vector<SliceObse
   out << "\n  pattern   " << pattern.GetName() << ", " << pattern.size() << " fiducials";
   out << "\n  slices    " << counts.slicesUsed << " of " << counts.slicesFound << " used, " << counts.pointsUsed
       << " of " << counts.pointsFound << " points";
-  if (result.verdict.judged)
-  {
-    const Verdict & v = result.verdict;
-    out << "\n  verdict   " << (v.Passed() ? "passed" : "failed") << ": residual chi2 " << std::setprecision(1)
-        << v.residualChiSquare << " of at most " << v.residualBound << " (sigma " << std::setprecision(3)
-        << v.expectedSigma << " mm, " << v.expectedSigmaSource << "), " << v.crossingsFound << " of "
-        << v.crossingsPredicted << " predicted crossings found, false alarms 10^" << std::setprecision(1)
-        << v.log10FalseAlarms << std::setprecision(3);
-  }
-  if (result.scale.warning)
-  {
-    out << "\n  WARNING   " << result.scale.message;
-  }
+  VerdictLines(result, out);
   if (result.Succeeded())
   {
     out << "\n  residual  RMS " << result.rmsResidual << " mm";

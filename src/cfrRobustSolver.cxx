@@ -9,6 +9,7 @@
 #include "cfrRobustResult.h"
 #include "cfrRobustSearch.h"
 #include "cfrRobustTwins.h"
+#include "cfrPoseAssessment.h"
 #include "cfrScaleCheck.h"
 
 #include <string>
@@ -77,12 +78,15 @@ ReportWinner(const SearchData & s, const SearchBudget & budget, const Ranking & 
                      result.status != PoseStatus::BudgetSpent;
   if (posed)
   {
-    result.scale = CheckScale(s.pattern,
-                              s.slices,
-                              result.deviceFromImage,
-                              ranking.explanations.front().points,
-                              s.options.noiseSigma,
-                              s.options.scaleTolerance);
+    const robust::Explanation & best = ranking.explanations.front();
+    AssessPose(s.pattern,
+               s.slices,
+               best.points,
+               best.refinement.residuals,
+               EstimateTrackNoise(s.slices, s.tracks),
+               best.sigma,
+               s.options,
+               result);
   }
   return result;
 }

@@ -6,6 +6,7 @@
 
 #include ITK_EIGEN(Eigenvalues)
 
+#include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <set>
@@ -141,7 +142,7 @@ Invert(const MatrixX & information, MatrixX & inverse)
 bool
 FitScale(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices, const ScaleFrame & f,
          RigidTransform pose, const std::vector<LabelledPoint> & points, double sigma, bool separate,
-         Eigen::Vector2d & scales, Eigen::Vector2d & sd)
+         Eigen::Vector2d & scales, Eigen::Vector2d & sd, double * fittedRms = nullptr)
 {
   const int k = separate ? 2 : 1;
   scales = Eigen::Vector2d(1, 1);
@@ -175,6 +176,10 @@ FitScale(const FiducialPattern & pattern, const std::vector<SliceObservation> & 
     return false;
   }
   const double variance = sigma > 0 ? sigma * sigma : r.squaredNorm() / dof;
+  if (fittedRms)
+  {
+    *fittedRms = std::sqrt(2 * r.squaredNorm() / r.size()); // per point, as the rigid fit's rms
+  }
   sd = separate ? Eigen::Vector2d(std::sqrt(variance * inverse(6, 6)), std::sqrt(variance * inverse(7, 7)))
                 : Eigen::Vector2d::Constant(std::sqrt(variance * inverse(6, 6)));
   return true;
@@ -209,7 +214,7 @@ CheckScale(const FiducialPattern & pattern, const std::vector<SliceObservation> 
   }
   const ScaleFrame f = MakeFrame(slices, points);
   Eigen::Vector2d  s, sd;
-  if (!FitScale(pattern, slices, f, deviceFromImage, points, sigma, false, s, sd))
+  if (!FitScale(pattern, slices, f, deviceFromImage, points, sigma, false, s, sd, &check.fittedRms))
   {
     check.message = "not estimated: the points do not fix a scale";
     return check;
@@ -256,6 +261,84 @@ CheckScale(const FiducialPattern & pattern, const std::vector<SliceObservation> 
   }
   check.message = out.str();
   return check;
+}
+
+namespace
+{
+double
+MostOf(const std::vector<double> & x)
+{
+  return x.empty() ? 0.0 : *std::max_element(x.begin(), x.end());
+}
+
+std::string
+Millimetres(double x)
+{
+  std::ostringstream out;
+  out << std::setprecision(2) << std::fixed << x << " mm";
+  return out.str();
+}
+
+// The warning's text: which scale, by how much, what it moves, and what to check.
+std::string
+ScaleWarning(const ScaleCheck & c, bool inPlane, bool through)
+{
+  std::ostringstream out;
+  out << ": the image shows the frame ";
+  if (inPlane || through)
+  {
+    out << (inPlane ? Percent(c.inPlane) + " in-plane" : "") << (inPlane && through ? " and " : "")
+        << (through ? Percent(c.throughPlane) + " through-plane" : "");
+  }
+  else
+  {
+    out << Percent(c.scale);
+  }
+  const double moved =
+    inPlane || through ? std::max(inPlane ? c.inPlaneEffect : 0.0, through ? c.throughPlaneEffect : 0.0) : c.boxEffect;
+  out << " than it is, which moves the frame's box by up to " << Millimetres(moved) << " (predicted TRE there "
+      << Millimetres(c.referenceTRE) << "): check the scanner's calibration / the slice positions"
+      << (inPlane && !through   ? " (the pixel spacing is in question)"
+          : through && !inPlane ? " (the slice spacing is in question)"
+                                : "")
+      << ", or the pattern's dimensions";
+  return out.str();
+}
+} // namespace
+
+void
+JudgeScaleInMillimetres(ScaleCheck & check, const FiducialPattern & pattern,
+                        const std::vector<SliceObservation> & slices, const RigidTransform & deviceFromImage,
+                        const std::vector<LabelledPoint> & points, const std::vector<Vector3> & where,
+                        double referenceTRE)
+{
+  if (!check.estimated)
+  {
+    return;
+  }
+  check.inMillimetres = true;
+  check.referenceTRE = referenceTRE;
+  const double d = std::abs(check.scale - 1);
+  check.boxEffect = MostOf(CalibrationTargetError(pattern, slices, deviceFromImage, points, where, d, d));
+  if (check.separate)
+  {
+    check.inPlaneEffect =
+      MostOf(CalibrationTargetError(pattern, slices, deviceFromImage, points, where, std::abs(check.inPlane - 1), 0.0));
+    check.throughPlaneEffect = MostOf(
+      CalibrationTargetError(pattern, slices, deviceFromImage, points, where, 0.0, std::abs(check.throughPlane - 1)));
+  }
+  const bool isotropic = Departs(check.scale, check.sigma, 0.0) && check.boxEffect > referenceTRE;
+  const bool inPlane =
+    check.separate && Departs(check.inPlane, check.inPlaneSigma, 0.0) && check.inPlaneEffect > referenceTRE;
+  const bool through = check.separate && Departs(check.throughPlane, check.throughPlaneSigma, 0.0) &&
+                       check.throughPlaneEffect > referenceTRE;
+  check.warning = isotropic || inPlane || through;
+  const std::size_t cut = check.message.find(": the image shows");
+  check.message = check.message.substr(0, cut);
+  if (check.warning)
+  {
+    check.message += ScaleWarning(check, inPlane, through);
+  }
 }
 
 std::vector<double>

@@ -19,6 +19,7 @@ add_executable(CurveFiducialCoreTests
   cfrSearchTest.cxx
   cfrVerdictTest.cxx
   cfrScaleCheckTest.cxx
+  cfrErrorModelTest.cxx
   cfrRankSelectionTest.cxx
   )
 target_link_libraries(CurveFiducialCoreTests PRIVATE CurveFiducialCore GTest::gtest_main nlohmann_json::nlohmann_json)
