@@ -49,7 +49,8 @@ EstimateTrackNoise(const std::vector<SliceObservation> & slices, const std::vect
  * (E|â_f|² = 2τ_a² + 2σ²/n_f, E|ĝ_f|² = 2τ_g² + 2σ²/S_f; scaled by 4F / (4F − 6) as the pose
  * absorbs six of the 4F structured directions), and propagated to the pose as the CRLB
  * propagates noise: Σ_model = Σ_f τ_a² (A Z_f)(A Z_f)ᵀ + τ_g² (A Z'_f)(A Z'_f)ᵀ, A = (JᵀJ)⁻¹Jᵀ,
- * Z_f the rows of f's points, Z'_f the same weighted by s − s̄_f.
+ * Z_f the rows of f's points, Z'_f the same weighted by s − s̄_f. The random part is the
+ * larger of the tracks' noise and the residual the offsets and trends leave (randomSigma).
  *
  * The residual test: Σ |r|² / (σ² + τ²) against the χ² quantile with 2N − 6 degrees of
  * freedom, σ the noise and τ the pattern's tolerance per point's fiducial: a frame and scanner
@@ -67,6 +68,14 @@ struct ModelError
   double        trendSigma = 0.0;    ///< τ_g, mm per axis per unit of the fiducial's parameter
   double        systematicRms = 0.0; ///< mm per axis: the residual's part the offsets and trends explain
   int           fiducials = 0;       ///< fiducials with ≥ 3 points (the offsets and trends fitted)
+  /** mm per axis: the residual left by the offsets and trends, over its degrees of freedom
+   * (2N − 6 − 4F): random error the tracks cannot see (it varies smoothly from slice to slice,
+   * as a partial-volume bias does, and the third differences filter it out). */
+  double unstructuredSigma = 0.0;
+  /** mm per axis: the random part the predictions use, the larger of noiseSigma and
+   * unstructuredSigma (a noise estimate that misses part of the random error must not shrink
+   * the error bar). */
+  double randomSigma = 0.0;
 
   /** The residual against noise alone (an F test of the fit's variance against the tracks'):
    * false when the model's error shows beyond the noise. */
@@ -79,7 +88,7 @@ struct ModelError
   bool   withinTolerance = true; ///< the residual is noise plus the pattern's tolerance
 
   bool                hasCovariance = false;
-  Matrix6             noiseCovariance = Matrix6::Zero(); ///< σ² (JᵀJ)⁻¹
+  Matrix6             noiseCovariance = Matrix6::Zero(); ///< randomSigma² (JᵀJ)⁻¹
   Matrix6             modelCovariance = Matrix6::Zero(); ///< Σ_model
   std::vector<double> noiseTRE;                          ///< per target (mm)
   std::vector<double> modelTRE;                          ///< per target (mm)

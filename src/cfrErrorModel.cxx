@@ -94,7 +94,7 @@ FitFiducials(std::size_t fiducials, const std::vector<LabelledPoint> & points, c
 
 // τ_a and τ_g from the fits beyond what noise σ gives them, with the structured fit's `systematic` rms.
 void
-RandomEffects(const std::vector<FiducialFit> & fit, double sigma, int points, ModelError & m)
+RandomEffects(const std::vector<FiducialFit> & fit, double sigma, int points, double sumSquares, ModelError & m)
 {
   double offsets = 0.0, trends = 0.0, explained = 0.0;
   int    used = 0, trended = 0;
@@ -118,6 +118,9 @@ RandomEffects(const std::vector<FiducialFit> & fit, double sigma, int points, Mo
   m.offsetSigma = used ? std::sqrt(std::max(0.0, absorbed * offsets / (2 * used))) : 0.0;
   m.trendSigma = trended ? std::sqrt(std::max(0.0, absorbed * trends / (2 * trended))) : 0.0;
   m.systematicRms = points ? std::sqrt(explained / (2 * points)) : 0.0;
+  const int rest = 2 * points - 6 - 2 * used - 2 * trended;
+  m.unstructuredSigma = rest > 0 ? std::sqrt(std::max(0.0, sumSquares - explained) / rest) : 0.0;
+  m.randomSigma = std::max(m.noiseSigma, m.unstructuredSigma);
 }
 
 // The residual against noise alone (F) and against noise plus the pattern's tolerance (χ²).
@@ -226,7 +229,7 @@ ModelTerms
 TermsOf(const ModelError & model, const FiducialPattern & pattern, const std::vector<LabelledPoint> & points)
 {
   ModelTerms terms;
-  terms.noiseSigma = model.noiseSigma;
+  terms.noiseSigma = model.randomSigma;
   terms.offsetSigma = model.offsetSigma;
   terms.trendSigma = model.trendSigma;
   std::vector<int> n(pattern.size(), 0);
@@ -280,7 +283,13 @@ EstimateModelError(const FiducialPattern & pattern, const std::vector<SliceObser
     return m;
   }
   m.estimated = true;
-  RandomEffects(FitFiducials(pattern.size(), points, s, residuals), m.noiseSigma, static_cast<int>(points.size()), m);
+  double sumSquares = 0.0;
+  for (const Vector2 & r : residuals)
+  {
+    sumSquares += r.squaredNorm();
+  }
+  RandomEffects(
+    FitFiducials(pattern.size(), points, s, residuals), m.noiseSigma, static_cast<int>(points.size()), sumSquares, m);
   TestResidual(pattern, points, residuals, falseRejection, m);
   std::vector<LabelledPoint> at = points; // with their crossing parameters at this pose
   for (std::size_t i = 0; i < at.size(); ++i)
@@ -289,12 +298,12 @@ EstimateModelError(const FiducialPattern & pattern, const std::vector<SliceObser
   }
   MatrixX J;
   if (!StackedJacobian(pattern, slices, deviceFromImage, at, J) ||
-      !CovarianceFromInformation(J.transpose() * J, m.noiseSigma, m.noiseCovariance))
+      !CovarianceFromInformation(J.transpose() * J, m.randomSigma, m.noiseCovariance))
   {
     return m;
   }
   m.hasCovariance = true;
-  const MatrixX A = (m.noiseCovariance / (m.noiseSigma * m.noiseSigma)) * J.transpose();
+  const MatrixX A = (m.noiseCovariance / (m.randomSigma * m.randomSigma)) * J.transpose();
   const MatrixX M = ModelResponse(A, at, TermsOf(m, pattern, at), pattern.size());
   m.modelCovariance = M * M.transpose();
   for (const Vector3 & x : targets)

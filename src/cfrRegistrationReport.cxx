@@ -226,6 +226,8 @@ AddErrorModel(Json & report, const PoseResult & result)
                                                { "track_differences", m.tracks.differences },
                                                { "residual_rms_mm", m.residualRms },
                                                { "systematic_rms_mm", m.systematicRms },
+                                               { "unstructured_sigma_mm", m.unstructuredSigma },
+                                               { "random_sigma_mm", m.randomSigma },
                                                { "offset_sigma_mm", m.offsetSigma },
                                                { "trend_sigma", m.trendSigma },
                                                { "fiducials_fitted", m.fiducials },

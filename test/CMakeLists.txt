@@ -83,6 +83,7 @@ add_executable(CurveFiducialITKTests
   itkOpenIGTLinkTransformSenderTest.cxx
   itkSpatialRegistrationObjectWriterTest.cxx
   itkZFrameZ003AxesTest.cxx
+  itkErrorModelTest.cxx
   )
 target_link_libraries(CurveFiducialITKTests PRIVATE CurveFiducialRegistration CurveFiducialOpenIGTLink GTest::gtest_main
   nlohmann_json::nlohmann_json ${CFR_OPENIGTLINK_LIBRARY})
