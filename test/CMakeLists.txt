@@ -19,6 +19,7 @@ add_executable(CurveFiducialCoreTests
   cfrSearchTest.cxx
   cfrVerdictTest.cxx
   cfrScaleCheckTest.cxx
+  cfrErrorModelTest.cxx
   cfrRankSelectionTest.cxx
   )
 target_link_libraries(CurveFiducialCoreTests PRIVATE CurveFiducialCore GTest::gtest_main nlohmann_json::nlohmann_json)
@@ -85,6 +86,7 @@ add_executable(CurveFiducialITKTests
   itkOpenIGTLinkTransformSenderTest.cxx
   itkSpatialRegistrationObjectWriterTest.cxx
   itkZFrameZ003AxesTest.cxx
+  itkErrorModelTest.cxx
   )
 target_link_libraries(CurveFiducialITKTests PRIVATE CurveFiducialRegistration CurveFiducialOpenIGTLink GTest::gtest_main
   nlohmann_json::nlohmann_json ${CFR_OPENIGTLINK_LIBRARY})
