@@ -15,7 +15,7 @@ namespace itk
 enum class CurveFiducialInputKindEnum
 {
   Missing,        ///< nothing at the path
-  DicomDirectory, ///< a directory: its DICOM series
+  DicomDirectory, ///< a directory (its series, in subfolders too) or a DICOMDIR (its files' series)
   DicomFile,      ///< a DICOM Part 10 file ("DICM" after the 128-byte preamble), whatever its name
   Volume          ///< any other file: a volume file, its reader chosen by its extension
 };

@@ -80,6 +80,10 @@ struct DicomSliceHeader
     cfr::Vector3::UnitX(); ///< Image Orientation Patient (0020,0037): along a row (column index grows)
   cfr::Vector3 columnDirection = cfr::Vector3::UnitY(); ///< … along a column (row index grows); both orthonormalised
 
+  unsigned frameNumber = 0; ///< of a multi-frame file (Enhanced CT/MR): this header's frame, 1 …; 0: one slice a file
+  std::string           stack; ///< of a multi-frame file with several stacks: this frame's (itkDicomEnhancedImage.h)
+  std::vector<unsigned> dimensionIndex; ///< Dimension Index Values (0020,9157) of the frame
+
   std::uint64_t pixelDataLength = 0; ///< declared (native) or the fragments' total (compressed)
   bool          encapsulated = false;
 
@@ -108,6 +112,13 @@ struct DicomSliceHeader
   /** Rows × Columns × Samples × Frames × Bits Allocated / 8. */
   std::uint64_t
   DeclaredPixelBytes() const;
+  /** The series it is listed and chosen as: the Series Instance UID, and "#stack" for a stack
+   * of a multi-frame file holding several. */
+  std::string
+  SeriesKey() const
+  {
+    return stack.empty() ? seriesInstanceUID : seriesInstanceUID + "#" + stack;
+  }
   /** The slice's plane: origin at its Image Position Patient, u along a row, v along a column. */
   cfr::ImagePlane
   Plane() const;

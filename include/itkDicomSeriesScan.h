@@ -34,21 +34,23 @@ public:
  */
 struct DicomSeriesSummary
 {
-  std::string uid;         ///< Series Instance UID (0020,000E)
+  std::string uid;         ///< Series Instance UID (0020,000E), "#stack" added for a stack of a multi-frame file
   std::string description; ///< Series Description (0008,103E)
   std::string modality;    ///< Modality (0008,0060)
   std::size_t numberOfFiles = 0;
+  std::size_t numberOfFrames = 0; ///< of its multi-frame files (0: one slice a file)
 };
 
 /** \class DicomDirectoryScan
- * \brief Every file of a directory (not recursive) with its checked header: the one pass over a
- * DICOM directory. The series, the files of each and their geometry all come from it.
+ * \brief Every file of a DICOM input (ListDicomInputFiles: a directory and its subfolders, or a
+ * DICOMDIR's files) with its checked header, a multi-frame file as one header per frame: the one
+ * pass over the input. The series, the files of each and their geometry all come from it.
  * \ingroup CurveFiducialRegistration
  */
 struct DicomDirectoryScan
 {
   std::string                   directory;
-  std::vector<DicomSliceHeader> files; ///< every regular file, sorted by name
+  std::vector<DicomSliceHeader> files; ///< every regular file, sorted by path (a multi-frame file: its frames)
 
   /** The image series (CT, MR, PET slices, damaged or not), in the order of their first file. */
   std::vector<DicomSeriesSummary>
@@ -59,8 +61,9 @@ struct DicomDirectoryScan
   FilesOutsideSeries() const;
 };
 
-/** Scan a directory: ReadDicomSliceHeader on each regular file (symbolic links followed; other
- * entries skipped). Throws DicomInputRefused when `directory` is not a readable directory. */
+/** Scan a DICOM input: ReadDicomSliceHeaders on the files ListDicomInputFiles gives for it (a
+ * directory and its subfolders, a DICOMDIR's files, or one file). Throws DicomInputRefused when
+ * `directory` is neither a readable directory nor a file. */
 DicomDirectoryScan
 ScanDicomDirectory(const std::string & directory);
 
@@ -112,8 +115,9 @@ DicomSeriesSlices
 CheckDicomSeries(const std::vector<DicomSliceHeader> & files, const std::string & uid,
                  const DicomReadLimits & limits = {});
 
-/** The files of `uid` in a scan, through CheckDicomSeries; the files outside every series are
- * added to the warnings. Throws DicomInputRefused if the scan holds no such series. */
+/** The files of `uid` (a series' SeriesKey: its UID, "#stack" for one stack of several) in a scan, through
+ * CheckDicomSeries; the files outside every series are added to the warnings. Throws DicomInputRefused if the scan
+ * holds no such series. */
 DicomSeriesSlices
 SelectDicomSeries(const DicomDirectoryScan & scan, const std::string & uid, const DicomReadLimits & limits = {});
 

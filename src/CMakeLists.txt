@@ -56,6 +56,8 @@ set(CurveFiducialRegistration_SRCS
   itkDicomGdcmProbe.cxx
   itkDicomHeaderCheck.cxx
   itkDicomSeriesScan.cxx
+  itkDicomEnhancedImage.cxx
+  itkDicomStudyFolder.cxx
   itkDicomSeriesPixels.cxx
   itkDicomSeriesVolumeKeeper.cxx
   itkSliceGeometry.cxx

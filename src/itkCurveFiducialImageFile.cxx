@@ -10,6 +10,7 @@
 #include "itkCurveFiducialPixelTypes.h"
 #include "itkDicomSeriesChoiceNeeded.h"
 #include "itkDicomSeriesPixels.h"
+#include "itkDicomStudyFolder.h"
 #include "itkGDCMImageIO.h"
 #include "itkImageFileReader.h"
 #include "itkImageFileWriter.h"
@@ -73,6 +74,29 @@ EndsWith(const std::string & s, const std::string & tail)
          });
 }
 
+// A Series Instance UID given without "#stack" for a file of stacks: its only stack, else the list.
+std::string
+ChooseStack(const std::vector<DicomSeriesInfo> & series, const std::string & seriesUID, const std::string & path)
+{
+  std::vector<DicomSeriesInfo> stacks;
+  for (const DicomSeriesInfo & s : series)
+  {
+    if (s.uid.rfind(seriesUID + "#", 0) == 0)
+    {
+      stacks.push_back(s);
+    }
+  }
+  if (stacks.size() > 1)
+  {
+    throw DicomSeriesChoiceNeeded(__FILE__,
+                                  __LINE__,
+                                  "the series " + seriesUID + " in \"" + path + "\" holds " +
+                                    std::to_string(stacks.size()) + " stacks, never mixed; choose one as UID#stack:\n" +
+                                    DescribeDicomSeries(stacks));
+  }
+  return stacks.empty() ? std::string() : stacks.front().uid;
+}
+
 // The series of a scanned directory to read: the one asked for, or the only one.
 std::string
 ChooseSeries(const DicomDirectoryScan & scan, const std::string & seriesUID)
@@ -100,6 +124,10 @@ ChooseSeries(const DicomDirectoryScan & scan, const std::string & seriesUID)
                                       DescribeDicomSeries(series));
     }
     return series.front().uid;
+  }
+  if (const std::string stack = ChooseStack(series, seriesUID, path); !stack.empty())
+  {
+    return stack;
   }
   if (std::none_of(series.begin(), series.end(), [&](const DicomSeriesInfo & s) { return s.uid == seriesUID; }))
   {
@@ -184,9 +212,15 @@ StreamDicomSlices(const DicomSeriesSlices & series, const std::string & what, Di
 // A DICOM file's header checked: a series of one (its plane from Image Position/Orientation
 // Patient, its third spacing GDCM's).
 DicomSeriesSlices
-CheckDicomFile(const std::string & path)
+CheckDicomFile(const std::string & path, const std::string & seriesUID)
 {
-  const DicomSliceHeader header = ReadDicomSliceHeader(path);
+  const std::vector<DicomSliceHeader> headers = ReadDicomSliceHeaders({ path });
+  const DicomSliceHeader &            header = headers.front();
+  if (header.frameNumber > 0)
+  {
+    const DicomDirectoryScan scan{ path, headers }; // a multi-frame file: its frames, its stacks chosen as series
+    return SelectDicomSeries(scan, ChooseSeries(scan, seriesUID));
+  }
   if (!header.Usable())
   {
     throw DicomInputRefused(header.FirstFault());
@@ -208,7 +242,7 @@ CheckDicomInput(const std::string & path, CurveFiducialInputKindEnum kind, const
 {
   if (kind == CurveFiducialInputKindEnum::DicomFile)
   {
-    return { CheckDicomFile(path), "the DICOM file \"" + path + "\"" };
+    return { CheckDicomFile(path, seriesUID), "the DICOM file \"" + path + "\"" };
   }
   const DicomDirectoryScan scan = ScanDicomDirectory(path); // the one pass over the directory
   const std::string        uid = ChooseSeries(scan, seriesUID);
@@ -327,8 +361,9 @@ DescribeDicomSeries(const std::vector<DicomSeriesInfo> & series)
   std::ostringstream os;
   for (const DicomSeriesInfo & s : series)
   {
+    const std::string frames = s.numberOfFrames > 0 ? ", " + std::to_string(s.numberOfFrames) + " frames" : "";
     os << "  " << s.uid << "  (" << (s.modality.empty() ? "?" : s.modality) << ", " << s.numberOfFiles << " files"
-       << (s.description.empty() ? "" : ", \"" + s.description + "\"") << ")\n";
+       << frames << (s.description.empty() ? "" : ", \"" + s.description + "\"") << ")\n";
   }
   return os.str();
 }

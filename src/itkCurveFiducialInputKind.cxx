@@ -5,6 +5,7 @@
 #include "itkCurveFiducialInputKind.h"
 
 #include "cfrEnumNames.h"
+#include "itkDicomStudyFolder.h"
 
 #include <filesystem>
 #include <fstream>
@@ -37,7 +38,7 @@ CurveFiducialInputKindOf(const std::string & path)
   {
     return CurveFiducialInputKindEnum::Missing;
   }
-  if (std::filesystem::is_directory(path, ec))
+  if (std::filesystem::is_directory(path, ec) || IsDicomDirFile(path)) // a DICOMDIR stands for its folder
   {
     return CurveFiducialInputKindEnum::DicomDirectory;
   }

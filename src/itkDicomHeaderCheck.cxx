@@ -4,6 +4,7 @@
  *=========================================================================*/
 #include "itkDicomHeaderCheck.h"
 
+#include "itkDicomEnhancedImage.h"
 #include "itkDicomGdcmProbe.h"
 
 #include "itkDicomFileStructure.h"
@@ -18,6 +19,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -39,12 +41,11 @@ constexpr double LargestPixelSpacing = 1000; // mm
 constexpr double CoordinateLimit = 1e6;      // mm, as for points files
 constexpr double RescaleLimit = 1e6;
 constexpr double OrientationTolerance = 1e-3;
+constexpr double MostFrames = 65535; // of one multi-frame file
 
 const char * const CtImage = "1.2.840.10008.5.1.4.1.1.2";
 const char * const MrImage = "1.2.840.10008.5.1.4.1.1.4";
 const char * const PetImage = "1.2.840.10008.5.1.4.1.1.128";
-const char * const EnhancedCtImage = "1.2.840.10008.5.1.4.1.1.2.1";
-const char * const EnhancedMrImage = "1.2.840.10008.5.1.4.1.1.4.1";
 
 std::string
 Trim(std::string s)
@@ -128,6 +129,12 @@ public:
       values.push_back(r.ec == std::errc() && r.ptr == end && begin != end ? v : std::nan(""));
     }
     return values;
+  }
+
+  const gdcm::DataSet &
+  DataSet() const
+  {
+    return m_DataSet;
   }
 
 private:
@@ -245,20 +252,13 @@ public:
       Fault(Effect::LeaveOut, "SOP Class UID (0008,0016)", "missing: not a DICOM image object");
       return;
     }
-    if (uid == EnhancedCtImage || uid == EnhancedMrImage)
-    {
-      Fault(Effect::LeaveOut,
-            "SOP Class UID (0008,0016)",
-            "an Enhanced (multi-frame) image, not read here; export the series as single-frame CT/MR slices");
-      return;
-    }
-    if (uid != CtImage && uid != MrImage && uid != PetImage)
+    if (uid != CtImage && uid != MrImage && uid != PetImage && !IsMultiFrameImageSopClass(uid))
     {
       gdcm::UIDs   known;
       const char * name = known.SetFromUID(uid.c_str()) ? known.GetName() : nullptr;
       Fault(Effect::LeaveOut,
             "SOP Class UID (0008,0016)",
-            uid + " (" + (name ? name : "unknown") + ") is not a CT, MR or PET image");
+            uid + " (" + (name ? name : "unknown") + ") is not a CT, MR or PET image (nor an Enhanced CT or MR)");
     }
   }
 
@@ -275,17 +275,34 @@ public:
     return v;
   }
 
-  void
-  CheckPixelModule(const Fields & f)
+  // Number of Frames: 1 … 65535 for an Enhanced image (its frames are slices), else absent or 1.
+  unsigned
+  CheckFrameCount(const Fields & f)
   {
     const std::vector<double> frames = f.Numbers(0x0028, 0x0008);
-    if (!frames.empty() && !(frames.size() == 1 && frames[0] == 1))
+    const bool                multiFrame = IsMultiFrameImageSopClass(m_Header.sopClassUID);
+    if (multiFrame &&
+        !(frames.size() == 1 && frames[0] >= 1 && frames[0] <= MostFrames && frames[0] == std::trunc(frames[0])))
+    {
+      Fault(Effect::LeaveOut,
+            "Number of Frames (0028,0008)",
+            "\"" + f.Text(0x0028, 0x0008) + "\": an Enhanced image needs 1 to 65535 frames");
+      return 1;
+    }
+    if (!multiFrame && !frames.empty() && !(frames.size() == 1 && frames[0] == 1))
     {
       Fault(Effect::LeaveOut,
             "Number of Frames (0028,0008)",
             "\"" + f.Text(0x0028, 0x0008) + "\": only single-frame slices are read");
     }
-    const auto samples = RequireUnsigned(f, 0x0002, "Samples per Pixel");
+    return multiFrame ? static_cast<unsigned>(frames[0]) : 1;
+  }
+
+  void
+  CheckPixelModule(const Fields & f)
+  {
+    const unsigned frames = this->CheckFrameCount(f);
+    const auto     samples = RequireUnsigned(f, 0x0002, "Samples per Pixel");
     if (samples && *samples != 1)
     {
       Fault(Effect::LeaveOut,
@@ -344,7 +361,7 @@ public:
     m_Header.rows = rows.value_or(0);
     m_Header.columns = columns.value_or(0);
     m_Header.samplesPerPixel = samples.value_or(0);
-    m_Header.numberOfFrames = 1;
+    m_Header.numberOfFrames = frames;
     m_Header.bitsAllocated = allocated.value_or(0);
     m_Header.bitsStored = stored.value_or(0);
     m_Header.highBit = high.value_or(0);
@@ -592,9 +609,10 @@ namespace
 // One file's header checked by our rules, with what GDCM's probe reads when every rule passed.
 struct CheckedHeader
 {
-  DicomSliceHeader header;
-  bool             toProbe = false;
-  GdcmProbeHeader  probe;
+  DicomSliceHeader              header;
+  bool                          toProbe = false;
+  GdcmProbeHeader               probe;
+  std::vector<DicomSliceHeader> frames; // of a multi-frame file (itkDicomEnhancedImage.h)
 };
 
 CheckedHeader
@@ -643,12 +661,37 @@ CheckSliceHeader(const std::string & file)
   check.RequireSeries();
   check.CheckPixelModule(fields);
   check.CheckPixelData(structure, buffer);
-  check.CheckRescale(fields);
-  check.CheckGeometry(fields);
+  if (IsMultiFrameImageSopClass(header.sopClassUID))
+  {
+    // Each frame's geometry and rescale are in its functional groups, checked per frame.
+    checked.frames = header.faults.empty() ? ReadMultiFrameHeaders(fields.DataSet(), header) : checked.frames;
+  }
+  else
+  {
+    check.CheckRescale(fields);
+    check.CheckGeometry(fields);
+  }
   // Last, on a slice every rule of ours passed: GDCM's own reading, where it may abort.
   checked.toProbe = header.faults.empty();
   checked.probe = { std::move(headerText), structure.explicitVR, structure.encapsulated };
   return checked;
+}
+
+// Each multi-frame file GDCM's probe passed becomes its frames; any other header stays one.
+std::vector<DicomSliceHeader>
+ExpandMultiFrameHeaders(std::vector<DicomSliceHeader> headers, std::vector<std::vector<DicomSliceHeader>> frames)
+{
+  std::vector<DicomSliceHeader> expanded;
+  for (std::size_t i = 0; i < headers.size(); ++i)
+  {
+    if (frames[i].empty() || !headers[i].faults.empty())
+    {
+      expanded.push_back(std::move(headers[i]));
+      continue;
+    }
+    std::move(frames[i].begin(), frames[i].end(), std::back_inserter(expanded));
+  }
+  return expanded;
 }
 
 // Headers held for one probe exchange at most: a series of ordinary headers goes in one.
@@ -658,11 +701,12 @@ constexpr std::size_t ProbeBatchBytes = 16u << 20;
 std::vector<DicomSliceHeader>
 ReadDicomSliceHeaders(const std::vector<std::string> & files)
 {
-  std::vector<DicomSliceHeader> headers;
-  std::vector<GdcmProbeHeader>  batch;
-  std::vector<std::size_t>      of; // the header each of the batch is
-  std::size_t                   bytes = 0;
-  const auto                    probe = [&] {
+  std::vector<DicomSliceHeader>              headers;
+  std::vector<std::vector<DicomSliceHeader>> frames; // of each header, when multi-frame
+  std::vector<GdcmProbeHeader>               batch;
+  std::vector<std::size_t>                   of; // the header each of the batch is
+  std::size_t                                bytes = 0;
+  const auto                                 probe = [&] {
     const std::vector<std::string> died = ProbeHeadersWithGdcm(batch);
     for (std::size_t i = 0; i < died.size(); ++i)
     {
@@ -680,6 +724,7 @@ ReadDicomSliceHeaders(const std::vector<std::string> & files)
   {
     CheckedHeader checked = CheckSliceHeader(file);
     headers.push_back(std::move(checked.header));
+    frames.push_back(std::move(checked.frames));
     if (checked.toProbe)
     {
       bytes += checked.probe.header.size();
@@ -692,7 +737,7 @@ ReadDicomSliceHeaders(const std::vector<std::string> & files)
     }
   }
   probe();
-  return headers;
+  return ExpandMultiFrameHeaders(std::move(headers), std::move(frames));
 }
 
 DicomSliceHeader

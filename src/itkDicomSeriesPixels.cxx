@@ -4,6 +4,8 @@
  *=========================================================================*/
 #include "itkDicomSeriesPixels.h"
 
+#include "itkDicomEnhancedImage.h"
+
 #include "itkFirstTouchMemory.h"
 #include "itkMetaDataObject.h"
 #include "itkMultiThreaderBase.h"
@@ -59,11 +61,37 @@ struct DecodedSlice
   gdcm::PixelFormat format;
   double            slope = 1, intercept = 0;
   const double *    origin = nullptr, *spacing = nullptr, *cosines = nullptr; // the reader's
+  double            frameGeometry[12] = {}; // a frame's origin, spacing, cosines: its header's
 };
 
+// A frame of a multi-frame file: its stored values from the file decoded once, its own rescale and plane.
 void
-Decode(const DicomSliceHeader & header, std::size_t pixels, gdcm::ImageReader & reader, DecodedSlice & slice)
+DecodeFrame(const DicomSliceHeader & header, DicomMultiFrameDecoder & frames, gdcm::ImageReader & reader,
+            DecodedSlice & slice)
 {
+  frames.CopyFrame(header, reader, slice.raw, slice.format);
+  slice.slope = header.rescaleSlope;
+  slice.intercept = header.rescaleIntercept;
+  double *     g = slice.frameGeometry;
+  const double thickness = header.sliceThickness > 0 ? header.sliceThickness : 1.0;
+  const double values[12] = { header.position.x(),        header.position.y(),        header.position.z(),
+                              header.columnSpacing,       header.rowSpacing,          thickness,
+                              header.rowDirection.x(),    header.rowDirection.y(),    header.rowDirection.z(),
+                              header.columnDirection.x(), header.columnDirection.y(), header.columnDirection.z() };
+  std::copy(values, values + 12, g);
+  slice.origin = g;
+  slice.spacing = g + 3;
+  slice.cosines = g + 6;
+}
+
+void
+Decode(const DicomSliceHeader & header, std::size_t pixels, gdcm::ImageReader & reader, DecodedSlice & slice,
+       DicomMultiFrameDecoder & frames)
+{
+  if (header.frameNumber > 0)
+  {
+    return DecodeFrame(header, frames, reader, slice);
+  }
   reader.SetFileName(header.file.c_str());
   bool read = false;
   try
@@ -436,7 +464,8 @@ struct StreamStart
 
 // The first and last files give the type, the dictionary and the grid, as ReadDicomSeriesPixels.
 StreamStart
-DecodeSeriesEnds(const DicomSeriesSlices & series, std::size_t pixels, const ImageRegion<3> & region)
+DecodeSeriesEnds(const DicomSeriesSlices & series, std::size_t pixels, const ImageRegion<3> & region,
+                 DicomMultiFrameDecoder & frames)
 {
   const std::size_t           n = series.slices.size();
   StreamStart                 start;
@@ -448,7 +477,7 @@ DecodeSeriesEnds(const DicomSeriesSlices & series, std::size_t pixels, const Ima
   ImageBase<3>::DirectionType direction;
   {
     gdcm::ImageReader reader;
-    Decode(series.slices.front(), pixels, reader, first->slice);
+    Decode(series.slices.front(), pixels, reader, first->slice, frames);
     CopyTextFields(reader.GetFile(), dictionary);
     origin = lastOrigin = OriginOf(first->slice);
     for (unsigned d = 0; d < 3; ++d)
@@ -461,7 +490,7 @@ DecodeSeriesEnds(const DicomSeriesSlices & series, std::size_t pixels, const Ima
   if (n > 1)
   {
     gdcm::ImageReader reader;
-    Decode(series.slices.back(), pixels, reader, last->slice);
+    Decode(series.slices.back(), pixels, reader, last->slice, frames);
     lastOrigin = OriginOf(last->slice);
     last->slice.origin = last->slice.spacing = last->slice.cosines = nullptr;
   }
@@ -490,8 +519,10 @@ ConsumeInKind(Kind kind, IndexValueType k, StreamBuffers & b, std::size_t pixels
 class StreamWorkers
 {
 public:
-  StreamWorkers(const DicomSeriesSlices & series, std::size_t pixels, Kind kind, DicomSeriesSliceConsumer & consumer)
+  StreamWorkers(const DicomSeriesSlices & series, std::size_t pixels, Kind kind, DicomSeriesSliceConsumer & consumer,
+                DicomMultiFrameDecoder & frames)
     : m_Series(series)
+    , m_Frames(frames)
     , m_Pixels(pixels)
     , m_Kind(kind)
     , m_Consumer(consumer)
@@ -517,7 +548,7 @@ public:
     try
     {
       gdcm::ImageReader reader; // one parse of the file: header and pixel data
-      Decode(m_Series.slices[k], m_Pixels, reader, b->slice);
+      Decode(m_Series.slices[k], m_Pixels, reader, b->slice, m_Frames);
       b->slice.origin = b->slice.spacing = b->slice.cosines = nullptr; // the reader's
       if (!ConsumeInKind(m_Kind, IndexValueType(k), *b, m_Pixels, m_Consumer))
       {
@@ -573,6 +604,7 @@ private:
   }
 
   const DicomSeriesSlices &                   m_Series;
+  DicomMultiFrameDecoder &                    m_Frames;
   std::size_t                                 m_Pixels;
   Kind                                        m_Kind;
   DicomSeriesSliceConsumer &                  m_Consumer;
@@ -587,10 +619,11 @@ private:
 ImageBase<3>::Pointer
 StreamDicomSeriesPixels(const DicomSeriesSlices & series, DicomSeriesSliceConsumer & consumer, Command * progress)
 {
-  const SeriesRead     read = StartSeriesRead(series, progress);
-  const std::size_t    n = series.slices.size(), pixels = read.pixels;
-  ReadProgress * const meter = read.meter.GetPointer();
-  StreamStart          start = DecodeSeriesEnds(series, pixels, read.region);
+  const SeriesRead       read = StartSeriesRead(series, progress);
+  const std::size_t      n = series.slices.size(), pixels = read.pixels;
+  ReadProgress * const   meter = read.meter.GetPointer();
+  DicomMultiFrameDecoder frames(series.slices);
+  StreamStart            start = DecodeSeriesEnds(series, pixels, read.region, frames);
   consumer.Begin(start.grid);
   if (!ConsumeInKind(start.kind, 0, *start.first, pixels, consumer) ||
       (n > 1 && !ConsumeInKind(start.kind, IndexValueType(n - 1), *start.last, pixels, consumer)))
@@ -599,7 +632,7 @@ StreamDicomSeriesPixels(const DicomSeriesSlices & series, DicomSeriesSliceConsum
   }
   // The files between, in parallel; each thread decodes into buffers it keeps, the first ones
   // those of the first and last files.
-  StreamWorkers workers(series, pixels, start.kind, consumer);
+  StreamWorkers workers(series, pixels, start.kind, consumer, frames);
   workers.Give(std::move(start.first));
   workers.Give(std::move(start.last));
   if (n > 2)
@@ -624,6 +657,7 @@ ReadDicomSeriesPixels(const DicomSeriesSlices & series, Command * progress)
   ReadProgress * const        meter = start.meter.GetPointer();
   DecodedSlice                slice;
   std::unique_ptr<VolumeFill> volume;
+  DicomMultiFrameDecoder      frames(series.slices);
   MetaDataDictionary          dictionary;
   ImageBase<3>::PointType     origin, lastOrigin;
   ImageBase<3>::SpacingType   spacing;
@@ -631,7 +665,7 @@ ReadDicomSeriesPixels(const DicomSeriesSlices & series, Command * progress)
   for (std::size_t k = 0; k < n; ++k)
   {
     gdcm::ImageReader reader; // one parse of the file: header and pixel data
-    Decode(series.slices[k], pixels, reader, slice);
+    Decode(series.slices[k], pixels, reader, slice, frames);
     if (k == 0)
     {
       volume = std::make_unique<VolumeFill>(ChooseKind(slice), region);

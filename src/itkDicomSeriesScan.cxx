@@ -4,6 +4,8 @@
  *=========================================================================*/
 #include "itkDicomSeriesScan.h"
 
+#include "itkDicomStudyFolder.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -166,7 +168,8 @@ CollapseDuplicates(std::vector<DicomSliceHeader> sorted, std::vector<double> & p
     if (!kept.empty() && std::abs(positions[k] - keptPositions.back()) <= PositionTolerance)
     {
       const DicomSliceHeader & first = kept.back();
-      if (!first.sopInstanceUID.empty() && first.sopInstanceUID == sorted[k].sopInstanceUID)
+      if (!first.sopInstanceUID.empty() && first.sopInstanceUID == sorted[k].sopInstanceUID &&
+          first.frameNumber == sorted[k].frameNumber) // two frames of one file are two slices
       {
         warnings.push_back({ sorted[k].file,
                              "SOP Instance UID (0008,0018)",
@@ -286,20 +289,25 @@ std::vector<DicomSeriesSummary>
 DicomDirectoryScan::Series() const
 {
   std::vector<DicomSeriesSummary> list;
+  std::vector<std::string>        lastFile; // of each series: a multi-frame file's frames follow each other
   for (const DicomSliceHeader & f : files)
   {
     if (!f.isImage || f.seriesInstanceUID.empty())
     {
       continue;
     }
-    auto it = std::find_if(
-      list.begin(), list.end(), [&](const DicomSeriesSummary & s) { return s.uid == f.seriesInstanceUID; });
+    const std::string key = f.SeriesKey();
+    auto it = std::find_if(list.begin(), list.end(), [&](const DicomSeriesSummary & s) { return s.uid == key; });
     if (it == list.end())
     {
-      list.push_back({ f.seriesInstanceUID, f.seriesDescription, f.modality, 0 });
+      list.push_back({ key, f.seriesDescription, f.modality, 0 });
+      lastFile.emplace_back();
       it = list.end() - 1;
     }
-    ++it->numberOfFiles;
+    std::string & last = lastFile[static_cast<std::size_t>(it - list.begin())];
+    it->numberOfFiles += f.frameNumber == 0 || f.file != last ? 1 : 0;
+    it->numberOfFrames += f.frameNumber > 0 ? 1 : 0;
+    last = f.file;
   }
   return list;
 }
@@ -321,37 +329,9 @@ DicomDirectoryScan::FilesOutsideSeries() const
 DicomDirectoryScan
 ScanDicomDirectory(const std::string & directory)
 {
-  std::error_code ec;
-  if (!fs::is_directory(directory, ec))
-  {
-    Refuse("\"" + directory + "\" is not a directory");
-  }
-  std::vector<std::string> names;
-  for (fs::directory_iterator it(directory, ec), end; !ec && it != end; it.increment(ec))
-  {
-    std::error_code typeError;
-    // Regular files and links to them; a dangling link is kept (and reported as unreadable).
-    if (it->is_regular_file(typeError) || it->is_symlink(typeError))
-    {
-      names.push_back(it->path().string());
-    }
-  }
-  if (ec)
-  {
-    Refuse("cannot list the directory \"" + directory + "\": " + ec.message());
-  }
-  std::sort(names.begin(), names.end());
-  // Links to directories are not slices.
-  names.erase(std::remove_if(names.begin(),
-                             names.end(),
-                             [](const std::string & name) {
-                               std::error_code e;
-                               return fs::is_directory(name, e);
-                             }),
-              names.end());
   DicomDirectoryScan scan;
   scan.directory = directory;
-  scan.files = ReadDicomSliceHeaders(names);
+  scan.files = ReadDicomSliceHeaders(ListDicomInputFiles(directory)); // subfolders, a DICOMDIR's files
   return scan;
 }
 
@@ -445,7 +425,7 @@ SelectDicomSeries(const DicomDirectoryScan & scan, const std::string & uid, cons
   std::vector<DicomSliceHeader> files;
   for (const DicomSliceHeader & f : scan.files)
   {
-    if (f.isImage && f.seriesInstanceUID == uid)
+    if (f.isImage && f.SeriesKey() == uid)
     {
       files.push_back(f);
     }

@@ -138,8 +138,8 @@ TEST(DicomHeaderCheck, ObjectsThatAreNoImagesAreLeftOut)
     Damaged("enhanced",
             [](gdcm::DataSet & ds) { SetText(ds, 0x0008, 0x0016, "1.2.840.10008.5.1.4.1.1.2.1", gdcm::VR::UI); }),
     Effect::LeaveOut,
-    "SOP Class UID",
-    "multi-frame");
+    "Number of Frames (0028,0008)",
+    "an Enhanced image needs 1 to 65535 frames");
 }
 
 TEST(DicomHeaderCheck, PixelModuleFaultsLeaveTheFileOut)

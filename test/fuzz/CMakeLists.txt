@@ -9,6 +9,7 @@ if(CFR_BUILD_FUZZERS)
   # library (the solvers) stays uninstrumented, as fast as the sanitizers let the whole ctest run.
   set_source_files_properties(cfrFileUtilities.cxx cfrPatternFile.cxx cfrPointsFile.cxx cfrFiducialPattern.cxx
     cfrFiducialCurve.cxx cfrGeometry.cxx itkDicomFileStructure.cxx itkDicomHeaderCheck.cxx itkDicomSeriesScan.cxx
+    itkDicomEnhancedImage.cxx itkDicomStudyFolder.cxx
     DIRECTORY ${PROJECT_SOURCE_DIR}/src PROPERTIES COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
 endif()
 
