@@ -103,6 +103,7 @@ ChooseSeries(const DicomDirectoryScan & scan, const std::string & seriesUID)
 {
   const std::vector<DicomSeriesInfo> series = scan.Series();
   const std::string &                path = scan.directory;
+  const std::string                  where = fs::is_directory(path) ? "the directory \"" : "the DICOM file \"";
   if (series.empty())
   {
     std::string why;
@@ -119,7 +120,7 @@ ChooseSeries(const DicomDirectoryScan & scan, const std::string & seriesUID)
     {
       throw DicomSeriesChoiceNeeded(__FILE__,
                                     __LINE__,
-                                    "the directory \"" + path + "\" holds " + std::to_string(series.size()) +
+                                    where + path + "\" holds " + std::to_string(series.size()) +
                                       " DICOM series; choose one by its Series Instance UID:\n" +
                                       DescribeDicomSeries(series));
     }
@@ -131,7 +132,7 @@ ChooseSeries(const DicomDirectoryScan & scan, const std::string & seriesUID)
   }
   if (std::none_of(series.begin(), series.end(), [&](const DicomSeriesInfo & s) { return s.uid == seriesUID; }))
   {
-    Fail("the directory \"" + path + "\" holds no DICOM series with UID " + seriesUID + "; it holds:\n" +
+    Fail(where + path + "\" holds no DICOM series with UID " + seriesUID + "; it holds:\n" +
          DescribeDicomSeries(series));
   }
   return seriesUID;

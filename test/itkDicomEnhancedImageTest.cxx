@@ -13,6 +13,7 @@
 
 #include "gdcmDICOMDIRGenerator.h"
 #include "gdcmDirectory.h"
+#include "gdcmImageReader.h"
 #include "gdcmSequenceOfItems.h"
 #include "gdcmUIDGenerator.h"
 
@@ -412,4 +413,43 @@ TEST(DicomEnhancedImage, AStudyFolderAndADicomDirListAndChooseTheirSeries)
             1e-9);
   // The folder holding the DICOMDIR is read through it.
   EXPECT_EQ(itk::ListDicomSeries(media).size(), 2u);
+}
+
+TEST(DicomEnhancedImage, EachFileDecodesOnceAndStacksWithoutIdsAreTheirOrientations)
+{
+  const std::string        axial = PhantomSeriesIn(TempPath("enh-once-axial"), "CT", cfr::Matrix3::Identity(), CtUID);
+  const std::string        oblique = PhantomSeriesIn(TempPath("enh-once-oblique"), "CT", Oblique(), ObliqueUID);
+  std::vector<FrameSource> frames = FramesOf(axial), second = FramesOf(oblique);
+  frames.insert(frames.end(), second.begin(), second.end());
+  const std::string path = TempPath("enh-once.dcm");
+  WriteEnhanced(frames, path, EnhancedCt);
+
+  // No Stack ID: the two orientations are the stacks, numbered in the order of their first frame.
+  const std::vector<itk::DicomSeriesSummary> series = itk::ScanDicomDirectory(path).Series();
+  ASSERT_EQ(series.size(), 2u);
+  EXPECT_EQ(series[0].uid, CtUID + "#1");
+  EXPECT_EQ(series[1].uid, CtUID + "#2");
+  EXPECT_EQ(series[1].numberOfFiles, 1u);
+  EXPECT_EQ(series[1].numberOfFrames, 40u);
+
+  const std::vector<itk::DicomSliceHeader> headers = itk::ReadDicomSliceHeaders({ path });
+  ASSERT_EQ(headers.size(), 80u);
+  EXPECT_EQ(headers[45].frameNumber, 46u);
+  EXPECT_EQ(headers[45].stack, "2");
+  itk::DicomMultiFrameDecoder decoder(headers);
+  std::vector<char>           raw;
+  gdcm::PixelFormat           format;
+  gdcm::ImageReader           first;
+  decoder.CopyFrame(headers[0], first, raw, format);
+  EXPECT_FALSE(first.GetFile().GetDataSet().IsEmpty()) << "the first frame asked for decodes the file";
+  gdcm::ImageReader unused;
+  decoder.CopyFrame(headers[45], unused, raw, format);
+  EXPECT_TRUE(unused.GetFile().GetDataSet().IsEmpty()) << "a later frame of the file is not decoded again";
+  // Frame 46: the sixth slice of the oblique series, its stored values exactly.
+  gdcm::ImageReader single;
+  single.SetFileName(second[5].file.c_str());
+  ASSERT_TRUE(single.Read());
+  std::vector<char> expected(single.GetImage().GetBufferLength());
+  ASSERT_TRUE(single.GetImage().GetBuffer(expected.data()));
+  EXPECT_EQ(raw, expected);
 }

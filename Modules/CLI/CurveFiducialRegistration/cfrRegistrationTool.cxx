@@ -465,14 +465,16 @@ AddInputParameters(ParameterTable & t)
           ParameterType::Image,
           "input",
           "Input volume",
-          "A DICOM directory, one DICOM file, or a volume file (NRRD, NIfTI, MetaImage)." });
+          "A DICOM directory (its subfolders searched too), a DICOMDIR, one DICOM file (single-frame, or an Enhanced "
+          "CT/MR multi-frame file), or a volume file (NRRD, NIfTI, MetaImage)." });
   t.Add({ "seriesUID",
           "seriesUID",
           0,
           ParameterType::String,
           "",
           "DICOM series UID",
-          "The Series Instance UID to read when the DICOM directory holds several series." });
+          "The Series Instance UID to read when the DICOM input holds several series; UID#stack for one stack of an "
+          "Enhanced file that holds several (the tool lists them)." });
   p = { "pointsFile",
         "points",
         0,
