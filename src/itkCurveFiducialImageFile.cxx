@@ -363,8 +363,9 @@ DescribeDicomSeries(const std::vector<DicomSeriesInfo> & series)
   for (const DicomSeriesInfo & s : series)
   {
     const std::string frames = s.numberOfFrames > 0 ? ", " + std::to_string(s.numberOfFrames) + " frames" : "";
-    os << "  " << s.uid << "  (" << (s.modality.empty() ? "?" : s.modality) << ", " << s.numberOfFiles << " files"
-       << frames << (s.description.empty() ? "" : ", \"" + s.description + "\"") << ")\n";
+    os << "  " << s.uid << "  (" << (s.modality.empty() ? "?" : s.modality) << ", " << s.numberOfFiles
+       << (s.numberOfFiles == 1 ? " file" : " files") << frames
+       << (s.description.empty() ? "" : ", \"" + s.description + "\"") << ")\n";
   }
   return os.str();
 }

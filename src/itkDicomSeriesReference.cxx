@@ -10,6 +10,8 @@
 
 #include "gdcmScanner.h"
 
+#include <algorithm>
+#include <iterator>
 #include <set>
 
 namespace itk
@@ -172,8 +174,14 @@ FromScan(const gdcm::Scanner & scanner, const std::vector<std::string> & fileNam
 } // namespace
 
 DicomSeriesReference
-ReadDicomSeriesReference(const std::vector<std::string> & fileNames)
+ReadDicomSeriesReference(const std::vector<std::string> & sliceFiles)
 {
+  // The frames of a multi-frame file are one instance: the file once.
+  std::vector<std::string> fileNames;
+  std::set<std::string>    seen;
+  std::copy_if(sliceFiles.begin(), sliceFiles.end(), std::back_inserter(fileNames), [&](const std::string & f) {
+    return seen.insert(f).second;
+  });
   gdcm::Scanner scanner;
   Scan(scanner, fileNames);
   return FromScan(scanner, fileNames);

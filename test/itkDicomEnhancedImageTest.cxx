@@ -7,6 +7,7 @@
 #include "itkCurveFiducialImageFileRegistration.h"
 #include "itkDicomEnhancedImage.h"
 #include "itkDicomSeriesChoiceNeeded.h"
+#include "itkDicomSeriesReference.h"
 #include "itkDicomStudyFolder.h"
 #include "itkDicomTestUtilities.h"
 #include "itkSliceGeometry.h"
@@ -279,8 +280,8 @@ TEST(DicomEnhancedImage, AnEnhancedCtOfTwoStacksGivesEachStacksSingleFramePose)
 
   // Never mixed: without a choice the list of both stacks, as for several series.
   const std::string list = ChoiceListOf(path);
-  EXPECT_NE(list.find(CtUID + "#1  (CT, 1 files, 40 frames"), std::string::npos) << list;
-  EXPECT_NE(list.find(CtUID + "#2  (CT, 1 files, 40 frames"), std::string::npos) << list;
+  EXPECT_NE(list.find(CtUID + "#1  (CT, 1 file, 40 frames"), std::string::npos) << list;
+  EXPECT_NE(list.find(CtUID + "#2  (CT, 1 file, 40 frames"), std::string::npos) << list;
   EXPECT_NE(ChoiceListOf(path, CtUID).find("holds 2 stacks, never mixed; choose one as UID#stack"), std::string::npos);
   for (const auto & [stack, single] : { std::pair<std::string, std::string>{ "#1", axial }, { "#2", oblique } })
   {
@@ -297,6 +298,8 @@ TEST(DicomEnhancedImage, AnEnhancedCtOfTwoStacksGivesEachStacksSingleFramePose)
     EXPECT_LE(d, 1e-6);
     EXPECT_LT(CornerDistance(enhanced->GetImageFromRobot(), TruePose()), 0.2);
     EXPECT_TRUE(enhanced->GetStreaming()) << "the frames stream as slices do";
+    // A registration object refers to the file once: its frames are one instance.
+    EXPECT_EQ(itk::ReadDicomSeriesReference(itk::SliceFiles(enhanced->GetImage())).instances.size(), 1u);
   }
 }
 
