@@ -39,6 +39,11 @@ IsMultiFrameImageSopClass(const std::string & sopClassUID);
 std::vector<DicomSliceHeader>
 ReadMultiFrameHeaders(const gdcm::DataSet & dataSet, DicomSliceHeader & file);
 
+/** The memory a read of `slices` takes besides its volume to decode its largest multi-frame file
+ * (GDCM's copy of its pixel data and the decoded one: twice its stored bytes); 0 without one. */
+std::uint64_t
+MultiFrameDecodeBytes(const std::vector<DicomSliceHeader> & slices);
+
 /** \class DicomMultiFrameDecoder
  * \brief The frames of a series' multi-frame files, each file decoded once by GDCM (at the first
  * of its frames asked for) and released when its last frame has been copied out. Thread safe:

@@ -380,6 +380,17 @@ ReadMultiFrameHeaders(const gdcm::DataSet & dataSet, DicomSliceHeader & file)
   return frames;
 }
 
+std::uint64_t
+MultiFrameDecodeBytes(const std::vector<DicomSliceHeader> & slices)
+{
+  std::uint64_t largest = 0;
+  for (const DicomSliceHeader & s : slices)
+  {
+    largest = s.frameNumber > 0 ? std::max(largest, 2 * s.DeclaredPixelBytes()) : largest;
+  }
+  return largest;
+}
+
 struct DicomMultiFrameDecoder::File
 {
   std::mutex        mutex;

@@ -4,6 +4,7 @@
  *=========================================================================*/
 #include "itkDicomSeriesScan.h"
 
+#include "itkDicomEnhancedImage.h"
 #include "itkDicomStudyFolder.h"
 
 #include <algorithm>
@@ -274,12 +275,14 @@ WarnAboutTilt(const DicomSeriesSlices & series, std::vector<DicomFault> & warnin
 void
 RequireMemory(const DicomSeriesSlices & series, const DicomReadLimits & limits)
 {
-  const std::string shortfall = MemoryShortfall(series.floatBytes, limits);
+  const std::uint64_t decode = MultiFrameDecodeBytes(series.slices);
+  const std::string   shortfall = MemoryShortfall(series.floatBytes + decode, limits);
   if (!shortfall.empty())
   {
     const DicomSliceHeader & s = series.slices.front();
     Refuse(s.file + ": Rows (0028,0010) × Columns (0028,0011): " + std::to_string(s.rows) + " × " +
-           std::to_string(s.columns) + " × " + std::to_string(series.slices.size()) + " slices as float " + shortfall +
+           std::to_string(s.columns) + " × " + std::to_string(series.slices.size()) + " slices as float" +
+           (decode > 0 ? " (and the multi-frame file decoded whole)" : "") + " " + shortfall +
            "; crop the series or use a machine with more memory");
   }
 }

@@ -455,4 +455,24 @@ TEST(DicomEnhancedImage, EachFileDecodesOnceAndStacksWithoutIdsAreTheirOrientati
   std::vector<char> expected(single.GetImage().GetBufferLength());
   ASSERT_TRUE(single.GetImage().GetBuffer(expected.data()));
   EXPECT_EQ(raw, expected);
+
+  // The memory check counts the file decoded whole besides the float volume of a stack.
+  std::vector<itk::DicomSliceHeader> stack;
+  std::copy_if(headers.begin(), headers.end(), std::back_inserter(stack), [](const itk::DicomSliceHeader & h) {
+    return h.stack == "1";
+  });
+  itk::DicomReadLimits limits;
+  limits.availableMemory = 6u << 20; // half of it holds the stack as float (1.4 MiB), not the decode too (2.8 MiB)
+  EXPECT_NO_THROW(itk::CheckDicomSeries(stack, CtUID + "#1", { 64u << 20 }));
+  try
+  {
+    itk::CheckDicomSeries(stack, CtUID + "#1", limits);
+    ADD_FAILURE() << "fits";
+  }
+  catch (const itk::DicomInputRefused & e)
+  {
+    EXPECT_NE(std::string(e.GetDescription()).find("40 slices as float (and the multi-frame file decoded whole) need"),
+              std::string::npos)
+      << e.GetDescription();
+  }
 }
