@@ -21,6 +21,8 @@ namespace itk
  * reads nothing but tags, VRs and lengths: every element's length must fit in the file (or in its
  * sequence item), undefined lengths only where DICOM allows them (sequences, items, encapsulated
  * pixel data), sequences nested at most 16 deep, the file meta group explicit VR little endian.
+ * The data set is walked in its transfer syntax (itkDicomTransferSyntax.h): big endian lengths
+ * read as such, a deflated data set walked inflated (what GDCM parses is then what was walked).
  * Only a file it accepts is handed to GDCM.
  * \ingroup CurveFiducialRegistration
  */
@@ -30,6 +32,8 @@ struct DicomFileStructure
   bool          unsupported = false; ///< well formed, but in a transfer syntax we do not read
   std::string   transferSyntax;      ///< (0002,0010), trimmed
   bool          explicitVR = true;
+  bool          bigEndian = false;      ///< the data set after the file meta group is big endian
+  bool          deflated = false;       ///< … is deflated; the offsets below are into it inflated
   bool          encapsulated = false;   ///< compressed pixel data (fragments)
   bool          hasPixelData = false;   ///< (7FE0,0010) at the top level
   std::uint64_t pixelDataOffset = 0;    ///< of the value, from the start of the file
@@ -49,8 +53,8 @@ struct DicomFileStructure
 
 /** Walk the `size` bytes at `data`, the beginning of a file of `fileSize` bytes (the walk stops
  * at native pixel data and needs nothing after their header; encapsulated fragments are walked
- * to their end). When the buffer ends before the walk, `needMore` is set: call again with more of
- * the file. Never reads outside the buffer. */
+ * to their end; a deflated data set needs the whole file). When the buffer ends before the walk, `needMore` is set:
+ * call again with more of the file. Never reads outside the buffer. */
 DicomFileStructure
 WalkDicomFile(const unsigned char * data, std::uint64_t size, std::uint64_t fileSize);
 

@@ -82,6 +82,9 @@ struct DicomSliceHeader
 
   std::uint64_t pixelDataLength = 0; ///< declared (native) or the fragments' total (compressed)
   bool          encapsulated = false;
+  /** The lossy compression the pixels went through ("" when none is declared): the transfer
+   * syntax's name, or Lossy Image Compression (0028,2110) = 01 and its method (0028,2114). */
+  std::string lossyCompression;
 
   std::vector<DicomFault> faults; ///< empty: a usable slice
 

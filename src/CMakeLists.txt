@@ -53,6 +53,8 @@ set(CurveFiducialRegistration_SRCS
   itkResampledGridCheck.cxx
   itkCurveFiducialTransformFile.cxx
   itkDicomFileStructure.cxx
+  itkDicomTransferSyntax.cxx
+  itkDicomCodestreamCheck.cxx
   itkDicomGdcmProbe.cxx
   itkDicomHeaderCheck.cxx
   itkDicomSeriesScan.cxx

@@ -4,6 +4,8 @@
  *=========================================================================*/
 #include "itkDicomFileStructure.h"
 
+#include "itkDicomTransferSyntax.h"
+
 #include "gdcmDicts.h"
 #include "gdcmGlobal.h"
 #include "gdcmVR.h"
@@ -13,12 +15,15 @@
 #include <iterator>
 #include <cstring>
 
+#include <zlib.h>
+
 namespace itk
 {
 namespace
 {
 constexpr std::uint32_t Undefined = 0xFFFFFFFFu;
 constexpr int           MaxDepth = 16;
+constexpr std::uint64_t LargestInflated = 512u << 20;
 
 struct NeedMore
 {};
@@ -109,41 +114,6 @@ FindVR(const char * vr)
   return nullptr;
 }
 
-enum class Syntax
-{
-  ImplicitLittle,
-  ExplicitLittle,
-  Encapsulated,
-  Unsupported
-};
-
-Syntax
-ClassifyTransferSyntax(const std::string & uid)
-{
-  if (uid == "1.2.840.10008.1.2")
-  {
-    return Syntax::ImplicitLittle;
-  }
-  if (uid == "1.2.840.10008.1.2.1")
-  {
-    return Syntax::ExplicitLittle;
-  }
-  // The compressed syntaxes Debian's GDCM decodes: JPEG baseline, extended, lossless, JPEG-LS, JPEG 2000, RLE.
-  static const char * const compressed[] = { "1.2.840.10008.1.2.4.50", "1.2.840.10008.1.2.4.51",
-                                             "1.2.840.10008.1.2.4.57", "1.2.840.10008.1.2.4.70",
-                                             "1.2.840.10008.1.2.4.80", "1.2.840.10008.1.2.4.81",
-                                             "1.2.840.10008.1.2.4.90", "1.2.840.10008.1.2.4.91",
-                                             "1.2.840.10008.1.2.5" };
-  for (const char * c : compressed)
-  {
-    if (uid == c)
-    {
-      return Syntax::Encapsulated;
-    }
-  }
-  return Syntax::Unsupported;
-}
-
 class Walker
 {
 public:
@@ -157,18 +127,35 @@ public:
   void
   Walk()
   {
-    const std::uint64_t start = FileMeta();
-    const Syntax        syntax = ClassifyTransferSyntax(m_Out.transferSyntax);
-    if (syntax == Syntax::Unsupported)
+    const std::uint64_t         start = FileMeta();
+    const DicomTransferSyntax * syntax = FindDicomTransferSyntax(m_Out.transferSyntax);
+    if (!syntax)
     {
       m_Out.unsupported = true;
       throw Malformed{ "Transfer Syntax UID (0002,0010) " + m_Out.transferSyntax +
-                       " is not read here (big endian, deflated or a compression GDCM does not decode); convert the "
-                       "file to explicit VR little endian, e.g. dcmconv +te" };
+                       " is not one GDCM " GDCM_VERSION " decodes here (docs/dicom-input.md lists them); convert the "
+                       "file to explicit VR little endian, e.g. dcmconv +te or gdcmconv --raw" };
     }
-    m_Out.explicitVR = syntax != Syntax::ImplicitLittle;
-    m_Encapsulated = syntax == Syntax::Encapsulated;
-    Elements(start, 0, false, m_Out.explicitVR, 0, true);
+    m_Out.explicitVR = syntax->explicitVR;
+    m_Out.bigEndian = syntax->bigEndian;
+    m_Out.deflated = syntax->deflated;
+    m_Encapsulated = syntax->codec != DicomTransferSyntax::Codec::Native;
+    m_BigEndian = syntax->bigEndian; // the file meta group is little endian whatever the syntax
+    if (!syntax->deflated)
+    {
+      Elements(start, 0, false, m_Out.explicitVR, 0, true);
+      return;
+    }
+    // Walked inflated, as GDCM parses it: the walk's rules then hold for what GDCM reads.
+    const std::string inflated = Inflate(start);
+    m_Data = reinterpret_cast<const unsigned char *>(inflated.data());
+    m_Size = m_FileSize = inflated.size();
+    if (m_FileSize < 8)
+    {
+      throw Malformed{ "the deflated data set inflates to " + std::to_string(m_FileSize) + " bytes: no data element" };
+    }
+    Elements(0, 0, false, true, 0, true);
+    m_Data = nullptr; // the inflated bytes end here; offsets stay those of the inflated data set
   }
 
 private:
@@ -189,12 +176,14 @@ private:
   std::uint16_t
   U16(std::uint64_t at) const
   {
-    return static_cast<std::uint16_t>(m_Data[at] | (m_Data[at + 1] << 8));
+    return m_BigEndian ? static_cast<std::uint16_t>((m_Data[at] << 8) | m_Data[at + 1])
+                       : static_cast<std::uint16_t>(m_Data[at] | (m_Data[at + 1] << 8));
   }
   std::uint32_t
   U32(std::uint64_t at) const
   {
-    return static_cast<std::uint32_t>(U16(at)) | (static_cast<std::uint32_t>(U16(at + 2)) << 16);
+    return m_BigEndian ? (static_cast<std::uint32_t>(U16(at)) << 16) | U16(at + 2)
+                       : static_cast<std::uint32_t>(U16(at)) | (static_cast<std::uint32_t>(U16(at + 2)) << 16);
   }
 
   // The file meta group: explicit VR little endian, group 0002, defined lengths. Returns where
@@ -270,6 +259,51 @@ private:
       throw Malformed{ "no data set after the file meta group" };
     }
     return pos;
+  }
+
+  // The data set after the file meta group (from `start`), inflated (raw deflate, RFC 1951, as
+  // PS3.5 A.5 has it); the whole file must be in the buffer. At most LargestInflated bytes.
+  std::string
+  Inflate(std::uint64_t start)
+  {
+    if (m_Size < m_FileSize)
+    {
+      throw NeedMore{};
+    }
+    z_stream z{};
+    if (inflateInit2(&z, -MAX_WBITS) != Z_OK)
+    {
+      throw Malformed{ "zlib cannot start inflating the deflated data set" };
+    }
+    std::string out;
+    z.next_in = const_cast<unsigned char *>(m_Data + start);
+    z.avail_in = static_cast<uInt>(m_FileSize - start);
+    int status = Z_OK;
+    while (status == Z_OK)
+    {
+      if (out.size() >= LargestInflated)
+      {
+        inflateEnd(&z);
+        throw Malformed{ "the deflated data set inflates to more than " + std::to_string(LargestInflated >> 20) +
+                         " MB; not an image slice" };
+      }
+      const std::size_t had = out.size();
+      out.resize(had + (1u << 20));
+      z.next_out = reinterpret_cast<unsigned char *>(&out[had]);
+      z.avail_out = 1u << 20;
+      status = inflate(&z, Z_NO_FLUSH);
+      out.resize(had + (1u << 20) - z.avail_out);
+    }
+    inflateEnd(&z);
+    if (status != Z_STREAM_END)
+    {
+      throw Malformed{ "the deflated data set does not inflate (zlib: " +
+                       std::string(z.msg                   ? z.msg
+                                   : status == Z_BUF_ERROR ? "it ends early"
+                                                           : "corrupt") +
+                       ")" };
+    }
+    return out;
   }
 
   // A data element's tag, VR (explicit VR only) and value length as its header declares them.
@@ -540,6 +574,7 @@ private:
   std::uint64_t         m_FileSize;
   DicomFileStructure &  m_Out;
   bool                  m_Encapsulated = false;
+  bool                  m_BigEndian = false;
 };
 } // namespace
 

@@ -31,40 +31,48 @@ namespace itk
 {
 namespace
 {
-// The Pixel Data element (7FE0,0010) as it starts in little-endian files.
+// The Pixel Data element (7FE0,0010) as it starts in little- and big-endian files.
 const char PixelDataTag[] = { '\xE0', '\x7F', '\x10', '\x00' };
+const char PixelDataTagBigEndian[] = { '\x7F', '\xE0', '\x00', '\x10' };
 
 // The header with its Pixel Data element emptied: GDCM then interprets every attribute it reads
 // for an image (overlays, curves, LUTs, icon, geometry) without the pixels being read twice.
 std::string
-WithEmptyPixelData(const std::string & header, bool explicitVR, bool encapsulated)
+WithEmptyPixelData(const std::string & header, bool explicitVR, bool bigEndian)
 {
   const std::size_t elementHeader = explicitVR ? 12 : 8;
-  if (header.size() < elementHeader || header.compare(header.size() - elementHeader, 4, PixelDataTag, 4) != 0)
+  const char *      tag = bigEndian ? PixelDataTagBigEndian : PixelDataTag;
+  if (header.size() < elementHeader || header.compare(header.size() - elementHeader, 4, tag, 4) != 0)
   {
     return header; // no pixel data: GDCM says so itself
   }
   std::string bytes = header.substr(0, header.size() - elementHeader);
-  bytes.append(PixelDataTag, 4);
+  bytes.append(tag, 4);
   if (explicitVR)
   {
-    bytes.append(encapsulated ? "OB" : "OW");
+    bytes.append("OW");
     bytes.append(2, '\0');
   }
-  if (encapsulated)
-  {
-    // Undefined length, an empty offset table item and the sequence delimiter.
-    bytes.append("\xFF\xFF\xFF\xFF"
-                 "\xFE\xFF\x00\xE0\x00\x00\x00\x00"
-                 "\xFE\xFF\xDD\xE0\x00\x00\x00\x00",
-                 20);
-  }
-  else
-  {
-    bytes.append(4, '\0');
-  }
+  bytes.append(4, '\0'); // a zero length reads alike in either byte order
   return bytes;
 }
+
+// What the worker answers for each request: a code and, for Decoded, the bytes decoded.
+enum Answer : char
+{
+  Survived = 1,
+  Undecodable = 2,
+  Decoded = 3,
+  Unreadable = 4
+};
+constexpr std::size_t AnswerBytes = 1 + sizeof(std::uint64_t);
+
+// A request: its length, whether to decode, then the bytes.
+struct Request
+{
+  std::string bytes;
+  bool        decode = false;
+};
 
 #ifdef CFR_CAN_FORK
 // The line of what the child printed that says why it ended: an assertion, else the last line.
@@ -148,27 +156,28 @@ public:
   }
   ~GdcmWorker() { Stop(); }
 
-  // For each header, empty when GDCM read it, else what ended the worker; empty too when none can start.
+  // For each request, empty when GDCM read it (and decoded it to its size), else what ended the
+  // worker or why the pixels did not decode; empty too when none can start.
   std::vector<std::string>
-  Read(const std::vector<std::string> & headers, double seconds)
+  Read(const std::vector<Request> & requests, const std::vector<std::uint64_t> & pixelBytes, double seconds)
   {
     const std::lock_guard<std::mutex> lock(m_Mutex);
-    std::vector<std::string>          died(headers.size());
-    for (std::size_t answered = 0; answered < headers.size(); ++answered)
+    std::vector<std::string>          said(requests.size());
+    for (std::size_t answered = 0; answered < requests.size(); ++answered)
     {
       if (m_Child < 0 && !Start())
       {
         break;
       }
       m_Said.clear();
-      const Wait wait = Exchange(headers, answered, seconds);
+      const Wait wait = Exchange(requests, pixelBytes, answered, said, seconds);
       if (wait == Wait::Answered)
       {
         break;
       }
-      died[answered] = wait == Wait::TimedOut ? Hung(seconds) : Death(); // the header the worker did not answer
+      said[answered] = wait == Wait::TimedOut ? Hung(seconds) : Death(); // the request the worker did not answer
     }
-    return died;
+    return said;
   }
 
 private:
@@ -259,23 +268,46 @@ private:
     }
   }
 
-  // Sends headers[answered...] back to back while reading the worker's one-byte answers, until
-  // every header is answered, the worker dies (end of the channel) or answers none for `seconds`;
-  // `answered` counts the answers.
+  // What an answer says of request i; empty when GDCM read (and decoded) it.
+  static std::string
+  Meaning(const char * answer, std::uint64_t expected)
+  {
+    std::uint64_t decoded = 0;
+    std::memcpy(&decoded, answer + 1, sizeof decoded);
+    switch (answer[0])
+    {
+      case Undecodable:
+        return "GDCM cannot decode its pixel data (a damaged or unsupported codestream)";
+      case Decoded:
+        return decoded == expected ? std::string()
+                                   : "its pixel data decode to " + std::to_string(decoded) + " bytes, not the " +
+                                       std::to_string(expected) + " of Rows × Columns × Bits Allocated / 8";
+      case Unreadable:
+        return "GDCM cannot read it";
+      default:
+        return std::string();
+    }
+  }
+
+  // Sends requests[answered...] back to back while reading the worker's answers, until every
+  // request is answered, the worker dies (end of the channel) or answers none for `seconds`;
+  // `answered` counts the answers, `said` gets what each means.
   Wait
-  Exchange(const std::vector<std::string> & headers, std::size_t & answered, double seconds)
+  Exchange(const std::vector<Request> & requests, const std::vector<std::uint64_t> & pixelBytes, std::size_t & answered,
+           std::vector<std::string> & said, double seconds)
   {
     using Clock = std::chrono::steady_clock;
     const auto  patience = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
-    std::string out;
-    for (std::size_t i = answered; i < headers.size(); ++i)
+    std::string out, in;
+    for (std::size_t i = answered; i < requests.size(); ++i)
     {
-      const std::uint64_t n = headers[i].size();
-      out.append(reinterpret_cast<const char *>(&n), sizeof n).append(headers[i]);
+      const std::uint64_t n = requests[i].bytes.size();
+      out.append(reinterpret_cast<const char *>(&n), sizeof n).append(1, requests[i].decode ? 1 : 0);
+      out.append(requests[i].bytes);
     }
     std::size_t sent = 0;
     auto        end = Clock::now() + patience;
-    while (answered < headers.size())
+    while (answered < requests.size())
     {
       const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(end - Clock::now()).count();
       if (left <= 0)
@@ -308,8 +340,14 @@ private:
         {
           return Wait::Died;
         }
-        answered += static_cast<std::size_t>(got);
-        end = Clock::now() + patience; // the patience is per header
+        in.append(answers, static_cast<std::size_t>(got));
+        std::size_t used = 0;
+        for (; in.size() - used >= AnswerBytes; used += AnswerBytes, ++answered)
+        {
+          said[answered] = Meaning(in.data() + used, pixelBytes[answered]);
+        }
+        in.erase(0, used);
+        end = Clock::now() + patience; // the patience is per request
         continue;
       }
       if (p[0].revents & POLLOUT)
@@ -366,7 +404,8 @@ private:
     for (;;)
     {
       std::uint64_t n = 0;
-      if (!ReadAll(channel, reinterpret_cast<char *>(&n), sizeof n))
+      char          decode = 0;
+      if (!ReadAll(channel, reinterpret_cast<char *>(&n), sizeof n) || !ReadAll(channel, &decode, 1))
       {
         ::_exit(0); // the parent has gone or stopped us
       }
@@ -375,24 +414,62 @@ private:
       {
         ::_exit(0);
       }
+      char answer[AnswerBytes] = { Survived };
       {
         std::istringstream stream(bytes);
-        gdcm::ImageReader  reader;
-        reader.SetStream(stream);
-        try
-        {
-          reader.Read();
-        }
-        catch (...)
-        {
-          // an exception is GDCM refusing the header, which the reads after the probe report themselves
-        }
+        bytes = std::string(); // GDCM's stream holds its copy
+        ReadOne(stream, decode != 0, answer);
       }
-      const char done = 1;
-      if (!SendAll(channel, &done, 1))
+      if (!SendAll(channel, answer, sizeof answer))
       {
         ::_exit(0);
       }
+    }
+  }
+
+  // GDCM's image reader over one request; with `decode` its pixels decoded as the pixel read will.
+  static void
+  ReadOne(std::istream & stream, bool decode, char * answer)
+  {
+    gdcm::ImageReader reader;
+    reader.SetStream(stream);
+    bool read = false;
+    try
+    {
+      read = reader.Read();
+    }
+    catch (...)
+    {
+      // an exception is GDCM refusing the header, which the reads after the probe report themselves
+    }
+    if (!decode)
+    {
+      return;
+    }
+    if (!read)
+    {
+      answer[0] = Unreadable;
+      return;
+    }
+    const gdcm::Image & image = reader.GetImage();
+    const std::uint64_t length = image.GetBufferLength();
+    std::vector<char>   pixels;
+    try
+    {
+      pixels.resize(length);
+      if (!image.GetBuffer(pixels.data()))
+      {
+        answer[0] = Undecodable;
+      }
+    }
+    catch (...)
+    {
+      answer[0] = Undecodable;
+    }
+    if (answer[0] == Survived)
+    {
+      answer[0] = Decoded; // the parent compares the size with the header's
+      std::memcpy(answer + 1, &length, sizeof length);
     }
   }
 
@@ -409,12 +486,14 @@ std::vector<std::string>
 ProbeHeadersWithGdcm(const std::vector<GdcmProbeHeader> & headers, double seconds)
 {
 #ifdef CFR_CAN_FORK
-  std::vector<std::string> bytes;
+  std::vector<Request>       requests;
+  std::vector<std::uint64_t> pixelBytes;
   for (const GdcmProbeHeader & h : headers)
   {
-    bytes.push_back(WithEmptyPixelData(h.header, h.explicitVR, h.encapsulated));
+    requests.push_back({ h.decode ? h.header : WithEmptyPixelData(h.header, h.explicitVR, h.bigEndian), h.decode });
+    pixelBytes.push_back(h.pixelBytes);
   }
-  return GdcmWorker::Instance().Read(bytes, seconds);
+  return GdcmWorker::Instance().Read(requests, pixelBytes, seconds);
 #else
   (void)seconds;
   return std::vector<std::string>(headers.size());

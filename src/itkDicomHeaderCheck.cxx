@@ -6,7 +6,9 @@
 
 #include "itkDicomGdcmProbe.h"
 
+#include "itkDicomCodestreamCheck.h"
 #include "itkDicomFileStructure.h"
+#include "itkDicomTransferSyntax.h"
 
 #include "gdcmDataSet.h"
 #include "gdcmReader.h"
@@ -369,6 +371,10 @@ public:
       {
         CheckRleFrame(structure, buffer);
       }
+      else if (m_Header.faults.empty())
+      {
+        CheckCompressedFrame(structure, buffer);
+      }
       return; // the sizes are not known to be sane, or are compressed
     }
     const std::uint64_t declared = m_Header.DeclaredPixelBytes();
@@ -418,6 +424,58 @@ public:
     if (!fault.empty())
     {
       Fault(Effect::LeaveOut, "Pixel Data (7FE0,0010)", fault + "; the file is not decoded");
+    }
+  }
+
+  // A JPEG, JPEG-LS or JPEG 2000 frame's markers against the header, before GDCM's codecs see it:
+  // the frame is every fragment after the Basic Offset Table (PS3.5 A.4: one frame, one or more).
+  void
+  CheckCompressedFrame(const DicomFileStructure & structure, const std::string & buffer)
+  {
+    const DicomTransferSyntax * syntax = FindDicomTransferSyntax(structure.transferSyntax);
+    if (!syntax || structure.fragments.size() < 2)
+    {
+      Fault(Effect::LeaveOut, "Pixel Data (7FE0,0010)", "holds no compressed frame after the Basic Offset Table");
+      return;
+    }
+    std::string frame;
+    for (std::size_t i = 1; i < structure.fragments.size(); ++i)
+    {
+      const auto [offset, length] = structure.fragments[i];
+      if (offset + length > buffer.size())
+      {
+        Fault(Effect::LeaveOut, "Pixel Data (7FE0,0010)", "its fragments are not all in the file");
+        return;
+      }
+      frame.append(buffer, offset, length);
+    }
+    const std::string fault = CompressedFrameFault(syntax->codec,
+                                                   reinterpret_cast<const unsigned char *>(frame.data()),
+                                                   frame.size(),
+                                                   { m_Header.rows, m_Header.columns, m_Header.bitsAllocated });
+    if (!fault.empty())
+    {
+      Fault(Effect::LeaveOut,
+            "Pixel Data (7FE0,0010)",
+            std::string(syntax->name) + ": " + fault + "; the file is not decoded");
+    }
+  }
+
+  // The lossy compression declared: by the transfer syntax, or by (0028,2110) for pixels that
+  // went through one before (a JPEG baseline series converted to explicit VR keeps its loss).
+  void
+  ReadLossyCompression(const Fields & f, const std::string & transferSyntax)
+  {
+    const DicomTransferSyntax * syntax = FindDicomTransferSyntax(transferSyntax);
+    if (syntax && syntax->lossy)
+    {
+      m_Header.lossyCompression = syntax->name;
+    }
+    else if (f.Text(0x0028, 0x2110) == "01")
+    {
+      const std::string method = f.Text(0x0028, 0x2114);
+      m_Header.lossyCompression =
+        "Lossy Image Compression (0028,2110) 01" + (method.empty() ? std::string() : " (" + method + ")");
     }
   }
 
@@ -610,11 +668,13 @@ CheckSliceHeader(const std::string & file)
   {
     return checked;
   }
-  // GDCM reads the header only: up to the pixel data, from the bytes the walk accepted.
-  const std::uint64_t headerBytes = structure.hasPixelData ? structure.pixelDataOffset : buffer.size();
-  std::string         headerText = buffer.substr(0, headerBytes);
-  std::istringstream  stream(headerText);
-  gdcm::Reader        reader;
+  // GDCM reads the header only: up to the pixel data, from the bytes the walk accepted (a
+  // deflated data set whole: its offsets are into it inflated).
+  const std::uint64_t headerBytes =
+    structure.hasPixelData && !structure.deflated ? structure.pixelDataOffset : buffer.size();
+  std::string        headerText = buffer.substr(0, headerBytes);
+  std::istringstream stream(headerText);
+  gdcm::Reader       reader;
   reader.SetStream(stream);
   const gdcm::Tag pixelData(0x7FE0, 0x0010);
   bool            read = false;
@@ -645,9 +705,17 @@ CheckSliceHeader(const std::string & file)
   check.CheckPixelData(structure, buffer);
   check.CheckRescale(fields);
   check.CheckGeometry(fields);
-  // Last, on a slice every rule of ours passed: GDCM's own reading, where it may abort.
+  check.ReadLossyCompression(fields, structure.transferSyntax);
+  // Last, on a slice every rule of ours passed: GDCM's own reading, where it may abort; compressed
+  // and deflated pixels decoded there too, so that no codec dies on a damaged frame in this process.
   checked.toProbe = header.faults.empty();
-  checked.probe = { std::move(headerText), structure.explicitVR, structure.encapsulated };
+  const bool decode = structure.encapsulated || structure.deflated;
+  checked.probe = { decode ? std::move(buffer) : std::move(headerText),
+                    structure.explicitVR,
+                    structure.bigEndian,
+                    structure.encapsulated,
+                    decode,
+                    header.DeclaredPixelBytes() };
   return checked;
 }
 

@@ -377,6 +377,34 @@ DicomSeriesSlices::Planes() const
   return planes;
 }
 
+namespace
+{
+// Lossy compression moves voxel values, so the report says which the pixels went through.
+void
+WarnAboutLossyCompression(const DicomSeriesSlices & series, std::vector<DicomFault> & warnings)
+{
+  std::size_t              lossy = 0;
+  const DicomSliceHeader * first = nullptr;
+  for (const DicomSliceHeader & s : series.slices)
+  {
+    if (!s.lossyCompression.empty())
+    {
+      first = first ? first : &s;
+      ++lossy;
+    }
+  }
+  if (first)
+  {
+    warnings.push_back({ first->file,
+                         "Transfer Syntax UID (0002,0010)",
+                         "lossy compression: " + first->lossyCompression + " (" + std::to_string(lossy) + " of " +
+                           std::to_string(series.slices.size()) +
+                           " slices); the voxels are not the scanner's, the fiducials' centroids may move",
+                         Effect::Warning });
+  }
+}
+} // namespace
+
 DicomSeriesSlices
 CheckDicomSeries(const std::vector<DicomSliceHeader> & files, const std::string & uid, const DicomReadLimits & limits)
 {
@@ -433,6 +461,7 @@ CheckDicomSeries(const std::vector<DicomSliceHeader> & files, const std::string 
   series.positions = sortedPositions;
   WarnAboutSteps(series, series.warnings);
   WarnAboutTilt(series, series.warnings);
+  WarnAboutLossyCompression(series, series.warnings);
   const DicomSliceHeader & first = series.slices.front();
   series.floatBytes = static_cast<std::uint64_t>(first.rows) * first.columns * series.slices.size() * sizeof(float);
   RequireMemory(series, limits);
