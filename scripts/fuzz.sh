@@ -28,7 +28,9 @@ for spec in "cfrPatternFileFuzzer pattern 2000000" "cfrPointsFileFuzzer points 3
   echo "fuzz: $target for $runs runs or ${seconds} s from test/fuzz/corpus/$corpus (log: $work/log)"
   # The seeds as a list in byte order: libFuzzer takes a directory's files in the order the file
   # system lists them, so the same seed walked another path on another machine.
-  find "$here/test/fuzz/corpus/$corpus" "$here/test/fuzz/regressions/$corpus" -type f | LC_ALL=C sort | paste -sd, >"$work/seeds"
+  # With the seeds made at build time (test/fuzz/CMakeLists.txt: the DICOM ones in every transfer syntax).
+  generated=$(ls -d "$build/test/fuzz/seeds/$corpus" 2>/dev/null || true)
+  find "$here/test/fuzz/corpus/$corpus" "$here/test/fuzz/regressions/$corpus" $generated -type f | LC_ALL=C sort | paste -sd, >"$work/seeds"
   # New inputs go to $work/found, never into the checked-in corpus.
   if ! "$program" -max_total_time="$seconds" -runs="$runs" -seed="$seed" -print_final_stats=1 -timeout=20 -rss_limit_mb=2560 \
     -artifact_prefix="$work/" -seed_inputs=@"$work/seeds" "$work/found" >"$work/log" 2>&1; then

@@ -70,6 +70,7 @@ add_executable(CurveFiducialITKTests
   itkSliceGeometryTest.cxx
   itkDicomSeriesReadTest.cxx
   itkDicomSeriesPixelsTest.cxx
+  itkDicomTransferSyntaxTest.cxx
   itkFirstTouchMemoryTest.cxx
   itkFiducialCandidateDetectorTest.cxx
   itkFiducialCandidateSourceTest.cxx

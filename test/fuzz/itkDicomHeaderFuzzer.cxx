@@ -62,9 +62,11 @@ U16(const std::uint8_t * p)
 bool
 IsExplicit(const std::uint8_t * data, std::size_t size)
 {
-  // The phantom seeds name their transfer syntax right after the meta group's first elements.
+  // The phantom seeds name their transfer syntax right after the meta group's first elements:
+  // every syntax but implicit VR little endian ("1.2.840.10008.1.2" and its pad) is explicit.
   const std::string text(reinterpret_cast<const char *>(data), size < 400 ? size : 400);
-  return text.find("1.2.840.10008.1.2.1") != std::string::npos;
+  const std::size_t at = text.find("1.2.840.10008.1.2");
+  return at != std::string::npos && at + 17 < text.size() && text[at + 17] == '.';
 }
 
 // The top-level elements after the file meta group (defined lengths only; a sequence is one element).
@@ -171,7 +173,15 @@ InterestingValue(std::mt19937 & rng, std::size_t oldLength)
                                                  "1.2.840.10008.1.2",
                                                  "1.2.840.10008.1.2.1",
                                                  "1.2.840.10008.1.2.2",
+                                                 "1.2.840.10008.1.2.1.99",
+                                                 "1.2.840.10008.1.2.4.50",
+                                                 "1.2.840.10008.1.2.4.51",
+                                                 "1.2.840.10008.1.2.4.57",
                                                  "1.2.840.10008.1.2.4.70",
+                                                 "1.2.840.10008.1.2.4.80",
+                                                 "1.2.840.10008.1.2.4.81",
+                                                 "1.2.840.10008.1.2.4.90",
+                                                 "1.2.840.10008.1.2.4.91",
                                                  "1.2.840.10008.1.2.5",
                                                  "2",
                                                  "100000",
