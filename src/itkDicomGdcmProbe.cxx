@@ -175,7 +175,8 @@ public:
       {
         break;
       }
-      said[answered] = wait == Wait::TimedOut ? Hung(seconds) : Death(); // the request the worker did not answer
+      const char * what = requests[answered].decode ? "decoding its pixel data" : "reading its header";
+      said[answered] = wait == Wait::TimedOut ? Hung(what, seconds) : Death(what); // the request not answered
     }
     return said;
   }
@@ -367,21 +368,21 @@ private:
   }
 
   std::string
-  Hung(double seconds)
+  Hung(const char * what, double seconds)
   {
     Stop();
-    return "GDCM did not finish reading its header in " + std::to_string(static_cast<int>(seconds)) + " s";
+    return std::string("GDCM did not finish ") + what + " in " + std::to_string(static_cast<int>(seconds)) + " s";
   }
 
   std::string
-  Death()
+  Death(const char * what)
   {
     const int         status = Stop();
     const std::string why = Reason(m_Said);
     const std::string how = WIFSIGNALED(status)
                               ? "signal " + std::to_string(WTERMSIG(status)) + ", " + ::strsignal(WTERMSIG(status))
                               : "exit status " + std::to_string(WEXITSTATUS(status));
-    return "GDCM dies reading its header (" + how + (why.empty() ? "" : ": " + why) + ")";
+    return std::string("GDCM dies ") + what + " (" + how + (why.empty() ? "" : ": " + why) + ")";
   }
 
   // The worker's loop: a header in, GDCM's image reader over it, a byte out.

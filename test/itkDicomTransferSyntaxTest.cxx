@@ -434,3 +434,18 @@ TEST(DicomTransferSyntax, ASyntaxGdcmDoesNotDecodeIsLeftOutWithTheAdviceToConver
   EXPECT_TRUE(itk::FindDicomTransferSyntax("1.2.840.10008.1.2.4.81")->lossy);
   EXPECT_FALSE(itk::FindDicomTransferSyntax("1.2.840.10008.1.2.4.80")->lossy);
 }
+
+TEST(DicomTransferSyntax, ACompressedSliceGdcmAbortsOnDiesInTheProbesChildNotHere)
+{
+  // A Recognition Code (0008,0010) that names no ACR-NEMA version makes GDCM's image reader
+  // assert; in a JPEG file the child reads it whole, pixels and all, and dies there.
+  const std::string dir = Converted("abort-jpeg", "gdcmconv", "--jpeg");
+  const std::string file = itk::testing::FilesIn(dir).front();
+  itk::testing::EditDicom(
+    file, [](gdcm::DataSet & ds) { itk::testing::SetText(ds, 0x0008, 0x0010, "NOT-ACR", gdcm::VR::SH); });
+  const itk::DicomSliceHeader h = itk::ReadDicomSliceHeader(file);
+  EXPECT_TRUE(h.LeftOut());
+  EXPECT_NE(h.FirstFault().find("GDCM dies decoding its pixel data (signal 6"), std::string::npos) << h.FirstFault();
+  const itk::DicomSliceHeader next = itk::ReadDicomSliceHeader(itk::testing::FilesIn(dir)[1]);
+  EXPECT_TRUE(next.Usable()) << next.FirstFault(); // a new child serves the next file
+}
