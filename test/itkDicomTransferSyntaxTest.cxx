@@ -449,3 +449,37 @@ TEST(DicomTransferSyntax, ACompressedSliceGdcmAbortsOnDiesInTheProbesChildNotHer
   const itk::DicomSliceHeader next = itk::ReadDicomSliceHeader(itk::testing::FilesIn(dir)[1]);
   EXPECT_TRUE(next.Usable()) << next.FirstFault(); // a new child serves the next file
 }
+
+TEST(DicomTransferSyntax, TheMarkerCheckNamesWhatIsWrongWithACodestream)
+{
+  using Codec = itk::DicomTransferSyntax::Codec;
+  const auto fault = [](Codec codec, const std::string & frame) {
+    return itk::CompressedFrameFault(
+      codec, reinterpret_cast<const unsigned char *>(frame.data()), frame.size(), { 96, 96, 16 });
+  };
+  const std::string jpeg = FrameOf(itk::testing::FilesIn(Converted("markers-jpeg", "gdcmconv", "--jpeg"))[0]);
+  const std::string j2k = FrameOf(itk::testing::FilesIn(Converted("markers-j2k", "gdcmconv", "--j2k"))[0]);
+  EXPECT_EQ(fault(Codec::Jpeg, jpeg), "");
+  EXPECT_EQ(fault(Codec::Jpeg2000, j2k), "");
+  EXPECT_NE(fault(Codec::JpegLs, jpeg).find("is not of the transfer syntax's JPEG-LS"), std::string::npos);
+  std::string       colour = jpeg; // three components in the frame header
+  const std::size_t sof = colour.find(std::string("\xFF\xC3", 2));
+  ASSERT_NE(sof, std::string::npos);
+  colour[sof + 9] = 3;
+  EXPECT_NE(fault(Codec::Jpeg, colour).find("declares 3 components"), std::string::npos) << fault(Codec::Jpeg, colour);
+  std::string deep = jpeg; // a precision beyond Bits Allocated
+  deep[sof + 4] = 17;
+  EXPECT_NE(fault(Codec::Jpeg, deep).find("precision of 17 bits"), std::string::npos) << fault(Codec::Jpeg, deep);
+  std::string cut = jpeg; // a marker segment longer than the frame
+  cut[sof + 2] = '\x7F';
+  EXPECT_NE(fault(Codec::Jpeg, cut).find("runs past the codestream's end"), std::string::npos)
+    << fault(Codec::Jpeg, cut);
+  std::string       tile = j2k; // a tile-part length past the EOC
+  const std::size_t sot = tile.find(std::string("\xFF\x90\x00\x0A", 4));
+  ASSERT_NE(sot, std::string::npos);
+  tile[sot + 6] = '\x7F';
+  EXPECT_NE(fault(Codec::Jpeg2000, tile).find("tile-part at byte"), std::string::npos) << fault(Codec::Jpeg2000, tile);
+  EXPECT_NE(fault(Codec::Jpeg2000, "\xFF\x4F\xFF\x51"), "");
+  EXPECT_NE(fault(Codec::Jpeg, std::string("\xFF\xD8\xFF\xD9", 4)).find("has no scan (SOS)"), std::string::npos)
+    << fault(Codec::Jpeg, std::string("\xFF\xD8\xFF\xD9", 4));
+}
