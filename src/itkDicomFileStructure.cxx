@@ -15,7 +15,7 @@
 #include <iterator>
 #include <cstring>
 
-#include <zlib.h>
+#include <zlib.h> // the system zlib, as ITK's ITKZLIB module links it
 
 namespace itk
 {
