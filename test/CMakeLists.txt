@@ -75,6 +75,7 @@ add_executable(CurveFiducialITKTests
   itkDicomSeriesReadTest.cxx
   itkDicomSeriesPixelsTest.cxx
   itkDicomEnhancedImageTest.cxx
+  itkDicomTransferSyntaxTest.cxx
   itkFirstTouchMemoryTest.cxx
   itkFiducialCandidateDetectorTest.cxx
   itkFiducialCandidateSourceTest.cxx
