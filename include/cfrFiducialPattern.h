@@ -7,6 +7,10 @@
 
 #include "cfrFiducialCurve.h"
 
+#include "cfrPatternSymmetry.h"
+
+#include <memory>
+#include <mutex>
 #include <stdexcept>
 #include <string>
 
@@ -20,6 +24,7 @@ struct Fiducial
 {
   std::string   name;
   FiducialCurve curve;
+  double        tubeDiameter = 0.0; ///< mm; 0: the pattern's
 };
 
 /** \class PatternError
@@ -37,7 +42,7 @@ public:
  * diameter of the fiducial tubes. Built-in patterns: "paper" (the seed paper's cylinder,
  * Table 1, the default), "zframe-z001" (the BWH Z-frame), "zframe-z003" (the BRP nine-rod
  * Z-frame), "nlocalizer-3n" (three N-localizers, generic) and "leksell-g" (the Leksell G
- * N-localizer box).
+ * N-localizer box) and "brw" (the BRW localizer's three N-plates).
  * \ingroup CurveFiducialRegistration
  */
 class FiducialPattern
@@ -71,6 +76,16 @@ public:
   {
     return m_Fiducials[i].curve;
   }
+  /** Fiducial i's tube diameter: its own, or the pattern's. */
+  double
+  TubeDiameter(std::size_t i) const
+  {
+    return m_Fiducials[i].tubeDiameter > 0 ? m_Fiducials[i].tubeDiameter : m_TubeDiameter;
+  }
+  /** The pattern's symmetry group (FindPatternSymmetries), the identity first; found on first
+   * use and shared by the pattern's copies (a pattern does not change once made). */
+  const std::vector<PatternSymmetry> &
+  Symmetries() const;
   /** The index of the fiducial named `name`, or -1. */
   int
   IndexOf(const std::string & name) const;
@@ -96,6 +111,11 @@ public:
    * anterior, 120 mm tall and wide, 2 mm rods; not symmetric. */
   static FiducialPattern
   LeksellG();
+  /** The BRW (Brown-Roberts-Wells) CT localizer: three N-plates, 189 mm tall, on alternate sides
+   * of a hexagon of 140 mm sides about the head; a turn of 120° about z and a half turn about
+   * each plate's horizontal centre line map it onto itself (6 symmetries). */
+  static FiducialPattern
+  BRW();
   /** A built-in pattern by name; throws PatternError listing the names for an unknown one. */
   static FiducialPattern
   BuiltIn(const std::string & name);
@@ -110,9 +130,17 @@ public:
   static constexpr double PaperLength = 75.0;
 
 private:
-  std::string           m_Name;
-  double                m_TubeDiameter = 0.0;
-  std::vector<Fiducial> m_Fiducials;
+  /** The symmetry group once found (std::call_once: patterns are shared across threads). */
+  struct SymmetryCache
+  {
+    std::once_flag               once;
+    std::vector<PatternSymmetry> group;
+  };
+
+  std::string                    m_Name;
+  double                         m_TubeDiameter = 0.0;
+  std::vector<Fiducial>          m_Fiducials;
+  std::shared_ptr<SymmetryCache> m_Symmetries = std::make_shared<SymmetryCache>();
 };
 
 /** The crossings of an image plane with a pattern at a pose: the forward model.

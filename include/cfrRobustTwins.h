@@ -21,6 +21,20 @@ namespace robust
 void
 ExplainTwins(const SearchData & s, SearchBudget & budget, std::vector<Explanation> & explanations);
 
+/** The twins of the winner (explanations.front()) under the pattern's exact symmetries
+ * (FiducialPattern::Symmetries, the identity left out). Each labels the same points with the
+ * fiducials the symmetry swaps and fits them as well (to a quarter of a tube), so the image cannot
+ * tell it from the winner: each is an alternative, whatever the ranking made of it. A twin is the
+ * explanation in `explanations` that places every fiducial within a tube of it, or else is
+ * explained from the turned pose. */
+std::vector<Explanation>
+SymmetryTwins(const SearchData & s, const std::vector<Explanation> & explanations);
+
+/** Whether the poses place every fiducial's midpoint within `distance` of each other. */
+bool
+PlaceFiducialsAlike(const FiducialPattern & pattern, const RigidTransform & a, const RigidTransform & b,
+                    double distance);
+
 } // namespace robust
 } // namespace cfr
 

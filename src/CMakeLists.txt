@@ -6,6 +6,7 @@ set(CurveFiducialCore_SRCS
   cfrFileUtilities.cxx
   cfrFiducialCurve.cxx
   cfrFiducialPattern.cxx
+  cfrPatternSymmetry.cxx
   cfrPatternFile.cxx
   cfrAbsoluteOrientation.cxx
   cfrPaperAlgorithms.cxx

@@ -48,6 +48,13 @@ FiducialPattern::Validate(const std::string & source) const
   {
     fail("tube_diameter_mm must be a positive number");
   }
+  for (std::size_t i = 0; i < m_Fiducials.size(); ++i)
+  {
+    if (!(std::isfinite(m_Fiducials[i].tubeDiameter) && m_Fiducials[i].tubeDiameter >= 0))
+    {
+      fail("fiducials[" + std::to_string(i) + "].tube_diameter must be a positive number");
+    }
+  }
   if (m_Fiducials.size() < 3)
   {
     fail("a pattern needs at least 3 fiducials to fix a pose; it has " + std::to_string(m_Fiducials.size()));
@@ -201,10 +208,41 @@ FiducialPattern::LeksellG()
   return FiducialPattern("leksell-g", 2.0, std::move(f));
 }
 
+FiducialPattern
+FiducialPattern::BRW()
+{
+  // The BRW localizer as greydongilmore/trajectoryGuideModules (helpers/helpers.py) gives it:
+  // rods 189 mm tall (z from -86 to 103) at the corners (±70, ±121.25) and (±140, 0) of a hexagon,
+  // three N-plates on alternate sides, each diagonal rising counter-clockwise seen from +z.
+  const double          zBottom = -86, zTop = 103, x = 70, y = 121.25, far = 140;
+  std::vector<Fiducial> f;
+  const auto            addN = [&](const std::string & plate, const Vector3 & bottomEnd, const Vector3 & topEnd) {
+    f.push_back(
+      { plate + "-a",
+        FiducialCurve::Segment(bottomEnd + zBottom * Vector3::UnitZ(), bottomEnd + zTop * Vector3::UnitZ()) });
+    f.push_back({ plate + "-diagonal",
+                  FiducialCurve::Segment(bottomEnd + zBottom * Vector3::UnitZ(), topEnd + zTop * Vector3::UnitZ()) });
+    f.push_back(
+      { plate + "-b", FiducialCurve::Segment(topEnd + zBottom * Vector3::UnitZ(), topEnd + zTop * Vector3::UnitZ()) });
+  };
+  addN("posterior", Vector3(-x, -y, 0), Vector3(x, -y, 0));
+  addN("right-anterior", Vector3(far, 0, 0), Vector3(x, y, 0));
+  addN("left-anterior", Vector3(-x, y, 0), Vector3(-far, 0, 0));
+  // Thin rods as Leksell's: bright dots of about 2 mm in CT.
+  return FiducialPattern("brw", 2.0, std::move(f));
+}
+
+const std::vector<PatternSymmetry> &
+FiducialPattern::Symmetries() const
+{
+  std::call_once(m_Symmetries->once, [this] { m_Symmetries->group = FindPatternSymmetries(*this); });
+  return m_Symmetries->group;
+}
+
 std::vector<std::string>
 FiducialPattern::BuiltInNames()
 {
-  return { "paper", "zframe-z001", "zframe-z003", "nlocalizer-3n", "leksell-g" };
+  return { "paper", "zframe-z001", "zframe-z003", "nlocalizer-3n", "leksell-g", "brw" };
 }
 
 std::string
@@ -240,6 +278,10 @@ FiducialPattern::BuiltIn(const std::string & name)
   if (name == "leksell-g")
   {
     return LeksellG();
+  }
+  if (name == "brw")
+  {
+    return BRW();
   }
   throw PatternError("unknown built-in pattern \"" + name + "\"; the built-in patterns are " + BuiltInNamesText() +
                      " (or give the path of a pattern file)");

@@ -36,17 +36,62 @@ AnatomicalDirection(const std::string & name)
                               "\"; choose left, right, anterior, posterior, superior or inferior");
 }
 
+OrientationHint
+FacingHint(const FiducialPattern & pattern, const std::string & text)
+{
+  const std::size_t equals = text.find('=');
+  if (equals == std::string::npos || equals == 0)
+  {
+    throw std::invalid_argument("\"" + text + "\" is not <fiducial>=<direction> (e.g. " +
+                                (pattern.size() ? pattern.GetFiducials()[0].name : std::string("x")) + "=anterior)");
+  }
+  const std::string name = text.substr(0, equals);
+  OrientationHint   hint;
+  hint.imageDirection = AnatomicalDirection(text.substr(equals + 1));
+  const bool        negative = name[0] == '-';
+  const std::string axis = negative || name[0] == '+' ? name.substr(1) : name;
+  const int         f = pattern.IndexOf(name);
+  if (f < 0 && (axis == "x" || axis == "y" || axis == "z"))
+  {
+    hint.deviceAxis = Vector3::Unit(axis[0] - 'x') * (negative ? -1.0 : 1.0);
+    return hint;
+  }
+  if (f < 0)
+  {
+    std::string names;
+    for (const Fiducial & x : pattern.GetFiducials())
+    {
+      names += (names.empty() ? "" : ", ") + x.name;
+    }
+    throw std::invalid_argument("\"" + name + "\" is no fiducial of pattern \"" + pattern.GetName() +
+                                "\" nor a device axis (x, y, z, -x, ...); its fiducials are " + names);
+  }
+  Vector3 centre = Vector3::Zero();
+  for (std::size_t i = 0; i < pattern.size(); ++i)
+  {
+    centre += pattern.Curve(i).Position(pattern.Curve(i).MidParameter()) / static_cast<double>(pattern.size());
+  }
+  hint.deviceAxis = pattern.Curve(f).Position(pattern.Curve(f).MidParameter()) - centre;
+  if (!(hint.deviceAxis.norm() > 1e-6))
+  {
+    throw std::invalid_argument("fiducial \"" + name + "\" lies at the pattern's centre: it faces no way");
+  }
+  return hint;
+}
+
 namespace
 {
-// The poses whose device axis points within 60° of the image direction.
+// The poses that meet every hint: each device axis within 60° of its image direction.
 std::vector<std::size_t>
-FacingPoses(const std::vector<RigidTransform> & poses, const Vector3 & deviceAxis, const Vector3 & imageDirection)
+FacingPoses(const std::vector<RigidTransform> & poses, const std::vector<OrientationHint> & hints)
 {
   std::vector<std::size_t> facing;
   for (std::size_t i = 0; i < poses.size(); ++i)
   {
     // The device axis in the image: image_from_device's rotation is deviceFromImage.R transposed.
-    if ((poses[i].R.transpose() * deviceAxis).normalized().dot(imageDirection.normalized()) > 0.5)
+    if (std::all_of(hints.begin(), hints.end(), [&](const OrientationHint & h) {
+          return (poses[i].R.transpose() * h.deviceAxis).normalized().dot(h.imageDirection.normalized()) > 0.5;
+        }))
     {
       facing.push_back(i);
     }
@@ -188,18 +233,27 @@ ChooseOrientation(const FiducialPattern & pattern, const std::vector<SliceObserv
                   const PoseResult & result, const Vector3 & deviceAxis, const Vector3 & imageDirection,
                   const SolverOptions & options)
 {
-  if (result.status != PoseStatus::Ambiguous)
+  return ChooseOrientation(pattern, slices, result, { OrientationHint{ deviceAxis, imageDirection } }, options);
+}
+
+PoseResult
+ChooseOrientation(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices,
+                  const PoseResult & result, const std::vector<OrientationHint> & hints, const SolverOptions & options)
+{
+  if (result.status != PoseStatus::Ambiguous || hints.empty())
   {
     return result;
   }
   std::vector<RigidTransform> poses{ result.deviceFromImage };
   poses.insert(poses.end(), result.alternatives.begin(), result.alternatives.end());
-  const std::vector<std::size_t> facing = FacingPoses(poses, deviceAxis, imageDirection);
+  const std::vector<std::size_t> facing = FacingPoses(poses, hints);
   if (facing.size() != 1)
   {
     PoseResult unchanged = result;
-    unchanged.message += "; " + std::to_string(facing.size()) + " of the " + std::to_string(poses.size()) +
-                         " poses face the given direction, so it does not decide between them";
+    unchanged.message +=
+      "; " + std::to_string(facing.size()) + " of the " + std::to_string(poses.size()) +
+      " poses face the given direction" + (hints.size() > 1 ? "s" : "") + ", so it does not decide between them" +
+      (facing.empty() ? ": is the direction given right?" : ": give one more (which way a named fiducial faces)");
     return unchanged;
   }
   if (facing.front() == 0)

@@ -331,8 +331,17 @@ ParseFiducials(Reader & top, const std::string & source)
     Reader            r(list[i], source, "fiducials[" + std::to_string(i) + "]");
     const std::string fname = r.String("name");
     FiducialCurve     curve = ParseCurve(r);
+    double            tube = 0.0; // the pattern's
+    if (r.Has("tube_diameter_mm"))
+    {
+      tube = r.Number("tube_diameter_mm");
+      if (!(tube > 0))
+      {
+        r.Fail(r.Field("tube_diameter_mm"), "must be positive (leave it out for the pattern's tube_diameter_mm)");
+      }
+    }
     r.RefuseUnread();
-    fiducials.push_back({ fname, curve });
+    fiducials.push_back({ fname, curve, tube });
   }
   return fiducials;
 }
@@ -401,6 +410,10 @@ PatternToJson(const FiducialPattern & pattern)
       j["handedness"] = c.GetHandedness() == FiducialCurve::Handedness::Left ? "left" : "right";
     }
     j["range"] = Ordered::array({ c.GetS0(), c.GetS1() });
+    if (f.tubeDiameter > 0)
+    {
+      j["tube_diameter_mm"] = f.tubeDiameter;
+    }
     out << separator << j.dump(); // one fiducial a line
     separator = ",\n    ";
   }

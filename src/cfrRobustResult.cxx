@@ -4,6 +4,8 @@
  *=========================================================================*/
 #include "cfrRobustResult.h"
 
+#include "cfrRobustTwins.h"
+
 #include "cfrCramerRao.h"
 #include "cfrScaleCheck.h"
 
@@ -218,6 +220,16 @@ Report(const SearchData & s, const std::vector<Explanation> & explanations)
     {
       result.alternatives.push_back(other.deviceFromImage);
       result.alternativeFits.push_back(Alternative(s, other));
+    }
+  }
+  for (const Explanation & twin : SymmetryTwins(s, explanations))
+  {
+    if (std::none_of(result.alternatives.begin(), result.alternatives.end(), [&](const RigidTransform & a) {
+          return PlaceFiducialsAlike(s.pattern, a, twin.deviceFromImage, s.pattern.GetTubeDiameter());
+        }))
+    {
+      result.alternatives.push_back(twin.deviceFromImage);
+      result.alternativeFits.push_back(Alternative(s, twin));
     }
   }
   result.hasCovariance = PredictTRE(s, best, result.covariance, result.predictedTRE);

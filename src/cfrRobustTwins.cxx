@@ -5,6 +5,7 @@
 #include "cfrRobustTwins.h"
 
 #include "cfrAbsoluteOrientation.h"
+#include "cfrFiducialPattern.h"
 #include "cfrCramerRao.h"
 
 #include <algorithm>
@@ -195,6 +196,57 @@ ExplainTwins(const SearchData & s, SearchBudget & budget, std::vector<Explanatio
       }
     }
   }
+}
+
+bool
+PlaceFiducialsAlike(const FiducialPattern & pattern, const RigidTransform & a, const RigidTransform & b,
+                    double distance)
+{
+  const RigidTransform imageFromA = a.Inverse(), imageFromB = b.Inverse();
+  for (std::size_t i = 0; i < pattern.size(); ++i)
+  {
+    const Vector3 x = pattern.Curve(i).Position(pattern.Curve(i).MidParameter());
+    if ((imageFromA(x) - imageFromB(x)).norm() > distance)
+    {
+      return false;
+    }
+  }
+  return true;
+}
+
+// A symmetry's twins need no budget: there are at most as many as the group (6 for BRW), and
+// leaving one out would let a turned pose converge.
+std::vector<Explanation>
+SymmetryTwins(const SearchData & s, const std::vector<Explanation> & explanations)
+{
+  std::vector<Explanation>             twins;
+  const Explanation &                  front = explanations.front();
+  const std::vector<PatternSymmetry> & group = s.pattern.Symmetries();
+  for (std::size_t g = 1; g < group.size(); ++g)
+  {
+    const RigidTransform pose = group[g].motion * front.deviceFromImage;
+    const auto           known = std::find_if(explanations.begin() + 1, explanations.end(), [&](const Explanation & e) {
+      return e.points.size() == front.points.size() &&
+             PlaceFiducialsAlike(s.pattern, e.deviceFromImage, pose, s.pattern.GetTubeDiameter());
+    });
+    if (known != explanations.end())
+    {
+      twins.push_back(*known);
+      continue;
+    }
+    PoseHypothesis twin;
+    twin.deviceFromImage = pose;
+    Explanation e = Explain(s.pattern, s.slices, twin, s.options, s.gate);
+    if (!e.refinement.valid)
+    {
+      e.deviceFromImage = pose; // the turned pose fits as the winner does: listed even unrefined
+    }
+    e.verdict = front.verdict; // judged alike: the symmetry carries the frame's crossings onto themselves
+    e.judged = true;
+    e.sources = front.sources;
+    twins.push_back(std::move(e));
+  }
+  return twins;
 }
 
 } // namespace robust

@@ -8,6 +8,8 @@ add_executable(CurveFiducialCoreTests
   cfrOrientedBoxTest.cxx
   cfrFileUtilitiesTest.cxx
   cfrFiducialPatternTest.cxx
+  cfrPatternSymmetryTest.cxx
+  cfrSymmetricPosesTest.cxx
   cfrPatternFileTest.cxx
   cfrAbsoluteOrientationTest.cxx
   cfrPaperAlgorithmsTest.cxx
