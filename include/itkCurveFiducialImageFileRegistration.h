@@ -94,6 +94,9 @@ public:
   SetRobotFromDevice(const cfr::RigidTransform & robotFromDevice);
   void
   SetOrientationHint(const cfr::Vector3 & deviceAxis, const cfr::Vector3 & imageDirection);
+  /** One more hint (CurveFiducialRegistrationFilter::AddOrientationHint). */
+  void
+  AddOrientationHint(const cfr::Vector3 & deviceAxis, const cfr::Vector3 & imageDirection);
   void
   ClearOrientationHint();
 
@@ -204,20 +207,21 @@ private:
   void
   Reset();
 
-  std::string          m_FileName;
-  std::string          m_SeriesUID;
-  cfr::FiducialPattern m_Pattern;
-  cfr::SolverOptions   m_SolverOptions;
-  bool                 m_UseRegionOfInterest = false;
-  cfr::OrientedBox     m_RegionOfInterest;
-  bool                 m_UseRobotFromDevice = false;
-  cfr::RigidTransform  m_RobotFromDevice;
-  bool                 m_UseOrientationHint = false;
-  cfr::Vector3         m_HintDeviceAxis = cfr::Vector3::UnitZ();
-  cfr::Vector3         m_HintImageDirection = cfr::Vector3::UnitZ();
-  bool                 m_KeepVolume = false;
-  GridCheckType        m_GridCheck;
-  Command::Pointer     m_ProgressCommand;
+  std::string                       m_FileName;
+  std::string                       m_SeriesUID;
+  cfr::FiducialPattern              m_Pattern;
+  cfr::SolverOptions                m_SolverOptions;
+  bool                              m_UseRegionOfInterest = false;
+  cfr::OrientedBox                  m_RegionOfInterest;
+  bool                              m_UseRobotFromDevice = false;
+  cfr::RigidTransform               m_RobotFromDevice;
+  bool                              m_UseOrientationHint = false;
+  cfr::Vector3                      m_HintDeviceAxis = cfr::Vector3::UnitZ();
+  cfr::Vector3                      m_HintImageDirection = cfr::Vector3::UnitZ();
+  std::vector<cfr::OrientationHint> m_FurtherHints;
+  bool                              m_KeepVolume = false;
+  GridCheckType                     m_GridCheck;
+  Command::Pointer                  m_ProgressCommand;
 
   StageEnum                          m_Stage = StageEnum::Idle;
   bool                               m_Streaming = false;

@@ -182,6 +182,9 @@ public:
   /** Which way a symmetric frame faces (CurveFiducialRegistrationFilter::SetOrientationHint). */
   void
   SetOrientationHint(const cfr::Vector3 & deviceAxis, const cfr::Vector3 & imageDirection);
+  /** One more hint (CurveFiducialRegistrationFilter::AddOrientationHint). */
+  void
+  AddOrientationHint(const cfr::Vector3 & deviceAxis, const cfr::Vector3 & imageDirection);
   void
   ClearOrientationHint();
   bool

@@ -189,6 +189,15 @@ CurveFiducialImageRegistrationFilter<TInputImage>::SetOrientationHint(const cfr:
 
 template <typename TInputImage>
 void
+CurveFiducialImageRegistrationFilter<TInputImage>::AddOrientationHint(const cfr::Vector3 & deviceAxis,
+                                                                      const cfr::Vector3 & imageDirection)
+{
+  m_Registration->AddOrientationHint(deviceAxis, imageDirection);
+  this->Modified();
+}
+
+template <typename TInputImage>
+void
 CurveFiducialImageRegistrationFilter<TInputImage>::ClearOrientationHint()
 {
   m_Registration->ClearOrientationHint();

@@ -5,6 +5,7 @@
 #ifndef itkCurveFiducialRegistrationFilter_h
 #define itkCurveFiducialRegistrationFilter_h
 
+#include "cfrOrientationChoice.h"
 #include "cfrPoseSolver.h"
 #include "itkFiducialCandidateSet.h"
 
@@ -155,6 +156,11 @@ public:
    * SetOrientationHint({0, 0, 1}, {0, 0, 1}) (superior is +z in LPS). */
   void
   SetOrientationHint(const cfr::Vector3 & deviceAxis, const cfr::Vector3 & imageDirection);
+  /** One more hint the pose kept must meet as well (after SetOrientationHint, or as the first):
+   * a frame with more than a half turn of symmetry (BRW) needs its axis and which way one of its
+   * plates faces. */
+  void
+  AddOrientationHint(const cfr::Vector3 & deviceAxis, const cfr::Vector3 & imageDirection);
   void
   ClearOrientationHint();
   bool
@@ -236,15 +242,16 @@ private:
   [[noreturn]] void
   Refuse(cfr::PoseStatus status, const std::string & message);
 
-  cfr::FiducialPattern m_Pattern = cfr::FiducialPattern::Paper();
-  cfr::SolverOptions   m_SolverOptions;
-  bool                 m_ChooseStartingPoint = true;
-  double               m_ExpectedNoiseSigma = 0.0;
-  cfr::RigidTransform  m_RobotFromDevice;
-  bool                 m_UseOrientationHint = false;
-  cfr::Vector3         m_HintDeviceAxis = cfr::Vector3::UnitZ();
-  cfr::Vector3         m_HintImageDirection = cfr::Vector3::UnitZ();
-  cfr::PoseResult      m_Result;
+  cfr::FiducialPattern              m_Pattern = cfr::FiducialPattern::Paper();
+  cfr::SolverOptions                m_SolverOptions;
+  bool                              m_ChooseStartingPoint = true;
+  double                            m_ExpectedNoiseSigma = 0.0;
+  cfr::RigidTransform               m_RobotFromDevice;
+  bool                              m_UseOrientationHint = false;
+  cfr::Vector3                      m_HintDeviceAxis = cfr::Vector3::UnitZ();
+  cfr::Vector3                      m_HintImageDirection = cfr::Vector3::UnitZ();
+  std::vector<cfr::OrientationHint> m_FurtherHints;
+  cfr::PoseResult                   m_Result;
 };
 
 } // namespace itk

@@ -211,23 +211,22 @@ FiducialPattern::LeksellG()
 FiducialPattern
 FiducialPattern::BRW()
 {
-  // The BRW localizer as greydongilmore/trajectoryGuideModules (helpers/helpers.py) gives it:
-  // rods 189 mm tall (z from -86 to 103) at the corners (±70, ±121.25) and (±140, 0) of a hexagon,
-  // three N-plates on alternate sides, each diagonal rising counter-clockwise seen from +z.
+  // The BRW localizer as greydongilmore/trajectoryGuideModules (helpers/helpers.py) gives it, in
+  // its coordinates: rods 189 mm tall (z from -86 to 103) at the corners (±70, ±121.25) and
+  // (±140, 0) of a hexagon, three N-plates on alternate sides, each named and lettered as there
+  // (rods a and c, the diagonal between them rising counter-clockwise seen from +z).
   const double          zBottom = -86, zTop = 103, x = 70, y = 121.25, far = 140;
   std::vector<Fiducial> f;
-  const auto            addN = [&](const std::string & plate, const Vector3 & bottomEnd, const Vector3 & topEnd) {
-    f.push_back(
-      { plate + "-a",
-        FiducialCurve::Segment(bottomEnd + zBottom * Vector3::UnitZ(), bottomEnd + zTop * Vector3::UnitZ()) });
+  const auto            addN = [&](const std::string & plate, const Vector3 & a, const Vector3 & c, bool aAtBottom) {
+    const Vector3 low = zBottom * Vector3::UnitZ(), high = zTop * Vector3::UnitZ();
+    f.push_back({ plate + "-a", FiducialCurve::Segment(a + low, a + high) });
     f.push_back({ plate + "-diagonal",
-                  FiducialCurve::Segment(bottomEnd + zBottom * Vector3::UnitZ(), topEnd + zTop * Vector3::UnitZ()) });
-    f.push_back(
-      { plate + "-b", FiducialCurve::Segment(topEnd + zBottom * Vector3::UnitZ(), topEnd + zTop * Vector3::UnitZ()) });
+                  aAtBottom ? FiducialCurve::Segment(a + low, c + high) : FiducialCurve::Segment(c + low, a + high) });
+    f.push_back({ plate + "-c", FiducialCurve::Segment(c + low, c + high) });
   };
-  addN("posterior", Vector3(-x, -y, 0), Vector3(x, -y, 0));
-  addN("right-anterior", Vector3(far, 0, 0), Vector3(x, y, 0));
-  addN("left-anterior", Vector3(-x, y, 0), Vector3(-far, 0, 0));
+  addN("localizer1", Vector3(-x, y, 0), Vector3(-far, 0, 0), true);
+  addN("localizer2", Vector3(far, 0, 0), Vector3(x, y, 0), true);
+  addN("localizer3", Vector3(x, -y, 0), Vector3(-x, -y, 0), false);
   // Thin rods as Leksell's: bright dots of about 2 mm in CT.
   return FiducialPattern("brw", 2.0, std::move(f));
 }

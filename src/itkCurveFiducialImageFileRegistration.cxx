@@ -110,7 +110,21 @@ CurveFiducialImageFileRegistration::SetOrientationHint(const cfr::Vector3 & devi
 {
   m_HintDeviceAxis = deviceAxis;
   m_HintImageDirection = imageDirection;
+  m_FurtherHints.clear();
   m_UseOrientationHint = true;
+  this->Modified();
+}
+
+void
+CurveFiducialImageFileRegistration::AddOrientationHint(const cfr::Vector3 & deviceAxis,
+                                                       const cfr::Vector3 & imageDirection)
+{
+  if (!m_UseOrientationHint)
+  {
+    this->SetOrientationHint(deviceAxis, imageDirection);
+    return;
+  }
+  m_FurtherHints.push_back({ deviceAxis, imageDirection });
   this->Modified();
 }
 
@@ -118,6 +132,7 @@ void
 CurveFiducialImageFileRegistration::ClearOrientationHint()
 {
   m_UseOrientationHint = false;
+  m_FurtherHints.clear();
   this->Modified();
 }
 
@@ -160,6 +175,10 @@ CurveFiducialImageFileRegistration::Configure(TFilter * filter) const
   if (m_UseOrientationHint)
   {
     filter->SetOrientationHint(m_HintDeviceAxis, m_HintImageDirection);
+    for (const cfr::OrientationHint & h : m_FurtherHints)
+    {
+      filter->AddOrientationHint(h.deviceAxis, h.imageDirection);
+    }
   }
   if (m_UseRegionOfInterest)
   {

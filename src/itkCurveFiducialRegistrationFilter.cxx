@@ -80,7 +80,25 @@ CurveFiducialRegistrationFilter::SetOrientationHint(const cfr::Vector3 & deviceA
   }
   m_HintDeviceAxis = deviceAxis.normalized();
   m_HintImageDirection = imageDirection.normalized();
+  m_FurtherHints.clear();
   m_UseOrientationHint = true;
+  this->Modified();
+}
+
+void
+CurveFiducialRegistrationFilter::AddOrientationHint(const cfr::Vector3 & deviceAxis,
+                                                    const cfr::Vector3 & imageDirection)
+{
+  if (!m_UseOrientationHint)
+  {
+    this->SetOrientationHint(deviceAxis, imageDirection);
+    return;
+  }
+  if (!(deviceAxis.norm() > 0 && imageDirection.norm() > 0))
+  {
+    itkExceptionMacro("AddOrientationHint: both directions must be non-zero vectors");
+  }
+  m_FurtherHints.push_back({ deviceAxis.normalized(), imageDirection.normalized() });
   this->Modified();
 }
 
@@ -88,6 +106,7 @@ void
 CurveFiducialRegistrationFilter::ClearOrientationHint()
 {
   m_UseOrientationHint = false;
+  m_FurtherHints.clear();
   this->Modified();
 }
 
@@ -220,8 +239,9 @@ CurveFiducialRegistrationFilter::GenerateData()
   if (m_UseOrientationHint)
   {
     // The pose facing the given way is judged again: it may not fit (cfr::ChooseOrientation).
-    m_Result =
-      cfr::ChooseOrientation(m_Pattern, observations, m_Result, m_HintDeviceAxis, m_HintImageDirection, options);
+    std::vector<cfr::OrientationHint> hints{ { m_HintDeviceAxis, m_HintImageDirection } };
+    hints.insert(hints.end(), m_FurtherHints.begin(), m_FurtherHints.end());
+    m_Result = cfr::ChooseOrientation(m_Pattern, observations, m_Result, hints, options);
     refuseUnposed();
   }
   this->GetTransformOutput()->Set(MakeRigidTransform(this->GetImageFromRobot()));
@@ -241,7 +261,8 @@ CurveFiducialRegistrationFilter::PrintSelf(std::ostream & os, Indent indent) con
   os << indent << "ChooseStartingPoint: " << m_ChooseStartingPoint << std::endl;
   os << indent << "RobotFromDevice:\n" << m_RobotFromDevice.Matrix() << std::endl;
   os << indent << "UseOrientationHint: " << m_UseOrientationHint << " (device " << m_HintDeviceAxis.transpose()
-     << " toward image " << m_HintImageDirection.transpose() << ")" << std::endl;
+     << " toward image " << m_HintImageDirection.transpose() << ", and " << m_FurtherHints.size() << " more)"
+     << std::endl;
   os << indent << "Result: " << cfr::ToString(m_Result.status) << ", RMS residual " << m_Result.rmsResidual << " mm, "
      << m_Result.message << std::endl;
   os << indent << "DeviceFromImage:\n" << m_Result.deviceFromImage.Matrix() << std::endl;

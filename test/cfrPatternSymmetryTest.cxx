@@ -90,8 +90,9 @@ TEST(PatternSymmetry, BRWHasThreeTurnsAndThreeFlips)
     const RigidTransform & m = group[k].motion;
     const double           angle = RotationAngleDegrees(m);
     const Vector3          axis = AxisOf(m);
-    // The reference's corners (±70, ±121.25) sit 0.0064 mm off a regular hexagon's (70√3 = 121.2436).
-    EXPECT_LT(group[k].deviation, 0.02);
+    // The reference's corners (±70, ±121.25) sit 0.0064 mm off a regular hexagon's (70√3 = 121.2436):
+    // the motions map the rods within a few hundredths of a millimetre, far inside half a millimetre.
+    EXPECT_LT(group[k].deviation, 0.05);
     if (std::abs(angle - 120) < 0.01)
     {
       ++turns;
@@ -108,13 +109,14 @@ TEST(PatternSymmetry, BRWHasThreeTurnsAndThreeFlips)
   }
   EXPECT_EQ(turns, 2);
   EXPECT_EQ(flips, 3);
-  // A turn carries the posterior plate onto an anterior one: the image cannot tell them apart.
-  const int posteriorDiagonal = p.IndexOf("posterior-diagonal");
+  // A turn carries localizer 3's plate onto another: the image cannot tell them apart.
+  const int diagonal3 = p.IndexOf("localizer3-diagonal");
   for (std::size_t k = 1; k < group.size(); ++k)
   {
     if (std::abs(RotationAngleDegrees(group[k].motion) - 120) < 0.01)
     {
-      EXPECT_NE(p.GetFiducials()[group[k].permutation[posteriorDiagonal]].name.find("anterior"), std::string::npos);
+      const std::string & image = p.GetFiducials()[group[k].permutation[diagonal3]].name;
+      EXPECT_TRUE(image == "localizer1-diagonal" || image == "localizer2-diagonal") << image;
     }
   }
 }

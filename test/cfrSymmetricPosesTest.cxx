@@ -85,7 +85,7 @@ TEST(SymmetricPoses, BRWReportsAllSixAndNeedsTwoHints)
     EXPECT_NE(axisOnly.message.find("3 of the 6 poses face the given direction"), std::string::npos)
       << axisOnly.message;
     // A plate's facing alone leaves that plate and its flip.
-    const OrientationHint plate = TrueHint(truth, Vector3(0, -1, 0)); // the posterior plate's side
+    const OrientationHint plate = TrueHint(truth, Vector3(0, -1, 0)); // localizer 3's side
     EXPECT_EQ(ChooseOrientation(p, slices, r, { plate }).status, PoseStatus::Ambiguous);
     // Both: the truth, refined.
     const PoseResult chosen = ChooseOrientation(p, slices, r, { TrueHint(truth, Vector3::UnitZ()), plate });
@@ -131,10 +131,10 @@ TEST(SymmetricPoses, AHintNoPoseMeetsSaysSo)
 TEST(SymmetricPoses, FacingHintsByFiducialOrAxis)
 {
   const FiducialPattern p = FiducialPattern::BRW();
-  const OrientationHint h = FacingHint(p, "posterior-diagonal=posterior");
+  const OrientationHint h = FacingHint(p, "localizer3-diagonal=anterior");
   EXPECT_LT((h.deviceAxis.normalized() - Vector3(0, -1, 0)).norm(), 1e-12);
-  EXPECT_EQ(h.imageDirection, Vector3::UnitY()); // posterior is +y in LPS
-  const OrientationHint left = FacingHint(p, "left-anterior-diagonal=anterior");
+  EXPECT_EQ(h.imageDirection, -Vector3::UnitY()); // anterior is -y in LPS
+  const OrientationHint left = FacingHint(p, "localizer1-diagonal=posterior");
   EXPECT_NEAR(left.deviceAxis.normalized().dot(Vector3(-std::sqrt(3.0) / 2, 0.5, 0)), 1, 1e-3);
   EXPECT_EQ(FacingHint(p, "-y=posterior").deviceAxis, -Vector3::UnitY());
   EXPECT_EQ(FacingHint(p, "x=right").imageDirection, -Vector3::UnitX());
@@ -149,10 +149,10 @@ TEST(SymmetricPoses, FacingHintsByFiducialOrAxis)
       EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
     }
   };
-  refused("posterior-diagonal", "is not <fiducial>=<direction>");
+  refused("localizer3-diagonal", "is not <fiducial>=<direction>");
   refused("rod1=anterior", "\"rod1\" is no fiducial of pattern \"brw\"");
-  refused("rod1=anterior", "posterior-a, posterior-diagonal");
-  refused("posterior-a=up", "unknown direction \"up\"");
+  refused("rod1=anterior", "localizer1-a, localizer1-diagonal, localizer1-c, localizer2-a");
+  refused("localizer1-a=up", "unknown direction \"up\"");
 }
 
 } // namespace

@@ -20,7 +20,7 @@ if(CFR_BUILD_TESTING)
   add_executable(cfrIGTLReceiver Testing/cfrIGTLReceiver.cxx)
   add_executable(cfrBRPRobotSimulator Testing/cfrBRPRobotSimulator.cxx)
   find_program(CFR_XMLLINT xmllint)
-  set(scenarios demo dicom points errors trust resample)
+  set(scenarios demo dicom points errors trust resample brw)
   if(CFR_DCMODIFY)
     list(APPEND scenarios damaged) # damaged DICOM series, outputs that are inputs
     list(APPEND scenarios kept) # the volume kept as the slices stream, the float fallback

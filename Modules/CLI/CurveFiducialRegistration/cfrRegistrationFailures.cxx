@@ -96,8 +96,9 @@ RefuseDoubtfulPose(const std::string & input, const std::vector<SliceObservation
       input + ": the registration is ambiguous: " + result.message + " (" +
         std::to_string(result.alternatives.size() + 1) +
         " poses fit about equally well; the report lists them, no transform is written); if the frame is "
-        "symmetric, say which way its +z axis faces with --frameAxis (e.g. superior); else image more of the "
-        "frame or restrict --roi");
+        "symmetric, say which way its +z axis faces with --frameAxis (e.g. superior), and for more turns than a "
+        "half (brw) which way a fiducial faces with --frameFacing (e.g. localizer3-diagonal=anterior); else image "
+        "more of the frame or restrict --roi");
   }
   if (!result.Succeeded())
   {

@@ -66,6 +66,7 @@ struct Request
   OrientedBox          region; // LPS; rotated when 3D Slicer's ROI is
   std::string          algorithm = "robust";
   std::string          frameAxis = "none";
+  std::string          frameFacing; // "<fiducial or axis>=<direction>", or empty
   double               noiseSigma = 0;
   double               timeLimit = DefaultTimeLimit; // seconds; 0: none
   std::string          robotFromDeviceFile;
@@ -218,6 +219,19 @@ Configure(TRegistration * registration, const Request & request, const FiducialP
   if (request.frameAxis != "none")
   {
     registration->SetOrientationHint(Vector3::UnitZ(), AnatomicalDirection(request.frameAxis));
+  }
+  if (!request.frameFacing.empty())
+  {
+    OrientationHint hint;
+    try
+    {
+      hint = FacingHint(pattern, request.frameFacing);
+    }
+    catch (const std::invalid_argument & e)
+    {
+      throw ToolError(ExitBadArguments, std::string("--frameFacing: ") + e.what());
+    }
+    registration->AddOrientationHint(hint.deviceAxis, hint.imageDirection);
   }
 }
 
@@ -436,6 +450,7 @@ RequestFromArguments(const Arguments & args, RegistrationOutputs outputs)
   }
   r.algorithm = args.GetString("algorithm");
   r.frameAxis = args.GetString("frameAxis");
+  r.frameFacing = args.GetString("frameFacing");
   r.noiseSigma = args.GetDouble("noiseSigma");
   r.timeLimit = args.GetDouble("timeLimit");
   r.robotFromDeviceFile = args.GetString("robotFromDevice");
@@ -502,6 +517,33 @@ AddInputParameters(ParameterTable & t)
           "Only look for fiducials inside this box: centre and half-widths, LPS mm." });
 }
 
+// Which way a symmetric frame faces: the hints that choose among the poses it cannot tell apart.
+void
+AddOrientationParameters(ParameterTable & t)
+{
+  Parameter p;
+  p = { "frameAxis",
+        "frameAxis",
+        0,
+        ParameterType::StringEnumeration,
+        "",
+        "Frame axis faces",
+        "Which way the frame's +z axis faces in the patient (LPS: superior = +z, left = +x, posterior = +y). Decides "
+        "between the poses a symmetric frame (e.g. the Z-frame) cannot tell apart; none: report them as ambiguous." };
+  p.defaultValue = "none";
+  p.elements = { "none", "superior", "inferior", "anterior", "posterior", "left", "right" };
+  t.Add(p);
+  t.Add({ "frameFacing",
+          "frameFacing",
+          0,
+          ParameterType::String,
+          "",
+          "Fiducial faces",
+          "With --frameAxis, for a frame with more symmetries than a half turn (brw): which way one fiducial faces "
+          "from the frame's centre, as <fiducial>=<direction> (e.g. localizer3-diagonal=anterior), or a device axis "
+          "(x=left, -y=anterior). The pose kept must meet both." });
+}
+
 // How the pose is found.
 void
 AddRegistrationParameters(ParameterTable & t)
@@ -520,17 +562,7 @@ AddRegistrationParameters(ParameterTable & t)
   p.defaultValue = "robust";
   p.elements = { "robust", "paper1", "paper2" };
   t.Add(p);
-  p = { "frameAxis",
-        "frameAxis",
-        0,
-        ParameterType::StringEnumeration,
-        "",
-        "Frame axis faces",
-        "Which way the frame's +z axis faces in the patient (LPS: superior = +z, left = +x, posterior = +y). Decides "
-        "between the poses a symmetric frame (e.g. the Z-frame) cannot tell apart; none: report them as ambiguous." };
-  p.defaultValue = "none";
-  p.elements = { "none", "superior", "inferior", "anterior", "posterior", "left", "right" };
-  t.Add(p);
+  AddOrientationParameters(t);
   p = { "noiseSigma",
         "noise",
         0,
