@@ -7,11 +7,15 @@
  *  4. the Z-frame (7 rods, axial slices): the pose and its half-turn mirror both reported.
  *  5. sparse sets through the frame's ends (no slice fixes the pose), without and with strays;
  *  6. random coplanar points (16, 64, 256): no frame, refused within the budget.
+ *  7. the symmetric frames, z001 (2 self-maps) and BRW (6), 10-slice sets with and without noise:
+ *     every self-map of the truth reported, and the orientation hints (the frame's axis, then
+ *     a plate's facing) never converging on a turned pose.
  *  Every row counts the poses reported converged and wrong (must be 0) and right poses refused.
  *  Usage: CurveFiducialMonteCarlo [poses=10000] [strayTrials=2000] [noiseTrials=2000] [zframeTrials=1000]
- *                                 [sparseSets=1000] [randomSets=20]
+ *                                 [sparseSets=1000] [randomSets=20] [symmetricSets=500]
  *=========================================================================*/
 #include "cfrCramerRao.h"
+#include "cfrOrientationChoice.h"
 #include "cfrPoseRefinement.h"
 #include "cfrRobustSolver.h"
 #include "cfrTestUtilities.h"
@@ -487,6 +491,84 @@ RandomPoints(int trials)
     std::printf("   %-8d %10d %10d %12d %14lld %10.2f\n", n, noFrame, spent, converged, most, Seconds(t0) / trials);
   }
 }
+
+// Whether two poses place every fiducial's midpoint within `mm` of each other.
+bool
+PlaceAlike(const FiducialPattern & p, const RigidTransform & a, const RigidTransform & b, double mm)
+{
+  for (std::size_t i = 0; i < p.size(); ++i)
+  {
+    const Vector3 x = p.Curve(i).Position(p.Curve(i).MidParameter());
+    if ((a.Inverse()(x) - b.Inverse()(x)).norm() > mm)
+    {
+      return false;
+    }
+  }
+  return true;
+}
+
+// Every self-map of the truth among the reported poses, once each.
+bool
+EveryTurnReported(const FiducialPattern & p, const RigidTransform & truth, const PoseResult & r)
+{
+  std::vector<RigidTransform> poses{ r.deviceFromImage };
+  poses.insert(poses.end(), r.alternatives.begin(), r.alternatives.end());
+  return r.status == PoseStatus::Ambiguous && poses.size() == p.Symmetries().size() &&
+         std::all_of(p.Symmetries().begin(), p.Symmetries().end(), [&](const PatternSymmetry & g) {
+           return std::count_if(poses.begin(), poses.end(), [&](const RigidTransform & x) {
+                    return PlaceAlike(p, x, g.motion * truth, 1.0);
+                  }) == 1;
+         });
+}
+
+// 7. The symmetric frames: 10 slices 3 mm apart (tilt up to 20°), noise-free and σ = 0.2 mm.
+// Hints as a user gives them: the frame's +z, then (BRW) the side localizer 3's plate faces, each
+// as the truth has it. Wrong: converged with a fiducial more than 1 mm from the truth's place.
+void
+Symmetric(int trials)
+{
+  for (const FiducialPattern & p : { FiducialPattern::ZFrame(), FiducialPattern::BRW() })
+  {
+    const bool brw = p.GetName() == "brw";
+    for (const double sigma : { 0.0, 0.2 })
+    {
+      std::mt19937_64 rng(7);
+      int             every = 0, wrong = 0, axisConverged = 0, bothRight = 0, refused = 0;
+      const auto      t0 = std::chrono::steady_clock::now();
+      for (int trial = 0; trial < trials; ++trial)
+      {
+        const SlicePose        pose = RandomFullCut(p, rng, 20 * Pi / 180, brw ? -60 : -12, brw ? 80 : 12);
+        const auto             slices = Observe(p, pose.deviceFromImage, SliceStack(pose.plane, 10, 3.0), sigma, rng);
+        const RigidTransform & truth = pose.deviceFromImage;
+        const auto             isWrong = [&](const PoseResult & r) {
+          return r.status == PoseStatus::Converged && !PlaceAlike(p, r.deviceFromImage, truth, 1.0);
+        };
+        const PoseResult r = SolvePose(p, slices);
+        every += EveryTurnReported(p, truth, r);
+        const OrientationHint axis{ Vector3::UnitZ(), truth.R.transpose() * Vector3::UnitZ() };
+        const OrientationHint plate{ Vector3(0, -1, 0), truth.R.transpose() * Vector3(0, -1, 0) };
+        const PoseResult      byAxis = ChooseOrientation(p, slices, r, { axis });
+        const PoseResult      byBoth = ChooseOrientation(p, slices, r, { axis, plate });
+        wrong += isWrong(r) + isWrong(byAxis) + isWrong(byBoth);
+        axisConverged += byAxis.status == PoseStatus::Converged;
+        bothRight += byBoth.status == PoseStatus::Converged && PlaceAlike(p, byBoth.deviceFromImage, truth, 1.0);
+        refused += byBoth.status != PoseStatus::Converged;
+      }
+      std::printf(
+        "\n7. %s, 10 slices 3 mm apart, sigma %.1f mm (%d sets, seed 7)\n", p.GetName().c_str(), sigma, trials);
+      std::printf(
+        "   every self-map of the truth reported (ambiguous, %zu poses): %.1f%%   converged on --frameAxis "
+        "alone: %d   on both hints, right: %.1f%%   refused with both: %d   wrong and converged: %d   (%.1f s)\n",
+        p.Symmetries().size(),
+        100.0 * every / trials,
+        axisConverged,
+        100.0 * bothRight / trials,
+        refused,
+        wrong,
+        Seconds(t0));
+    }
+  }
+}
 } // namespace
 
 int
@@ -522,6 +604,11 @@ main(int argc, char * argv[])
   if (random > 0)
   {
     RandomPoints(random);
+  }
+  const int symmetric = argc > 7 ? std::atoi(argv[7]) : 500;
+  if (symmetric > 0)
+  {
+    Symmetric(symmetric);
   }
   return 0;
 }
