@@ -20,7 +20,7 @@ if(CFR_BUILD_TESTING)
   add_executable(cfrIGTLReceiver Testing/cfrIGTLReceiver.cxx)
   add_executable(cfrBRPRobotSimulator Testing/cfrBRPRobotSimulator.cxx)
   find_program(CFR_XMLLINT xmllint)
-  set(scenarios demo dicom points errors trust resample brw)
+  set(scenarios demo dicom points errors trust resample)
   if(CFR_DCMODIFY)
     list(APPEND scenarios damaged) # damaged DICOM series, outputs that are inputs
     list(APPEND scenarios kept) # the volume kept as the slices stream, the float fallback
@@ -63,6 +63,8 @@ if(CFR_BUILD_TESTING)
   # the "heavy" label out: the same search runs there in lighter tests (the Leksell volume at the
   # points level, CLI.frameless's 8 blobs).
   set_tests_properties(CLI.leksell CLI.leksell_norods CLI.leksell_norods140 CLI.leksell_poses PROPERTIES LABELS heavy)
+  # BRW CT phantoms: 2 volumes of 320 x 320 x 40 voxels, 6 registrations (about 10 s of CPU).
+  cfr_cli_test(brw brw 900)
   cfr_cli_test(frameless frameless 300 FRAMELESS_BLOBS=8)
   cfr_cli_test(frameless_many frameless 900 "FRAMELESS_BLOBS=15 25 40")
   set_tests_properties(CLI.frameless_many PROPERTIES LABELS heavy)

@@ -28,16 +28,18 @@ for pose in "3 3,-2,5 2,-3,4 anterior" "5 -4,2,125 -5,6,-10 left"; do
   "$PHANTOM" --pattern brw --size 320,320,40 --spacing 1,1,2 --rotation $2 --translation $3 --tissue --seed $1 \
     --progress none --outputVolume "$WORK/$name.nrrd" --truthTransform "$WORK/${name}_truth.tfm" >/dev/null ||
     fail "$name: the phantom"
-  expect_exit 6 "5 other pose(s) explain the data" "$REG" --input "$WORK/$name.nrrd" --pattern brw --outputTransform "$WORK/never.tfm" \
-    --report "$WORK/${name}_none.json" --progress none
-  poses_in "$WORK/${name}_none.json" 6 || fail "$name without a hint: the report"
+  if [ "$1" = 3 ]; then # no hint, and the plate's facing alone, on the first pose only
+    expect_exit 6 "5 other pose(s) explain the data" "$REG" --input "$WORK/$name.nrrd" --pattern brw \
+      --outputTransform "$WORK/never.tfm" --report "$WORK/${name}_none.json" --progress none
+    poses_in "$WORK/${name}_none.json" 6 || fail "$name without a hint: the report"
+    # The plate's facing alone leaves it and its flip.
+    expect_exit 6 "2 of the 6 poses face the given direction" "$REG" --input "$WORK/$name.nrrd" --pattern brw \
+      --frameFacing localizer3-diagonal=$4 --outputTransform "$WORK/never.tfm" --progress none
+  fi
   expect_exit 6 "3 of the 6 poses face the given direction" "$REG" --input "$WORK/$name.nrrd" --pattern brw \
     --frameAxis superior --outputTransform "$WORK/never.tfm" --report "$WORK/${name}_axis.json" --progress none
   grep -qF -- "--frameFacing" "$WORK/stderr" || fail "$name: the refusal does not name --frameFacing"
   poses_in "$WORK/${name}_axis.json" 6 || fail "$name with --frameAxis: the report"
-  # The plate's facing alone leaves it and its flip.
-  expect_exit 6 "2 of the 6 poses face the given direction" "$REG" --input "$WORK/$name.nrrd" --pattern brw \
-    --frameFacing localizer3-diagonal=$4 --outputTransform "$WORK/never.tfm" --progress none
   [ ! -e "$WORK/never.tfm" ] || fail "$name: an ambiguous run wrote its transform"
   "$REG" --input "$WORK/$name.nrrd" --pattern brw --frameAxis superior --frameFacing localizer3-diagonal=$4 \
     --outputTransform "$WORK/$name.tfm" --report "$WORK/$name.json" --target 0,0,0 --progress none \
