@@ -5,6 +5,8 @@
 #ifndef itkCurveFiducialImageRegistrationFilter_h
 #define itkCurveFiducialImageRegistrationFilter_h
 
+#include "cfrCrossingBias.h"
+#include "itkCrossingBiasCorrection.h"
 #include "itkCurveFiducialRegistrationFilter.h"
 #include "itkFiducialCandidateDetector.h"
 #include "itkFiducialCandidateSource.h"
@@ -26,6 +28,8 @@ namespace itk
  * and its limits. Between them, when the image carries each slice's own plane
  * (ReadCurveFiducialImage attaches them for a DICOM series: AttachedSlicePlanes), every slice's
  * candidates move onto their slice's plane, so that gaps, uneven steps and gantry tilt are exact.
+ * After the first pose, candidates are corrected for the bias of merged blobs and of curved tubes
+ * in a slab (SetCorrectCrossingBias, on by default) and solved again.
  * Its output is the registration filter's:
  * a DataObjectDecorator<Transform<double, 3, 3>> holding a VersorRigid3DTransform<double>,
  * **image_from_robot**, what ResampleImageFilter::SetTransformInput takes:
@@ -190,6 +194,37 @@ public:
     return m_Registration->GetUseOrientationHint();
   }
 
+  /** Correct the candidates' bias before a second solve (on by default). At the first pose:
+   * a candidate whose cross-section touches another fiducial's (a merged blob, whose centroid
+   * lies between the two) is left out (ApplyCrossingBiasCorrection); every labelled candidate
+   * is moved by minus the offset of a curved tube's centroid in a slab of the slice thickness
+   * (GetSliceThickness, else the image's) from its crossing (cfr::CrossingCentroidOffset); the
+   * pose is solved again from them. If the second solve finds no pose (the verdict may take a
+   * track's left-out blobs for missed crossings) the first stands (GetCorrectedCandidates null).
+   * Lines have no offset: a frame of lines apart from each other is solved once, as without it.
+   * docs/crossing-bias.md has the figures. */
+  void
+  SetCorrectCrossingBias(bool correct);
+  bool
+  GetCorrectCrossingBias() const
+  {
+    return m_CorrectCrossingBias;
+  }
+  itkBooleanMacro(CorrectCrossingBias);
+  /** The offsets the last update subtracted (empty with the correction off or no pose). */
+  const cfr::CrossingBiasCorrection &
+  GetCrossingBiasCorrection() const
+  {
+    return m_CrossingBias;
+  }
+  /** The candidates the second solve was given (GetCandidates moved by the
+   * offsets, the crowded ones left out); null when nothing was moved or crowded, or the first pose stands. */
+  const FiducialCandidateSet *
+  GetCorrectedCandidates() const
+  {
+    return m_CorrectedCandidates;
+  }
+
   // Outputs.
 
   /** image_from_robot, decorated: the pipeline output. */
@@ -273,6 +308,10 @@ protected:
   PrintSelf(std::ostream & os, Indent indent) const override;
 
 private:
+  /** The crossing-bias step: offsets at the first pose, moved candidates, the second solve. */
+  void
+  SolveWithCrossingBiasCorrected(FiducialCandidateSet & candidates);
+
   /** The object factory's FiducialCandidateSource, else the detector. */
   static typename CandidateSourceType::Pointer
   DefaultCandidateSource();
@@ -283,6 +322,9 @@ private:
   cfr::OrientedBox                      m_Region;
   bool                          m_Streaming = false; // BeginSlices called, the next update solves from its slices
   FiducialCandidateSet::Pointer m_StreamedCandidates;
+  bool                          m_CorrectCrossingBias = true;
+  cfr::CrossingBiasCorrection   m_CrossingBias;
+  FiducialCandidateSet::Pointer m_CorrectedCandidates;
 };
 
 } // namespace itk

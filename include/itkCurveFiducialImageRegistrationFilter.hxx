@@ -7,6 +7,7 @@
 
 #include "itkCurveFiducialImageRegistrationFilter.h"
 
+#include "itkCrossingBiasCorrection.h"
 #include "itkExpectedCentroidNoise.h"
 #include "itkObjectFactory.h"
 #include "itkProgressAccumulator.h"
@@ -292,7 +293,52 @@ CurveFiducialImageRegistrationFilter<TInputImage>::GenerateData()
   FiducialCandidateSet & candidates = m_StreamedCandidates ? *m_StreamedCandidates : *m_CandidateSource->GetOutput();
   PlaceCandidatesOnSlicePlanes(candidates, AttachedSlicePlanes(this->GetInput()));
   m_Registration->Update();
+  m_CrossingBias = cfr::CrossingBiasCorrection();
+  m_CorrectedCandidates = nullptr;
+  if (m_CorrectCrossingBias)
+  {
+    this->SolveWithCrossingBiasCorrected(candidates);
+  }
   this->GetTransformOutput()->Set(m_Registration->GetTransformOutput()->Get());
+}
+
+template <typename TInputImage>
+void
+CurveFiducialImageRegistrationFilter<TInputImage>::SetCorrectCrossingBias(bool correct)
+{
+  if (correct != m_CorrectCrossingBias)
+  {
+    m_CorrectCrossingBias = correct;
+    this->Modified();
+  }
+}
+
+template <typename TInputImage>
+void
+CurveFiducialImageRegistrationFilter<TInputImage>::SolveWithCrossingBiasCorrected(FiducialCandidateSet & candidates)
+{
+  m_CrossingBias = PredictCandidateCrossingBias(this->GetInput(),
+                                                m_CandidateSource->GetSliceThickness(),
+                                                this->GetPattern(),
+                                                candidates,
+                                                m_Registration->GetResult());
+  if (m_CrossingBias.corrected == 0 && m_CrossingBias.crowdedPoints == 0)
+  {
+    return; // nothing moved or dropped (lines apart from each other): the first solve stands, bit for bit
+  }
+  m_CorrectedCandidates = ApplyCrossingBiasCorrection(candidates, m_CrossingBias);
+  m_Registration->SetCandidates(m_CorrectedCandidates);
+  try
+  {
+    m_Registration->Update();
+  }
+  catch (const CurveFiducialRegistrationException &)
+  {
+    // The verdict may take a track's left-out blobs for missed crossings: the first pose stands.
+    m_CorrectedCandidates = nullptr;
+    m_Registration->SetCandidates(&candidates);
+    m_Registration->Update();
+  }
 }
 
 template <typename TInputImage>
@@ -307,6 +353,7 @@ CurveFiducialImageRegistrationFilter<TInputImage>::PrintSelf(std::ostream & os, 
        << (m_Region.IsAxisAligned() ? "" : ", rotated") << ")";
   }
   os << std::endl;
+  os << indent << "CorrectCrossingBias: " << (m_CorrectCrossingBias ? "On" : "Off") << std::endl;
   os << indent << "CandidateSource:" << std::endl;
   m_CandidateSource->Print(os, indent.GetNextIndent());
   os << indent << "Registration:" << std::endl;

@@ -10,6 +10,7 @@ set(CurveFiducialCore_SRCS
   cfrAbsoluteOrientation.cxx
   cfrPaperAlgorithms.cxx
   cfrCrossingModel.cxx
+  cfrCrossingBias.cxx
   cfrCramerRao.cxx
   cfrPoseRefinement.cxx
   cfrDistanceTriangle.cxx

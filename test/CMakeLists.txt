@@ -20,6 +20,7 @@ add_executable(CurveFiducialCoreTests
   cfrVerdictTest.cxx
   cfrScaleCheckTest.cxx
   cfrRankSelectionTest.cxx
+  cfrCrossingBiasTest.cxx
   )
 target_link_libraries(CurveFiducialCoreTests PRIVATE CurveFiducialCore GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(CurveFiducialCoreTests PRIVATE
@@ -82,6 +83,7 @@ add_executable(CurveFiducialITKTests
   itkOpenIGTLinkTransformSenderTest.cxx
   itkSpatialRegistrationObjectWriterTest.cxx
   itkZFrameZ003AxesTest.cxx
+  itkCrossingBiasTest.cxx
   )
 target_link_libraries(CurveFiducialITKTests PRIVATE CurveFiducialRegistration CurveFiducialOpenIGTLink GTest::gtest_main
   nlohmann_json::nlohmann_json ${CFR_OPENIGTLINK_LIBRARY})
@@ -100,6 +102,10 @@ if(CFR_BUILD_BENCHMARKS)
   target_link_libraries(CurveFiducialPipelineBenchmark PRIVATE CurveFiducialRegistration)
   target_compile_definitions(CurveFiducialPipelineBenchmark PRIVATE CFR_TEST_TEMP="${CMAKE_CURRENT_BINARY_DIR}/tmp"
     CFR_TOOL_PATH="$<TARGET_FILE:CurveFiducialRegistrationCLI>")
+  # The crossing-bias study at full size: many phantoms of both modalities (minutes).
+  add_executable(CurveFiducialCrossingBiasStudy itkCrossingBiasStudy.cxx)
+  target_link_libraries(CurveFiducialCrossingBiasStudy PRIVATE CurveFiducialRegistration)
+  target_compile_definitions(CurveFiducialCrossingBiasStudy PRIVATE CFR_TEST_TEMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
   # The Monte Carlo figures of the robust solver (minutes).
   add_executable(CurveFiducialMonteCarlo cfrSolverMonteCarlo.cxx)
   target_link_libraries(CurveFiducialMonteCarlo PRIVATE CurveFiducialCore)

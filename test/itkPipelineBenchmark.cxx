@@ -50,6 +50,7 @@
  *    leave to the exact search (see Coverage below); a measurement, not a timing.
  *=========================================================================*/
 #include "cfrRegistrationReport.h"
+#include "itkCrossingBiasCorrection.h"
 #include "itkCurveFiducialImageFile.h"
 #include "itkCurveFiducialPixelTypes.h"
 #include "itkCurveFiducialPhantomGenerator.h"
@@ -312,6 +313,19 @@ PipelineStages(const ImageType * image, const std::string & directory, const std
   std::cout << "info candidates " << detector->GetOutput()->GetNumberOfCandidates() << std::endl;
 
   const auto registration = SolveAndWrite(detector->GetOutput(), directory, out, meter, "");
+  // The composite filter's crossing-bias step: offsets and crowding at the pose, the second solve.
+  {
+    meter.Start();
+    const cfr::CrossingBiasCorrection bias =
+      itk::PredictCandidateCrossingBias(image, 0.0, pattern, *detector->GetOutput(), registration->GetResult());
+    auto second = itk::CurveFiducialRegistrationFilter::New();
+    second->SetCandidates(itk::ApplyCrossingBiasCorrection(*detector->GetOutput(), bias));
+    second->SetPattern(pattern);
+    second->Update();
+    meter.Stop("bias");
+    std::cout << "info crossing-bias " << bias.corrected << " moved (largest " << bias.largest << " mm), "
+              << bias.crowdedPoints << " crowded left out" << std::endl;
+  }
   // For comparison: detection inside the region a user would draw around the frame (the
   // frame's box, as registered, 10 mm around its fiducials).
   {
@@ -803,6 +817,7 @@ Benchmark(const std::string & self, const Options & o)
     { "detect", "detect" },
     { "detect-roi", "(detect with --roi around the frame, for comparison)" },
     { "solve", "solve" },
+    { "bias", "crossing-bias step: offsets, crowding, second solve" },
     { "write", "write transform + report" },
     { "resample", "resample + write volume (default grid: the input's own buffer written)" },
     { "resample-robot", "resample + write volume, --resampleGrid robot (interpolated)" },
