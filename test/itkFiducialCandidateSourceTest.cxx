@@ -127,9 +127,11 @@ TEST(FiducialCandidateSource, AListedSourceInTheCompositeFilterGivesTheDetectors
   ExpectSameCandidates(*registration->GetCandidates(), *detected->GetCandidates());
   ExpectSamePose(registration->GetDeviceFromImage(), detected->GetDeviceFromImage());
 
-  // The same candidates another way: given to the registration filter directly.
-  auto candidates = itk::FiducialCandidateSet::New();
-  candidates->SetSlices(detected->GetCandidates()->GetSlices());
+  // The same candidates another way: given to the registration filter directly (those of the
+  // composite filter's second solve, after its crossing-bias step).
+  auto                              candidates = itk::FiducialCandidateSet::New();
+  const itk::FiducialCandidateSet * solved = registration->GetCorrectedCandidates();
+  candidates->SetSlices((solved ? solved : detected->GetCandidates())->GetSlices());
   auto direct = itk::CurveFiducialRegistrationFilter::New();
   direct->SetCandidates(candidates);
   direct->SetPattern(cfr::FiducialPattern::Paper());
