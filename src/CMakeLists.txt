@@ -11,6 +11,7 @@ set(CurveFiducialCore_SRCS
   cfrAbsoluteOrientation.cxx
   cfrPaperAlgorithms.cxx
   cfrCrossingModel.cxx
+  cfrCrossingBias.cxx
   cfrCramerRao.cxx
   cfrPoseRefinement.cxx
   cfrDistanceTriangle.cxx
