@@ -9,6 +9,7 @@ packages=(
   nlohmann-json3-dev libgtest-dev libbenchmark-dev
   libxml2-utils python3
   libopenigtlink-dev dicom3tools dcmtk strace
+  libdcmtk-dev # the DICOM node (Modules/CLI/CurveFiducialRegistrationServer)
   "$@"
 )
 
