@@ -24,7 +24,7 @@ if(CFR_BUILD_TESTING)
   # test); a missing storescu fails the tests, never skips them.
   find_program(CFR_STORESCU storescu)
   set(server_environment "SERVER=$<TARGET_FILE:CurveFiducialRegistrationServerCLI>;REG=$<TARGET_FILE:CurveFiducialRegistrationCLI>;PHANTOM=$<TARGET_FILE:CurveFiducialPhantom>;COMPARE=$<TARGET_FILE:cfrCompareTransforms>;RECEIVER=$<TARGET_FILE:cfrIGTLReceiver>;STORESCU=${CFR_STORESCU};DCMODIFY=${CFR_DCMODIFY};DCMDUMP=${CFR_DCMDUMP}")
-  foreach(part one concurrent abort sigterm writefail slices400)
+  foreach(part one concurrent abort sigterm writefail slices400 config)
     add_test(NAME Server.${part} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/Testing/server.sh)
     set_tests_properties(Server.${part} PROPERTIES TIMEOUT 300 ENVIRONMENT
       "${server_environment};SERVER_PART=${part};WORK=${CMAKE_CURRENT_BINARY_DIR}/Testing/${part}")

@@ -229,7 +229,8 @@ ArgumentsWithConfig(int argc, const char * const * argv, const ParameterTable & 
   const std::string        path = ConfigPath(argc, argv);
   if (!path.empty())
   {
-    for (const auto & [key, value] : ReadConfig(path).items())
+    const nlohmann::json config = ReadConfig(path); // items() refers into it
+    for (const auto & [key, value] : config.items())
     {
       const auto & rows = table.GetParameters();
       const auto   row = std::find_if(rows.begin(), rows.end(), [&](const Parameter & p) { return p.longFlag == key; });

@@ -218,9 +218,52 @@ part_slices400() {
   stop_node
 }
 
+part_config() {
+  phantom "$WORK/ct" "$WORK/truth.tfm" --rotation 8,-5,120 --translation 3,4,-6 --seed 7
+  # The settings from a file, the port from the command line.
+  cat >"$WORK/node.json" <<JSON
+{ "aeTitle": "CFRNODE", "callingAE": ["SCANNER"], "outputDirectory": "$OUT", "quietTime": 1,
+  "pattern": "paper", "target": [[0, 0, 0], [10, 0, 0]], "frameAxis": "none", "port": 1 }
+JSON
+  PORT=$(free_port)
+  "$SERVER" --config "$WORK/node.json" --port "$PORT" >"$WORK/node.out" 2>"$WORK/node.err" &
+  node=$!
+  wait_log "listening as CFRNODE on port $PORT" 10 || { cat "$WORK/node.err"; finish; }
+  send SCANNER "$WORK"/ct/* || fail "storescu exited $?"
+  wait_log "outcome=registered \(exit 0\)" 60
+  local folder
+  folder=$(attempt "$WORK/ct" 1)
+  grep -q -- "--target=0,0,0 --target=10,0,0" "$folder/registration.log" || fail "the config's targets did not reach the tool"
+  python3 -c "import json,sys; r=json.load(open(sys.argv[1])); assert len(r['targets']) == 2, r['targets']" \
+    "$folder/registration/report.json" || fail "the report lacks the config's two targets"
+  if send OTHER "$WORK"/ct/* >/dev/null 2>&1; then fail "the config's callingAE list was not applied"; fi
+  stop_node
+  # Refusals at start: each its exit code and a message naming the input.
+  echo '{ "port": 11112, "colour": "red" }' >"$WORK/unknown.json"
+  expect_exit 2 'unknown key "colour"' "$SERVER" --config "$WORK/unknown.json" --outputDirectory "$OUT"
+  echo '{ "port": ' >"$WORK/broken.json"
+  expect_exit 3 "is not JSON" "$SERVER" --config "$WORK/broken.json" --outputDirectory "$OUT"
+  expect_exit 3 "cannot be read" "$SERVER" --config "$WORK/missing.json" --outputDirectory "$OUT"
+  expect_exit 2 "no --outputDirectory" "$SERVER" --port "$(free_port)"
+  echo "a file" >"$WORK/afile"
+  expect_exit 7 "cannot be created or written" "$SERVER" --outputDirectory "$WORK/afile/sub" --port "$(free_port)"
+  expect_exit 2 "--pattern: nope" "$SERVER" --outputDirectory "$OUT" --pattern nope --port "$(free_port)"
+  expect_exit 2 "an AE title has 1 to 16 characters" "$SERVER" --outputDirectory "$OUT" --aeTitle ABCDEFGHIJKLMNOPQ
+  # A port already taken: the node says so and stops (exit 2).
+  python3 -c 'import socket, sys, time
+s = socket.socket(); s.bind(("127.0.0.1", 0)); s.listen(1); print(s.getsockname()[1], flush=True); time.sleep(20)' >"$WORK/taken" &
+  local holder=$!
+  for _ in $(seq 1 50); do [ -s "$WORK/taken" ] && break; sleep 0.1; done
+  expect_exit 2 "cannot be opened" "$SERVER" --outputDirectory "$OUT" --port "$(cat "$WORK/taken")"
+  kill "$holder"
+  "$SERVER" --xml >"$WORK/node.xml" || fail "--xml exited $?"
+  python3 -c "import sys, xml.dom.minidom as m; d = m.parse(sys.argv[1]); assert d.getElementsByTagName('executable')" \
+    "$WORK/node.xml" || fail "--xml is not the SlicerExecutionModel XML"
+}
+
 case "${SERVER_PART:-}" in
-  one | concurrent | abort | sigterm | writefail | slices400) "part_$SERVER_PART" ;;
-  *) fail "SERVER_PART must be one of: one concurrent abort sigterm writefail slices400" ;;
+  one | concurrent | abort | sigterm | writefail | slices400 | config) "part_$SERVER_PART" ;;
+  *) fail "SERVER_PART must be one of: one concurrent abort sigterm writefail slices400 config" ;;
 esac
 [ -z "$node" ] || ! kill -0 "$node" 2>/dev/null || { kill -KILL "$node"; fail "the node was left running"; }
 finish
