@@ -4,6 +4,7 @@
  *=========================================================================*/
 #include "cfrServerSettings.h"
 
+#include "cfrPacsOutput.h"
 #include "cfrPatternFile.h"
 #include "cfrRegistrationTool.h"
 
@@ -91,6 +92,15 @@ AddNodeParameters(ParameterTable & t)
   p.minimum = 0.1;
   p.hasMaximum = true;
   p.maximum = 3600;
+  t.Add(p);
+  p = { "skipQCPicture",
+        "skipQCPicture",
+        0,
+        ParameterType::Boolean,
+        "",
+        "No QC picture",
+        "Write no QC picture: on a 512 x 512 x 200 CT it takes most of the time from the last instance to the "
+        "transform written (docs/performance.md)." };
   t.Add(p);
 }
 
@@ -186,6 +196,24 @@ ReadConfig(const std::string & path)
   return config;
 }
 
+// The outputs' arguments checked as the tool checks them for every series (the robot's host
+// resolved, --pacs read), so that a typo is refused at start.
+void
+CheckToolArguments(const ServerSettings & s)
+{
+  RegistrationOutputs            outputs = NodeRegistrationOutputs(s.aeTitle);
+  const std::vector<std::string> line = ToolCommandLine(s, s.outputDirectory, s.outputDirectory + "/check");
+  std::vector<const char *>      argv;
+  for (const std::string & token : line)
+  {
+    argv.push_back(token.c_str());
+  }
+  const Arguments toolArgs = RegistrationParameters(outputs).Parse(static_cast<int>(argv.size()), argv.data());
+  RunInputs       inputs;
+  inputs.input = s.outputDirectory;
+  outputs.Read(toolArgs, inputs);
+}
+
 bool
 IsWritableDirectory(const std::string & path)
 {
@@ -193,6 +221,23 @@ IsWritableDirectory(const std::string & path)
   std::filesystem::create_directories(path, error);
   return std::filesystem::is_directory(path) && access(path.c_str(), W_OK | X_OK) == 0;
 }
+// The tool's rows given to the node, as the tool's own tokens.
+void
+AddRegistrationTokens(const Arguments & args, const ParameterTable & table, ServerSettings & s)
+{
+  for (const Parameter & p : table.GetParameters())
+  {
+    if (p.group != "Registration" || !args.given.count(p.name))
+    {
+      continue;
+    }
+    for (const std::string & value : args.given.at(p.name))
+    {
+      s.registrationTokens.push_back("--" + p.longFlag + "=" + value);
+    }
+  }
+}
+
 } // namespace
 
 ParameterTable
@@ -208,7 +253,7 @@ ServerParameters()
     "picture, DICOM registration object; optionally sent to the robot). Runs until SIGTERM or SIGINT.";
   t.acknowledgements = "DICOM networking by DCMTK (OFFIS).";
   AddNodeParameters(t);
-  const ParameterTable tool = RegistrationParameters();
+  const ParameterTable tool = RegistrationParameters(NodeRegistrationOutputs("CFR"));
   t.AddGroup("Registration", "As for CurveFiducialRegistration (docs/slicer.md), for every series.");
   for (Parameter p : tool.GetParameters())
   {
@@ -276,6 +321,7 @@ SettingsFromArguments(const Arguments & args, const ParameterTable & table)
                       " cannot be created or written; give a folder this user may write");
   }
   s.quietTime = args.GetDouble("quietTime");
+  s.qcPicture = !args.GetBool("skipQCPicture");
   try
   {
     LoadPattern(args.GetString("pattern")); // refused now, not at the first patient's series
@@ -284,19 +330,11 @@ SettingsFromArguments(const Arguments & args, const ParameterTable & table)
   {
     throw ToolError(ExitBadArguments, std::string("--pattern: ") + e.what());
   }
-  for (const Parameter & p : table.GetParameters())
-  {
-    if (p.group != "Registration" || !args.given.count(p.name))
-    {
-      continue;
-    }
-    for (const std::string & value : args.given.at(p.name))
-    {
-      s.registrationTokens.push_back("--" + p.longFlag + "=" + value);
-    }
-  }
+  AddRegistrationTokens(args, table, s);
+  CheckToolArguments(s);
   return s;
 }
+
 
 std::vector<std::string>
 ToolCommandLine(const ServerSettings & settings, const std::string & seriesFolder, const std::string & outputFolder)
@@ -308,12 +346,14 @@ ToolCommandLine(const ServerSettings & settings, const std::string & seriesFolde
                                  outputFolder + "/image_from_robot.tfm",
                                  "--report",
                                  outputFolder + "/report.json",
-                                 "--qcPicture",
-                                 outputFolder + "/qc.png",
                                  "--outputRegistrationObject",
                                  outputFolder + "/registration.dcm",
                                  "--progress",
                                  "none" };
+  if (settings.qcPicture)
+  {
+    line.insert(line.end(), { "--qcPicture", outputFolder + "/qc.png" });
+  }
   line.insert(line.end(), settings.registrationTokens.begin(), settings.registrationTokens.end());
   return line;
 }

@@ -25,6 +25,7 @@ struct ServerSettings
   std::vector<std::string> callingAETitles; ///< accepted peers; empty: any
   std::string              outputDirectory;
   double                   quietTime = 10;     ///< seconds without a new instance that end a series
+  bool                     qcPicture = true;   ///< the tool writes its QC picture for every series
   std::vector<std::string> registrationTokens; ///< the tool's flags and values, as on its command line
 };
 

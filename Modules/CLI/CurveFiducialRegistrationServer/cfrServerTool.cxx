@@ -4,6 +4,7 @@
  *=========================================================================*/
 #include "cfrServerTool.h"
 
+#include "cfrPacsOutput.h"
 #include "cfrRegistrationTool.h"
 #include "cfrServerSettings.h"
 #include "cfrStorageNode.h"
@@ -56,7 +57,7 @@ private:
 // One series through the registration tool's own pipeline, in this process; its messages (the
 // summary, or the refusal and its advice) into `logPath`.
 int
-RegisterSeries(const std::vector<std::string> & commandLine, const std::string & logPath)
+RegisterSeries(const std::vector<std::string> & commandLine, const std::string & logPath, const std::string & aeTitle)
 {
   std::ofstream log(logPath);
   for (const std::string & token : commandLine)
@@ -72,7 +73,7 @@ RegisterSeries(const std::vector<std::string> & commandLine, const std::string &
   const RedirectedStreams redirected(log.rdbuf());
   try
   {
-    return RunRegistrationTool(static_cast<int>(argv.size()), argv.data(), nullptr);
+    return RunRegistrationTool(static_cast<int>(argv.size()), argv.data(), nullptr, NodeRegistrationOutputs(aeTitle));
   }
   catch (const std::exception & e)
   {
@@ -120,10 +121,12 @@ Serve(const ServerSettings & settings)
   setenv("TCP_NODELAY", "1", 0);
   ServerLog         log(settings.outputDirectory + "/server.log");
   std::atomic<bool> stop{ false }, done{ false };
-  SeriesTracker     tracker(settings, log, RegisterSeries);
-  std::thread       watcher(WatchSignals, std::ref(stop), std::cref(done), std::ref(log));
-  std::thread       worker([&tracker] { tracker.Run(); });
-  auto              node = std::make_unique<StorageNode>(settings, tracker, log, stop);
+  SeriesTracker tracker(settings, log, [&settings](const std::vector<std::string> & line, const std::string & path) {
+    return RegisterSeries(line, path, settings.aeTitle);
+  });
+  std::thread   watcher(WatchSignals, std::ref(stop), std::cref(done), std::ref(log));
+  std::thread   worker([&tracker] { tracker.Run(); });
+  auto          node = std::make_unique<StorageNode>(settings, tracker, log, stop);
   const OFCondition opened = node->openListenPort();
   std::string       failure;
   if (opened.good())

@@ -1,11 +1,11 @@
 #!/bin/bash
 # The DICOM node end to end, with dcmtk's storescu as the scanner over 127.0.0.1, a free port
 # each run. SERVER_PART chooses the scenario: one (one series, its pose against the tool's on the
-# same folder, a frameless series that sends nothing, a re-sent series, an unknown AE title),
-# concurrent, abort, sigterm, writefail, slices400.
-# Environment: SERVER, REG, PHANTOM, COMPARE, RECEIVER, STORESCU, DCMODIFY, DCMDUMP, WORK.
+# same folder, sent to a robot and a PACS; a frameless series that sends nothing; a re-sent
+# series; an unknown AE title), concurrent, abort, sigterm, writefail, slices400, config.
+# Environment: SERVER, REG, PHANTOM, COMPARE, RECEIVER, STORESCU, STORESCP, DCMODIFY, DCMDUMP, WORK.
 . "$(dirname "$0")/../../CurveFiducialRegistration/Testing/common.sh"
-for tool in STORESCU DCMODIFY DCMDUMP; do
+for tool in STORESCU STORESCP DCMODIFY DCMDUMP; do
   [ -x "${!tool:-}" ] || { fail "$tool not found: install dcmtk (scripts/setup.sh)"; finish; }
 done
 # The scanner side without Nagle's delay, as the node itself (docs/server.md).
@@ -87,7 +87,13 @@ part_one() {
   "$RECEIVER" "$WORK/igtl.port" "$WORK/received" 60 &
   local receiver=$!
   for _ in $(seq 1 100); do [ -s "$WORK/igtl.port" ] && break; sleep 0.1; done
-  start_node --quietTime 1 --target 0,0,0 --igtlServer "127.0.0.1:$(cat "$WORK/igtl.port")"
+  # A PACS for the registration object: dcmtk's storescp.
+  local pacs_port
+  pacs_port=$(free_port)
+  mkdir -p "$WORK/pacs"
+  "$STORESCP" -od "$WORK/pacs" -aet PACS "$pacs_port" >"$WORK/pacs.out" 2>&1 &
+  local pacs=$!
+  start_node --quietTime 1 --target 0,0,0 --igtlServer "127.0.0.1:$(cat "$WORK/igtl.port")" --pacs "PACS@127.0.0.1:$pacs_port"
   # A series without the frame: reported as such, nothing sent to the robot.
   send SCANNER "$WORK"/noframe/* || fail "storescu of the frameless series exited $?"
   wait_log "outcome=no-frame \(exit 4\).* nothing sent" 60
@@ -97,6 +103,7 @@ part_one() {
   grep -q "no frame found" "$nf/outcome.json" || fail "the frameless series' outcome.json lacks the tool's message"
   [ ! -e "$nf/registration/image_from_robot.tfm" ] || fail "a transform was written for a frameless series"
   kill -0 "$receiver" 2>/dev/null && [ ! -s "$WORK/received" ] || fail "the robot received something for a frameless series"
+  [ -z "$(ls -A "$WORK/pacs")" ] || fail "the PACS received something for a frameless series"
   # The series with the frame: registered, sent, and the pose the tool finds on the same folder.
   send SCANNER "$WORK"/ct/* || fail "storescu exited $?"
   wait_log "outcome=registered \(exit 0\)" 60
@@ -112,6 +119,13 @@ part_one() {
   done
   wait "$receiver" || fail "the receiver got no connection"
   grep -q "^TRANSFORM image_from_robot" "$WORK/received" || fail "the robot did not receive the transform"
+  local archived
+  archived=$(ls -d "$WORK"/pacs/* 2>/dev/null)
+  [ "$(echo "$archived" | wc -w)" = 1 ] && "$DCMDUMP" +P 0008,0060 "$archived" | grep -q "\[REG\]" ||
+    fail "the PACS did not receive the registration object"
+  cmp -s <("$DCMDUMP" +P 0008,0018 "$archived") <("$DCMDUMP" +P 0008,0018 "$a1/registration/registration.dcm") ||
+    fail "the PACS' object is not the one written"
+  kill "$pacs"
   # Re-sent: registered again into folder 2, and the log says so (the robot is gone: exit 71, logged).
   send SCANNER2 "$WORK"/ct/* || fail "storescu of the re-sent series exited $?"
   wait_log "re-sent by SCANNER2: registered again into $(attempt "$WORK/ct" 2)" 30
@@ -248,6 +262,7 @@ JSON
   echo "a file" >"$WORK/afile"
   expect_exit 7 "cannot be created or written" "$SERVER" --outputDirectory "$WORK/afile/sub" --port "$(free_port)"
   expect_exit 2 "--pattern: nope" "$SERVER" --outputDirectory "$OUT" --pattern nope --port "$(free_port)"
+  expect_exit 2 'give AE@host:port' "$SERVER" --outputDirectory "$OUT" --pacs PACS-at-host --port "$(free_port)"
   expect_exit 2 "an AE title has 1 to 16 characters" "$SERVER" --outputDirectory "$OUT" --aeTitle ABCDEFGHIJKLMNOPQ
   # A port already taken: the node says so and stops (exit 2).
   python3 -c 'import socket, sys, time
