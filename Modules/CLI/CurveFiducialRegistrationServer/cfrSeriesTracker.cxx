@@ -219,7 +219,7 @@ SeriesTracker::Store(const std::string & seriesUID, const std::string & sopInsta
 }
 
 SeriesTracker::Series *
-SeriesTracker::NextComplete(Clock::time_point now, bool stopping)
+SeriesTracker::NextComplete(Clock::time_point now)
 {
   for (auto & series : m_All)
   {
@@ -233,7 +233,7 @@ SeriesTracker::NextComplete(Clock::time_point now, bool stopping)
     {
       return &s;
     }
-    if (s.declared == 0 && quiet && !stopping)
+    if (s.declared == 0 && quiet)
     {
       return &s;
     }
@@ -335,7 +335,7 @@ SeriesTracker::Run()
   std::unique_lock<std::mutex> lock(m_Mutex);
   while (true)
   {
-    if (Series * s = NextComplete(Clock::now(), m_Stopping))
+    if (Series * s = NextComplete(Clock::now()))
     {
       s->state = State::Registering;
       lock.unlock();

@@ -80,8 +80,9 @@ private:
   };
   Series &
   Begin(const std::string & seriesUID, const std::string & callingAE);
+  /** A series complete by its declared count, or without one quiet since the quiet time. */
   Series *
-  NextComplete(Clock::time_point now, bool stopping);
+  NextComplete(Clock::time_point now);
   void
   Register(Series & series);
   /** <folder>/outcome.json: the series, the tool's exit code and message, the files written. */

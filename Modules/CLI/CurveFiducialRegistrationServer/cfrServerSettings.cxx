@@ -275,10 +275,11 @@ ArgumentsWithConfig(int argc, const char * const * argv, const ParameterTable & 
   if (!path.empty())
   {
     const nlohmann::json config = ReadConfig(path); // items() refers into it
-    for (const auto & [key, value] : config.items())
+    for (const auto & item : config.items())
     {
-      const auto & rows = table.GetParameters();
-      const auto   row = std::find_if(rows.begin(), rows.end(), [&](const Parameter & p) { return p.longFlag == key; });
+      const std::string key = item.key(); // a lambda below captures it (not a structured binding)
+      const auto &      rows = table.GetParameters();
+      const auto row = std::find_if(rows.begin(), rows.end(), [&](const Parameter & p) { return p.longFlag == key; });
       if (row == rows.end() || key == "config")
       {
         throw ToolError(ExitBadArguments,
@@ -287,7 +288,7 @@ ArgumentsWithConfig(int argc, const char * const * argv, const ParameterTable & 
       }
       if (!GivenOnCommandLine(argc, argv, key))
       {
-        AppendConfigValue(value, *row, tokens);
+        AppendConfigValue(item.value(), *row, tokens);
       }
     }
   }
