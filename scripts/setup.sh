@@ -10,6 +10,7 @@ packages=(
   libxml2-utils python3
   libopenigtlink-dev dicom3tools dcmtk strace
   zlib1g-dev
+  libdcmtk-dev # the DICOM node (Modules/CLI/CurveFiducialRegistrationServer)
   "$@"
 )
 
