@@ -25,7 +25,7 @@ struct Fiducial
   std::string   name;
   FiducialCurve curve;
   double        tubeDiameter = 0.0; ///< mm; 0: the pattern's
-  double        tolerance = 0.0; ///< mm: how far the built fiducial may lie from its curve (0: the pattern's)
+  double        tolerance = 0.0;    ///< mm: how far the built fiducial may lie from its curve (0: the pattern's)
 };
 
 /** \class PatternError

@@ -356,7 +356,7 @@ ParseFiducials(Reader & top, const std::string & source)
         r.Fail(r.Field("tube_diameter_mm"), "must be positive (leave it out for the pattern's tube_diameter_mm)");
       }
     }
-    const double      tolerance = Tolerance(r);
+    const double tolerance = Tolerance(r);
     r.RefuseUnread();
     fiducials.push_back({ fname, curve, tube, tolerance });
   }
