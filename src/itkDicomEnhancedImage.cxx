@@ -4,6 +4,8 @@
  *=========================================================================*/
 #include "itkDicomEnhancedImage.h"
 
+#include "itkDicomDataSetFields.h"
+
 #include "itkMacro.h"
 
 #include "gdcmDataSet.h"
@@ -37,48 +39,15 @@ const char * const MultiFrameClasses[] = {
 };
 
 std::string
-Trim(std::string s)
-{
-  const auto blank = [](char c) { return c == ' ' || c == '\0' || c == '\t' || c == '\r' || c == '\n'; };
-  while (!s.empty() && blank(s.back()))
-  {
-    s.pop_back();
-  }
-  std::size_t b = 0;
-  while (b < s.size() && blank(s[b]))
-  {
-    ++b;
-  }
-  return s.substr(b);
-}
-
-std::string
 Bytes(const gdcm::DataSet & ds, const gdcm::Tag & tag)
 {
-  if (!ds.FindDataElement(tag))
-  {
-    return {};
-  }
-  const gdcm::ByteValue * bv = ds.GetDataElement(tag).GetByteValue();
-  return bv && bv->GetPointer() ? std::string(bv->GetPointer(), bv->GetLength()) : std::string();
+  return DicomDataSetFields(ds).Bytes(tag.GetGroup(), tag.GetElement());
 }
 
-// The numbers of a DS or IS value; a value that does not parse is NaN.
 std::vector<double>
 Numbers(const gdcm::DataSet & ds, const gdcm::Tag & tag)
 {
-  std::vector<double> values;
-  std::istringstream  parts(Bytes(ds, tag));
-  for (std::string part; std::getline(parts, part, '\\');)
-  {
-    part = Trim(part);
-    const char * begin = part.c_str() + (!part.empty() && part[0] == '+' ? 1 : 0);
-    const char * end = part.c_str() + part.size();
-    double       v = std::nan("");
-    const auto   r = std::from_chars(begin, end, v);
-    values.push_back(r.ec == std::errc() && r.ptr == end && begin != end ? v : std::nan(""));
-  }
-  return values;
+  return DicomDataSetFields(ds).Numbers(tag.GetGroup(), tag.GetElement());
 }
 
 // The items of a sequence (empty when absent or not a sequence).
@@ -152,7 +121,7 @@ public:
     }
     if (!ok)
     {
-      const std::string text = ds ? Trim(Bytes(*ds, tag)) : std::string();
+      const std::string text = ds ? DicomTrim(Bytes(*ds, tag)) : std::string();
       Fault(Effect::RefuseSeries,
             field,
             text.empty() ? std::string("missing: the frame's place is unknown")
@@ -264,7 +233,7 @@ public:
       m_Frame.dimensionIndex.push_back(unsigned(b[0]) | unsigned(b[1]) << 8 | unsigned(b[2]) << 16 |
                                        unsigned(b[3]) << 24);
     }
-    return Trim(Bytes(*ds, gdcm::Tag(0x0020, 0x9056)));
+    return DicomTrim(Bytes(*ds, gdcm::Tag(0x0020, 0x9056)));
   }
 
 private:
