@@ -4,8 +4,7 @@
  *  (committed with them, or none) and reported.
  *=========================================================================*/
 #include "cfrFileOutputs.h"
-#include "cfrPhantomTool.h"
-#include "cfrRegistrationTool.h"
+#include "cfrToolTestUtilities.h"
 
 #include <gtest/gtest.h>
 
@@ -19,6 +18,14 @@ namespace cli
 {
 namespace
 {
+using tooltest::ReadText;
+
+std::string
+Work(const std::string & name)
+{
+  return tooltest::FreshWorkFolder("RegistrationOutput", name);
+}
+
 /** A trivial output: the RMS residual as a line of text (--summaryText); with --summaryRefuse it
  * fails after its file is begun, as a full disk would. */
 class SummaryTextOutput : public RegistrationOutput
@@ -77,37 +84,11 @@ WithSummary(RegistrationOutputs outputs)
   return outputs;
 }
 
-std::string
-Work(const std::string & name)
-{
-  const std::string dir = std::string(CFR_TEST_TEMP) + "/RegistrationOutput/" + name;
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
-}
-
-std::string
-ReadText(const std::string & path)
-{
-  std::ifstream      in(path);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
 // A tool's exit code for `tokens`: the registration tool with the summary output added to its list.
 int
 RunTokens(const std::string & tool, std::vector<std::string> tokens)
 {
-  tokens.insert(tokens.begin(), tool);
-  std::vector<const char *> argv;
-  for (const std::string & t : tokens)
-  {
-    argv.push_back(t.c_str());
-  }
-  return tool == "CurveFiducialPhantom"
-           ? RunPhantomTool(int(argv.size()), argv.data())
-           : RunRegistrationTool(int(argv.size()), argv.data(), {}, WithSummary(StandardRegistrationOutputs()));
+  return tooltest::RunTool(tool, std::move(tokens), WithSummary(StandardRegistrationOutputs()));
 }
 
 int

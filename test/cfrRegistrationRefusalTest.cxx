@@ -4,8 +4,7 @@
  *  status --help names, names the pattern file given and prints the summary; frameless images
  *  end "no frame found"; a pattern too large to search is refused before any work.
  *=========================================================================*/
-#include "cfrPhantomTool.h"
-#include "cfrRegistrationTool.h"
+#include "cfrToolTestUtilities.h"
 
 #include <nlohmann/json.hpp>
 
@@ -23,39 +22,22 @@ namespace cli
 {
 namespace
 {
-using Json = nlohmann::json;
-
-const std::string ZFrameImage = std::string(CFR_SHARED_DIR) + "/data/zframe/CoverTemplateMasked.nrrd";
+using tooltest::ReadText;
 
 std::string
 Work(const std::string & name)
 {
-  const std::string dir = std::string(CFR_TEST_TEMP) + "/RegistrationRefusal/" + name;
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
+  return tooltest::FreshWorkFolder("RegistrationRefusal", name);
 }
 
-std::string
-ReadText(const std::string & path)
-{
-  std::ifstream      in(path);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
+using Json = nlohmann::json;
+
+const std::string ZFrameImage = std::string(CFR_SHARED_DIR) + "/data/zframe/CoverTemplateMasked.nrrd";
 
 int
 RunTokens(const std::string & tool, std::vector<std::string> tokens)
 {
-  tokens.insert(tokens.begin(), tool);
-  std::vector<const char *> argv;
-  for (const std::string & t : tokens)
-  {
-    argv.push_back(t.c_str());
-  }
-  return tool == "CurveFiducialPhantom" ? RunPhantomTool(int(argv.size()), argv.data())
-                                        : RunRegistrationTool(int(argv.size()), argv.data(), {});
+  return tooltest::RunTool(tool, std::move(tokens));
 }
 
 /** One run of the registration tool with every output asked for in `dir`: its exit code, what it
