@@ -26,7 +26,8 @@ namespace cfr
  * `tolerance`. JudgeScaleInMillimetres judges it by what it does instead: the largest distance
  * the departure moves a corner of the frame's box or a target once the pose has absorbed what it
  * can (CalibrationTargetError with the departure as its size), and warns when the departure is
- * beyond 3σ and that distance beyond the predicted TRE there: a scale too small to move the
+ * beyond 3σ and that distance beyond twice the predicted TRE there (a distance at the worst
+ * corner against an RMS at one point): a scale too small to move the
  * needle beyond its error bar is not reported, whatever its per cent.
  * \ingroup CurveFiducialRegistration
  */

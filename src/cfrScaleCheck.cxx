@@ -16,6 +16,8 @@ namespace cfr
 {
 namespace
 {
+constexpr double EffectOverTRE = 2.0; // a scale is named when its effect passes this many predicted TREs
+
 constexpr double Step = 1e-6; // relative scale step of the finite differences
 
 // Where the image is scaled about: the centroid of the points used, and the slices' common
@@ -327,11 +329,13 @@ JudgeScaleInMillimetres(ScaleCheck & check, const FiducialPattern & pattern,
     check.throughPlaneEffect = MostOf(
       CalibrationTargetError(pattern, slices, deviceFromImage, points, where, 0.0, std::abs(check.throughPlane - 1)));
   }
-  const bool isotropic = Departs(check.scale, check.sigma, 0.0) && check.boxEffect > referenceTRE;
-  const bool inPlane =
-    check.separate && Departs(check.inPlane, check.inPlaneSigma, 0.0) && check.inPlaneEffect > referenceTRE;
-  const bool through = check.separate && Departs(check.throughPlane, check.throughPlaneSigma, 0.0) &&
-                       check.throughPlaneEffect > referenceTRE;
+  // An effect is the most over the box's corners and the targets, a TRE an RMS at one point: the
+  // effect must pass twice it before the scale is named.
+  const double bar = EffectOverTRE * referenceTRE;
+  const bool   isotropic = Departs(check.scale, check.sigma, 0.0) && check.boxEffect > bar;
+  const bool   inPlane = check.separate && Departs(check.inPlane, check.inPlaneSigma, 0.0) && check.inPlaneEffect > bar;
+  const bool   through =
+    check.separate && Departs(check.throughPlane, check.throughPlaneSigma, 0.0) && check.throughPlaneEffect > bar;
   check.warning = isotropic || inPlane || through;
   const std::size_t cut = check.message.find(": the image shows");
   check.message = check.message.substr(0, cut);
