@@ -27,7 +27,8 @@ namespace cfr
  * the departure moves a corner of the frame's box or a target once the pose has absorbed what it
  * can (CalibrationTargetError with the departure as its size), and warns when the departure is
  * beyond 3σ and that distance beyond twice the predicted TRE there (a distance at the worst
- * corner against an RMS at one point): a scale too small to move the
+ * corner against an RMS at one point) and beyond the pattern's tolerance (a frame built that much
+ * off in size would show the same): a scale too small to move the
  * needle beyond its error bar is not reported, whatever its per cent.
  * \ingroup CurveFiducialRegistration
  */

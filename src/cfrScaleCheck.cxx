@@ -330,8 +330,9 @@ JudgeScaleInMillimetres(ScaleCheck & check, const FiducialPattern & pattern,
       CalibrationTargetError(pattern, slices, deviceFromImage, points, where, 0.0, std::abs(check.throughPlane - 1)));
   }
   // An effect is the most over the box's corners and the targets, a TRE an RMS at one point: the
-  // effect must pass twice it before the scale is named.
-  const double bar = EffectOverTRE * referenceTRE;
+  // effect must pass twice it, and the pattern's tolerance (a frame built that much off in size
+  // would show the same), before the scale is named.
+  const double bar = std::max(EffectOverTRE * referenceTRE, pattern.GetTolerance());
   const bool   isotropic = Departs(check.scale, check.sigma, 0.0) && check.boxEffect > bar;
   const bool   inPlane = check.separate && Departs(check.inPlane, check.inPlaneSigma, 0.0) && check.inPlaneEffect > bar;
   const bool   through =
