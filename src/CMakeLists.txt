@@ -97,7 +97,7 @@ install(TARGETS CurveFiducialRegistration EXPORT CurveFiducialRegistrationTarget
 # OpenIGTLink (its header does not include OpenIGTLink's).
 # The wire (itkOpenIGTLinkWire) and the BRP robot's session are its private parts.
 add_library(CurveFiducialOpenIGTLink itkOpenIGTLinkTransformSender.cxx itkOpenIGTLinkWire.cxx
-  itkBRPCalibrationSession.cxx)
+  itkBRPCalibrationSession.cxx itkBRPRobotConnection.cxx)
 target_include_directories(CurveFiducialOpenIGTLink PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/CurveFiducialRegistration>)

@@ -101,8 +101,20 @@ BRPCalibrationSession::Command(const std::string & phase)
 void
 BRPCalibrationSession::Calibrate(const Matrix<double, 4, 4> & m)
 {
+  this->StartUp();
+  this->SendCalibration(m);
+}
+
+void
+BRPCalibrationSession::StartUp()
+{
   Command("START_UP");
   Command("CALIBRATION");
+}
+
+void
+BRPCalibrationSession::SendCalibration(const Matrix<double, 4, 4> & m)
+{
   const std::string        id = NextId();
   igtl::TimeStamp::Pointer now = igtl::TimeStamp::New();
   Send(TransformMessage(m, "CLB_" + id, now), "TRANSFORM CLB_" + id);

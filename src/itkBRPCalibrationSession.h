@@ -30,9 +30,18 @@ class BRPCalibrationSession
 public:
   BRPCalibrationSession(int fd, const std::string & server, int headerVersion, int milliseconds);
 
-  /** Send `imageFromFrame` (image side in RAS) as the robot's calibration. */
+  /** Send `imageFromFrame` (image side in RAS) as the robot's calibration: StartUp(), then
+   * SendCalibration(). */
   void
   Calibrate(const Matrix<double, 4, 4> & imageFromFrame);
+
+  /** START_UP, then CALIBRATION, each acknowledged: the robot awaits a calibration. */
+  void
+  StartUp();
+
+  /** TRANSFORM CLB_<id> in the CALIBRATION phase, its echo compared, the robot's verdict. */
+  void
+  SendCalibration(const Matrix<double, 4, 4> & imageFromFrame);
 
 private:
   std::string

@@ -7,7 +7,7 @@ endif()
 find_package(Threads REQUIRED)
 
 add_library(CurveFiducialRegistrationServerLib STATIC cfrServerSettings.cxx cfrSeriesTracker.cxx cfrStorageNode.cxx
-  cfrServerTool.cxx cfrPacsOutput.cxx)
+  cfrServerTool.cxx cfrPacsOutput.cxx cfrRobotSession.cxx)
 target_link_libraries(CurveFiducialRegistrationServerLib PUBLIC CurveFiducialRegistrationTool DCMTK::dcmnet
   DCMTK::dcmdata DCMTK::oflog DCMTK::ofstd Threads::Threads)
 target_include_directories(CurveFiducialRegistrationServerLib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${DCMTK_INCLUDE_DIRS})
@@ -24,8 +24,8 @@ if(CFR_BUILD_TESTING)
   # test); a missing storescu fails the tests, never skips them.
   find_program(CFR_STORESCU storescu)
   find_program(CFR_STORESCP storescp) # the PACS of the tests
-  set(server_environment "SERVER=$<TARGET_FILE:CurveFiducialRegistrationServerCLI>;REG=$<TARGET_FILE:CurveFiducialRegistrationCLI>;PHANTOM=$<TARGET_FILE:CurveFiducialPhantom>;COMPARE=$<TARGET_FILE:cfrCompareTransforms>;RECEIVER=$<TARGET_FILE:cfrIGTLReceiver>;STORESCU=${CFR_STORESCU};STORESCP=${CFR_STORESCP};DCMODIFY=${CFR_DCMODIFY};DCMDUMP=${CFR_DCMDUMP}")
-  foreach(part one concurrent abort sigterm writefail slices400 config)
+  set(server_environment "SERVER=$<TARGET_FILE:CurveFiducialRegistrationServerCLI>;REG=$<TARGET_FILE:CurveFiducialRegistrationCLI>;PHANTOM=$<TARGET_FILE:CurveFiducialPhantom>;COMPARE=$<TARGET_FILE:cfrCompareTransforms>;RECEIVER=$<TARGET_FILE:cfrIGTLReceiver>;BRPROBOT=$<TARGET_FILE:cfrBRPRobotSimulator>;STORESCU=${CFR_STORESCU};STORESCP=${CFR_STORESCP};DCMODIFY=${CFR_DCMODIFY};DCMDUMP=${CFR_DCMDUMP}")
+  foreach(part one concurrent abort sigterm writefail slices400 config robot robot_down robot_refused)
     add_test(NAME Server.${part} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/Testing/server.sh)
     set_tests_properties(Server.${part} PROPERTIES TIMEOUT 300 ENVIRONMENT
       "${server_environment};SERVER_PART=${part};WORK=${CMAKE_CURRENT_BINARY_DIR}/Testing/${part}")

@@ -19,6 +19,7 @@
 #include <iostream>
 #include <sstream>
 #include <stdexcept>
+#include <tuple>
 
 namespace cfr
 {
@@ -257,34 +258,48 @@ SeriesTracker::Register(Series & s)
   fs::create_directories(output, error);
   const double waited = std::chrono::duration<double>(Clock::now() - s.last).count();
   const auto   start = Clock::now();
-  const int    code =
-    m_Registrar(ToolCommandLine(m_Settings, s.folder + "/instances", output), s.folder + "/registration.log");
-  const double took = std::chrono::duration<double>(Clock::now() - start).count();
-  std::string  line = "series " + s.uid + " from " + s.callingAE +
+  int code = m_Registrar(ToolCommandLine(m_Settings, s.folder + "/instances", output), s.folder + "/registration.log");
+  std::string robot;
+  if (code == ExitSuccess && m_RobotHandOff)
+  {
+    std::tie(code, robot) = m_RobotHandOff(s.uid, output);
+  }
+  const std::string outcome = robot.rfind("refused", 0) == 0 ? "robot-refused" : OutcomeName(code);
+  const double      took = std::chrono::duration<double>(Clock::now() - start).count();
+  std::string       line = "series " + s.uid + " from " + s.callingAE +
                      " instances=" + Count(s.instances.size(), s.declared) + " attempt=" + std::to_string(s.attempt) +
-                     " outcome=" + OutcomeName(code) + " (exit " + std::to_string(code) + ")";
+                     " outcome=" + outcome + " (exit " + std::to_string(code) + ")";
   line += " latency=" + Seconds(waited + took) + " (registration " + Seconds(took) + ")";
-  if (code != ExitSuccess)
+  if (!robot.empty())
+  {
+    line += " robot=" + robot;
+  }
+  else if (code != ExitSuccess)
   {
     line += " nothing sent";
   }
-  WriteOutcome(s, code, OutcomeName(code), waited + took);
+  WriteOutcome(s, code, outcome, waited + took, robot);
   m_Log.Write(line + " folder=" + s.folder);
 }
 
 void
-SeriesTracker::WriteOutcome(const Series & s, int code, const std::string & outcome, double latency)
+SeriesTracker::WriteOutcome(const Series & s, int code, const std::string & outcome, double latency,
+                            const std::string & robot)
 {
-  nlohmann::json  record = { { "series_instance_uid", s.uid },
-                             { "calling_ae_title", s.callingAE },
-                             { "attempt", s.attempt },
-                             { "instances", s.instances.size() },
-                             { "declared_instances", s.declared },
-                             { "outcome", outcome },
-                             { "exit_code", code },
-                             { "message", ToolMessage(s.folder + "/registration.log") },
-                             { "latency_seconds", latency },
-                             { "files", nlohmann::json::array() } };
+  nlohmann::json record = { { "series_instance_uid", s.uid },
+                            { "calling_ae_title", s.callingAE },
+                            { "attempt", s.attempt },
+                            { "instances", s.instances.size() },
+                            { "declared_instances", s.declared },
+                            { "outcome", outcome },
+                            { "exit_code", code },
+                            { "message", ToolMessage(s.folder + "/registration.log") },
+                            { "latency_seconds", latency },
+                            { "files", nlohmann::json::array() } };
+  if (!robot.empty())
+  {
+    record["robot"] = robot;
+  }
   std::error_code error;
   for (const auto & entry : fs::directory_iterator(s.folder + "/registration", error))
   {

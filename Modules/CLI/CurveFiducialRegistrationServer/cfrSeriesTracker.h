@@ -49,7 +49,17 @@ public:
   using Clock = std::chrono::steady_clock;
   using Registrar = std::function<int(const std::vector<std::string> & commandLine, const std::string & logPath)>;
 
+  /** After a registration that converged: the exit code and a note of what the robot did with it. */
+  using RobotHandOff =
+    std::function<std::pair<int, std::string>(const std::string & seriesUID, const std::string & outputFolder)>;
+
   SeriesTracker(const ServerSettings & settings, ServerLog & log, Registrar registrar);
+  /** The node's own robot session (brp) takes each converged registration. */
+  void
+  SetRobotHandOff(RobotHandOff handOff)
+  {
+    m_RobotHandOff = std::move(handOff);
+  }
   /** Stores one instance: `write` writes the file at the path it is given; `declared` is the
    * series' declared number of instances (0: none). Throws std::runtime_error (the reason) when
    * the file cannot be stored. Returns the series' folder. */
@@ -87,13 +97,14 @@ private:
   Register(Series & series);
   /** <folder>/outcome.json: the series, the tool's exit code and message, the files written. */
   void
-  WriteOutcome(const Series & series, int code, const std::string & outcome, double latency);
+  WriteOutcome(const Series & series, int code, const std::string & outcome, double latency, const std::string & robot);
   void
   LeaveIncomplete(Series & series);
 
   ServerSettings                       m_Settings;
   ServerLog &                          m_Log;
   Registrar                            m_Registrar;
+  RobotHandOff                         m_RobotHandOff;
   std::mutex                           m_Mutex;
   std::condition_variable              m_Wake;
   std::vector<std::unique_ptr<Series>> m_All;    ///< every attempt, in order of arrival

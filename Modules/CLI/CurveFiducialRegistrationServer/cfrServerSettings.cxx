@@ -7,6 +7,7 @@
 #include "cfrPacsOutput.h"
 #include "cfrPatternFile.h"
 #include "cfrRegistrationTool.h"
+#include "itkOpenIGTLinkTransformSender.h"
 
 #include <nlohmann/json.hpp>
 
@@ -238,6 +239,26 @@ AddRegistrationTokens(const Arguments & args, const ParameterTable & table, Serv
   }
 }
 
+// With brp the node holds the robot's session and sends each calibration itself: the tool's
+// OpenIGTLink flags leave the per-series command line (after the tool has checked them).
+void
+TakeRobotSession(const Arguments & args, ServerSettings & s)
+{
+  if (args.GetString("igtlProtocol") != "brp" || args.GetString("igtlServer").empty())
+  {
+    return;
+  }
+  auto sender = itk::OpenIGTLinkTransformSender::New();
+  sender->SetServer(args.GetString("igtlServer")); // checked with the tool's arguments
+  s.robot.host = sender->GetHostname();
+  s.robot.port = sender->GetPort();
+  s.robot.headerVersion = args.GetString("igtlHeaderVersion") == "2" ? 2 : 1;
+  s.robot.replyTimeout = args.GetDouble("igtlTimeout");
+  s.registrationTokens.erase(std::remove_if(s.registrationTokens.begin(),
+                                            s.registrationTokens.end(),
+                                            [](const std::string & t) { return t.rfind("--igtl", 0) == 0; }),
+                             s.registrationTokens.end());
+}
 } // namespace
 
 ParameterTable
@@ -262,6 +283,12 @@ ServerParameters()
       continue;
     }
     p.group.clear();
+    if (p.name == "igtlProtocol")
+    {
+      p.description += " This node holds the brp session while it runs: it connects at its start, sends each "
+                       "converged series' calibration on that connection, and after a break reconnects and sends "
+                       "the last accepted calibration again (docs/server.md).";
+    }
     t.Add(p);
   }
   return t;
@@ -333,6 +360,7 @@ SettingsFromArguments(const Arguments & args, const ParameterTable & table)
   }
   AddRegistrationTokens(args, table, s);
   CheckToolArguments(s);
+  TakeRobotSession(args, s);
   return s;
 }
 

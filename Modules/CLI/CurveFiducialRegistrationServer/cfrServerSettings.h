@@ -14,6 +14,17 @@ namespace cfr
 {
 namespace cli
 {
+/** \class RobotSessionSettings
+ * \brief The BRP robot whose calibration session the node holds (--igtlProtocol brp).
+ * \ingroup CurveFiducialRegistration */
+struct RobotSessionSettings
+{
+  std::string host; ///< empty: the node holds no session
+  int         port = 0;
+  int         headerVersion = 1;
+  double      replyTimeout = 5; ///< seconds each reply is awaited
+};
+
 /** \class ServerSettings
  * \brief What the node was started with: its DICOM identity, where series go, when a series is
  * complete, and the registration tool's own arguments, given to it for every series.
@@ -27,6 +38,7 @@ struct ServerSettings
   double                   quietTime = 10;     ///< seconds without a new instance that end a series
   bool                     qcPicture = true;   ///< the tool writes its QC picture for every series
   std::vector<std::string> registrationTokens; ///< the tool's flags and values, as on its command line
+  RobotSessionSettings     robot;              ///< with brp: the node sends, not the tool
 };
 
 /** The server's parameter table: its own rows, then the registration tool's (those that do not

@@ -6,6 +6,7 @@
 
 #include "cfrPacsOutput.h"
 #include "cfrRegistrationTool.h"
+#include "cfrRobotSession.h"
 #include "cfrServerSettings.h"
 #include "cfrStorageNode.h"
 
@@ -82,6 +83,20 @@ RegisterSeries(const std::vector<std::string> & commandLine, const std::string &
   }
 }
 
+// A converged series' calibration (its report's) to the node's robot session.
+std::pair<int, std::string>
+SendToRobot(RobotSession & robot, const std::string & uid, const std::string & outputFolder)
+{
+  try
+  {
+    return robot.Send(uid, CalibrationFromReport(outputFolder + "/report.json"));
+  }
+  catch (const std::runtime_error & e)
+  {
+    return { ExitRobotSendFailed, std::string("not sent: ") + e.what() };
+  }
+}
+
 sigset_t
 StopSignals()
 {
@@ -124,9 +139,17 @@ Serve(const ServerSettings & settings)
   SeriesTracker tracker(settings, log, [&settings](const std::vector<std::string> & line, const std::string & path) {
     return RegisterSeries(line, path, settings.aeTitle);
   });
-  std::thread   watcher(WatchSignals, std::ref(stop), std::cref(done), std::ref(log));
-  std::thread   worker([&tracker] { tracker.Run(); });
-  auto          node = std::make_unique<StorageNode>(settings, tracker, log, stop);
+  std::unique_ptr<RobotSession> robot;
+  if (!settings.robot.host.empty())
+  {
+    robot = std::make_unique<RobotSession>(settings.robot, log);
+    tracker.SetRobotHandOff(
+      [&robot](const std::string & uid, const std::string & folder) { return SendToRobot(*robot, uid, folder); });
+    robot->Start();
+  }
+  std::thread       watcher(WatchSignals, std::ref(stop), std::cref(done), std::ref(log));
+  std::thread       worker([&tracker] { tracker.Run(); });
+  auto              node = std::make_unique<StorageNode>(settings, tracker, log, stop);
   const OFCondition opened = node->openListenPort();
   std::string       failure;
   if (opened.good())
@@ -147,6 +170,7 @@ Serve(const ServerSettings & settings)
   node.reset(); // closes the port: nothing new is accepted while the series in flight end
   tracker.Stop();
   worker.join();
+  robot.reset(); // closes the robot's session once no series can reach it
   done = true;
   watcher.join();
   if (!failure.empty())

@@ -2,7 +2,7 @@
  *  The BRP prostate robot's calibration phase for the tests, written from its protocol: a
  *  server on an ephemeral port of 127.0.0.1 that serves one client at a time.
  *
- *    cfrBRPRobotSimulator PORTFILE LOGFILE SECONDS [accept|silent] [MAXOFFSET]
+ *    cfrBRPRobotSimulator PORTFILE LOGFILE SECONDS [accept|silent] [MAXOFFSET] [PORT]
  *
  *  Each connection starts in no phase. STRING CMD_<id> with a phase's name: START_UP from any
  *  phase, CALIBRATION from START_UP (else the phase is kept and STATUS <phase> code 10 says
@@ -14,11 +14,14 @@
  *  client while one is served is closed at once. silent: reads everything, answers nothing.
  *  Serves clients until SECONDS pass without one. LOGFILE gets one line per event (CONNECT,
  *  PHASE <name>, REFUSED <phase>, CALIBRATED <12 values>, REJECTED <why>, DISCARDED <name>,
- *  SECOND-CLIENT-CLOSED, RESET).
+ *  SECOND-CLIENT-CLOSED, RESET). SIGUSR1 drops the client being served, as a robot that
+ *  restarts does (DROPPED, then RESET); the next client is served as before. PORT (default 0:
+ *  an ephemeral one, written to PORTFILE) is the port to listen on.
  *=========================================================================*/
 #include "cfrIGTLTestWire.h"
 
 #include <cmath>
+#include <csignal>
 #include <cstdlib>
 #include <iomanip>
 #include <iostream>
@@ -27,6 +30,14 @@
 namespace
 {
 using cfrtest::Bytes;
+
+volatile std::sig_atomic_t dropClient = 0;
+
+extern "C" void
+OnDropSignal(int)
+{
+  dropClient = 1;
+}
 
 Bytes
 StringContent(const std::string & text)
@@ -153,8 +164,9 @@ Serve(int listener, Connection & c, bool silent)
 {
   while (true)
   {
-    pollfd p[2] = { { c.fd, POLLIN, 0 }, { listener, POLLIN, 0 } };
-    if (poll(p, 2, 30000) <= 0)
+    pollfd    p[2] = { { c.fd, POLLIN, 0 }, { listener, POLLIN, 0 } };
+    const int ready = poll(p, 2, 30000);
+    if (ready <= 0 || dropClient)
     {
       return;
     }
@@ -184,6 +196,7 @@ Serve(int listener, Connection & c, bool silent)
     {
       OnTransform(c, m);
     }
+    c.log.flush(); // a test reads the log while the client is served
   }
 }
 } // namespace
@@ -193,25 +206,43 @@ main(int argc, char * argv[])
 {
   if (argc < 4)
   {
-    std::cerr << "usage: cfrBRPRobotSimulator PORTFILE LOGFILE SECONDS [accept|silent] [MAXOFFSET]\n";
+    std::cerr << "usage: cfrBRPRobotSimulator PORTFILE LOGFILE SECONDS [accept|silent] [MAXOFFSET] [PORT]\n";
     return 2;
   }
   const int     seconds = std::atoi(argv[3]);
   const bool    silent = argc > 4 && std::string(argv[4]) == "silent";
   const double  maxOffset = argc > 5 ? std::atof(argv[5]) : 1000.0;
-  const int     listener = cfrtest::Listen(argv[1]);
+  const int     listener = cfrtest::Listen(argv[1], argc > 6 ? std::atoi(argv[6]) : 0);
   std::ofstream log(argv[2]);
   if (listener < 0)
   {
     std::cerr << "cfrBRPRobotSimulator: cannot listen\n";
     return 2;
   }
-  for (int client; (client = cfrtest::Accept(listener, seconds)) >= 0;)
+  struct sigaction drop = {};
+  drop.sa_handler = OnDropSignal; // no SA_RESTART: the wait on the client ends at once
+  sigaction(SIGUSR1, &drop, nullptr);
+  while (true)
   {
+    int client = cfrtest::Accept(listener, seconds);
+    while (client < 0 && dropClient) // a drop asked while no client is served
+    {
+      dropClient = 0;
+      client = cfrtest::Accept(listener, seconds);
+    }
+    if (client < 0)
+    {
+      break;
+    }
     log << "CONNECT\n" << std::flush;
     Connection c{ client, std::string(), log, maxOffset };
     Serve(listener, c, silent);
     close(client);
+    if (dropClient)
+    {
+      dropClient = 0;
+      log << "DROPPED\n";
+    }
     log << "RESET\n" << std::flush; // the robot forgets the calibration with the client
   }
   return 0;

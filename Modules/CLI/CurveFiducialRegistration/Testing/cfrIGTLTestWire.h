@@ -208,11 +208,14 @@ TransformRows(const Bytes & content)
 
 /** A listening socket on an ephemeral port of 127.0.0.1, its port written to `portFile` whole. */
 inline int
-Listen(const std::string & portFile)
+Listen(const std::string & portFile, int port = 0)
 {
   const int   fd = socket(AF_INET, SOCK_STREAM, 0);
+  const int   on = 1;
   sockaddr_in a{};
+  setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &on, sizeof on); // a port a test chose may have just been freed
   a.sin_family = AF_INET;
+  a.sin_port = htons(std::uint16_t(port));
   a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
   socklen_t length = sizeof a;
   if (fd < 0 || bind(fd, reinterpret_cast<sockaddr *>(&a), sizeof a) != 0 || listen(fd, 4) != 0 ||

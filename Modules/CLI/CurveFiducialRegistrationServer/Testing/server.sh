@@ -2,8 +2,10 @@
 # The DICOM node end to end, with dcmtk's storescu as the scanner over 127.0.0.1, a free port
 # each run. SERVER_PART chooses the scenario: one (one series, its pose against the tool's on the
 # same folder, sent to a robot and a PACS; a frameless series that sends nothing; a re-sent
-# series; an unknown AE title), concurrent, abort, sigterm, writefail, slices400, config.
-# Environment: SERVER, REG, PHANTOM, COMPARE, RECEIVER, STORESCU, STORESCP, DCMODIFY, DCMDUMP, WORK.
+# series; an unknown AE title), concurrent, abort, sigterm, writefail, slices400, config, and the
+# BRP robot's session the node holds: robot, robot_down, robot_refused.
+# Environment: SERVER, REG, PHANTOM, COMPARE, RECEIVER, BRPROBOT, STORESCU, STORESCP, DCMODIFY,
+# DCMDUMP, WORK.
 . "$(dirname "$0")/../../CurveFiducialRegistration/Testing/common.sh"
 for tool in STORESCU STORESCP DCMODIFY DCMDUMP; do
   [ -x "${!tool:-}" ] || { fail "$tool not found: install dcmtk (scripts/setup.sh)"; finish; }
@@ -276,9 +278,115 @@ s = socket.socket(); s.bind(("127.0.0.1", 0)); s.listen(1); print(s.getsockname(
     "$WORK/node.xml" || fail "--xml is not the SlicerExecutionModel XML"
 }
 
+# start_robot LOG [MAXOFFSET [PORT]]: the BRP robot simulator; ROBOT its pid, BPORT its port.
+start_robot() {
+  rm -f "$WORK/bport"
+  "$BRPROBOT" "$WORK/bport" "$1" 60 accept "${2:-1000}" "${3:-0}" &
+  ROBOT=$!
+  for _ in $(seq 1 100); do [ -s "$WORK/bport" ] && break; sleep 0.1; done
+  BPORT=$(cat "$WORK/bport")
+}
+
+# robot_log_is LOG WORDS...: the simulator's events, their values left out, are WORDS.
+robot_log_is() {
+  local log=$1
+  shift
+  local got
+  got=$(cut -d' ' -f1,2 "$log" | sed 's/^CALIBRATED.*/CALIBRATED/' | tr '\n' ' ')
+  [ "$got" = "$* " ] || { fail "the robot's events are \"$got\", expected \"$* \""; cat "$log"; }
+}
+
+# calibrated_is LOG N REPORT: the robot's Nth CALIBRATED matrix is REPORT's image_from_robot, image side in RAS.
+calibrated_is() {
+  python3 - "$@" <<'PY' || fail "calibration $2 held by the robot is not the image_from_frame of $3 (RAS)"
+import json, sys
+rows = [l.split()[1:] for l in open(sys.argv[1]) if l.startswith("CALIBRATED")]
+got = [float(v) for v in rows[int(sys.argv[2]) - 1]]
+m = json.load(open(sys.argv[3]))["image_from_robot"]
+want = [(-1 if r < 2 else 1) * m[r][c] for r in range(3) for c in range(4)]
+assert all(abs(g - w) <= 1e-4 * (1 + abs(w)) for g, w in zip(got, want)), (got, want)
+PY
+}
+
+# The node holds the BRP robot's session: calibrations on one connection, re-sent after a drop.
+part_robot() {
+  phantom "$WORK/ct" "$WORK/truth.tfm" --rotation 8,-5,120 --translation 3,4,-6 --seed 7
+  phantom "$WORK/b" "$WORK/b.tfm" --rotation -6,4,30 --translation -5,2,8 --seed 9
+  start_robot "$WORK/brp.log"
+  start_node --quietTime 1 --igtlServer "127.0.0.1:$BPORT" --igtlProtocol brp --igtlTimeout 3
+  wait_log "robot session open with the OpenIGTLink server 127.0.0.1:$BPORT \(START_UP, CALIBRATION\)$" 10
+  send SCANNER "$WORK"/ct/* || fail "storescu exited $?"
+  wait_log "outcome=registered \(exit 0\) .* robot=accepted" 60
+  local a1 b1
+  a1=$(attempt "$WORK/ct" 1)
+  robot_log_is "$WORK/brp.log" CONNECT "PHASE START_UP" "PHASE CALIBRATION" CALIBRATED
+  calibrated_is "$WORK/brp.log" 1 "$a1/registration/report.json"
+  grep -q -- "--igtl" "$a1/registration.log" && fail "the tool was given the OpenIGTLink flags: it would open its own session"
+  grep -q '"robot": "accepted"' "$a1/outcome.json" || fail "outcome.json does not say the robot accepted"
+  # The robot drops the node (as when it restarts): seen, reconnected, the same calibration held again.
+  kill -USR1 "$ROBOT"
+  wait_log "robot connection lost: the OpenIGTLink server 127.0.0.1:$BPORT: " 5
+  wait_log "reconnected, calibration re-sent: accepted$" 10
+  robot_log_is "$WORK/brp.log" CONNECT "PHASE START_UP" "PHASE CALIBRATION" CALIBRATED DROPPED RESET \
+    CONNECT "PHASE START_UP" "PHASE CALIBRATION" CALIBRATED
+  calibrated_is "$WORK/brp.log" 2 "$a1/registration/report.json"
+  # A second series: its calibration on the same connection.
+  send SCANNER "$WORK"/b/* || fail "storescu of the second series exited $?"
+  wait_log "outcome=registered \(exit 0\) .* robot=accepted" 60 2
+  b1=$(attempt "$WORK/b" 1)
+  robot_log_is "$WORK/brp.log" CONNECT "PHASE START_UP" "PHASE CALIBRATION" CALIBRATED DROPPED RESET \
+    CONNECT "PHASE START_UP" "PHASE CALIBRATION" CALIBRATED CALIBRATED
+  calibrated_is "$WORK/brp.log" 3 "$b1/registration/report.json"
+  "$COMPARE" "$WORK/b.tfm" "$b1/registration/image_from_robot.tfm" 0.5 0.5 || fail "the second series is off"
+  # Shutdown closes the session: the robot resets.
+  stop_node
+  grep -q "robot session closed: the robot resets its calibration" "$LOG" || fail "no \"robot session closed\" line"
+  for _ in $(seq 1 50); do [ "$(tail -1 "$WORK/brp.log")" = RESET ] && break; sleep 0.1; done
+  [ "$(tail -1 "$WORK/brp.log")" = RESET ] || fail "the robot's session was not closed at shutdown"
+  kill "$ROBOT"
+}
+
+# The robot down when the node starts: the series is registered, its calibration sent once the robot is up.
+part_robot_down() {
+  phantom "$WORK/ct" "$WORK/truth.tfm" --rotation 8,-5,120 --translation 3,4,-6 --seed 7
+  local port
+  port=$(free_port)
+  start_node --quietTime 1 --igtlServer "127.0.0.1:$port" --igtlProtocol brp --igtlTimeout 3
+  wait_log "robot unreachable: cannot reach the OpenIGTLink server 127.0.0.1:$port: Connection refused" 10
+  send SCANNER "$WORK"/ct/* || fail "storescu exited $?"
+  wait_log "outcome=registered \(exit 0\) .* robot=pending \(the robot is not connected: sent when it is\)" 60
+  local a1
+  a1=$(attempt "$WORK/ct" 1)
+  [ -s "$a1/registration/image_from_robot.tfm" ] || fail "the series was not registered while the robot was down"
+  start_robot "$WORK/brp.log" 1000 "$port"
+  [ "$BPORT" = "$port" ] || fail "the robot simulator did not take port $port"
+  wait_log "robot session open with .*127.0.0.1:$port \(START_UP, CALIBRATION\), calibration of series $(series_uid "$WORK/ct") sent: accepted$" 15
+  robot_log_is "$WORK/brp.log" CONNECT "PHASE START_UP" "PHASE CALIBRATION" CALIBRATED
+  calibrated_is "$WORK/brp.log" 1 "$a1/registration/report.json"
+  [ "$(grep -c "robot unreachable" "$LOG")" = 1 ] || fail "the robot's absence was logged more than once"
+  stop_node
+  kill "$ROBOT"
+}
+
+# The robot refuses the calibration: the series' outcome says so, with the robot's code and message.
+part_robot_refused() {
+  phantom "$WORK/ct" "$WORK/truth.tfm" --rotation 8,-5,120 --translation 3,4,-6 --seed 7
+  start_robot "$WORK/brp.log" 1
+  start_node --quietTime 1 --igtlServer "127.0.0.1:$BPORT" --igtlProtocol brp --igtlTimeout 3
+  wait_log "robot session open with" 10
+  send SCANNER "$WORK"/ct/* || fail "storescu exited $?"
+  wait_log "outcome=robot-refused \(exit 72\) .* robot=refused: .*STATUS CALIBRATION code 10 Rejected: the Z-frame is .* mm from the robot's origin" 60
+  local a1
+  a1=$(attempt "$WORK/ct" 1)
+  grep -q '"outcome": "robot-refused"' "$a1/outcome.json" || fail "outcome.json does not say the robot refused"
+  robot_log_is "$WORK/brp.log" CONNECT "PHASE START_UP" "PHASE CALIBRATION" "REJECTED the"
+  stop_node
+  kill "$ROBOT"
+}
+
 case "${SERVER_PART:-}" in
-  one | concurrent | abort | sigterm | writefail | slices400 | config) "part_$SERVER_PART" ;;
-  *) fail "SERVER_PART must be one of: one concurrent abort sigterm writefail slices400 config" ;;
+  one | concurrent | abort | sigterm | writefail | slices400 | config | robot | robot_down | robot_refused) "part_$SERVER_PART" ;;
+  *) fail "SERVER_PART must be one of: one concurrent abort sigterm writefail slices400 config robot robot_down robot_refused" ;;
 esac
 [ -z "$node" ] || ! kill -0 "$node" 2>/dev/null || { kill -KILL "$node"; fail "the node was left running"; }
 finish
