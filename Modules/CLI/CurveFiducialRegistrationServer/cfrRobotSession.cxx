@@ -70,7 +70,7 @@ RobotSession::Run()
       const std::string why = m_Robot.Check();
       if (!why.empty())
       {
-        this->Lost(why);
+        this->Lost(why, false);
       }
     }
     if (!m_Robot.IsOpen() && Clock::now() >= m_NextAttempt)
@@ -82,12 +82,12 @@ RobotSession::Run()
 }
 
 void
-RobotSession::Lost(const std::string & why)
+RobotSession::Lost(const std::string & why, bool afterSending)
 {
   m_Robot.Close();
   m_Log.Write("robot connection lost: " + m_Robot.GetServer() + ": " + why + "; reconnecting");
-  m_Failures = 0;
-  m_NextAttempt = Clock::now() + QuickDelay;
+  m_Failures = afterSending ? m_Failures + 1 : 0;
+  m_NextAttempt = Clock::now() + (m_Failures < QuickAttempts ? QuickDelay : SlowDelay);
 }
 
 void
@@ -140,7 +140,7 @@ RobotSession::Resend()
   }
   catch (const itk::ExceptionObject & e)
   {
-    this->Lost(e.GetDescription());
+    this->Lost(e.GetDescription(), true);
     return std::string();
   }
   if (pending)
@@ -172,7 +172,7 @@ RobotSession::Send(const std::string & series, const MatrixType & imageFromFrame
     }
     catch (const itk::ExceptionObject & e)
     {
-      this->Lost(e.GetDescription());
+      this->Lost(e.GetDescription(), false);
     }
   }
   m_Pending = imageFromFrame;

@@ -60,8 +60,9 @@ private:
   /** Sends the pending calibration, else the last accepted one; "" when there is none. */
   std::string
   Resend();
+  /** Logs the break; `afterSending`: lost again as soon as reconnected, so the back-off goes on. */
   void
-  Lost(const std::string & why);
+  Lost(const std::string & why, bool afterSending);
 
   using Clock = std::chrono::steady_clock;
 

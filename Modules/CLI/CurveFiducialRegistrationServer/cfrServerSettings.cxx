@@ -248,6 +248,12 @@ TakeRobotSession(const Arguments & args, ServerSettings & s)
   {
     return;
   }
+  if (!args.GetString("robotFromDevice").empty())
+  {
+    throw ToolError(ExitBadArguments,
+                    "--igtlProtocol brp sends the BRP robot image_from_frame (its kinematics hold the frame's "
+                    "pose): leave out --robotFromDevice");
+  }
   auto sender = itk::OpenIGTLinkTransformSender::New();
   sender->SetServer(args.GetString("igtlServer")); // checked with the tool's arguments
   s.robot.host = sender->GetHostname();

@@ -343,6 +343,14 @@ part_robot() {
   grep -q "robot session closed: the robot resets its calibration" "$LOG" || fail "no \"robot session closed\" line"
   for _ in $(seq 1 50); do [ "$(tail -1 "$WORK/brp.log")" = RESET ] && break; sleep 0.1; done
   [ "$(tail -1 "$WORK/brp.log")" = RESET ] || fail "the robot's session was not closed at shutdown"
+  # The one-shot tool's brp on the same folder: the same matrix as the node sent.
+  "$REG" --input "$a1/instances" --igtlServer "127.0.0.1:$BPORT" --igtlProtocol brp --igtlTimeout 3 --progress none \
+    >"$WORK/tool.out" 2>&1 || { fail "the tool's brp session exited $?"; cat "$WORK/tool.out"; }
+  python3 - "$WORK/brp.log" <<'PY' || fail "the node's calibration is not the one the tool sends for the same series"
+import sys
+rows = [[float(v) for v in l.split()[1:]] for l in open(sys.argv[1]) if l.startswith("CALIBRATED")]
+assert len(rows) == 4 and all(abs(a - b) <= 1e-5 for a, b in zip(rows[0], rows[3])), rows
+PY
   kill "$ROBOT"
 }
 
@@ -368,7 +376,8 @@ part_robot_down() {
   kill "$ROBOT"
 }
 
-# The robot refuses the calibration: the series' outcome says so, with the robot's code and message.
+# The robot refuses the calibration: the series' outcome says so, with the robot's code and
+# message; --robotFromDevice with brp refused at start.
 part_robot_refused() {
   phantom "$WORK/ct" "$WORK/truth.tfm" --rotation 8,-5,120 --translation 3,4,-6 --seed 7
   start_robot "$WORK/brp.log" 1
@@ -382,6 +391,9 @@ part_robot_refused() {
   robot_log_is "$WORK/brp.log" CONNECT "PHASE START_UP" "PHASE CALIBRATION" "REJECTED the"
   stop_node
   kill "$ROBOT"
+  # The robot's kinematics hold the frame's pose: a robot_from_device with brp is refused at start.
+  expect_exit 2 "leave out --robotFromDevice" "$SERVER" --outputDirectory "$OUT" --port "$(free_port)" \
+    --igtlServer "127.0.0.1:$BPORT" --igtlProtocol brp --robotFromDevice "$WORK/truth.tfm"
 }
 
 case "${SERVER_PART:-}" in
