@@ -56,7 +56,8 @@ RobotSession::Stop()
   const bool                        wasOpen = m_Robot.IsOpen();
   m_Robot.Close();
   m_Log.Write(std::string("robot session closed") + (wasOpen ? "" : " (it was not connected)") +
-              ": the robot resets its calibration");
+              ": the robot resets its calibration" +
+              (m_HasPending ? "; the calibration of series " + m_PendingSeries + " was never sent" : ""));
 }
 
 void
