@@ -42,8 +42,13 @@ struct VerdictOptions
  * split, the pose explaining part of it and leaving at least 3 and half of its points: those
  * are true points it cannot fit, not strays.
  * (c) Significance, a-contrario (Moisan & Stival, "A probabilistic criterion to detect rigid
- * point matches between two images", IJCV 2004, adapted to points on curves): with n points,
- * k of them explained, m fiducials, the number of false alarms is
+ * point matches between two images", IJCV 2004, adapted to points on curves), counting only the
+ * points that are independent evidence: n the points outside a track plus the two ends of each
+ * track (cfrTracks.h), k the explained points at the two ends of each run of one fiducial's
+ * points through successive slices (one slice's gap allowed). The points between continue a
+ * smooth tube that any pose fitting its two ends fits too: counted one by one, two tubes matched
+ * over a few slices would be as significant as the whole frame. With m fiducials, the number of
+ * false alarms is
  *   NFA = (n − 3) · C(n, k) · C(k, 3) · 8 m³ · P,  P = min(1, t^(k−3) / (k−3)!),
  *   t = Σ_j c_j π r_j² / A_j,
  * the number of ways to pick the explained points and the three that fix a pose, the poses three
@@ -70,7 +75,7 @@ struct Verdict
   // (b) the frame explained
   int crossingsPredicted = 0; ///< inside the imaged slices, where a blob must show
   int crossingsFound = 0;
-  int pointsExplained = 0;
+  int pointsExplained = 0; ///< all of them, the residual's; (c) counts the independent ones
   int pointsTotal = 0;
   int tracksSplit = 0;       ///< tracks the pose explains in part, leaving true points out
   int tracksUnexplained = 0; ///< tracks of ≥ 4 points, rising more than four tubes through the stack, the pose leaves

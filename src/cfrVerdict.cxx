@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 namespace cfr
 {
@@ -220,19 +221,77 @@ JudgeTracks(const FiducialPattern & pattern, const std::vector<SliceObservation>
   }
 }
 
-// (c) Significance: how surprising so many points this close to the crossings are by chance.
+// (c) The points that are independent evidence against chance: of all points, those outside a
+// track and the two ends of each track; of the explained, the two ends of each run of one
+// fiducial's points through successive slices (gaps of a slice without it allowed, as in a
+// track), and a curved fiducial's middle one. The points between continue a smooth tube, and a
+// pose fitting a tube at its ends (and bend) fits it between them: counted as chance events, two tubes matched over a
+// few slices would look as significant as the whole frame.
+std::pair<int, std::vector<std::size_t>>
+IndependentPoints(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices,
+                  const std::vector<LabelledPoint> & points, const std::vector<Track> & tracks)
+{
+  int total = CountPoints(slices);
+  for (const Track & t : tracks)
+  {
+    total -= static_cast<int>(t.points.size()) - std::min<int>(2, static_cast<int>(t.points.size()));
+  }
+  std::vector<std::size_t> order(points.size());
+  for (std::size_t i = 0; i < order.size(); ++i)
+  {
+    order[i] = i;
+  }
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return std::make_pair(points[a].fiducial, points[a].slice) < std::make_pair(points[b].fiducial, points[b].slice);
+  });
+  const int                maxStep = TrackOptions{}.maxGap + 1;
+  std::vector<std::size_t> kept;
+  for (std::size_t begin = 0; begin < order.size();)
+  {
+    std::size_t end = begin + 1; // the run [begin, end)
+    while (end < order.size() && points[order[end]].fiducial == points[order[begin]].fiducial &&
+           points[order[end]].slice - points[order[end - 1]].slice <= maxStep)
+    {
+      ++end;
+    }
+    // A line's run is fixed by its ends; a curved one's also by its bend, seen at its middle.
+    const bool        curved = pattern.Curve(points[order[begin]].fiducial).GetKind() != FiducialCurve::Kind::Line;
+    const std::size_t middle = (begin + end - 1) / 2;
+    kept.push_back(order[begin]);
+    if (curved && middle != begin)
+    {
+      kept.push_back(order[middle]);
+    }
+    if (end - 1 != begin && end - 1 != middle)
+    {
+      kept.push_back(order[end - 1]);
+    }
+    begin = end;
+  }
+  return { std::max(total, static_cast<int>(kept.size())), kept };
+}
+
+// (c) Significance: how surprising so many independent points this close to the crossings are
+// by chance.
 void
 JudgeSignificance(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices,
                   const RigidTransform & deviceFromImage, const std::vector<LabelledPoint> & points,
-                  const std::vector<Vector2> & residuals, const std::vector<std::vector<Crossing>> & inRange,
-                  const VerdictOptions & options, Verdict & v)
+                  const std::vector<Vector2> & residuals, const std::vector<Track> & tracks,
+                  const std::vector<std::vector<Crossing>> & inRange, const VerdictOptions & options, Verdict & v)
 {
   const double        radius = PatternRadius(pattern);
   std::vector<double> area(slices.size(), 0.0);
   std::vector<int>    crossings(slices.size(), -1);
   double              t = 0.0;
-  for (std::size_t i = 0; i < points.size() && i < residuals.size(); ++i)
+  const auto [total, kept] = IndependentPoints(pattern, slices, points, tracks);
+  int explained = 0;
+  for (const std::size_t i : kept)
   {
+    if (i >= residuals.size())
+    {
+      continue;
+    }
+    ++explained;
     const int k = points[i].slice;
     if (crossings[k] < 0)
     {
@@ -243,7 +302,7 @@ JudgeSignificance(const FiducialPattern & pattern, const std::vector<SliceObserv
     }
     t += crossings[k] * Pi * residuals[i].squaredNorm() / area[k];
   }
-  v.log10FalseAlarms = Log10FalseAlarms(v.pointsTotal, v.pointsExplained, static_cast<int>(pattern.size()), t);
+  v.log10FalseAlarms = Log10FalseAlarms(total, explained, static_cast<int>(pattern.size()), t);
   v.significant = v.log10FalseAlarms < std::log10(options.maxFalseAlarms);
 }
 } // namespace
@@ -266,7 +325,7 @@ JudgePose(const FiducialPattern & pattern, const std::vector<SliceObservation> &
   const std::vector<std::vector<Crossing>> inRange = CountCrossings(pattern, slices, deviceFromImage, label, gate, v);
   JudgeTracks(pattern, slices, tracks, label, v);
   v.explainsFrame = v.crossingsFound >= options.minCrossingsFound * v.crossingsPredicted && v.tracksSplit == 0;
-  JudgeSignificance(pattern, slices, deviceFromImage, points, residuals, inRange, options, v);
+  JudgeSignificance(pattern, slices, deviceFromImage, points, residuals, tracks, inRange, options, v);
   return v;
 }
 

@@ -42,6 +42,41 @@ TEST(Verdict, FalseAlarmsFallWithEvidenceAndRiseWithChance)
   EXPECT_LT(Log10FalseAlarms(10, 6, 5, 1e-2), Log10FalseAlarms(10, 6, 50, 1e-2)) << "more fiducials, more poses to try";
 }
 
+TEST(Verdict, ATubesPointsBetweenItsMatchedEndsAddNoSignificance)
+{
+  const FiducialPattern               pattern = FiducialPattern::Paper();
+  std::mt19937_64                     rng(67);
+  const testing::SlicePose            pose = testing::RandomFullCut(pattern, rng, 20 * Pi / 180, 30, 45);
+  const int                           count = 12;
+  std::vector<std::vector<int>>       truth;
+  const std::vector<SliceObservation> slices = testing::Observe(
+    pattern, pose.deviceFromImage, testing::SliceStack(pose.plane, count, 2.0), 0.0, rng, 2, 35.0, 3.0, &truth);
+  const std::vector<Track> tracks = LinkTracks(slices);
+  // The fiducials below `fiducials` matched in every slice, or in the lowest and highest only.
+  const auto judge = [&](int fiducials, bool everySlice) {
+    std::vector<LabelledPoint> points;
+    for (int k = 0; k < count; ++k)
+    {
+      for (int p = 0; p < static_cast<int>(truth[k].size()); ++p)
+      {
+        if (truth[k][p] >= 0 && truth[k][p] < fiducials && (everySlice || k == 0 || k == count - 1))
+        {
+          points.push_back({ k, p, truth[k][p] });
+        }
+      }
+    }
+    EXPECT_EQ(points.size(), static_cast<std::size_t>(fiducials * (everySlice ? count : 2)));
+    const std::vector<Vector2> residuals(points.size(), Vector2(0.1, 0.0));
+    return JudgePose(pattern, slices, pose.deviceFromImage, points, residuals, tracks, 1.0, 0.2, "given", {});
+  };
+  const Verdict two = judge(2, true), twoEnds = judge(2, false), three = judge(3, true);
+  EXPECT_EQ(two.pointsExplained, 2 * count);
+  // Counted one by one, 24 points this close would be overwhelming; as two tubes they are not.
+  EXPECT_GT(two.log10FalseAlarms, twoEnds.log10FalseAlarms - 10) << "a tube fitted at its ends fits between them";
+  EXPECT_FALSE(two.significant) << "two tubes alone are no frame";
+  EXPECT_LT(three.log10FalseAlarms, two.log10FalseAlarms - 5) << "a third tube is evidence";
+}
+
 TEST(Verdict, ARightPoseIsConvergedAndSaysHowWellItFits)
 {
   const FiducialPattern               pattern = FiducialPattern::Paper();

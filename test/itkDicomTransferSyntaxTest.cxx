@@ -327,6 +327,85 @@ Named(const std::vector<std::string> & warnings, const std::string & file)
 }
 } // namespace
 
+// Heavily lossy JPEG 2000 at falling quality: the blobs shift, the tubes break up, then vanish
+// and the compression's ringing leaves blobs of its own. At every quality the tool registers
+// near the truth or refuses; a pose off the truth must not pass the verdict.
+TEST(DicomTransferSyntax, AHeavilyLossySeriesRegistersNearTheTruthOrIsRefused)
+{
+  const std::string root = TempPath("transfer-syntax-" + std::to_string(::getpid()) + "/heavy");
+  fs::remove_all(root);
+  fs::create_directories(root);
+  auto generator = itk::CurveFiducialPhantomGenerator::New();
+  generator->SetPattern(cfr::FiducialPattern::Paper());
+  cfr::RigidTransform truth; // image_from_device, which image_from_robot is without a calibration
+  truth.R = (Eigen::AngleAxisd(20.05 * M_PI / 180, cfr::Vector3::UnitZ()) *
+             Eigen::AngleAxisd(9.74 * M_PI / 180, cfr::Vector3::UnitX()))
+              .toRotationMatrix();
+  truth.b = cfr::Vector3(3.0, -2.0, 16.0);
+  generator->SetImageFromDevice(truth);
+  generator->SetModality(itk::CurveFiducialPhantomGenerator::Modality::CT);
+  generator->SetSize({ { 96, 96, 24 } });
+  generator->SetSpacing(cfr::Vector3(1.0, 1.0, 2.0));
+  generator->SetSeed(7);
+  itk::WriteDicomSeries(generator->Generate(), root + "/raw", {});
+  const std::string tool = Tool("gdcmconv");
+  int               registered = 0, refused = 0;
+  for (const int quality : { 70, 60, 55, 52, 50, 45 })
+  {
+    SCOPED_TRACE("gdcmconv --j2k --lossy -q " + std::to_string(quality));
+    const std::string dir = root + "/q" + std::to_string(quality);
+    fs::create_directories(dir);
+    for (const std::string & file : itk::testing::FilesIn(root + "/raw"))
+    {
+      const std::string command = tool + " --j2k --lossy -q " + std::to_string(quality) + " '" + file + "' '" + dir +
+                                  "/" + fs::path(file).filename().string() + "' > /dev/null 2>&1";
+      ASSERT_EQ(std::system(command.c_str()), 0) << command;
+    }
+    auto registration = Registration::New();
+    registration->SetFileName(dir);
+    registration->SetPattern(cfr::FiducialPattern::Paper());
+    cfr::SolverOptions options;
+    options.targets = Targets;
+    registration->SetSolverOptions(options);
+    try
+    {
+      registration->Update();
+    }
+    catch (const itk::ExceptionObject & e)
+    {
+      // A refusal: does not fit (the tool's exit 5), no frame or no fiducial candidates (exit 4).
+      const std::string message = e.GetDescription();
+      ++refused;
+      EXPECT_TRUE(message.find("(does-not-fit)") != std::string::npos ||
+                  message.find("(no-frame)") != std::string::npos ||
+                  message.find("no fiducial candidates") != std::string::npos)
+        << message;
+      continue;
+    }
+    const cfr::PoseResult & result = registration->GetResult();
+    if (!result.Succeeded())
+    {
+      ++refused; // refused without an exception: a status other than converged, which the tool does not exit 0 on
+      EXPECT_FALSE(result.message.empty());
+      continue;
+    }
+    ++registered;
+    ASSERT_EQ(result.predictedTRE.size(), Targets.size());
+    // The predicted TRE is an RMS figure: a right pose is within three of it, a wrong one tens of mm off.
+    const double predicted = *std::max_element(result.predictedTRE.begin(), result.predictedTRE.end());
+    const double off = LargestTargetShift(registration->GetImageFromRobot(), truth);
+    EXPECT_LT(off, 3 * predicted) << "converged " << off << " mm off the truth, predicted TRE " << predicted << " mm";
+    if (std::getenv("CFR_TEST_VERBOSE"))
+    {
+      std::cout << "-q " << quality << ": " << off << " mm off, predicted TRE " << predicted << " mm\n";
+    }
+  }
+  // The mild qualities register, the heaviest leave nothing to register.
+  EXPECT_GE(registered, 2);
+  EXPECT_GE(refused, 2);
+  fs::remove_all(root);
+}
+
 TEST(DicomTransferSyntax, DamagedCompressedFramesAreLeftOutNamingTheFileAndTheSeriesGoesOn)
 {
   ASSERT_TRUE(Reference().result.Succeeded()) << Reference().result.message;
