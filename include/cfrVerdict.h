@@ -45,10 +45,10 @@ struct VerdictOptions
  * point matches between two images", IJCV 2004, adapted to points on curves), counting only the
  * points that are independent evidence: n the points outside a track plus the two ends of each
  * track (cfrTracks.h), k the explained points at the two ends of each run of one fiducial's
- * points through successive slices (one slice's gap allowed). The points between continue a
- * smooth tube that any pose fitting its two ends fits too: counted one by one, two tubes matched
- * over a few slices would be as significant as the whole frame. With m fiducials, the number of
- * false alarms is
+ * points through successive slices (one slice's gap allowed), and a helix's run's middle point
+ * (its bend). The points between continue a smooth tube that any pose fitting its ends fits
+ * too: counted one by one, two tubes matched over a few slices would be as significant as the
+ * whole frame. With m fiducials, the number of false alarms is
  *   NFA = (n − 3) · C(n, k) · C(k, 3) · 8 m³ · P,  P = min(1, t^(k−3) / (k−3)!),
  *   t = Σ_j c_j π r_j² / A_j,
  * the number of ways to pick the explained points and the three that fix a pose, the poses three
