@@ -42,14 +42,16 @@ EstimateTrackNoise(const std::vector<SliceObservation> & slices, const std::vect
  * does to the pose.
  *
  * The fit assumes an exact frame, white noise and a perfect scanner. Per fiducial f the
- * residuals are fitted by a mean offset a_f and a linear trend g_f along the fiducial (its
- * crossing parameter s): a built frame whose fiducial is displaced or tilted from its drawing,
+ * residuals are fitted by a mean offset a_f and a linear trend g_f along the fiducial (per mm of
+ * its length ℓ, |dx/ds| (s − s̄_f), so that a line's and a helix's trends share a unit): a built
+ * frame whose fiducial is displaced or tilted from its drawing,
  * or a scanner that distorts, shows as such structure. Each is taken as a random effect,
  * a_f ~ N(0, τ_a² I), g_f ~ N(0, τ_g² I), of the size the residuals show beyond noise
  * (E|â_f|² = 2τ_a² + 2σ²/n_f, E|ĝ_f|² = 2τ_g² + 2σ²/S_f; scaled by 4F / (4F − 6) as the pose
- * absorbs six of the 4F structured directions), and propagated to the pose as the CRLB
- * propagates noise: Σ_model = Σ_f τ_a² (A Z_f)(A Z_f)ᵀ + τ_g² (A Z'_f)(A Z'_f)ᵀ, A = (JᵀJ)⁻¹Jᵀ,
- * Z_f the rows of f's points, Z'_f the same weighted by s − s̄_f. The random part is the
+ * absorbs six of the 4F structured directions). Each fiducial's offset and trend beyond noise,
+ * α_f â_f and β_f ĝ_f (the same scaling), is propagated to the pose in the direction it shows,
+ * its sign random: Σ_model = Σ_f (A Z_f α_f â_f)(A Z_f α_f â_f)ᵀ + (A Z'_f β_f ĝ_f)(…)ᵀ,
+ * A = (JᵀJ)⁻¹Jᵀ, Z_f the rows of f's points, Z'_f the same weighted by ℓ − ℓ̄_f. The random part is the
  * larger of the tracks' noise and the residual the offsets and trends leave (randomSigma).
  *
  * The residual test: Σ |r|² / (σ² + τ²) against the χ² quantile with 2N − 6 degrees of
@@ -65,9 +67,14 @@ struct ModelError
   std::string   noiseSource;         ///< "tracks" or "fit"
   double        residualRms = 0.0;   ///< mm per axis over the points used
   double        offsetSigma = 0.0;   ///< τ_a, mm per axis
-  double        trendSigma = 0.0;    ///< τ_g, mm per axis per unit of the fiducial's parameter
+  double        trendSigma = 0.0;    ///< τ_g, mm per axis per mm along the fiducial
   double        systematicRms = 0.0; ///< mm per axis: the residual's part the offsets and trends explain
   int           fiducials = 0;       ///< fiducials with ≥ 3 points (the offsets and trends fitted)
+  /** Per fiducial: its residuals' mean offset (mm, in-plane) beyond noise, scaled up by what the
+   * pose absorbs; propagated in the direction it shows, not as an offset of that size in both
+   * axes (a detector's offset across each tube moves the pose less than one along it would). */
+  std::vector<Vector2> fiducialOffsets;
+  std::vector<Vector2> fiducialTrends; ///< per fiducial: the same for its trend (mm per mm along the fiducial)
   /** mm per axis: the residual left by the offsets and trends, over its degrees of freedom
    * (2N − 6 − 4F): random error the tracks cannot see (it varies smoothly from slice to slice,
    * as a partial-volume bias does, and the third differences filter it out). */
@@ -101,10 +108,13 @@ struct ModelError
  */
 struct ModelTerms
 {
-  double              noiseSigma = 0.0;
-  double              offsetSigma = 0.0;
-  double              trendSigma = 0.0;
-  std::vector<double> centre; ///< per fiducial: s̄_f over all points used (NaN: none)
+  double               noiseSigma = 0.0;
+  double               offsetSigma = 0.0;
+  double               trendSigma = 0.0;
+  std::vector<double>  centre;  ///< per fiducial: s̄_f over all points used (NaN: none)
+  std::vector<double>  speed;   ///< per fiducial: |dx/ds| at s̄_f, the trend's mm of curve per unit of s
+  std::vector<Vector2> offsets; ///< per fiducial: ModelError::fiducialOffsets
+  std::vector<Vector2> trends;  ///< per fiducial: ModelError::fiducialTrends
 };
 
 /** The noise, model error and their predicted TRE at `targets` (device frame) of the pose
@@ -127,9 +137,9 @@ bool
 StackedJacobian(const FiducialPattern & pattern, const std::vector<SliceObservation> & slices,
                 const RigidTransform & deviceFromImage, const std::vector<LabelledPoint> & points, MatrixX & J);
 
-/** The pose's response to each fiducial's offset and trend, scaled by τ_a and τ_g so that the
- * model's covariance is M Mᵀ: for fiducial f, columns 4f, 4f + 1 the offset (u, v), 4f + 2,
- * 4f + 3 the trend; `A` = (JᵀJ)⁻¹Jᵀ of `points` (whose s are their crossing parameters). */
+/** The pose's response to each fiducial's offset and trend (`terms.offsets`, `terms.trends`), so
+ * that the model's covariance is M Mᵀ: for fiducial f, column 2f the offset, 2f + 1 the trend;
+ * `A` = (JᵀJ)⁻¹Jᵀ of `points` (whose s are their crossing parameters). Zero without them. */
 MatrixX
 ModelResponse(const MatrixX & A, const std::vector<LabelledPoint> & points, const ModelTerms & terms,
               std::size_t fiducials);

@@ -51,21 +51,31 @@ ThirdDifferences(const std::vector<SliceObservation> & slices, const Track & tra
   }
 }
 
-// The in-plane residual's per-fiducial mean offset and trend along the crossing parameter.
+// |dx/ds| of fiducial f at s: trends are taken per mm along the curve, since a line's parameter
+// is in mm and a helix's in radians (pooling them per unit of s mixes units).
+double
+CurveSpeed(const FiducialPattern & pattern, std::size_t f, double s)
+{
+  const double speed = std::isfinite(s) ? pattern.Curve(f).Tangent(s).norm() : 0.0;
+  return speed > 0 ? speed : 1.0;
+}
+
+// The in-plane residual's per-fiducial mean offset and trend along the fiducial's length.
 struct FiducialFit
 {
   int     n = 0;
   double  centre = 0.0; // s̄
-  double  spread = 0.0; // Σ (s − s̄)²
+  double  speed = 1.0;  // |dx/ds| at s̄
+  double  spread = 0.0; // Σ (ℓ − ℓ̄)², ℓ the length along the curve (mm²)
   Vector2 offset = Vector2::Zero();
   Vector2 trend = Vector2::Zero();
 };
 
 std::vector<FiducialFit>
-FitFiducials(std::size_t fiducials, const std::vector<LabelledPoint> & points, const std::vector<double> & s,
+FitFiducials(const FiducialPattern & pattern, const std::vector<LabelledPoint> & points, const std::vector<double> & s,
              const std::vector<Vector2> & residuals)
 {
-  std::vector<FiducialFit> fit(fiducials);
+  std::vector<FiducialFit> fit(pattern.size());
   for (std::size_t i = 0; i < points.size(); ++i)
   {
     FiducialFit & f = fit[points[i].fiducial];
@@ -73,15 +83,17 @@ FitFiducials(std::size_t fiducials, const std::vector<LabelledPoint> & points, c
     f.centre += s[i];
     f.offset += residuals[i];
   }
-  for (FiducialFit & f : fit)
+  for (std::size_t k = 0; k < fit.size(); ++k)
   {
+    FiducialFit & f = fit[k];
     f.centre /= std::max(1, f.n);
     f.offset /= std::max(1, f.n);
+    f.speed = f.n ? CurveSpeed(pattern, k, f.centre) : 1.0;
   }
   for (std::size_t i = 0; i < points.size(); ++i)
   {
     FiducialFit & f = fit[points[i].fiducial];
-    const double  ds = s[i] - f.centre;
+    const double  ds = (s[i] - f.centre) * f.speed;
     f.spread += ds * ds;
     f.trend += ds * residuals[i];
   }
@@ -90,6 +102,14 @@ FitFiducials(std::size_t fiducials, const std::vector<LabelledPoint> & points, c
     f.trend = f.spread > 1e-12 ? Vector2(f.trend / f.spread) : Vector2::Zero();
   }
   return fit;
+}
+
+// The part of `observed` beyond what noise of variance `noise` gives it, scaled by `absorbed`.
+Vector2
+BeyondNoise(const Vector2 & observed, double noise, double absorbed)
+{
+  const double size = observed.squaredNorm();
+  return size > noise ? Vector2(std::sqrt(absorbed * (size - noise) / size) * observed) : Vector2::Zero();
 }
 
 // τ_a and τ_g from the fits beyond what noise σ gives them, with the structured fit's `systematic` rms.
@@ -115,6 +135,18 @@ RandomEffects(const std::vector<FiducialFit> & fit, double sigma, int points, do
   }
   m.fiducials = used;
   const double absorbed = 4.0 * used > 6 ? 4.0 * used / (4.0 * used - 6) : 1.0; // the pose takes 6 of 4F
+  m.fiducialOffsets.assign(fit.size(), Vector2::Zero());
+  m.fiducialTrends.assign(fit.size(), Vector2::Zero());
+  for (std::size_t f = 0; f < fit.size(); ++f)
+  {
+    if (fit[f].n >= 3)
+    {
+      m.fiducialOffsets[f] = BeyondNoise(fit[f].offset, 2 * sigma * sigma / fit[f].n, absorbed);
+      m.fiducialTrends[f] = fit[f].spread > 1e-12
+                              ? BeyondNoise(fit[f].trend, 2 * sigma * sigma / fit[f].spread, absorbed)
+                              : Vector2::Zero();
+    }
+  }
   m.offsetSigma = used ? std::sqrt(std::max(0.0, absorbed * offsets / (2 * used))) : 0.0;
   m.trendSigma = trended ? std::sqrt(std::max(0.0, absorbed * trends / (2 * trended))) : 0.0;
   m.systematicRms = points ? std::sqrt(explained / (2 * points)) : 0.0;
@@ -232,8 +264,11 @@ TermsOf(const ModelError & model, const FiducialPattern & pattern, const std::ve
   terms.noiseSigma = model.randomSigma;
   terms.offsetSigma = model.offsetSigma;
   terms.trendSigma = model.trendSigma;
+  terms.offsets = model.fiducialOffsets;
+  terms.trends = model.fiducialTrends;
   std::vector<int> n(pattern.size(), 0);
   terms.centre.assign(pattern.size(), 0.0);
+  terms.speed.assign(pattern.size(), 1.0);
   for (const LabelledPoint & p : points)
   {
     terms.centre[p.fiducial] += p.s;
@@ -242,6 +277,7 @@ TermsOf(const ModelError & model, const FiducialPattern & pattern, const std::ve
   for (std::size_t f = 0; f < pattern.size(); ++f)
   {
     terms.centre[f] = n[f] ? terms.centre[f] / n[f] : std::numeric_limits<double>::quiet_NaN();
+    terms.speed[f] = CurveSpeed(pattern, f, terms.centre[f]);
   }
   return terms;
 }
@@ -250,14 +286,19 @@ MatrixX
 ModelResponse(const MatrixX & A, const std::vector<LabelledPoint> & points, const ModelTerms & terms,
               std::size_t fiducials)
 {
-  MatrixX M = MatrixX::Zero(6, 4 * static_cast<Eigen::Index>(fiducials));
+  MatrixX M = MatrixX::Zero(6, 2 * static_cast<Eigen::Index>(fiducials));
+  if (terms.offsets.size() < fiducials || terms.trends.size() < fiducials)
+  {
+    return M;
+  }
   for (std::size_t i = 0; i < points.size(); ++i)
   {
     const LabelledPoint & p = points[i];
-    const double          ds = std::isfinite(terms.centre[p.fiducial]) ? p.s - terms.centre[p.fiducial] : 0.0;
-    const auto            block = A.block<6, 2>(0, 2 * static_cast<Eigen::Index>(i));
-    M.block<6, 2>(0, 4 * p.fiducial) += terms.offsetSigma * block;
-    M.block<6, 2>(0, 4 * p.fiducial + 2) += terms.trendSigma * ds * block;
+    const double          ds =
+      std::isfinite(terms.centre[p.fiducial]) ? (p.s - terms.centre[p.fiducial]) * terms.speed[p.fiducial] : 0.0;
+    const auto block = A.block<6, 2>(0, 2 * static_cast<Eigen::Index>(i));
+    M.col(2 * p.fiducial) += block * terms.offsets[p.fiducial];
+    M.col(2 * p.fiducial + 1) += ds * block * terms.trends[p.fiducial];
   }
   return M;
 }
@@ -289,7 +330,7 @@ EstimateModelError(const FiducialPattern & pattern, const std::vector<SliceObser
     sumSquares += r.squaredNorm();
   }
   RandomEffects(
-    FitFiducials(pattern.size(), points, s, residuals), m.noiseSigma, static_cast<int>(points.size()), sumSquares, m);
+    FitFiducials(pattern, points, s, residuals), m.noiseSigma, static_cast<int>(points.size()), sumSquares, m);
   TestResidual(pattern, points, residuals, falseRejection, m);
   std::vector<LabelledPoint> at = points; // with their crossing parameters at this pose
   for (std::size_t i = 0; i < at.size(); ++i)
