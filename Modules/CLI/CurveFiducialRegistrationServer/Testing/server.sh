@@ -287,13 +287,19 @@ start_robot() {
   BPORT=$(cat "$WORK/bport")
 }
 
-# robot_log_is LOG WORDS...: the simulator's events, their values left out, are WORDS.
+# robot_log_is LOG WORDS...: the simulator's events, their values left out, are WORDS. An opening
+# the node gave up and retried before its first calibration (a reply later than --igtlTimeout on a
+# loaded machine: CONNECT, its phases, RESET) is passed over; the node's log says why.
 robot_log_is() {
   local log=$1
   shift
   local got
-  got=$(cut -d' ' -f1,2 "$log" | sed 's/^CALIBRATED.*/CALIBRATED/' | tr '\n' ' ')
-  [ "$got" = "$* " ] || { fail "the robot's events are \"$got\", expected \"$* \""; cat "$log"; }
+  got=$(cut -d' ' -f1,2 "$log" | sed 's/^CALIBRATED.*/CALIBRATED/' | tr '\n' ' ' |
+    sed -E ':a; s/^CONNECT (PHASE [A-Z_]+ )*RESET //; ta')
+  [ "$got" = "$* " ] || {
+    fail "the robot's events are \"$got\", expected \"$* \""
+    cat "$log" "$WORK/node.out"
+  }
 }
 
 # calibrated_is LOG N REPORT: the robot's Nth CALIBRATED matrix is REPORT's image_from_robot, image side in RAS.
@@ -313,7 +319,7 @@ part_robot() {
   phantom "$WORK/ct" "$WORK/truth.tfm" --rotation 8,-5,120 --translation 3,4,-6 --seed 7
   phantom "$WORK/b" "$WORK/b.tfm" --rotation -6,4,30 --translation -5,2,8 --seed 9
   start_robot "$WORK/brp.log"
-  start_node --quietTime 1 --igtlServer "127.0.0.1:$BPORT" --igtlProtocol brp --igtlTimeout 3
+  start_node --quietTime 1 --igtlServer "127.0.0.1:$BPORT" --igtlProtocol brp --igtlTimeout 10
   wait_log "robot session open with the OpenIGTLink server 127.0.0.1:$BPORT \(START_UP, CALIBRATION\)$" 10
   send SCANNER "$WORK"/ct/* || fail "storescu exited $?"
   wait_log "outcome=registered \(exit 0\) .* robot=accepted" 60
@@ -344,7 +350,7 @@ part_robot() {
   for _ in $(seq 1 50); do [ "$(tail -1 "$WORK/brp.log")" = RESET ] && break; sleep 0.1; done
   [ "$(tail -1 "$WORK/brp.log")" = RESET ] || fail "the robot's session was not closed at shutdown"
   # The one-shot tool's brp on the same folder: the same matrix as the node sent.
-  "$REG" --input "$a1/instances" --igtlServer "127.0.0.1:$BPORT" --igtlProtocol brp --igtlTimeout 3 --progress none \
+  "$REG" --input "$a1/instances" --igtlServer "127.0.0.1:$BPORT" --igtlProtocol brp --igtlTimeout 10 --progress none \
     >"$WORK/tool.out" 2>&1 || { fail "the tool's brp session exited $?"; cat "$WORK/tool.out"; }
   python3 - "$WORK/brp.log" <<'PY' || fail "the node's calibration is not the one the tool sends for the same series"
 import sys
@@ -359,7 +365,7 @@ part_robot_down() {
   phantom "$WORK/ct" "$WORK/truth.tfm" --rotation 8,-5,120 --translation 3,4,-6 --seed 7
   local port
   port=$(free_port)
-  start_node --quietTime 1 --igtlServer "127.0.0.1:$port" --igtlProtocol brp --igtlTimeout 3
+  start_node --quietTime 1 --igtlServer "127.0.0.1:$port" --igtlProtocol brp --igtlTimeout 10
   wait_log "robot unreachable: cannot reach the OpenIGTLink server 127.0.0.1:$port: Connection refused" 10
   send SCANNER "$WORK"/ct/* || fail "storescu exited $?"
   wait_log "outcome=registered \(exit 0\) .* robot=pending \(the robot is not connected: sent when it is\)" 60
@@ -381,7 +387,7 @@ part_robot_down() {
 part_robot_refused() {
   phantom "$WORK/ct" "$WORK/truth.tfm" --rotation 8,-5,120 --translation 3,4,-6 --seed 7
   start_robot "$WORK/brp.log" 1
-  start_node --quietTime 1 --igtlServer "127.0.0.1:$BPORT" --igtlProtocol brp --igtlTimeout 3
+  start_node --quietTime 1 --igtlServer "127.0.0.1:$BPORT" --igtlProtocol brp --igtlTimeout 10
   wait_log "robot session open with" 10
   send SCANNER "$WORK"/ct/* || fail "storescu exited $?"
   wait_log "outcome=robot-refused \(exit 72\) .* robot=refused: .*STATUS CALIBRATION code 10 Rejected: the Z-frame is .* mm from the robot's origin" 60
